@@ -5,6 +5,7 @@ add_library(tacc_agent_lib STATIC
   cli_flags.cpp
   json_output.cpp
   gate_policy.cpp
+  policy_follower.cpp
   mlp.cpp
   observation.cpp
   bid_message.cpp

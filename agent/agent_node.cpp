@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "agent/random.hpp"
 
@@ -50,6 +51,8 @@ AgentNode::AgentNode(const Scenario& scenario, int id, uint64_t episode_seed,
       gate_(options.gate),
       gate_rng_(Rng::stream(episode_seed, {0x6A7E, static_cast<uint64_t>(id)})),
       refresh_rounds_(options.allocation.refresh_period_steps) {
+  if (gate_.kind == GateKind::kPolicy && !gate_.policy)
+    throw std::invalid_argument("AgentNode: a policy gate needs a policy");
   if (gate_.kind == GateKind::kPolicy)
     tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), id, scenario.episode_frames);
   round_end_frame_ = draw_compute_frames();  // the first round starts at frame 1
@@ -80,6 +83,10 @@ Result<GateOptions> parse_gate(const std::string& spec) {
       return Error{"--gate: random:P needs 0 <= P <= 1, got '" + spec + "'"};
     g.kind = GateKind::kRandom;
     g.probability = p;
+    return g;
+  }
+  if (spec == "policy:topic") {  // the weights arrive on the trainer's topic (tacc_agent)
+    g.kind = GateKind::kPolicy;
     return g;
   }
   if (spec.rfind("policy:", 0) == 0) {

@@ -82,7 +82,9 @@ struct GateOptions {
   bool record = false;                       // keep every decision (for training)
 };
 
-// "always" | "event" | "random:P" | "policy:FILE" (loads and validates FILE).
+// "always" | "full" | "event" | "random:P" | "policy:FILE" (loads and validates FILE) |
+// "policy:topic" (a policy gate without a policy yet: tacc_agent waits for the weights topic;
+// an AgentNode must not be built with it until a policy is set).
 Result<GateOptions> parse_gate(const std::string& spec);
 
 // One gate decision, for the trainer.

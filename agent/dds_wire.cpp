@@ -87,4 +87,45 @@ Result<std::vector<ReceivedMessage>> from_wire(const dds::Downlink& s) {
   return out;
 }
 
+void to_wire(const GateDecision& d, int node, uint32_t episode, uint64_t policy_version,
+             dds::Experience* s) {
+  s->node(static_cast<uint16_t>(node));
+  s->episode(episode);
+  s->kind(kExperienceDecision);
+  s->frame(static_cast<uint32_t>(d.frame));
+  s->observation().assign(d.observation.data(), d.observation.data() + kObservationSize);
+  s->action(d.action);
+  s->log_prob(d.log_prob);
+  s->bytes(static_cast<uint32_t>(std::max(d.bytes, 0)));
+  s->policy_version(policy_version);
+  s->decisions(0);
+}
+
+Result<GateDecision> decision_from_wire(const dds::Experience& s) {
+  if (s.kind() != kExperienceDecision)
+    return Error{"experience kind " + std::to_string(s.kind()) + " is not a decision"};
+  if (s.observation().size() != static_cast<size_t>(kObservationSize))
+    return Error{"observation has " + std::to_string(s.observation().size()) +
+                 " features, expected " + std::to_string(kObservationSize)};
+  GateDecision d;
+  for (int i = 0; i < kObservationSize; ++i) {
+    const double x = s.observation()[i];
+    if (!std::isfinite(x) || x < 0.0 || x > 1.0)
+      return Error{"observation feature " + std::to_string(i) + " is " + std::to_string(x) +
+                   ", outside [0, 1]"};
+    d.observation(i) = x;
+  }
+  if (!std::isfinite(s.log_prob()) || s.log_prob() > 0.0)
+    return Error{"log-probability " + std::to_string(s.log_prob()) + " is not <= 0"};
+  if (s.bytes() > kMaxWireMessageBytes || (s.bytes() > 0 && !s.action()))
+    return Error{"cost of " + std::to_string(s.bytes()) + " bytes does not fit the action"};
+  if (s.frame() < 1 || s.frame() > 10'000'000)
+    return Error{"frame " + std::to_string(s.frame()) + " out of range"};
+  d.frame = static_cast<int>(s.frame());
+  d.action = s.action();
+  d.log_prob = s.log_prob();
+  d.bytes = static_cast<int>(s.bytes());
+  return d;
+}
+
 }  // namespace tacc::agent

@@ -1,15 +1,22 @@
 // tacc_agent: one UAV as its own process. Binds an AgentNode to DDS: it answers every Downlink
-// of the channel with one Uplink, for the whole episode, then exits.
-// Exit codes: 0 episode done or stopped, 2 bad flags, scenario or episode mismatch,
-// 1 DDS failure or a silent channel, 130 interrupted.
+// of the channel with one Uplink, for the whole episode; then it exits, or (--episodes N, or 0
+// for as many as the channel starts until it shuts the swarm down) waits for the next episode.
+// A policy gate also follows the trainer's weights topic: between episodes it swaps to the
+// newest valid PolicyWeights (a bad sample is refused with the reason and the old policy stays),
+// and waits for the version the episode start asks for. With --experience it publishes every
+// gate decision, numbered, on the experience topic, and an episode end with the count.
+// Exit codes: 0 episodes done or stopped, 2 bad flags, scenario or episode mismatch,
+// 1 DDS failure, a silent channel or missing weights, 130 interrupted.
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "agent/cli_flags.hpp"
 #include "agent/dds_participant.hpp"
 #include "agent/dds_wire.hpp"
+#include "agent/policy_follower.hpp"
 #include "agent/scenario.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 
@@ -24,7 +31,8 @@ void on_signal(int) { g_stop = true; }
 
 constexpr const char* kUsage =
     "usage: tacc_agent --node N --scenario FILE [--domain D] [--profile XML] [--run-id R]\n"
-    "         [--timeout-s S] [--gate always|event|random:P|policy:FILE] [--quiet]\n";
+    "         [--timeout-s S] [--gate always|full|event|random:P|policy:FILE|policy:topic]\n"
+    "         [--episodes N] [--experience] [--greedy] [--quiet]\n";
 
 int fail(const std::string& what, int code) {
   std::cerr << "tacc_agent: " << what << "\n";
@@ -46,8 +54,9 @@ bool wait_until(Cond cond, std::chrono::duration<double> timeout) {
 int main(int argc, char** argv) {
   using namespace tacc;
   auto flags = Flags::parse(
-      argc, argv, {"node", "scenario", "domain", "profile", "run-id", "timeout-s", "gate"},
-      {"quiet", "help"});
+      argc, argv,
+      {"node", "scenario", "domain", "profile", "run-id", "timeout-s", "gate", "episodes"},
+      {"quiet", "help", "experience", "greedy"});
   if (!flags) return fail(flags.error().message + "\n" + kUsage, 2);
   if (flags->has("help")) {
     std::cout << kUsage;
@@ -59,10 +68,17 @@ int main(int argc, char** argv) {
   auto domain = flags->get_int("domain", 0, 0, 232);
   auto run_id = flags->get_uint64("run-id", 0);
   auto timeout = flags->get_double("timeout-s", 30.0, 0.1, 86400.0);
-  if (auto e = first_error(node_id, domain, run_id, timeout)) return fail(*e, 2);
+  auto episodes = flags->get_int("episodes", 1, 0, 100'000'000);
+  if (auto e = first_error(node_id, domain, run_id, timeout, episodes)) return fail(*e, 2);
   const bool quiet = flags->has("quiet");
+  const bool experience = flags->has("experience");
   auto gate = agent::parse_gate(flags->get_or("gate", "always"));
   if (!gate) return fail(gate.error().message, 2);
+  const bool policy_gate = gate->kind == agent::GateKind::kPolicy;
+  if (experience && !policy_gate) return fail("--experience needs a policy gate", 2);
+  if (flags->has("greedy") && !policy_gate) return fail("--greedy needs a policy gate", 2);
+  gate->greedy = flags->has("greedy");
+  gate->record = experience;
   auto file = agent::load_scenario_file(*flags->get("scenario"));
   if (!file) return fail(file.error().message, 2);
   if (auto st = agent::validate_scenario(*file); !st)
@@ -100,6 +116,23 @@ int main(int argc, char** argv) {
                            : ctl_r.error())
                     .message,
                 1);
+  DataReader* weights_r = nullptr;
+  DataWriter* experience_w = nullptr;
+  if (policy_gate) {
+    auto t =
+        p.topic(agent::kPolicyWeightsTopic, TypeSupport(new tacc::dds::PolicyWeightsPubSubType()));
+    if (!t) return fail(t.error().message, 1);
+    auto r = p.reader(*t, "tacc_weights_reader");
+    if (!r) return fail(r.error().message, 1);
+    weights_r = *r;
+  }
+  if (experience) {
+    auto t = p.topic(agent::kExperienceTopic, TypeSupport(new tacc::dds::ExperiencePubSubType()));
+    if (!t) return fail(t.error().message, 1);
+    auto w = p.writer(*t, "tacc_experience_writer");
+    if (!w) return fail(w.error().message, 1);
+    experience_w = *w;
+  }
 
   // Wait for the channel's endpoints, then say hello.
   auto matched = [&] {
@@ -114,83 +147,197 @@ int main(int argc, char** argv) {
   tacc::dds::Heartbeat hello;
   hello.node(static_cast<uint16_t>(id));
   hello.run_id(*run_id);
+  hello.state(agent::kHeartbeatConnected);
   if ((*hb_w)->write(&hello) != true) return fail("cannot publish heartbeat", 1);
 
-  // Wait for the episode to start.
-  tacc::dds::EpisodeControl ctl;
-  auto take_control = [&] {
+  // The trainer's weights: every sample offered, the newest valid one kept.
+  agent::PolicyFollower follower(gate->policy);
+  auto drain_weights = [&] {
+    if (!weights_r) return;
+    tacc::dds::PolicyWeights w;
     SampleInfo info;
-    while ((*ctl_r)->take_next_sample(&ctl, &info) == ReturnCode_t::RETCODE_OK)
-      if (info.valid_data && (*run_id == 0 || ctl.run_id() == *run_id)) return true;
-    return false;
-  };
-  if (!wait_until([&] { return take_control() && ctl.command() == agent::kCommandStart; },
-                  std::chrono::duration<double>(*timeout)))
-    return g_stop ? 130 : fail("the channel never started the episode", 1);
-  const uint64_t run = ctl.run_id();
-  const uint32_t episode = ctl.episode();
-  auto scenario = agent::resolve_scenario(*file, ctl.seed());
-  if (!scenario) return fail(scenario.error().message, 2);
-  const std::string digest = agent::scenario_digest(agent::to_proto(*scenario).SerializeAsString());
-  if (digest != ctl.scenario_digest().to_string())
-    return fail("scenario mismatch: this file resolves to " + digest + ", the channel runs " +
-                    ctl.scenario_digest().to_string(),
-                2);
-  const int frames = static_cast<int>(ctl.frames());
-
-  agent::AgentNodeOptions options;
-  options.allocation = agent::allocation_options_for(*scenario);
-  options.gate = *gate;
-  agent::AgentNode node(*scenario, id, ctl.seed(), options);
-  if (!quiet)
-    std::fprintf(stderr, "tacc_agent %d: episode %u started (%d frames)\n", id, episode, frames);
-
-  tacc::dds::Downlink down;
-  tacc::dds::Uplink up;
-  int expected = 1;
-  auto last_heard = Clock::now();
-  const auto silence =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*timeout));
-  while (!g_stop && expected <= frames) {
-    if (take_control() && ctl.command() == agent::kCommandStop) break;
-    if (!(*down_r)->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 200'000'000))) {
-      if (Clock::now() - last_heard > silence) return fail("the channel went silent", 1);
-      continue;
+    while (weights_r->take_next_sample(&w, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || (*run_id != 0 && w.run_id() != *run_id)) continue;
+      if (w.version() <= follower.version()) continue;  // a repeat of what it has
+      const std::string bytes(w.policy().begin(), w.policy().end());
+      if (auto st = follower.offer(bytes, w.version()); !st)
+        std::fprintf(stderr, "tacc_agent %d: %s; keeping version %llu\n", id, st.message().c_str(),
+                     static_cast<unsigned long long>(follower.version()));
+      else if (!quiet)
+        std::fprintf(stderr, "tacc_agent %d: policy weights version %llu\n", id,
+                     static_cast<unsigned long long>(w.version()));
     }
+  };
+
+  // Episode control. A start for a later episode that arrives early is kept for the next turn.
+  tacc::dds::EpisodeControl ctl;
+  std::optional<tacc::dds::EpisodeControl> next_start;
+  bool shutdown = false;
+  int64_t last_episode = -1;
+  auto poll_control = [&] {
     SampleInfo info;
-    while (!g_stop && (*down_r)->take_next_sample(&down, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data || down.run_id() != run || down.node() != id ||
-          down.episode() != episode)
+    while ((*ctl_r)->take_next_sample(&ctl, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || (*run_id != 0 && ctl.run_id() != *run_id)) continue;
+      if (ctl.command() == agent::kCommandShutdown) shutdown = true;
+      if (ctl.command() == agent::kCommandStart &&
+          static_cast<int64_t>(ctl.episode()) > last_episode)
+        next_start = ctl;
+    }
+  };
+  auto control_alive = [&] {
+    SubscriptionMatchedStatus sm;
+    (*ctl_r)->get_subscription_matched_status(sm);
+    return sm.current_count > 0;
+  };
+
+  uint64_t sequence = 0;
+  int served = 0;
+  while (!g_stop && (*episodes == 0 || served < *episodes)) {
+    // Wait for the episode to start: as long as the channel is there, and `timeout` without it.
+    auto gone_since = Clock::now();
+    const auto silence =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*timeout));
+    while (!g_stop && !shutdown && !next_start) {
+      poll_control();
+      if (control_alive() && served > 0) gone_since = Clock::now();
+      if (Clock::now() - gone_since > silence) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    if (g_stop) break;
+    if (shutdown) break;
+    if (!next_start) {
+      if (served == 0) return fail("the channel never started the episode", 1);
+      return fail("the channel went away between episodes", 1);
+    }
+    const tacc::dds::EpisodeControl start = *next_start;
+    next_start.reset();
+    const uint64_t run = start.run_id();
+    const uint32_t episode = start.episode();
+    last_episode = episode;
+    auto scenario = agent::resolve_scenario(*file, start.seed());
+    if (!scenario) return fail(scenario.error().message, 2);
+    const std::string digest =
+        agent::scenario_digest(agent::to_proto(*scenario).SerializeAsString());
+    if (digest != start.scenario_digest().to_string())
+      return fail("scenario mismatch: this file resolves to " + digest + ", the channel runs " +
+                      start.scenario_digest().to_string(),
+                  2);
+    const int frames = static_cast<int>(start.frames());
+
+    agent::AgentNodeOptions options;
+    options.allocation = agent::allocation_options_for(*scenario);
+    options.gate = *gate;
+    if (policy_gate) {
+      drain_weights();
+      const uint64_t want = start.policy_version();
+      if (follower.version() < want && !wait_until(
+                                           [&] {
+                                             drain_weights();
+                                             return follower.version() >= want;
+                                           },
+                                           std::chrono::duration<double>(*timeout)))
+        return g_stop
+                   ? 130
+                   : fail("episode " + std::to_string(episode) + " needs policy weights version " +
+                              std::to_string(want) + ", have " + std::to_string(follower.version()),
+                          1);
+      if (!follower.current())
+        return fail("--gate policy:topic: no policy weights received for episode " +
+                        std::to_string(episode),
+                    1);
+      options.gate.policy = follower.current();
+    }
+    agent::AgentNode node(*scenario, id, start.seed(), options);
+    tacc::dds::Heartbeat ready = hello;
+    ready.run_id(run);
+    ready.state(agent::kHeartbeatReady);
+    ready.episode(episode);
+    ready.policy_version(follower.version());
+    ready.scenario_digest(digest);
+    if ((*hb_w)->write(&ready) != true) return fail("cannot publish heartbeat", 1);
+    if (!quiet)
+      std::fprintf(stderr, "tacc_agent %d: episode %u started (%d frames)\n", id, episode, frames);
+
+    tacc::dds::Downlink down;
+    tacc::dds::Uplink up;
+    int expected = 1;
+    auto last_heard = Clock::now();
+    while (!g_stop && expected <= frames) {
+      poll_control();
+      if (shutdown || next_start) break;
+      if (ctl.command() == agent::kCommandStop && ctl.episode() == episode) break;
+      if (!(*down_r)->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 200'000'000))) {
+        if (Clock::now() - last_heard > silence) return fail("the channel went silent", 1);
         continue;
-      last_heard = Clock::now();
-      const int f = static_cast<int>(down.frame());
-      if (f < expected) continue;  // a duplicate
-      auto deliveries = agent::from_wire(down);
-      while (expected <= f) {
-        // Frames lost on the way (a realtime node far behind) are stepped with no deliveries.
-        static const std::vector<agent::ReceivedMessage> kNone;
-        const bool current = expected == f;
-        agent::NodeFrameOutput out =
-            node.step(expected, current && deliveries ? *deliveries : kNone,
-                      current ? agent::feedback_from_wire(down) : agent::ChannelFeedback{});
-        if (current && !deliveries) ++out.rejected_messages;
-        if (auto st = agent::to_wire(out, run, episode, &up); !st) {
-          std::fprintf(stderr, "tacc_agent %d: frame %d: %s; not transmitting\n", id, expected,
-                       st.message().c_str());
-          out.transmit = false;
-          out.message.clear();
-          (void)agent::to_wire(out, run, episode, &up);
+      }
+      SampleInfo info;
+      while (!g_stop && (*down_r)->take_next_sample(&down, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data || down.run_id() != run || down.node() != id ||
+            down.episode() != episode)
+          continue;
+        last_heard = Clock::now();
+        const int f = static_cast<int>(down.frame());
+        if (f < expected) continue;  // a duplicate
+        auto deliveries = agent::from_wire(down);
+        while (expected <= f) {
+          // Frames lost on the way (a realtime node far behind) are stepped with no deliveries.
+          static const std::vector<agent::ReceivedMessage> kNone;
+          const bool current = expected == f;
+          agent::NodeFrameOutput out =
+              node.step(expected, current && deliveries ? *deliveries : kNone,
+                        current ? agent::feedback_from_wire(down) : agent::ChannelFeedback{});
+          if (current && !deliveries) ++out.rejected_messages;
+          if (auto st = agent::to_wire(out, run, episode, &up); !st) {
+            std::fprintf(stderr, "tacc_agent %d: frame %d: %s; not transmitting\n", id, expected,
+                         st.message().c_str());
+            out.transmit = false;
+            out.message.clear();
+            (void)agent::to_wire(out, run, episode, &up);
+          }
+          if (!(*up_w)->write(&up))
+            std::fprintf(stderr, "tacc_agent %d: frame %d: uplink write failed\n", id, expected);
+          ++expected;
         }
-        if (!(*up_w)->write(&up))
-          std::fprintf(stderr, "tacc_agent %d: frame %d: uplink write failed\n", id, expected);
-        ++expected;
       }
     }
+    ++served;
+    if (experience_w) {
+      // After the channel's stop: a burst of experience while other agents still send their
+      // last uplinks would cost them a repair round.
+      wait_until(
+          [&] {
+            poll_control();
+            return shutdown || next_start ||
+                   (ctl.command() == agent::kCommandStop && ctl.episode() == episode);
+          },
+          std::chrono::duration<double>(*timeout));
+      // Every decision of the episode, then its end: reliable and keep-all, numbered from 1.
+      tacc::dds::Experience x;
+      x.run_id(run);
+      for (const agent::GateDecision& d : node.decisions()) {
+        agent::to_wire(d, id, episode, follower.version(), &x);
+        x.sequence_number(++sequence);
+        if (!experience_w->write(&x))
+          std::fprintf(stderr, "tacc_agent %d: experience sample %llu not written\n", id,
+                       static_cast<unsigned long long>(sequence));
+      }
+      tacc::dds::Experience end;
+      end.node(static_cast<uint16_t>(id));
+      end.run_id(run);
+      end.episode(episode);
+      end.kind(agent::kExperienceEpisodeEnd);
+      end.policy_version(follower.version());
+      end.decisions(static_cast<uint32_t>(node.decisions().size()));
+      end.sequence_number(++sequence);
+      if (!experience_w->write(&end))
+        std::fprintf(stderr, "tacc_agent %d: experience episode end not written\n", id);
+    }
+    if (!quiet)
+      std::fprintf(stderr, "tacc_agent %d: episode %u done after %d frames, %d rounds\n", id,
+                   episode, expected - 1, node.rounds());
   }
-  // Let the last uplinks reach the channel before the participant goes.
+  // Let the last uplinks and experience reach their readers before the participant goes.
   (*up_w)->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-  if (!quiet)
-    std::fprintf(stderr, "tacc_agent %d: done after %d frames, %d rounds\n", id, expected - 1,
-                 node.rounds());
+  if (experience_w) experience_w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
   return g_stop ? 130 : 0;
 }

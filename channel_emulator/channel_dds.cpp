@@ -16,24 +16,23 @@ using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 using Clock = std::chrono::steady_clock;
 
-class DdsHost : public NodeHost {
+}  // namespace
+
+class DdsHost::Impl {
  public:
-  DdsHost(const agent::Scenario& s, std::vector<int> nodes, const DdsHostOptions& o,
-          const std::atomic<bool>* stop)
-      : scenario_(s),
+  Impl(const agent::Scenario& s, std::vector<int> nodes, const DdsHostOptions& o,
+       const std::atomic<bool>* stop)
+      : scenario_(&s),
         ids_(std::move(nodes)),
         options_(o),
         stop_(stop),
         n_(s.num_agents()),
-        live_(s.num_agents(), false) {
-    digest_ = agent::scenario_digest(agent::to_proto(s).SerializeAsString());
-    frames_ = o.frames > 0 ? o.frames : s.episode_frames;
-  }
+        live_(s.num_agents(), false) {}
 
-  ~DdsHost() override {
+  ~Impl() {
     if (!control_) return;
     tacc::dds::EpisodeControl ctl = start_;
-    ctl.command(agent::kCommandStop);
+    ctl.command(agent::kCommandShutdown);
     control_->write(&ctl);
     control_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
   }
@@ -101,23 +100,75 @@ class DdsHost : public NodeHost {
                    "tacc_channel: nodes not connected after %.1f s:%s (they will be marked down)\n",
                    options_.discovery_timeout.count(), absent.c_str());
 
-    start_.run_id(options_.run_id);
-    start_.episode(0);
-    start_.command(agent::kCommandStart);
-    start_.seed(options_.seed);
-    start_.scenario_digest(digest_);
-    start_.frames(static_cast<uint32_t>(frames_));
-    if (!control_->write(&start_)) return Error{"cannot publish the episode start"};
     return {};
   }
 
-  const std::vector<int>& nodes() const override { return ids_; }
+  Status begin_episode(const agent::Scenario& s, uint32_t episode, uint64_t seed,
+                       uint64_t policy_version) {
+    if (s.num_agents() != n_) return Error{"the episode's scenario has another number of agents"};
+    scenario_ = &s;
+    episode_ = episode;
+    frames_ = options_.frames > 0 ? options_.frames : s.episode_frames;
+    const std::string digest = agent::scenario_digest(agent::to_proto(s).SerializeAsString());
+    start_.run_id(options_.run_id);
+    start_.episode(episode);
+    start_.command(agent::kCommandStart);
+    start_.seed(seed);
+    start_.scenario_digest(digest);
+    start_.frames(static_cast<uint32_t>(frames_));
+    start_.policy_version(policy_version);
+    if (!control_->write(&start_)) return Error{"cannot publish the episode start"};
+    // Every live node says when it is set up for this episode (scenario resolved, policy
+    // weights in hand).
+    std::vector<bool> ready(n_, false);
+    const auto end =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    auto all_ready = [&] {
+      for (int id : ids_)
+        if (live_[id] && !ready[id]) return false;
+      return true;
+    };
+    while (!all_ready() && Clock::now() < end && !(stop_ && stop_->load())) {
+      tacc::dds::Heartbeat hb;
+      SampleInfo info;
+      while (heartbeats_->take_next_sample(&hb, &info) == ReturnCode_t::RETCODE_OK)
+        if (info.valid_data && (options_.run_id == 0 || hb.run_id() == options_.run_id) &&
+            hb.node() < n_ && hb.state() == agent::kHeartbeatReady && hb.episode() == episode &&
+            hb.scenario_digest().to_string() == digest)
+          ready[hb.node()] = true;
+      if (!all_ready())
+        heartbeats_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 20'000'000));
+    }
+    std::string absent;
+    for (int id : ids_)
+      if (live_[id] && !ready[id]) {
+        live_[id] = false;
+        absent += " " + std::to_string(id);
+      }
+    if (!absent.empty())
+      std::fprintf(stderr,
+                   "tacc_channel: episode %u: nodes not ready after %.1f s:%s (they will be marked "
+                   "down)\n",
+                   episode, options_.discovery_timeout.count(), absent.c_str());
+    return {};
+  }
 
-  void send(int frame, const std::vector<Downlink>& downlinks) override {
+  void end_episode() {
+    tacc::dds::EpisodeControl ctl = start_;
+    ctl.command(agent::kCommandStop);
+    control_->write(&ctl);
+  }
+
+  bool live(int node) const { return node >= 0 && node < n_ && live_[node]; }
+  agent::DdsParticipant& participant() { return *participant_; }
+
+  const std::vector<int>& nodes() const { return ids_; }
+
+  void send(int frame, const std::vector<Downlink>& downlinks) {
     for (int id : ids_) {
       if (!live_[id]) continue;
       if (auto st = agent::to_wire(downlinks[id].deliveries, downlinks[id].feedback, id, frame,
-                                   options_.run_id, 0, &down_);
+                                   options_.run_id, episode_, &down_);
           !st) {
         std::fprintf(stderr, "tacc_channel: frame %d: downlink of node %d: %s\n", frame, id,
                      st.message().c_str());
@@ -129,7 +180,7 @@ class DdsHost : public NodeHost {
     }
   }
 
-  void collect(int frame, CollectResult& result) override {
+  void collect(int frame, CollectResult& result) {
     const auto deadline = options_.realtime ? deadline_ : Clock::now() + options_.barrier_timeout;
     int waiting = 0;
     for (int id : ids_) waiting += live_[id] && !result.uplinks[id];
@@ -139,8 +190,8 @@ class DdsHost : public NodeHost {
         if (!info.valid_data) continue;
         const int id = up_.node();
         const bool mine = id < n_ && downlinks_[id] != nullptr;
-        if ((options_.run_id != 0 && up_.run_id() != options_.run_id) || up_.episode() != 0 ||
-            !mine) {
+        if ((options_.run_id != 0 && up_.run_id() != options_.run_id) ||
+            up_.episode() != episode_ || !mine) {
           ++result.invalid;  // another run, another episode, or a node this host does not serve
           continue;
         }
@@ -166,7 +217,7 @@ class DdsHost : public NodeHost {
         }
         agent::NodeFrameOutput u = agent::from_wire(up_);
         std::string why;
-        if (!validate_uplink(scenario_, id, frame, u, &why)) {
+        if (!validate_uplink(*scenario_, id, frame, u, &why)) {
           // Dropped, and the genuine uplink of that node is still awaited.
           std::fprintf(stderr, "tacc_channel: frame %d: dropped uplink claiming node %d: %s\n",
                        frame, id, why.c_str());
@@ -187,19 +238,19 @@ class DdsHost : public NodeHost {
     }
   }
 
-  void mark_down(int node) override {
+  void mark_down(int node) {
     if (node < n_) live_[node] = false;
   }
-  void set_deadline(Clock::time_point deadline) override { deadline_ = deadline; }
+  void set_deadline(Clock::time_point deadline) { deadline_ = deadline; }
 
  private:
-  const agent::Scenario& scenario_;
+  const agent::Scenario* scenario_;
   std::vector<int> ids_;
   DdsHostOptions options_;
   const std::atomic<bool>* stop_;
   int n_;
   int frames_ = 0;
-  std::string digest_;
+  uint32_t episode_ = 0;
   std::vector<bool> live_;
   std::unique_ptr<agent::DdsParticipant> participant_;
   DataReader* uplinks_ = nullptr;
@@ -213,12 +264,13 @@ class DdsHost : public NodeHost {
   Clock::time_point deadline_{};
 };
 
-}  // namespace
+DdsHost::DdsHost(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+DdsHost::~DdsHost() = default;
 
-Result<std::unique_ptr<NodeHost>> make_dds_host(const agent::Scenario& s,
-                                                const std::vector<int>& nodes,
-                                                const DdsHostOptions& o,
-                                                const std::atomic<bool>* stop) {
+Result<std::unique_ptr<DdsHost>> DdsHost::connect(const agent::Scenario& s,
+                                                  const std::vector<int>& nodes,
+                                                  const DdsHostOptions& o,
+                                                  const std::atomic<bool>* stop) {
   if (static_cast<int64_t>(s.channel.slots_per_frame) * s.channel.mtu_bits >
       8 * static_cast<int64_t>(agent::kMaxWireMessageBytes))
     return Error{"a frame of this scenario carries more than " +
@@ -229,9 +281,32 @@ Result<std::unique_ptr<NodeHost>> make_dds_host(const agent::Scenario& s,
     return Error{
         "a frame of this scenario has more than 256 slots, more deliveries than the DDS Downlink "
         "holds"};
-  auto host = std::make_unique<DdsHost>(s, nodes, o, stop);
-  if (auto st = host->connect(); !st) return Error{st.message()};
-  return std::unique_ptr<NodeHost>(std::move(host));
+  auto impl = std::make_unique<Impl>(s, nodes, o, stop);
+  if (auto st = impl->connect(); !st) return Error{st.message()};
+  return std::unique_ptr<DdsHost>(new DdsHost(std::move(impl)));
+}
+
+Status DdsHost::begin_episode(const agent::Scenario& s, uint32_t episode, uint64_t seed,
+                              uint64_t policy_version) {
+  return impl_->begin_episode(s, episode, seed, policy_version);
+}
+void DdsHost::end_episode() { impl_->end_episode(); }
+bool DdsHost::live(int node) const { return impl_->live(node); }
+agent::DdsParticipant& DdsHost::participant() { return impl_->participant(); }
+const std::vector<int>& DdsHost::nodes() const { return impl_->nodes(); }
+void DdsHost::send(int frame, const std::vector<Downlink>& d) { impl_->send(frame, d); }
+void DdsHost::collect(int frame, CollectResult& r) { impl_->collect(frame, r); }
+void DdsHost::mark_down(int node) { impl_->mark_down(node); }
+void DdsHost::set_deadline(Clock::time_point t) { impl_->set_deadline(t); }
+
+Result<std::unique_ptr<NodeHost>> make_dds_host(const agent::Scenario& s,
+                                                const std::vector<int>& nodes,
+                                                const DdsHostOptions& o,
+                                                const std::atomic<bool>* stop) {
+  auto host = DdsHost::connect(s, nodes, o, stop);
+  if (!host) return Error{host.error().message};
+  if (auto st = (*host)->begin_episode(s, 0, o.seed); !st) return Error{st.message()};
+  return std::unique_ptr<NodeHost>(std::move(*host));
 }
 
 }  // namespace tacc::channel

@@ -48,6 +48,21 @@ class NodeHost {
   virtual void set_deadline(std::chrono::steady_clock::time_point /*deadline*/) {}
 };
 
+// A NodeHost that forwards to one that lives longer (a DdsHost serving many episodes, each
+// with a frame engine of its own; virtual nodes whose decisions are read after the episode).
+class BorrowedHost : public NodeHost {
+ public:
+  explicit BorrowedHost(NodeHost& host) : host_(host) {}
+  const std::vector<int>& nodes() const override { return host_.nodes(); }
+  void send(int frame, const std::vector<Downlink>& d) override { host_.send(frame, d); }
+  void collect(int frame, CollectResult& r) override { host_.collect(frame, r); }
+  void mark_down(int node) override { host_.mark_down(node); }
+  void set_deadline(std::chrono::steady_clock::time_point t) override { host_.set_deadline(t); }
+
+ private:
+  NodeHost& host_;
+};
+
 // Agents hosted inside the channel process: the paper's virtual nodes.
 class VirtualHost : public NodeHost {
  public:

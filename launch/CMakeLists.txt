@@ -1,3 +1,7 @@
+# Process management shared by the launcher and the trainer's DDS mode.
+add_library(tacc_process_lib STATIC processes.cpp)
+target_include_directories(tacc_process_lib PUBLIC ${PROJECT_SOURCE_DIR})
+
 # The launcher only starts processes.
 add_executable(tacc_launch tacc_launch_main.cpp)
-target_link_libraries(tacc_launch PRIVATE tacc_channel_lib)
+target_link_libraries(tacc_launch PRIVATE tacc_channel_lib tacc_process_lib)

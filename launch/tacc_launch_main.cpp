@@ -31,6 +31,7 @@
 #include "agent/scenario.hpp"
 #include "channel_emulator/emulation.hpp"
 #include "idl/run_summary.pb.h"
+#include "launch/processes.hpp"
 
 namespace {
 
@@ -50,68 +51,6 @@ constexpr const char* kUsage =
 int usage_error(const std::string& what) {
   std::cerr << "tacc_launch: " << what << "\n" << kUsage;
   return 2;
-}
-
-fs::path self_dir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path(".") : exe.parent_path();
-}
-
-// Holds /tmp/tacc-dds-domain-D.lock for the run; the kernel releases it if we die.
-struct DomainLock {
-  int fd = -1;
-  int domain = -1;
-  ~DomainLock() {
-    if (fd >= 0) close(fd);
-  }
-};
-
-bool lock_domain(int d, DomainLock& lock) {
-  const std::string path = "/tmp/tacc-dds-domain-" + std::to_string(d) + ".lock";
-  const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (fd < 0) return false;
-  if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    close(fd);
-    return false;
-  }
-  lock.fd = fd;
-  lock.domain = d;
-  return true;
-}
-
-// Returns the child's pid, or -1 (with the reason printed) if it could not be started.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  if (pid < 0) {
-    std::perror(("tacc_launch: cannot start " + args[0]).c_str());
-    return -1;
-  }
-  if (pid != 0) return pid;
-  // The child dies with the launcher, even if the launcher is SIGKILLed.
-  prctl(PR_SET_PDEATHSIG, SIGTERM);
-  if (getppid() != parent) _exit(1);
-  if (!log.empty()) {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-  }
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  execv(argv[0], argv.data());
-  std::perror(("tacc_launch: exec " + args[0]).c_str());
-  _exit(127);
-}
-
-std::string describe_status(int status) {
-  if (WIFEXITED(status)) return "exited with code " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return "killed by signal " + std::to_string(WTERMSIG(status));
-  return "stopped";
 }
 
 std::set<std::string> shm_entries() {
@@ -207,26 +146,19 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  DomainLock lock;
-  if (*fixed_domain >= 0) {
-    if (!lock_domain(static_cast<int>(*fixed_domain), lock)) {
+  launch::DomainLock lock;
+  if (!lock.acquire(static_cast<int>(*fixed_domain))) {
+    if (*fixed_domain >= 0)
       std::cerr << "tacc_launch: DDS domain " << *fixed_domain << " is in use by another run\n";
-      return 1;
-    }
-  } else {
-    const int start = 1 + static_cast<int>(getpid() % 232);
-    for (int i = 0; i < 232 && lock.fd < 0; ++i) lock_domain(1 + (start - 1 + i) % 232, lock);
-    if (lock.fd < 0) {
+    else
       std::cerr << "tacc_launch: no free DDS domain (1-232)\n";
-      return 1;
-    }
+    return 1;
   }
-  std::random_device rd;
-  const uint64_t run_id = (static_cast<uint64_t>(rd()) << 32 | rd()) | 1;
+  const uint64_t run_id = launch::new_run_id();
 
-  const fs::path bin = self_dir();
+  const fs::path bin = launch::self_dir();
   std::vector<std::string> common{"--scenario", scenario_path,
-                                  "--domain",   std::to_string(lock.domain),
+                                  "--domain",   std::to_string(lock.domain()),
                                   "--run-id",   std::to_string(run_id)};
   if (auto p = flags->get("profile")) {
     common.push_back("--profile");
@@ -259,7 +191,7 @@ int main(int argc, char** argv) {
 
   const auto shm_before = shm_entries();
   std::map<pid_t, std::string> children;
-  const pid_t channel = spawn(channel_args, {});
+  const pid_t channel = launch::spawn(channel_args, {});
   if (channel < 0) return 1;
   children[channel] = "channel";
   int process_nodes = 0;
@@ -267,7 +199,7 @@ int main(int argc, char** argv) {
     if ((*kinds)[a] != agent::NodeKind::kProcess) continue;
     std::vector<std::string> args{(bin / "tacc_agent").string(), "--node", std::to_string(a)};
     args.insert(args.end(), common.begin(), common.end());
-    const pid_t pid = spawn(args, out / "logs" / ("agent_" + std::to_string(a) + ".log"));
+    const pid_t pid = launch::spawn(args, out / "logs" / ("agent_" + std::to_string(a) + ".log"));
     if (pid < 0) {
       std::fprintf(stderr, "tacc_launch: agent %d not started; the channel will mark it down\n", a);
       continue;
@@ -283,7 +215,7 @@ int main(int argc, char** argv) {
     std::fprintf(
         stderr,
         "tacc_launch: run %016llx on DDS domain %d: channel + %d agent processes, %s clock\n",
-        static_cast<unsigned long long>(run_id), lock.domain, process_nodes, clock.c_str());
+        static_cast<unsigned long long>(run_id), lock.domain(), process_nodes, clock.c_str());
 
   int channel_status = -1;
   bool terminating = false;
@@ -302,7 +234,7 @@ int main(int argc, char** argv) {
         channel_status = status;
         if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !g_signal)
           std::fprintf(stderr, "tacc_launch: the channel %s; stopping the agents\n",
-                       describe_status(status).c_str());
+                       launch::describe_status(status).c_str());
         if (!terminating) {  // agents stop on the channel's stop command; give them a moment
           terminating = true;
           term_sent = Clock::now() + std::chrono::seconds(3);
@@ -310,7 +242,7 @@ int main(int argc, char** argv) {
         }
       } else if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !terminating) {
         std::fprintf(stderr, "tacc_launch: %s %s; the run goes on without it\n", name.c_str(),
-                     describe_status(status).c_str());
+                     launch::describe_status(status).c_str());
       }
       continue;
     }

@@ -19,6 +19,7 @@ tacc_test(agent_tests
   agent/json_output_test.cpp
   agent/mlp_test.cpp
   agent/observation_test.cpp
+  agent/policy_follower_test.cpp
   agent/scenario_test.cpp
   agent/scoring_test.cpp
 )
@@ -39,8 +40,9 @@ tacc_test(channel_emulator_tests
 
 # Integration tests start real processes; run them alone with `ctest -L integration`.
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
-  integration/remote_node_test.cpp integration/hostile_uplink_test.cpp)
-target_link_libraries(integration_tests PRIVATE tacc_channel_lib tacc_agent_dds GTest::gtest_main)
+  integration/remote_node_test.cpp integration/hostile_uplink_test.cpp
+  integration/dds_training_test.cpp)
+target_link_libraries(integration_tests PRIVATE tacc_trainer_dds GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TACC_ALLOCATE_BIN="$<TARGET_FILE:tacc_allocate>" TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval)

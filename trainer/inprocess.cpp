@@ -42,49 +42,17 @@ namespace {
 EpisodeOutcome run_private_gate(const idl::Scenario& file, uint64_t episode_seed,
                                 const agent::GateOptions& gate, int episode_index,
                                 RewardKind reward_kind) {
-  EpisodeOutcome out;
   auto resolved = agent::resolve_scenario(file, episode_seed);
-  if (!resolved) return out;
+  if (!resolved) return {};
   const agent::Scenario& s = *resolved;
   std::vector<int> ids(s.num_agents());
   for (int a = 0; a < s.num_agents(); ++a) ids[a] = a;
-  auto host = std::make_unique<channel::VirtualHost>(s, ids, episode_seed, gate);
-  const channel::VirtualHost* nodes = host.get();
+  channel::VirtualHost nodes(s, ids, episode_seed, gate);
   std::vector<std::unique_ptr<channel::NodeHost>> hosts;
-  hosts.push_back(std::move(host));
-  channel::EngineOptions eo;
-  eo.seed = episode_seed;
-  channel::FrameEngine engine(s, eo, std::move(hosts));
-  channel::GroundTruth truth(s.num_agents(), s.num_tasks());
-  channel::ConvergenceTracker tracker(engine.frames());
-  std::vector<std::vector<int>> bundles(s.num_agents());
-  out.reward.push_back(0.0);
-  double last_ratio = 0.0;
-  while (!engine.done()) {
-    const idl::FrameRecord rec = engine.step();
-    for (const auto& u : rec.uplinks())
-      bundles[u.node()].assign(u.bundle().begin(), u.bundle().end());
-    int64_t bytes = 0;
-    for (const auto& g : rec.grants()) bytes += g.bytes();
-    const channel::FrameTruth t = truth.update(bundles);
-    tracker.record(static_cast<int>(rec.frame()), t.conflicted_tasks, bytes);
-    const double r = reward_kind == RewardKind::kEq3 ? t.reward : -t.summed_conflicts;
-    out.reward.push_back(r);
-    out.mean_reward += r;
-    last_ratio = t.conflict_ratio;
-  }
-  out.frames = engine.frames();
-  out.converged = tracker.converged();
-  out.convergence_frame = tracker.convergence_step();
-  out.conflict_ratio = last_ratio;
-  out.bytes_per_frame = tracker.overhead_bytes_per_step();
-  {
-    std::vector<agent::Bundle> final_bundles(s.num_agents());
-    for (size_t i = 0; i < ids.size(); ++i) final_bundles[i] = nodes->node(i).agent().bundle();
-    out.total_reward = channel::evaluate_allocation(s, final_bundles).total_reward;
-  }
+  hosts.push_back(std::make_unique<channel::BorrowedHost>(nodes));
+  EpisodeOutcome out = run_environment(s, episode_seed, std::move(hosts), reward_kind);
   for (size_t i = 0; i < ids.size(); ++i)
-    for (const agent::GateDecision& g : nodes->node(i).decisions()) {
+    for (const agent::GateDecision& g : nodes.node(i).decisions()) {
       Decision d;
       d.episode = episode_index;
       d.agent = static_cast<int>(i);
@@ -99,5 +67,47 @@ EpisodeOutcome run_private_gate(const idl::Scenario& file, uint64_t episode_seed
 }
 
 }  // namespace
+
+EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
+                               std::vector<std::unique_ptr<channel::NodeHost>> hosts,
+                               RewardKind reward_kind) {
+  EpisodeOutcome out;
+  channel::EngineOptions eo;
+  eo.seed = episode_seed;
+  channel::FrameEngine engine(s, eo, std::move(hosts));
+  channel::GroundTruth truth(s.num_agents(), s.num_tasks());
+  channel::ConvergenceTracker tracker(engine.frames());
+  std::vector<std::vector<int>> bundles(s.num_agents());
+  std::vector<agent::Bundle> final_bundles(s.num_agents());
+  out.reward.push_back(0.0);
+  double last_ratio = 0.0;
+  while (!engine.done()) {
+    const idl::FrameRecord rec = engine.step();
+    for (const auto& u : rec.uplinks()) {
+      bundles[u.node()].assign(u.bundle().begin(), u.bundle().end());
+      final_bundles[u.node()].tasks = bundles[u.node()];
+      final_bundles[u.node()].path.assign(u.path().begin(), u.path().end());
+    }
+    int64_t bytes = 0;
+    for (const auto& g : rec.grants()) bytes += g.bytes();
+    const channel::FrameTruth t = truth.update(bundles);
+    tracker.record(static_cast<int>(rec.frame()), t.conflicted_tasks, bytes);
+    const double r = reward_kind == RewardKind::kEq3 ? t.reward : -t.summed_conflicts;
+    out.reward.push_back(r);
+    out.mean_reward += r;
+    last_ratio = t.conflict_ratio;
+  }
+  out.frames = engine.frames();
+  out.converged = tracker.converged();
+  out.convergence_frame = tracker.convergence_step();
+  out.conflict_ratio = last_ratio;
+  out.bytes_per_frame = tracker.overhead_bytes_per_step();
+  out.total_reward = channel::evaluate_allocation(s, final_bundles).total_reward;
+  return out;
+}
+
+uint64_t training_episode_seed(uint64_t seed, int iteration, int e) {
+  return 1'000'000 + seed * 100'000 + static_cast<uint64_t>(iteration) * 64 + e;
+}
 
 }  // namespace tacc::trainer

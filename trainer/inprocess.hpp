@@ -8,6 +8,7 @@
 #include "agent/agent_node.hpp"
 #include "agent/gate_policy.hpp"
 #include "agent/scenario.hpp"
+#include "channel_emulator/node_host.hpp"
 #include "trainer/experience.hpp"
 
 namespace tacc::trainer {
@@ -40,5 +41,17 @@ EpisodeOutcome run_gated_episode(const idl::Scenario& scenario, uint64_t episode
 EpisodeOutcome run_episode(const idl::Scenario& scenario, uint64_t episode_seed,
                            const agent::GatePolicy& policy, bool greedy, int episode_index = 0,
                            RewardKind reward = RewardKind::kEq3);
+
+// The environment's side of an episode, whoever hosts the nodes (virtual nodes in this process,
+// or tacc_agent processes over DDS): the frame engine to the end of `scenario` (resolved with
+// `episode_seed`), the shared reward of every frame and the episode's metrics; `decisions` is
+// left empty (the hosts own them).
+EpisodeOutcome run_environment(const agent::Scenario& scenario, uint64_t episode_seed,
+                               std::vector<std::unique_ptr<channel::NodeHost>> hosts,
+                               RewardKind reward);
+
+// The training episode's seed: iteration `iteration`, episode `e` of the run seeded `seed`
+// (disjoint from the evaluation seeds, which are small).
+uint64_t training_episode_seed(uint64_t seed, int iteration, int e);
 
 }  // namespace tacc::trainer

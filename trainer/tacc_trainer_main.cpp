@@ -2,9 +2,13 @@
 //   tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] [--seed S]
 //                [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E]
 //                [--threads T] [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]
+//                [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]
+// inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
+// (trainer/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
+// DDS, episodes one after another; the same seeds give the same experience as inprocess.
 // Writes DIR/training.csv (one row per iteration), DIR/policy.pb and DIR/checkpoint.pb (every K
-// iterations, at the end and on Ctrl-C). Exit codes: 0 done, 2 bad input, 1 failure, 130
-// interrupted (after checkpointing).
+// iterations, at the end and on Ctrl-C), and in dds mode DIR/logs/agent_N.log. Exit codes:
+// 0 done, 2 bad input, 1 failure, 130 interrupted (after checkpointing).
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -16,6 +20,7 @@
 
 #include "agent/cli_flags.hpp"
 #include "agent/scenario.hpp"
+#include "trainer/dds_actors.hpp"
 #include "trainer/inprocess.hpp"
 #include "trainer/mocpo.hpp"
 
@@ -27,12 +32,14 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
 int usage_error(const std::string& what) {
-  std::cerr << "tacc_trainer: " << what
-            << "\nusage: tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] "
-               "[--iterations N] [--seed S]\n"
-               "         [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration "
-               "E] [--threads T]\n"
-               "         [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]\n";
+  std::cerr
+      << "tacc_trainer: " << what
+      << "\nusage: tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] "
+         "[--iterations N] [--seed S]\n"
+         "         [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration "
+         "E] [--threads T]\n"
+         "         [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]\n"
+         "         [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]\n";
   return 2;
 }
 
@@ -78,20 +85,16 @@ Status save_checkpoint(const fs::path& dir, const trainer::Mocpo& m, int iterati
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto flags = Flags::parse(
-      argc, argv,
-      {"scenario", "out", "mode", "iterations", "seed", "aggregation", "episodes-per-iteration",
-       "threads", "cost-limit-bytes", "checkpoint-every", "reward"},
-      {"resume", "unconstrained", "quiet"});
+  auto flags = Flags::parse(argc, argv,
+                            {"scenario", "out", "mode", "iterations", "seed", "aggregation",
+                             "episodes-per-iteration", "threads", "cost-limit-bytes",
+                             "checkpoint-every", "reward", "profile", "domain", "dds-timeout-s"},
+                            {"resume", "unconstrained", "quiet"});
   if (!flags) return usage_error(flags.error().message);
   if (!flags->has("scenario") || !flags->has("out"))
     return usage_error("--scenario and --out are required");
   const std::string mode = flags->get_or("mode", "inprocess");
-  if (mode == "dds")
-    return usage_error(
-        "--mode dds: the DDS actor-learner deployment is not implemented yet; use --mode "
-        "inprocess");
-  if (mode != "inprocess")
+  if (mode != "inprocess" && mode != "dds")
     return usage_error("--mode: must be inprocess or dds, got '" + mode + "'");
   auto iterations = flags->get_int("iterations", 100, 1, 1'000'000);
   auto seed = flags->get_uint64("seed", 1);
@@ -99,7 +102,14 @@ int main(int argc, char** argv) {
   auto threads = flags->get_int("threads", 2, 1, 256);
   auto every = flags->get_int("checkpoint-every", 10, 1, 1'000'000);
   auto limit_bytes = flags->get_double("cost-limit-bytes", -1, -1, 1e9);
-  if (auto e = first_error(iterations, seed, episodes, threads, every, limit_bytes)) return usage_error(*e);
+  auto domain = flags->get_int("domain", -1, -1, 232);
+  auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
+  if (auto e =
+          first_error(iterations, seed, episodes, threads, every, limit_bytes, domain, dds_timeout))
+    return usage_error(*e);
+  const bool dds = mode == "dds";
+  if (!dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s")))
+    return usage_error("--profile, --domain and --dds-timeout-s are for --mode dds");
   const std::string reward_name = flags->get_or("reward", "eq3");
   if (reward_name != "eq3" && reward_name != "conflicts")
     return usage_error("--reward: must be eq3 or conflicts, got '" + reward_name + "'");
@@ -187,26 +197,65 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::unique_ptr<trainer::DdsActorLearner> actors;
+  if (dds) {
+    trainer::DdsActorOptions ao;
+    ao.scenario_path = *flags->get("scenario");
+    ao.log_dir = out / "logs";
+    ao.profile = flags->get_or("profile", "");
+    ao.domain = static_cast<int>(*domain);
+    ao.timeout_s = *dds_timeout;
+    auto started = trainer::DdsActorLearner::start(*file, *seed, ao, &g_stop);
+    if (!started) {
+      std::cerr << "tacc_trainer: --mode dds: " << started.error().message << "\n";
+      return g_stop ? 130 : 1;
+    }
+    actors = std::move(*started);
+    std::fprintf(stderr, "tacc_trainer: %d agent processes on DDS domain %d (logs in %s)\n",
+                 actors->num_agents(), actors->domain(), (out / "logs").c_str());
+  }
   const bool fresh = start == 0 || !fs::exists(out / "training.csv");
   std::ofstream csv(out / "training.csv", fresh ? std::ios::trunc : std::ios::app);
   if (fresh)
     csv << "iteration,episodes,samples,episode_reward,conflict_ratio,bytes_per_frame,convergence_"
            "frame,converged_share,"
-           "lambda,mean_cost_kb,approx_kl,entropy,transmit_share,wall_s\n";
+           "lambda,mean_cost_kb,approx_kl,entropy,transmit_share,wall_s,decisions_per_s,"
+           "experience_gaps,experience_missing,experience_invalid\n";
   const auto t0 = std::chrono::steady_clock::now();
   int it = start;
   for (; it < start + *iterations && !g_stop; ++it) {
+    const auto collect_start = std::chrono::steady_clock::now();
     std::vector<trainer::EpisodeOutcome> eps(*episodes);
-    std::vector<std::thread> pool;
-    std::atomic<int> next{0};
-    for (int t = 0; t < *threads; ++t)
-      pool.emplace_back([&] {
-        for (int e; (e = next++) < *episodes;)
-          eps[e] = trainer::run_episode(
-              *file, 1'000'000 + *seed * 100'000 + static_cast<uint64_t>(it) * 64 + e, m.policy(),
-              false, e, reward_kind);
-      });
-    for (auto& t : pool) t.join();
+    if (dds) {
+      std::string failure;
+      if (auto st = actors->publish_policy(m.policy(), static_cast<uint64_t>(it) + 1); !st)
+        failure = st.message();
+      for (int e = 0; e < *episodes && failure.empty() && !g_stop; ++e) {
+        auto ep = actors->run_episode(trainer::training_episode_seed(*seed, it, e), e, reward_kind);
+        if (!ep)
+          failure = ep.error().message;
+        else
+          eps[e] = std::move(*ep);
+      }
+      if (g_stop) break;
+      if (!failure.empty()) {
+        std::cerr << "tacc_trainer: iteration " << it + 1 << ": " << failure << "\n";
+        (void)save_checkpoint(out, m, it, *seed, agg, cost_limit_kb);
+        return 1;
+      }
+    } else {
+      std::vector<std::thread> pool;
+      std::atomic<int> next{0};
+      for (int t = 0; t < *threads; ++t)
+        pool.emplace_back([&] {
+          for (int e; (e = next++) < *episodes;)
+            eps[e] = trainer::run_episode(*file, trainer::training_episode_seed(*seed, it, e),
+                                          m.policy(), false, e, reward_kind);
+        });
+      for (auto& t : pool) t.join();
+    }
+    const double collect_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - collect_start).count();
     std::vector<trainer::Sample> samples;
     double reward = 0, ratio = 0, bytes = 0, conv = 0, converged = 0, sent = 0, decisions = 0;
     for (auto& ep : eps) {
@@ -227,23 +276,31 @@ int main(int argc, char** argv) {
     const trainer::UpdateStats st = m.update(std::move(samples));
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    char row[512];
-    std::snprintf(row, sizeof row,
-                  "%d,%lld,%d,%.6f,%.6f,%.2f,%.2f,%.3f,%.6f,%.6f,%.6f,%.6f,%.4f,%.2f\n", it + 1,
-                  static_cast<long long>(*episodes), st.samples, reward, ratio, bytes, conv,
-                  converged, st.lambda, st.mean_cost, st.approx_kl, st.entropy,
-                  decisions ? sent / decisions : 0.0, wall);
+    const trainer::ExperienceCounters xc =
+        actors ? actors->counters() : trainer::ExperienceCounters{};
+    char row[640];
+    std::snprintf(
+        row, sizeof row,
+        "%d,%lld,%d,%.6f,%.6f,%.2f,%.2f,%.3f,%.6f,%.6f,%.6f,%.6f,%.4f,%.2f,%.0f,%lld,%lld,%lld\n",
+        it + 1, static_cast<long long>(*episodes), st.samples, reward, ratio, bytes, conv,
+        converged, st.lambda, st.mean_cost, st.approx_kl, st.entropy,
+        decisions ? sent / decisions : 0.0, wall, collect_s > 0 ? decisions / collect_s : 0.0,
+        static_cast<long long>(xc.gaps), static_cast<long long>(xc.missing),
+        static_cast<long long>(xc.invalid));
     csv << row;
     csv.flush();
     const double per_it = wall / (it + 1 - start);
     if (!flags->has("quiet"))
-      std::fprintf(stderr,
-                   "iter %d/%d  samples %d  reward %.3f  conflicts %.3f  bytes/frame %.0f  t* %.0f "
-                   " lambda %.3f  "
-                   "transmit %.2f  %.0f s left\n",
-                   it + 1, start + static_cast<int>(*iterations), st.samples, reward, ratio, bytes,
-                   conv, st.lambda, decisions ? sent / decisions : 0.0,
-                   per_it * (start + *iterations - it - 1));
+      std::fprintf(
+          stderr,
+          "iter %d/%d  samples %d  reward %.3f  conflicts %.3f  bytes/frame %.0f  t* %.0f "
+          " lambda %.3f  "
+          "transmit %.2f  %.0f decisions/s%s  %.0f s left\n",
+          it + 1, start + static_cast<int>(*iterations), st.samples, reward, ratio, bytes, conv,
+          st.lambda, decisions ? sent / decisions : 0.0,
+          collect_s > 0 ? decisions / collect_s : 0.0,
+          actors ? ("  experience gaps " + std::to_string(xc.gaps + xc.missing)).c_str() : "",
+          per_it * (start + *iterations - it - 1));
     if ((it + 1) % *every == 0)
       if (auto s = save_checkpoint(out, m, it + 1, *seed, agg, cost_limit_kb); !s) {
         std::cerr << "tacc_trainer: " << s.message() << "\n";
@@ -256,5 +313,14 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "tacc_trainer: %d iterations; policy in %s\n", it,
                (out / "policy.pb").c_str());
+  if (actors) {
+    const auto& xc = actors->counters();
+    std::fprintf(stderr,
+                 "tacc_trainer: experience over DDS: %lld decisions in %lld episodes; %lld gaps, "
+                 "%lld missing, %lld repeats, %lld invalid\n",
+                 static_cast<long long>(xc.decisions), static_cast<long long>(xc.episodes),
+                 static_cast<long long>(xc.gaps), static_cast<long long>(xc.missing),
+                 static_cast<long long>(xc.repeats), static_cast<long long>(xc.invalid));
+  }
   return g_stop ? 130 : 0;
 }

@@ -4,7 +4,7 @@
   Every participant the project starts in tests, CI, benchmarks and by default uses
   "tacc_participant" from this file: UDPv4 restricted to 127.0.0.1, builtin transports off, so
   nothing (discovery multicast included) leaves the loopback interface.
-  Multi-host runs pass another file with --profile that defines "tacc_participant" for their
+  Multi-host runs pass another file with the profile flag that defines "tacc_participant" for their
   network (see launch/dds/remote_example.xml). Endpoint QoS lives in tacc_qos.xml, always loaded.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   Endpoint QoS of the TACC emulator, loaded by every process whatever participant profile it
-  uses (tacc_profiles.xml by default, or the file given with --profile).
+  uses (tacc_profiles.xml by default, or the file given with the profile flag).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -24,6 +24,12 @@
              that a killed process never removes; the frame topics go over UDP loopback only. -->
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- A lost sample is repaired at the writer's next heartbeat: Fast DDS's default period of
+           3 s would stall the frame barrier (measured: the last uplink of an episode lost
+           under a burst of experience samples held the trainer 3 s). -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="tacc_frame_reader">
@@ -77,6 +83,75 @@
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+    </data_reader>
+    <!-- Policy weights: the latest version for every reader, also one that joins late. -->
+    <data_writer profile_name="tacc_weights_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="tacc_weights_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- Experience: nothing may be lost or overwritten. KEEP_ALL on both ends: a writer whose
+         reader falls behind blocks (up to max_blocking_time) instead of dropping; the per-node
+         sequence numbers let the trainer count anything that still goes missing. A writer
+         carries one node (one instance); the reader's limits must hold max_instances times
+         max_samples_per_instance. -->
+    <data_writer profile_name="tacc_experience_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>100000</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>100000</max_samples_per_instance>
+          <allocated_samples>256</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec></max_blocking_time></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <!-- A lost sample is repaired at the writer's next heartbeat: Fast DDS's default period of
+           3 s would stall the frame barrier (measured: the last uplink of an episode lost
+           under a burst of experience samples held the trainer 3 s). -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      </times>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="tacc_experience_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>102400000</max_samples>
+          <max_instances>1024</max_instances>
+          <max_samples_per_instance>100000</max_samples_per_instance>
+          <allocated_samples>1024</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
   </profiles>
 </dds>

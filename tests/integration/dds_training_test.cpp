@@ -1,0 +1,179 @@
+// The trainer's actor-learner deployment over DDS, with real tacc_agent processes on loopback.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "agent/scenario.hpp"
+#include "process_util.hpp"
+#include "trainer/dds_actors.hpp"
+#include "trainer/inprocess.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using tacc::testing::read_file;
+using tacc::testing::run_command;
+
+const std::string kBin = TACC_BIN_DIR;
+const std::string kSar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+
+// tacc_agent processes still running on DDS domain `d` (each run holds a domain of its own).
+int agents_on_domain(int d) {
+  auto p = run_command("pgrep -c -f -- '[t]acc_agent .*--domain " + std::to_string(d) +
+                       " --run-id' || true");
+  return std::atoi(p.output.c_str());
+}
+
+// The domain tacc_trainer reported ("... agent processes on DDS domain D ...").
+int domain_in(const std::string& output) {
+  const auto at = output.find("on DDS domain ");
+  return at == std::string::npos ? -1 : std::atoi(output.c_str() + at + 14);
+}
+
+class DdsTraining : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() / ("tacc_dds_training_test_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    shm_before_ = tacc::testing::dds_shm_entries();
+  }
+  void TearDown() override {
+    fs::remove_all(root_);
+    for (const auto& e : tacc::testing::dds_shm_entries())
+      EXPECT_TRUE(shm_before_.count(e)) << "/dev/shm/" << e << " left";
+  }
+  fs::path root_;
+  std::set<std::string> shm_before_;
+};
+
+void expect_same_experience(const tacc::trainer::EpisodeOutcome& dds,
+                            const tacc::trainer::EpisodeOutcome& local) {
+  ASSERT_EQ(dds.decisions.size(), local.decisions.size());
+  ASSERT_FALSE(local.decisions.empty());
+  for (size_t i = 0; i < local.decisions.size(); ++i) {
+    const auto& a = dds.decisions[i];
+    const auto& b = local.decisions[i];
+    ASSERT_EQ(a.agent, b.agent) << i;
+    ASSERT_EQ(a.frame, b.frame) << i;
+    ASSERT_EQ(a.episode, b.episode) << i;
+    ASSERT_EQ(a.action, b.action) << i;
+    ASSERT_EQ(a.log_prob, b.log_prob) << i;  // exact: the same computation on the same inputs
+    ASSERT_EQ(a.cost, b.cost) << i;
+    for (int k = 0; k < tacc::agent::kObservationSize; ++k)
+      ASSERT_EQ(a.observation(k), b.observation(k)) << i << " feature " << k;
+  }
+  EXPECT_EQ(dds.reward, local.reward);
+  EXPECT_EQ(dds.convergence_frame, local.convergence_frame);
+  EXPECT_EQ(dds.bytes_per_frame, local.bytes_per_frame);
+  EXPECT_EQ(dds.total_reward, local.total_reward);
+}
+
+TEST_F(DdsTraining, ExperienceOverDdsEqualsInProcessForTheSameSeedAndPolicy) {
+  auto file = tacc::agent::load_scenario_file(kSar);
+  ASSERT_TRUE(file) << file.error().message;
+  tacc::trainer::DdsActorOptions o;
+  o.scenario_path = kSar;
+  o.log_dir = root_ / "logs";
+  o.timeout_s = 30;
+  auto actors = tacc::trainer::DdsActorLearner::start(*file, 1, o);
+  ASSERT_TRUE(actors) << actors.error().message;
+  const auto p1 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 11);
+  const auto p2 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 12);
+  using tacc::trainer::RewardKind;
+  ASSERT_TRUE((*actors)->publish_policy(p1, 1));
+  EXPECT_FALSE((*actors)->publish_policy(p1, 1));  // versions only go up
+  int64_t decisions = 0;
+  for (int e = 0; e < 2; ++e) {
+    const uint64_t seed = 5001 + e;
+    auto dds = (*actors)->run_episode(seed, e, RewardKind::kConflicts);
+    ASSERT_TRUE(dds) << dds.error().message;
+    const auto local =
+        tacc::trainer::run_episode(*file, seed, p1, false, e, RewardKind::kConflicts);
+    expect_same_experience(*dds, local);
+    decisions += static_cast<int64_t>(local.decisions.size());
+  }
+  // The agents swap to the new weights between episodes.
+  ASSERT_TRUE((*actors)->publish_policy(p2, 2));
+  auto dds = (*actors)->run_episode(5003, 0, RewardKind::kEq3);
+  ASSERT_TRUE(dds) << dds.error().message;
+  const auto local = tacc::trainer::run_episode(*file, 5003, p2, false, 0, RewardKind::kEq3);
+  expect_same_experience(*dds, local);
+  const auto under_p1 = tacc::trainer::run_episode(*file, 5003, p1, false, 0, RewardKind::kEq3);
+  bool differs = under_p1.decisions.size() != local.decisions.size();
+  for (size_t i = 0; !differs && i < local.decisions.size(); ++i)
+    differs = under_p1.decisions[i].log_prob != local.decisions[i].log_prob;
+  EXPECT_TRUE(differs) << "the two policies should not act alike";
+  decisions += static_cast<int64_t>(local.decisions.size());
+
+  const auto& c = (*actors)->counters();
+  EXPECT_EQ(c.decisions, decisions);
+  EXPECT_EQ(c.episodes, 3);
+  EXPECT_EQ(c.gaps, 0);
+  EXPECT_EQ(c.missing, 0);
+  EXPECT_EQ(c.repeats, 0);
+  EXPECT_EQ(c.invalid, 0);
+  const int domain = (*actors)->domain();
+  EXPECT_EQ(agents_on_domain(domain), 10);
+  actors->reset();  // shuts the agents down
+  EXPECT_EQ(agents_on_domain(domain), 0);
+}
+
+TEST_F(DdsTraining, TrainerDdsModeWritesItsCurveAndReportsNoGaps) {
+  const fs::path dir = root_ / "run";
+  auto r = run_command(kBin + "/tacc_trainer --mode dds --scenario " + kSar +
+                       " --iterations 2 --episodes-per-iteration 2 --reward conflicts --out " +
+                       dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("0 gaps, 0 missing, 0 repeats, 0 invalid"), std::string::npos)
+      << r.output;
+  std::stringstream csv(read_file(dir / "training.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_NE(header.find("experience_gaps,experience_missing,experience_invalid"),
+            std::string::npos);
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    EXPECT_EQ(line.substr(line.size() - 6), ",0,0,0") << line;
+  }
+  EXPECT_EQ(rows, 2);
+  EXPECT_TRUE(fs::exists(dir / "policy.pb"));
+  EXPECT_TRUE(fs::exists(dir / "logs" / "agent_9.log"));
+  ASSERT_GT(domain_in(r.output), 0) << r.output;
+  EXPECT_EQ(agents_on_domain(domain_in(r.output)), 0);
+}
+
+TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
+  const fs::path dir = root_ / "killed";
+  const fs::path log = root_ / "killed.log";
+  std::thread killer([&] {
+    // Kill agent 4 once the run is under way (its first iteration is written).
+    for (int i = 0; i < 600; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const int d = domain_in(read_file(log));
+      if (d > 0 && fs::exists(dir / "training.csv")) {
+        run_command("pkill -9 -f -- '[t]acc_agent --node 4 .*--domain " + std::to_string(d) +
+                    " --run-id'");
+        return;
+      }
+    }
+  });
+  auto r = run_command("( " + kBin + "/tacc_trainer --mode dds --scenario " + kSar +
+                       " --iterations 200 --episodes-per-iteration 2 --dds-timeout-s 5 --out " +
+                       dir.string() + " ) > " + log.string() + " 2>&1; c=$?; cat " + log.string() +
+                       "; exit $c");
+  killer.join();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("agent 4"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.pb"));
+  ASSERT_GT(domain_in(r.output), 0) << r.output;
+  EXPECT_EQ(agents_on_domain(domain_in(r.output)), 0);
+}
+
+}  // namespace
