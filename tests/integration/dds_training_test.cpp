@@ -1,7 +1,11 @@
 // The trainer's actor-learner deployment over DDS, with real tacc_agent processes on loopback.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -174,6 +178,39 @@ TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
   EXPECT_TRUE(fs::exists(dir / "checkpoint.pb"));
   ASSERT_GT(domain_in(r.output), 0) << r.output;
   EXPECT_EQ(agents_on_domain(domain_in(r.output)), 0);
+}
+
+TEST_F(DdsTraining, CtrlCCheckpointsAndShutsTheAgentsDown) {
+  const fs::path dir = root_ / "interrupted";
+  const fs::path log = root_ / "interrupted.log";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    const std::string exe = kBin + "/tacc_trainer";
+    execl(exe.c_str(), exe.c_str(), "--mode", "dds", "--scenario", kSar.c_str(), "--iterations",
+          "1000", "--episodes-per-iteration", "1", "--out", dir.c_str(), nullptr);
+    _exit(127);
+  }
+  // Interrupt once two iterations are written.
+  int rows = 0;
+  for (int i = 0; i < 600 && rows < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const std::string csv = read_file(dir / "training.csv");
+    rows = static_cast<int>(std::count(csv.begin(), csv.end(), '\n'));
+  }
+  ASSERT_GE(rows, 3) << read_file(log);
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  const std::string output = read_file(log);
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << output;
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.pb")) << output;
+  ASSERT_GT(domain_in(output), 0) << output;
+  EXPECT_EQ(agents_on_domain(domain_in(output)), 0);
 }
 
 }  // namespace
