@@ -24,6 +24,7 @@ tacc_test(agent_tests
   agent/scoring_test.cpp
 )
 tacc_test(trainer_tests
+  trainer/baselines_test.cpp
   trainer/experience_test.cpp
   trainer/inprocess_test.cpp
   trainer/mocpo_test.cpp

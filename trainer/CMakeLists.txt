@@ -1,5 +1,5 @@
 # The trainer: experience aggregation (splice, pad, discard), the in-process environments, MOCPO.
-add_library(tacc_trainer_lib STATIC experience.cpp inprocess.cpp mocpo.cpp)
+add_library(tacc_trainer_lib STATIC baselines.cpp experience.cpp inprocess.cpp mocpo.cpp)
 target_link_libraries(tacc_trainer_lib PUBLIC tacc_channel_lib)
 
 # The actor-learner deployment over DDS: agent processes, experience and weights topics.

@@ -85,14 +85,15 @@ std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& traject
     for (size_t i = 0; i < n; ++i) {
       const Decision& d = steps[i]->decision;
       out.push_back({d.observation, d.action, d.log_prob, d.cost / o_.cost_scale, adv[i], cadv[i],
-                     adv[i] + d.value, cadv[i] + d.cost_value});
+                     adv[i] + d.value, cadv[i] + d.cost_value, d.agent,
+                     static_cast<int64_t>(d.episode) * 100'000'000 + d.frame});
     }
   }
   return out;
 }
 
 double Mocpo::update_lambda(double mean_cost) {
-  if (!o_.constrained) return lambda_ = 0.0;
+  if (!o_.constrained || o_.algorithm != Algorithm::kMocpo) return lambda_ = 0.0;
   // Projected dual ascent (eq. 18): grad d(lambda) = c_sup - J_c; lambda <- (lambda - lr grad)^+.
   lambda_ = std::max(0.0, lambda_ - o_.lambda_lr * (o_.cost_limit - mean_cost));
   return lambda_;
@@ -117,9 +118,22 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
     for (auto& s : samples) sq += (get(s) - mean) * (get(s) - mean);
     const double sd = std::sqrt(sq / samples.size()) + 1e-8;
     for (auto& s : samples) get(s) = (get(s) - mean) / sd;
+    return sd;
   };
   normalise([](Sample& s) -> double& { return s.advantage; });
-  normalise([](Sample& s) -> double& { return s.cost_advantage; });
+  const double cost_sd = normalise([](Sample& s) -> double& { return s.cost_advantage; });
+
+  // A baseline's actor step first; the critic and penalty regressions below are shared.
+  const bool mocpo_actor = o_.algorithm == Algorithm::kMocpo;
+  switch (o_.algorithm) {
+    case Algorithm::kMocpo: break;
+    case Algorithm::kA2po: a2po_update(policy_, actor_opt_, samples, o_.baseline, rng_, &st); break;
+    case Algorithm::kHatrpo: hatrpo_update(policy_, samples, o_.baseline, rng_, &st); break;
+    case Algorithm::kMacpo:
+      // The constraint's value in the units of the normalised cost surrogate.
+      macpo_update(policy_, samples, o_.baseline, (jc - o_.cost_limit) / cost_sd, rng_, &st);
+      break;
+  }
 
   std::vector<size_t> order(samples.size());
   std::iota(order.begin(), order.end(), 0);
@@ -139,28 +153,31 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
       for (size_t b = start; b < end; ++b) {
         const Sample& s = samples[order[b]];
         const Eigen::VectorXd x = policy_.normalize(s.observation);
-        const double z = policy_.actor().forward(x, wa);
-        const double p = sigmoid(z);
-        const double logp = s.action ? log_sigmoid(z) : log_sigmoid(-z);
-        const double ratio = std::exp(logp - s.log_prob);
-        const double dlogp_dz = (s.action ? 1.0 : 0.0) - p;
-        // Clipped surrogate: gradient flows only where the unclipped term is the minimum.
-        const double unclipped = ratio * s.advantage;
-        const double clipped = std::clamp(ratio, 1 - o_.clip, 1 + o_.clip) * s.advantage;
-        // The Lagrangian is divided by (1 + lambda) so that its scale stays that of one
-        // normalised advantage whatever lambda is (as PPO-Lagrangian implementations do).
-        const double scale = 1.0 / (1.0 + lambda_);
-        double dloss_dz = 0.0;
-        if (unclipped <= clipped) dloss_dz -= scale * s.advantage * ratio * dlogp_dz;
-        dloss_dz += scale * lambda_ * s.cost_advantage * ratio * dlogp_dz;  // + lambda E[w A_c]
-        // Entropy of the Bernoulli: H = -p log p - (1-p) log(1-p); dH/dz = -z p (1-p).
-        dloss_dz -= o_.entropy_coef * (-z * p * (1 - p));
-        policy_.actor().backward(wa, dloss_dz * inv, ga);
-        st.actor_loss +=
-            scale * (-std::min(unclipped, clipped) + lambda_ * ratio * s.cost_advantage) * inv;
-        kl_sum += s.log_prob - logp;
-        ent_sum += -(p * std::log(std::max(p, 1e-12)) + (1 - p) * std::log(std::max(1 - p, 1e-12)));
-        ++kl_n;
+        if (mocpo_actor) {
+          const double z = policy_.actor().forward(x, wa);
+          const double p = sigmoid(z);
+          const double logp = s.action ? log_sigmoid(z) : log_sigmoid(-z);
+          const double ratio = std::exp(logp - s.log_prob);
+          const double dlogp_dz = (s.action ? 1.0 : 0.0) - p;
+          // Clipped surrogate: gradient flows only where the unclipped term is the minimum.
+          const double unclipped = ratio * s.advantage;
+          const double clipped = std::clamp(ratio, 1 - o_.clip, 1 + o_.clip) * s.advantage;
+          // The Lagrangian is divided by (1 + lambda) so that its scale stays that of one
+          // normalised advantage whatever lambda is (as PPO-Lagrangian implementations do).
+          const double scale = 1.0 / (1.0 + lambda_);
+          double dloss_dz = 0.0;
+          if (unclipped <= clipped) dloss_dz -= scale * s.advantage * ratio * dlogp_dz;
+          dloss_dz += scale * lambda_ * s.cost_advantage * ratio * dlogp_dz;  // + lambda E[w A_c]
+          // Entropy of the Bernoulli: H = -p log p - (1-p) log(1-p); dH/dz = -z p (1-p).
+          dloss_dz -= o_.entropy_coef * (-z * p * (1 - p));
+          policy_.actor().backward(wa, dloss_dz * inv, ga);
+          st.actor_loss +=
+              scale * (-std::min(unclipped, clipped) + lambda_ * ratio * s.cost_advantage) * inv;
+          kl_sum += s.log_prob - logp;
+          ent_sum +=
+              -(p * std::log(std::max(p, 1e-12)) + (1 - p) * std::log(std::max(1 - p, 1e-12)));
+          ++kl_n;
+        }
         const double v = critic_.forward(x, wc);
         critic_.backward(wc, 2 * (v - s.ret) * inv, gc);
         st.critic_loss += (v - s.ret) * (v - s.ret) * inv;
@@ -168,18 +185,20 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
         penalty_.backward(wp, 2 * (cv - s.cost_ret) * inv, gp);
         st.penalty_loss += (cv - s.cost_ret) * (cv - s.cost_ret) * inv;
       }
-      actor_opt_.step(policy_.mutable_actor().mutable_parameters(), ga);
+      if (mocpo_actor) actor_opt_.step(policy_.mutable_actor().mutable_parameters(), ga);
       critic_opt_.step(critic_.mutable_parameters(), gc);
       penalty_opt_.step(penalty_.mutable_parameters(), gp);
     }
   }
   const int batches =
       o_.epochs * static_cast<int>((samples.size() + o_.minibatch - 1) / o_.minibatch);
-  st.actor_loss /= batches;
   st.critic_loss /= batches;
   st.penalty_loss /= batches;
-  st.approx_kl = kl_n ? kl_sum / kl_n : 0.0;
-  st.entropy = kl_n ? ent_sum / kl_n : 0.0;
+  if (mocpo_actor) {
+    st.actor_loss /= batches;
+    st.approx_kl = kl_n ? kl_sum / kl_n : 0.0;
+    st.entropy = kl_n ? ent_sum / kl_n : 0.0;
+  }
   return st;
 }
 

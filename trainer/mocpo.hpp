@@ -18,6 +18,7 @@
 #include "agent/gate_policy.hpp"
 #include "agent/mlp.hpp"
 #include "trainer/adam.hpp"
+#include "trainer/baselines.hpp"
 #include "trainer/experience.hpp"
 
 namespace tacc::trainer {
@@ -39,6 +40,10 @@ struct MocpoOptions {
   bool constrained = true;  // false: MOCPO-unconstrained (lambda fixed at 0)
   double cost_scale = 1.0;  // costs are divided by this before entering the losses
   uint64_t seed = 1;
+  // The actor update: MOCPO's, or a baseline's (trainer/baselines.hpp) on the same samples and
+  // networks. The baselines keep lambda at 0 (MACPO handles its constraint in its own step).
+  Algorithm algorithm = Algorithm::kMocpo;
+  BaselineOptions baseline;
 };
 
 // One training sample after GAE.
@@ -49,6 +54,8 @@ struct Sample {
   double cost = 0.0;  // scaled a * E of the decision
   double advantage = 0.0, cost_advantage = 0.0;
   double ret = 0.0, cost_ret = 0.0;
+  int agent = 0;      // who decided
+  int64_t joint = 0;  // (episode, frame): the decisions taken in the same joint step share it
 };
 
 struct UpdateStats {

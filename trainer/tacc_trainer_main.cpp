@@ -3,6 +3,7 @@
 //                [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E]
 //                [--threads T] [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]
 //                [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]
+//                [--algorithm mocpo|a2po|hatrpo|macpo]
 // inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
 // (trainer/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
 // DDS, episodes one after another; the same seeds give the same experience as inprocess.
@@ -29,6 +30,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace tacc;
 std::atomic<bool> g_stop{false};
+std::string g_command = "tacc_trainer";  // the command line, recorded in the policy it writes
 void on_signal(int) { g_stop = true; }
 
 int usage_error(const std::string& what) {
@@ -62,9 +64,9 @@ Status load_weights(const idl::NetworkWeights& w, agent::Mlp& m) {
 }
 
 Status save_checkpoint(const fs::path& dir, const trainer::Mocpo& m, int iteration, uint64_t seed,
-                       trainer::Aggregation agg, double cost_limit) {
+                       trainer::Aggregation agg, double cost_limit, const std::string& reward) {
   idl::TrainerCheckpoint c;
-  *c.mutable_policy() = m.policy().to_proto(iteration, "tacc_trainer");
+  *c.mutable_policy() = m.policy().to_proto(iteration, g_command);
   *c.mutable_critic() = weights_of(m.critic());
   *c.mutable_penalty() = weights_of(m.penalty());
   c.set_lambda(m.lambda());
@@ -72,6 +74,8 @@ Status save_checkpoint(const fs::path& dir, const trainer::Mocpo& m, int iterati
   c.set_seed(seed);
   c.set_aggregation(trainer::to_string(agg));
   c.set_cost_limit(cost_limit);
+  c.set_algorithm(trainer::to_string(m.options().algorithm));
+  c.set_reward(reward);
   c.set_checksum(agent::fnv1a_hex(c.SerializeAsString()));
   const fs::path tmp = dir / "checkpoint.pb.tmp";
   {
@@ -79,17 +83,19 @@ Status save_checkpoint(const fs::path& dir, const trainer::Mocpo& m, int iterati
     if (!c.SerializeToOstream(&out)) return Error{tmp.string() + ": cannot write"};
   }
   fs::rename(tmp, dir / "checkpoint.pb");
-  return m.policy().save((dir / "policy.pb").string(), iteration, "tacc_trainer");
+  return m.policy().save((dir / "policy.pb").string(), iteration, g_command);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto flags = Flags::parse(argc, argv,
-                            {"scenario", "out", "mode", "iterations", "seed", "aggregation",
-                             "episodes-per-iteration", "threads", "cost-limit-bytes",
-                             "checkpoint-every", "reward", "profile", "domain", "dds-timeout-s"},
-                            {"resume", "unconstrained", "quiet"});
+  for (int i = 1; i < argc; ++i) g_command += std::string(" ") + argv[i];
+  auto flags =
+      Flags::parse(argc, argv,
+                   {"scenario", "out", "mode", "iterations", "seed", "aggregation",
+                    "episodes-per-iteration", "threads", "cost-limit-bytes", "checkpoint-every",
+                    "reward", "profile", "domain", "dds-timeout-s", "algorithm"},
+                   {"resume", "unconstrained", "quiet"});
   if (!flags) return usage_error(flags.error().message);
   if (!flags->has("scenario") || !flags->has("out"))
     return usage_error("--scenario and --out are required");
@@ -133,6 +139,9 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
 
   trainer::MocpoOptions mo;
+  if (!trainer::parse_algorithm(flags->get_or("algorithm", "mocpo"), &mo.algorithm))
+    return usage_error("--algorithm: must be mocpo, a2po, hatrpo or macpo, got '" +
+                       *flags->get("algorithm") + "'");
   mo.seed = *seed;
   mo.constrained = !flags->has("unconstrained");
   mo.cost_scale = 1000.0;  // costs in kB
@@ -163,6 +172,9 @@ int main(int argc, char** argv) {
       return usage_error("--resume: critic: " + st.message());
     if (auto st = load_weights(c.penalty(), m.mutable_penalty()); !st)
       return usage_error("--resume: penalty: " + st.message());
+    const std::string algo = c.algorithm().empty() ? "mocpo" : c.algorithm();
+    if (algo != trainer::to_string(mo.algorithm))
+      return usage_error("--resume: the checkpoint was trained with --algorithm " + algo);
     m.policy() = std::move(*policy);
     m.set_lambda(c.lambda());
     start = static_cast<int>(c.iteration());
@@ -240,7 +252,7 @@ int main(int argc, char** argv) {
       if (g_stop) break;
       if (!failure.empty()) {
         std::cerr << "tacc_trainer: iteration " << it + 1 << ": " << failure << "\n";
-        (void)save_checkpoint(out, m, it, *seed, agg, cost_limit_kb);
+        (void)save_checkpoint(out, m, it, *seed, agg, cost_limit_kb, reward_name);
         return 1;
       }
     } else {
@@ -302,12 +314,12 @@ int main(int argc, char** argv) {
           actors ? ("  experience gaps " + std::to_string(xc.gaps + xc.missing)).c_str() : "",
           per_it * (start + *iterations - it - 1));
     if ((it + 1) % *every == 0)
-      if (auto s = save_checkpoint(out, m, it + 1, *seed, agg, cost_limit_kb); !s) {
+      if (auto s = save_checkpoint(out, m, it + 1, *seed, agg, cost_limit_kb, reward_name); !s) {
         std::cerr << "tacc_trainer: " << s.message() << "\n";
         return 1;
       }
   }
-  if (auto s = save_checkpoint(out, m, it, *seed, agg, cost_limit_kb); !s) {
+  if (auto s = save_checkpoint(out, m, it, *seed, agg, cost_limit_kb, reward_name); !s) {
     std::cerr << "tacc_trainer: " << s.message() << "\n";
     return 1;
   }

@@ -6,32 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/trainer/bandit.hpp"
+
 namespace tacc::trainer {
 namespace {
 
-agent::Observation obs(double x) {
-  agent::Observation o = agent::Observation::Zero();
-  o(0) = x;
-  return o;
-}
-
-std::vector<std::vector<Step>> play(const Mocpo& m, Rng& rng, int n) {
-  std::vector<std::vector<Step>> t;
-  for (int i = 0; i < n; ++i) {
-    Step s;
-    Decision& d = s.decision;
-    d.observation = obs(rng.uniform());
-    d.action = m.policy().decide(d.observation, rng, false);
-    d.log_prob = m.log_prob(d.observation, d.action);
-    d.value = m.value(d.observation);
-    d.cost_value = m.cost_value(d.observation);
-    d.cost = d.action ? 1.0 : 0.0;
-    s.reward = d.action ? d.observation(0) : 0.0;
-    s.last = true;
-    t.push_back({s});
-  }
-  return t;
-}
+using testing::obs;
 
 MocpoOptions bandit_options(bool constrained) {
   MocpoOptions o;
@@ -55,7 +35,7 @@ TEST(Mocpo, LearnsTheConstrainedOptimumOfABandit) {
   Rng rng(1);
   double late_cost = 0.0;
   for (int it = 0; it < 400; ++it) {
-    const UpdateStats st = m.update(m.prepare(play(m, rng, 512)));
+    const UpdateStats st = m.update(m.prepare(testing::play(m, rng, 512)));
     if (it >= 350) late_cost += st.mean_cost / 50;
   }
   EXPECT_GT(m.policy().transmit_probability(obs(0.95)), 0.8);
@@ -69,7 +49,7 @@ TEST(Mocpo, LearnsTheConstrainedOptimumOfABandit) {
 TEST(Mocpo, UnconstrainedVariantTransmitsEverywhere) {
   Mocpo m(bandit_options(false));
   Rng rng(2);
-  for (int it = 0; it < 150; ++it) m.update(m.prepare(play(m, rng, 512)));
+  for (int it = 0; it < 150; ++it) m.update(m.prepare(testing::play(m, rng, 512)));
   EXPECT_GT(m.policy().transmit_probability(obs(0.4)), 0.8);
   EXPECT_EQ(m.lambda(), 0.0);
 }
