@@ -11,6 +11,7 @@ packages=(
   libgtest-dev
   clang libclang-rt-14-dev
   iproute2
+  gnuplot-nox  # tacc_experiment and the search-and-rescue pictures
 )
 
 missing=()

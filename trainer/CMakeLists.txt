@@ -12,3 +12,8 @@ target_link_libraries(tacc_trainer PRIVATE tacc_trainer_lib tacc_trainer_dds)
 
 add_executable(tacc_eval tacc_eval_main.cpp)
 target_link_libraries(tacc_eval PRIVATE tacc_trainer_lib)
+
+# The paper's comparison: runs tacc_trainer and tacc_eval for every method.
+add_executable(tacc_experiment tacc_experiment_main.cpp)
+target_link_libraries(tacc_experiment PRIVATE tacc_agent_lib tacc_process_lib)
+add_dependencies(tacc_experiment tacc_trainer tacc_eval)

@@ -58,9 +58,15 @@ std::vector<std::vector<Step>> aggregate(const std::vector<Decision>& decisions,
         if (next < mine[a].size() && mine[a][next].frame == frames[g]) {
           s.decision = mine[a][next++];
         } else {
+          // A placeholder: the agent's state is what it last observed (zeros before its first
+          // decision); it takes no action and spends nothing.
           s.padded = true;
+          if (next > 0) s.decision.observation = mine[a][next - 1].observation;
           s.decision.agent = a;
           s.decision.frame = frames[g];
+          s.decision.episode = next > 0          ? mine[a][next - 1].episode
+                               : mine[a].empty() ? 0
+                                                 : mine[a][0].episode;
         }
         s.reward = accrue(reward, frames[g], g + 1 < frames.size() ? frames[g + 1] : end);
         out[a].push_back(s);

@@ -10,8 +10,10 @@
 //          one: decision at f_k gets sum_{f = f_k + 1}^{f_{k+1}} reward[f] (the last one up to the
 //          end of the episode).
 //  pad     (Fig. 1b): the swarm's decision frames form one synchronous grid; at a grid frame where
-//          an agent did not decide it gets a padded step (action 0, not used in the policy loss);
-//          every step gets the rewards from its grid frame to the next one.
+//          an agent did not decide it gets a padded step (its last observation, no action, no
+//          cost); every step gets the rewards from its grid frame to the next one. Padded steps
+//          are steps of the trajectory for GAE (one discount per grid step, bootstrapped through
+//          the padded states' values) but not samples of the policy loss.
 //  discard (Fig. 1c): each agent keeps its own decisions but only the reward of the transition
 //          right after each: decision at f_k gets reward[f_k + 1]; the rewards in between are lost.
 #pragma once

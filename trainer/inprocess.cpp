@@ -96,7 +96,9 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
     out.reward.push_back(r);
     out.mean_reward += r;
     last_ratio = t.conflict_ratio;
+    out.mean_conflict_ratio += t.conflict_ratio;
   }
+  if (engine.frames() > 0) out.mean_conflict_ratio /= engine.frames();
   out.frames = engine.frames();
   out.converged = tracker.converged();
   out.convergence_frame = tracker.convergence_step();

@@ -46,46 +46,32 @@ double Mocpo::log_prob(const agent::Observation& o, bool action) const {
 std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& trajectories) const {
   std::vector<Sample> out;
   for (const auto& traj : trajectories) {
-    std::vector<const Step*> steps;
-    for (const Step& s : traj)
-      if (!s.padded) steps.push_back(&s);
-    // Padded steps still carry reward: fold it into the preceding real step.
-    std::vector<double> reward(steps.size(), 0.0);
-    {
-      size_t k = 0;
-      double carry = 0.0;
-      bool seen = false;
-      for (const Step& s : traj) {
-        if (!s.padded) {
-          if (seen) reward[k++] += carry;
-          carry = s.reward;
-          seen = true;
-        } else {
-          carry += s.reward;
-        }
-      }
-      if (seen) reward[k] += carry;
+    // GAE along every step of the trajectory; padded steps (pad aggregation) are states of the
+    // chain, valued by the critics, but take no action and produce no sample.
+    const size_t n = traj.size();
+    std::vector<double> value(n), cost_value(n), adv(n), cadv(n);
+    for (size_t i = 0; i < n; ++i) {
+      const Decision& d = traj[i].decision;
+      value[i] = traj[i].padded ? this->value(d.observation) : d.value;
+      cost_value[i] = traj[i].padded ? this->cost_value(d.observation) : d.cost_value;
     }
-    const size_t n = steps.size();
-    std::vector<double> adv(n), cadv(n);
-    double next_adv = 0, next_cadv = 0, next_v = 0, next_cv = 0;
+    double next_adv = 0, next_cadv = 0;
     for (size_t i = n; i-- > 0;) {
-      const Decision& d = steps[i]->decision;
+      const Step& s = traj[i];
       const bool last = i + 1 == n;
-      const double cost = d.cost / o_.cost_scale;
-      const double delta = reward[i] + (last ? 0.0 : o_.gamma * next_v) - d.value;
-      const double cdelta = cost + (last ? 0.0 : o_.gamma * next_cv) - d.cost_value;
+      const double cost = s.padded ? 0.0 : s.decision.cost / o_.cost_scale;
+      const double delta = s.reward + (last ? 0.0 : o_.gamma * value[i + 1]) - value[i];
+      const double cdelta = cost + (last ? 0.0 : o_.gamma * cost_value[i + 1]) - cost_value[i];
       adv[i] = delta + (last ? 0.0 : o_.gamma * o_.gae_lambda * next_adv);
       cadv[i] = cdelta + (last ? 0.0 : o_.gamma * o_.gae_lambda * next_cadv);
       next_adv = adv[i];
       next_cadv = cadv[i];
-      next_v = d.value;
-      next_cv = d.cost_value;
     }
     for (size_t i = 0; i < n; ++i) {
-      const Decision& d = steps[i]->decision;
+      if (traj[i].padded) continue;
+      const Decision& d = traj[i].decision;
       out.push_back({d.observation, d.action, d.log_prob, d.cost / o_.cost_scale, adv[i], cadv[i],
-                     adv[i] + d.value, cadv[i] + d.cost_value, d.agent,
+                     adv[i] + value[i], cadv[i] + cost_value[i], d.agent,
                      static_cast<int64_t>(d.episode) * 100'000'000 + d.frame});
     }
   }

@@ -119,6 +119,7 @@ int main(int argc, char** argv) {
     return out;
   };
   auto ratio = [](const trainer::EpisodeOutcome& e) { return e.conflict_ratio; };
+  auto mean_ratio = [](const trainer::EpisodeOutcome& e) { return e.mean_conflict_ratio; };
   auto bytes = [](const trainer::EpisodeOutcome& e) { return e.bytes_per_frame; };
   auto frames = [](const trainer::EpisodeOutcome& e) {
     return static_cast<double>(e.convergence_frame);
@@ -139,6 +140,7 @@ int main(int argc, char** argv) {
   *s.mutable_convergence_frames() = estimate(column(mine, frames), column(base, frames));
   *s.mutable_convergence_ms() = estimate(column(mine, ms), column(base, ms));
   *s.mutable_total_reward() = estimate(column(mine, reward), column(base, reward));
+  *s.mutable_mean_conflict_ratio() = estimate(column(mine, mean_ratio), column(base, mean_ratio));
   const std::filesystem::path out = *flags->get("out");
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -154,6 +156,7 @@ int main(int argc, char** argv) {
               s.gate().c_str(), static_cast<unsigned long long>(first),
               static_cast<unsigned long long>(last), converged, n);
   line("conflict ratio", s.conflict_ratio());
+  line("conflict ratio, mean", s.mean_conflict_ratio());
   line("overhead (B/frame)", s.overhead_bytes_per_frame());
   line("convergence (frames)", s.convergence_frames());
   line("convergence (ms)", s.convergence_ms());

@@ -90,5 +90,31 @@ TEST(Mocpo, GaeAlongASplicedTrajectory) {
   EXPECT_DOUBLE_EQ(s[1].cost, 2.0);
 }
 
+// Pad: a padded step is a state of the GAE chain (one more discount, its own value) but no
+// sample. With zero values, gamma 0.5, lambda 1: rewards 1, 1 (padded), 1 give the first real
+// step 1 + 0.5 + 0.25 = 1.75, where splicing (rewards 2, 1) gives 2 + 0.5 = 2.5.
+TEST(Mocpo, PaddedStepsAreStatesOfTheGaeChainButNotSamples) {
+  MocpoOptions o = bandit_options(true);
+  o.gamma = 0.5;
+  o.gae_lambda = 1.0;
+  o.critic = {agent::kObservationSize, 4, 1};
+  Mocpo m(o);
+  m.mutable_critic().mutable_parameters().setZero();
+  m.mutable_penalty().mutable_parameters().setZero();
+  std::vector<Step> pad(3), splice(2);
+  for (auto* t : {&pad, &splice})
+    for (Step& s : *t) s.reward = 1.0;
+  pad[1].padded = true;
+  splice[0].reward = 2.0;
+  pad[2].last = splice[1].last = true;
+  const auto a = m.prepare({pad});
+  const auto b = m.prepare({splice});
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_NEAR(a[0].advantage, 1.75, 1e-12);
+  EXPECT_NEAR(b[0].advantage, 2.5, 1e-12);
+  EXPECT_NEAR(a[1].advantage, 1.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace tacc::trainer
