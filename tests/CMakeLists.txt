@@ -42,11 +42,11 @@ tacc_test(channel_emulator_tests
 # Integration tests start real processes; run them alone with `ctest -L integration`.
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
   integration/remote_node_test.cpp integration/hostile_uplink_test.cpp
-  integration/dds_training_test.cpp integration/experiment_test.cpp)
+  integration/dds_training_test.cpp integration/experiment_test.cpp integration/sar_study_test.cpp)
 target_link_libraries(integration_tests PRIVATE tacc_trainer_dds GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TACC_ALLOCATE_BIN="$<TARGET_FILE:tacc_allocate>" TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval tacc_experiment)
+add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval tacc_experiment tacc_sar)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 120)
 
 # Benchmarks print figures; they are labelled `bench` and not run by `launch/tacc test` or CI.

@@ -334,7 +334,7 @@ int main(int argc, char** argv) {
   {
     std::ofstream gp(out / "curves.gp");
     gp << "# gnuplot " << (out / "curves.gp").string() << "\n"
-       << "set terminal pngcairo size 1500,450 font 'sans,10'\n"
+       << "set terminal pngcairo size 1500,450 font 'sans,10' noenhanced\n"
        << "set output '" << (out / "curves.png").string() << "'\n"
        << "set datafile separator ','\nset key outside bottom center horizontal\n"
        << "set multiplot layout 1,3 title '" << file->name() << ": training curves'\n"
