@@ -172,6 +172,7 @@ class DdsActorLearner::Impl {
 
   const ExperienceCounters& counters() const { return counters_; }
   int domain() const { return lock_.domain(); }
+  uint64_t run_id() const { return run_id_; }
   int num_agents() const { return n_; }
 
  private:
@@ -319,6 +320,7 @@ Result<EpisodeOutcome> DdsActorLearner::run_episode(uint64_t seed, int episode_i
 }
 const ExperienceCounters& DdsActorLearner::counters() const { return impl_->counters(); }
 int DdsActorLearner::domain() const { return impl_->domain(); }
+uint64_t DdsActorLearner::run_id() const { return impl_->run_id(); }
 int DdsActorLearner::num_agents() const { return impl_->num_agents(); }
 
 }  // namespace tacc::trainer

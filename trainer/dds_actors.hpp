@@ -59,6 +59,7 @@ class DdsActorLearner {
   Result<EpisodeOutcome> run_episode(uint64_t episode_seed, int episode_index, RewardKind reward);
   const ExperienceCounters& counters() const;
   int domain() const;
+  uint64_t run_id() const;  // every sample of this deployment carries it
   int num_agents() const;
 
   class Impl;

@@ -12,7 +12,10 @@
 #include <string>
 #include <thread>
 
+#include "agent/dds_participant.hpp"
+#include "agent/dds_wire.hpp"
 #include "agent/scenario.hpp"
+#include "idl/dds/tacc_ddsPubSubTypes.h"
 #include "process_util.hpp"
 #include "trainer/dds_actors.hpp"
 #include "trainer/inprocess.hpp"
@@ -126,6 +129,95 @@ TEST_F(DdsTraining, ExperienceOverDdsEqualsInProcessForTheSameSeedAndPolicy) {
   EXPECT_EQ(agents_on_domain(domain), 10);
   actors->reset();  // shuts the agents down
   EXPECT_EQ(agents_on_domain(domain), 0);
+}
+
+// A faulty or hostile participant on the training domain: experience samples forged for a real
+// node from another writer, for an unknown node, from another run, and corrupted policy weights
+// with a higher version. The trainer drops and counts the samples, the agents refuse the weights,
+// and the next episode is still the in-process one.
+TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
+  using namespace eprosima::fastdds::dds;
+  auto file = tacc::agent::load_scenario_file(kSar);
+  ASSERT_TRUE(file) << file.error().message;
+  tacc::trainer::DdsActorOptions o;
+  o.scenario_path = kSar;
+  o.log_dir = root_ / "logs";
+  o.timeout_s = 30;
+  auto actors = tacc::trainer::DdsActorLearner::start(*file, 1, o);
+  ASSERT_TRUE(actors) << actors.error().message;
+  const auto p1 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 21);
+  const auto p2 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 22);
+  using tacc::trainer::RewardKind;
+  ASSERT_TRUE((*actors)->publish_policy(p1, 1));
+  auto first = (*actors)->run_episode(6001, 0, RewardKind::kConflicts);
+  ASSERT_TRUE(first) << first.error().message;  // every real writer is pinned now
+
+  auto intruder =
+      tacc::agent::DdsParticipant::create({(*actors)->domain(), ""}, "tacc_test_intruder");
+  ASSERT_TRUE(intruder) << intruder.error().message;
+  auto xt = (*intruder)->topic(tacc::agent::kExperienceTopic,
+                               TypeSupport(new tacc::dds::ExperiencePubSubType()));
+  auto wt = (*intruder)->topic(tacc::agent::kPolicyWeightsTopic,
+                               TypeSupport(new tacc::dds::PolicyWeightsPubSubType()));
+  ASSERT_TRUE(xt && wt);
+  auto xw = (*intruder)->writer(*xt, "tacc_frame_writer");  // any node id it likes
+  auto ww = (*intruder)->writer(*wt, "tacc_weights_writer");
+  ASSERT_TRUE(xw && ww);
+  PublicationMatchedStatus pm;
+  for (int i = 0; i < 400 && ((*xw)->get_publication_matched_status(pm), pm.current_count < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(pm.current_count, 1);
+  for (int i = 0; i < 400 && ((*ww)->get_publication_matched_status(pm), pm.current_count < 10);
+       ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(pm.current_count, 10);
+  // Corrupted weights, version 99: every agent must refuse them and keep what it has.
+  std::string bytes = p2.to_proto(99, "intruder").SerializeAsString();
+  bytes[bytes.size() / 2] ^= 0x44;
+  tacc::dds::PolicyWeights w;
+  w.run_id((*actors)->run_id());  // it knows the run: only the checks stand in its way
+  w.version(99);
+  w.policy().assign(bytes.begin(), bytes.end());
+  (*ww)->write(&w);
+  // Experience: a real node's identity from another writer, an unknown node, a garbage
+  // observation for a real node.
+  tacc::dds::Experience x;
+  x.run_id((*actors)->run_id());
+  x.kind(tacc::agent::kExperienceDecision);
+  x.frame(5);
+  x.observation(std::vector<double>(tacc::agent::kObservationSize, 0.5));
+  for (uint16_t node : {3, 999, 7}) {
+    x.node(node);
+    x.sequence_number(1000);
+    if (node == 7) x.observation(std::vector<double>(3, 1e9));
+    (*xw)->write(&x);
+  }
+  (*xw)->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+  (*ww)->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+
+  // The agents meet the corrupted weights at the next episode start: they must keep version 1.
+  auto dds = (*actors)->run_episode(6002, 1, RewardKind::kConflicts);
+  ASSERT_TRUE(dds) << dds.error().message;
+  expect_same_experience(
+      *dds, tacc::trainer::run_episode(*file, 6002, p1, false, 1, RewardKind::kConflicts));
+  // And the trainer's next version still gets through.
+  ASSERT_TRUE((*actors)->publish_policy(p2, 2));
+  dds = (*actors)->run_episode(6003, 2, RewardKind::kConflicts);
+  ASSERT_TRUE(dds) << dds.error().message;
+  expect_same_experience(
+      *dds, tacc::trainer::run_episode(*file, 6003, p2, false, 2, RewardKind::kConflicts));
+  const auto& c = (*actors)->counters();
+  EXPECT_GE(c.invalid, 3);
+  EXPECT_EQ(c.gaps, 0);
+  EXPECT_EQ(c.missing, 0);
+  intruder->reset();
+  actors->reset();
+  int refused = 0;
+  for (int a = 0; a < 10; ++a)
+    refused +=
+        read_file(root_ / "logs" / ("agent_" + std::to_string(a) + ".log")).find("version 99") !=
+        std::string::npos;
+  EXPECT_EQ(refused, 10);
 }
 
 TEST_F(DdsTraining, TrainerDdsModeWritesItsCurveAndReportsNoGaps) {
