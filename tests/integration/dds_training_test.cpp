@@ -55,6 +55,15 @@ class DdsTraining : public ::testing::Test {
     for (const auto& e : tacc::testing::dds_shm_entries())
       EXPECT_TRUE(shm_before_.count(e)) << "/dev/shm/" << e << " left";
   }
+  // The SAR swarm as agent processes, logs under root_/logs.
+  tacc::Result<std::unique_ptr<tacc::trainer::DdsActorLearner>> start_actors(
+      const tacc::idl::Scenario& file) {
+    tacc::trainer::DdsActorOptions o;
+    o.scenario_path = kSar;
+    o.log_dir = root_ / "logs";
+    o.timeout_s = 30;
+    return tacc::trainer::DdsActorLearner::start(file, 1, o);
+  }
   fs::path root_;
   std::set<std::string> shm_before_;
 };
@@ -84,11 +93,7 @@ void expect_same_experience(const tacc::trainer::EpisodeOutcome& dds,
 TEST_F(DdsTraining, ExperienceOverDdsEqualsInProcessForTheSameSeedAndPolicy) {
   auto file = tacc::agent::load_scenario_file(kSar);
   ASSERT_TRUE(file) << file.error().message;
-  tacc::trainer::DdsActorOptions o;
-  o.scenario_path = kSar;
-  o.log_dir = root_ / "logs";
-  o.timeout_s = 30;
-  auto actors = tacc::trainer::DdsActorLearner::start(*file, 1, o);
+  auto actors = start_actors(*file);
   ASSERT_TRUE(actors) << actors.error().message;
   const auto p1 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 11);
   const auto p2 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 12);
@@ -139,11 +144,7 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
   using namespace eprosima::fastdds::dds;
   auto file = tacc::agent::load_scenario_file(kSar);
   ASSERT_TRUE(file) << file.error().message;
-  tacc::trainer::DdsActorOptions o;
-  o.scenario_path = kSar;
-  o.log_dir = root_ / "logs";
-  o.timeout_s = 30;
-  auto actors = tacc::trainer::DdsActorLearner::start(*file, 1, o);
+  auto actors = start_actors(*file);
   ASSERT_TRUE(actors) << actors.error().message;
   const auto p1 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 21);
   const auto p2 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 22);
