@@ -16,6 +16,14 @@ add_library(tacc_agent_lib STATIC
   sga.cpp
 )
 target_link_libraries(tacc_agent_lib PUBLIC tacc_idl Eigen3::Eigen)
+# The gate's features count bits on every decision: without this flag std::popcount is a library
+# call on x86-64 (measured 3% of a decision). Only these files, so the binaries still start on any
+# CPU that has popcnt (every x86-64 since 2008).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mpopcnt TACC_HAVE_MPOPCNT)
+if(TACC_HAVE_MPOPCNT)
+  set_source_files_properties(observation.cpp cliques.cpp PROPERTIES COMPILE_OPTIONS -mpopcnt)
+endif()
 
 # The agent's DDS binding: the only part of agent/ that knows DDS exists.
 add_library(tacc_agent_dds STATIC dds_participant.cpp dds_wire.cpp)

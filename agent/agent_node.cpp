@@ -107,7 +107,10 @@ bool AgentNode::gate(int frame, const ChannelFeedback& feedback, GateDecision* d
       d->log_prob = std::log(d->action ? gate_.probability : 1 - gate_.probability);
       return d->action;
     case GateKind::kPolicy: {
-      d->observation = tracker_->observe(agent_, agent_.pending_entries(frame), frame, feedback);
+      agent_.pending_entries(frame, &outgoing_);
+      const SendState send{agent_.revision() != revision_at_send_, rounds_since_send_,
+                           refresh_rounds_};
+      d->observation = tracker_->observe(agent_, outgoing_, frame, feedback, send);
       const double p = gate_.policy->transmit_probability(d->observation);
       d->action = gate_.greedy ? p >= 0.5 : gate_rng_.uniform() < p;
       d->log_prob = std::log(std::max(d->action ? p : 1 - p, 1e-300));
@@ -153,7 +156,7 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
           d.bytes = static_cast<int>(out.message.size());
           revision_at_send_ = agent_.revision();
           rounds_since_send_ = 0;
-          if (tracker_) tracker_->on_sent(frame);
+          if (tracker_) tracker_->on_sent(agent_, frame);
         }
       }
       if (gate_.record) decisions_.push_back(d);

@@ -128,6 +128,7 @@ class AgentNode {
   std::vector<BidMessage> inbox_;
   GateOptions gate_;
   std::optional<ObservationTracker> tracker_;  // only the policy gate observes
+  std::vector<BidEntry> outgoing_;             // the policy gate's view of the message (reused)
   Rng gate_rng_;
   uint64_t revision_at_send_ = 0;
   int last_send_frame_ = 0;

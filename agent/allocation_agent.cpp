@@ -105,21 +105,29 @@ bool AllocationAgent::wants_to_send(int step) const {
          step - last_send_step_ >= options_.refresh_period_steps;
 }
 
-std::vector<BidEntry> AllocationAgent::select_entries(bool everything) const {
+void AllocationAgent::select_entries(bool everything, std::vector<BidEntry>* out) const {
   // CBBA: the full state. ACBBA: the pending entries, or everything known for a refresh.
   const bool cbba = options_.protocol == Protocol::kCbba;
   const bool all = cbba || everything || num_pending_ == 0;
-  std::vector<BidEntry> out;
+  out->clear();
   for (int t = 0; t < static_cast<int>(beliefs_.size()); ++t) {
     const bool send = all ? (cbba || beliefs_[t].time > 0) : static_cast<bool>(pending_[t]);
-    if (send) out.push_back({t, beliefs_[t].winner, beliefs_[t].bid, beliefs_[t].time});
+    if (send) out->push_back({t, beliefs_[t].winner, beliefs_[t].bid, beliefs_[t].time});
   }
-  return out;
 }
 
 std::vector<BidEntry> AllocationAgent::pending_entries(int step) const {
-  if (!wants_to_send(step)) return {};
-  return select_entries(false);
+  std::vector<BidEntry> out;
+  pending_entries(step, &out);
+  return out;
+}
+
+void AllocationAgent::pending_entries(int step, std::vector<BidEntry>* out) const {
+  if (!wants_to_send(step)) {
+    out->clear();
+    return;
+  }
+  select_entries(false, out);
 }
 
 std::optional<BidMessage> AllocationAgent::outgoing(int step, bool everything) {
@@ -127,7 +135,7 @@ std::optional<BidMessage> AllocationAgent::outgoing(int step, bool everything) {
   BidMessage m;
   m.protocol = options_.protocol;
   m.sender = id_;
-  m.entries = select_entries(everything);
+  select_entries(everything, &m.entries);
   if (options_.protocol == Protocol::kCbba) {
     s_[id_] = step;
     m.timestamps.assign(s_.begin(), s_.end());

@@ -44,6 +44,8 @@ class AllocationAgent {
   bool wants_to_send(int step) const;
   // The entries outgoing() would send at `step`, without marking anything sent.
   std::vector<BidEntry> pending_entries(int step) const;
+  // The same into *out (cleared first), reusing its storage.
+  void pending_entries(int step, std::vector<BidEntry>* out) const;
 
   const Bundle& bundle() const { return bundle_; }
   const std::vector<TaskBelief>& beliefs() const { return beliefs_; }
@@ -55,7 +57,8 @@ class AllocationAgent {
   // as "same time" (the paper's |t_kj - t_ij| < epsilon); an agent sends at most one version of
   // an entry per step, so equal stamps from one agent always carry the same information.
   Tick stamp(int step);
-  std::vector<BidEntry> select_entries(bool everything) const;  // what a message would carry
+  // What a message would carry, into *out (cleared first).
+  void select_entries(bool everything, std::vector<BidEntry>* out) const;
   void receive_acbba(const BidMessage& m, int step);
   void receive_cbba(const BidMessage& m, int step);
 

@@ -73,6 +73,20 @@ struct Search {
   }
 };
 
+// The vertex of `candidates` (not empty) with the most neighbours in p.
+int word_pivot(const uint64_t* adj, uint64_t p, uint64_t candidates) {
+  int pivot = -1, best = -1;
+  for (; candidates; candidates &= candidates - 1) {
+    const int u = std::countr_zero(candidates);
+    const int c = std::popcount(p & adj[u]);
+    if (c > best) {
+      best = c;
+      pivot = u;
+    }
+  }
+  return pivot;
+}
+
 // Graphs of at most 64 vertices: the same search on single machine words, no allocation.
 struct SmallSearch {
   const std::vector<uint64_t>& adj;
@@ -88,15 +102,7 @@ struct SmallSearch {
       visit(c);
       return;
     }
-    int pivot = -1, best = -1;
-    for (uint64_t cand = p | x; cand; cand &= cand - 1) {
-      const int u = std::countr_zero(cand);
-      const int c = std::popcount(p & adj[u]);
-      if (c > best) {
-        best = c;
-        pivot = u;
-      }
-    }
+    const int pivot = word_pivot(adj.data(), p, p | x);
     for (uint64_t cand = p & ~adj[pivot]; cand; cand &= cand - 1) {
       const int v = std::countr_zero(cand);
       r.push_back(v);
@@ -108,7 +114,30 @@ struct SmallSearch {
   }
 };
 
+// Every maximal clique contains the pivot or one of its non-neighbours, so branching on those
+// alone still reaches a maximum clique; X is not needed since no clique is reported.
+void grow_max_clique(const uint64_t* adj, int size, uint64_t p, int& best) {
+  if (!p) {
+    best = std::max(best, size);
+    return;
+  }
+  if (size + std::popcount(p) <= best) return;
+  const int pivot = word_pivot(adj, p, p);
+  for (uint64_t cand = p & ~adj[pivot]; cand; cand &= cand - 1) {
+    const int v = std::countr_zero(cand);
+    grow_max_clique(adj, size + 1, p & adj[v], best);
+    p &= ~(uint64_t{1} << v);
+    if (size + std::popcount(p) <= best) return;
+  }
+}
+
 }  // namespace
+
+int max_clique_size(const uint64_t* adjacency, uint64_t vertices) {
+  int best = 0;
+  grow_max_clique(adjacency, 0, vertices, best);
+  return best;
+}
 
 int for_each_maximal_clique(const Graph& g,
                             const std::function<void(const std::vector<int>&)>& visit) {

@@ -27,4 +27,10 @@ class Graph {
 int for_each_maximal_clique(const Graph& g,
                             const std::function<void(const std::vector<int>&)>& visit);
 
+// The size of a maximum clique among the vertices of `vertices` (a bitset of ids 0-63) in the
+// graph whose neighbours of v are the bits of adjacency[v] (symmetric, no self loops; only the
+// entries of `vertices` are read). 0 when `vertices` is empty. Bron-Kerbosch with pivoting,
+// pruned when the clique being grown cannot beat the best one found: exact, no allocation.
+int max_clique_size(const uint64_t* adjacency, uint64_t vertices);
+
 }  // namespace tacc::agent

@@ -7,8 +7,12 @@
 namespace tacc::agent {
 
 const std::array<std::string_view, kObservationSize> kObservationSpec = {
-    "bk_clique_share", "bk_disagree_share", "vom_change_share", "staleness", "time",
-    "queue_fill",      "slot_occupancy",    "last_delivered"};
+    // Neighbourhood and message value.
+    "bk_clique_share", "disagree_share", "vom_change_share",
+    // Time and channel access.
+    "staleness", "time", "queue_fill", "slot_occupancy", "last_delivered",
+    // The event gate's signals.
+    "changed_since_send", "refresh_progress", "changed_entries_share", "outgoing_share"};
 
 std::string policy_checksum(const idl::Policy& p) {
   idl::Policy copy = p;

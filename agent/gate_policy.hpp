@@ -18,7 +18,7 @@
 namespace tacc::agent {
 
 // The observation of one decision (definitions in agent/observation.hpp).
-inline constexpr int kObservationSize = 8;
+inline constexpr int kObservationSize = 12;
 using Observation = Eigen::Matrix<double, kObservationSize, 1>;
 // Feature names, in input order: the Policy file's observation_spec must equal this list.
 extern const std::array<std::string_view, kObservationSize> kObservationSpec;

@@ -22,6 +22,7 @@ Mocpo::Mocpo(const MocpoOptions& o)
       critic_opt_(o.critic.num_parameters(), o.critic_adam),
       penalty_opt_(o.critic.num_parameters(), o.critic_adam),
       lambda_(o.constrained ? o.lambda_init : 0.0),
+      integral_(lambda_),
       rng_(o.seed ^ 0x40C90) {
   critic_.initialize(o.seed + 1, 1.0);
   penalty_.initialize(o.seed + 2, 1.0);
@@ -94,7 +95,12 @@ std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& traject
 double Mocpo::update_lambda(double mean_cost) {
   if (!o_.constrained) return lambda_ = 0.0;
   // Projected dual ascent (eq. 18): grad d(lambda) = c_sup - J_c; lambda <- (lambda - lr grad)^+.
-  lambda_ = std::max(0.0, lambda_ - o_.lambda_lr * (o_.cost_limit - mean_cost));
+  // The ascent is the integral term; the proportional term (PID Lagrangian, Stooke, Achiam and
+  // Abbeel 2020) answers a violation at once. Without it the policy overshoots while the integral
+  // catches up, and the cost swings between none and everything with growing amplitude (seen on
+  // the bandit of tests/trainer/mocpo_test.cpp).
+  integral_ = std::max(0.0, integral_ - o_.lambda_lr * (o_.cost_limit - mean_cost));
+  lambda_ = std::max(0.0, integral_ + o_.lambda_kp * (mean_cost - o_.cost_limit));
   return lambda_;
 }
 

@@ -8,9 +8,10 @@
 //    with w = pi(a|o) / pi_old(a|o) and both advantages normalised over the batch (the division
 //    by 1 + lambda keeps the step size independent of lambda);
 //  - critic and penalty regression to their returns (eq. 16-17);
-//  - lambda by projected dual ascent (eq. 18): lambda <- max(0, lambda + lr_lambda (J_c - c_sup)),
-//    J_c the mean (scaled) cost per decision of the batch, so c_sup is in bytes per decision
-//    divided by cost_scale. The unconstrained variant keeps lambda at 0.
+//  - lambda by projected dual ascent (eq. 18): I <- max(0, I + lr_lambda (J_c - c_sup)), plus a
+//    proportional term: lambda = max(0, I + kp (J_c - c_sup)) (kp = 0 is eq. 18 alone); J_c the
+//    mean (scaled) cost per decision of the batch, so c_sup is in bytes per decision divided by
+//    cost_scale. The unconstrained variant keeps lambda at 0.
 #pragma once
 
 #include <vector>
@@ -23,7 +24,9 @@
 namespace tacc::trainer {
 
 struct MocpoOptions {
-  agent::MlpShape actor{agent::kObservationSize, 64, 2};
+  // 2 x 32: inference 0.1-0.15 us per decision in single precision (2 x 64: 0.4 us), within the
+  // 1 us budget for features plus inference; the gate's decision rule is simple enough.
+  agent::MlpShape actor{agent::kObservationSize, 32, 2};
   agent::MlpShape critic{agent::kObservationSize, 64, 2};
   double gamma = 0.99;
   double gae_lambda = 0.95;
@@ -35,6 +38,7 @@ struct MocpoOptions {
   AdamOptions critic_adam{1e-3};
   double lambda_init = 0.0;
   double lambda_lr = 0.05;
+  double lambda_kp = 10.0;  // per unit of (scaled) cost over c_sup
   double cost_limit = 0.0;  // c_sup, in the cost's units per decision
   bool constrained = true;  // false: MOCPO-unconstrained (lambda fixed at 0)
   double cost_scale = 1.0;  // costs are divided by this before entering the losses
@@ -68,7 +72,7 @@ class Mocpo {
   const agent::Mlp& critic() const { return critic_; }
   const agent::Mlp& penalty() const { return penalty_; }
   double lambda() const { return lambda_; }
-  void set_lambda(double l) { lambda_ = l; }
+  void set_lambda(double l) { lambda_ = integral_ = l; }
   void set_cost_limit(double c_sup) { o_.cost_limit = c_sup; }
   const MocpoOptions& options() const { return o_; }
 
@@ -96,6 +100,7 @@ class Mocpo {
   agent::Mlp critic_, penalty_;
   Adam actor_opt_, critic_opt_, penalty_opt_;
   double lambda_;
+  double integral_;  // the integral (dual ascent) part of lambda
   Rng rng_;
   mutable agent::Mlp::Workspace ws_;
 };

@@ -90,6 +90,8 @@ TEST(AgentNode, RecordsGateDecisionsWithObservationsAndCosts) {
   EXPECT_EQ(d.observation(5), 0.25);  // queue 1 of 4
   EXPECT_EQ(d.observation(6), 0.5);
   EXPECT_EQ(d.observation(7), 1.0);
+  EXPECT_EQ(d.observation(8), 1.0);   // its first claims: changed since its (no) last send
+  EXPECT_GT(d.observation(11), 0.0);  // and something to send
   for (const auto& x : a.decisions()) EXPECT_EQ(x.action, x.bytes > 0);
 }
 

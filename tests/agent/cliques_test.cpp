@@ -66,5 +66,39 @@ TEST(Cliques, MatchesBruteForceOnRandomGraphs) {
   }
 }
 
+// The pruned search finds the largest of the maximal cliques the full enumeration reports, on
+// random graphs up to a full 64-bit word, restricted to a random vertex subset.
+TEST(Cliques, MaxCliqueSizeMatchesTheLargestMaximalClique) {
+  for (uint64_t seed = 1; seed <= 60; ++seed) {
+    Rng rng(seed);
+    const int n = seed % 3 == 0 ? 64 : 5 + static_cast<int>(rng.below(40));
+    // Dense 64-vertex graphs have too many maximal cliques for the enumeration to be quick.
+    const double p = rng.uniform(0.1, n == 64 ? 0.6 : 0.95);
+    std::vector<uint64_t> adj(n, 0);
+    uint64_t vertices = 0;
+    for (int v = 0; v < n; ++v)
+      if (rng.bernoulli(0.8)) vertices |= uint64_t{1} << v;
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b)
+        if (rng.bernoulli(p)) {
+          adj[a] |= uint64_t{1} << b;
+          adj[b] |= uint64_t{1} << a;
+        }
+    std::vector<int> ids;
+    for (int v = 0; v < n; ++v)
+      if (vertices >> v & 1) ids.push_back(v);
+    Graph g(static_cast<int>(ids.size()));
+    for (size_t a = 0; a < ids.size(); ++a)
+      for (size_t b = a + 1; b < ids.size(); ++b)
+        if (adj[ids[a]] >> ids[b] & 1) g.add_edge(static_cast<int>(a), static_cast<int>(b));
+    int largest = 0;
+    for_each_maximal_clique(g, [&](const std::vector<int>& c) {
+      largest = std::max(largest, static_cast<int>(c.size()));
+    });
+    EXPECT_EQ(max_clique_size(adj.data(), vertices), largest) << "seed " << seed << ", n " << n;
+  }
+  EXPECT_EQ(max_clique_size(nullptr, 0), 0);
+}
+
 }  // namespace
 }  // namespace tacc::agent

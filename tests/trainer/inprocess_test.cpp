@@ -51,5 +51,34 @@ TEST(InProcess, AGreedyGateThatNeverTransmitsLeavesTheConflicts) {
   for (double r : charged.reward) EXPECT_LE(r, 0.0);
 }
 
+// The observation carries the event gate's signals: a hand-set policy "transmit iff
+// changed_since_send or refresh_progress = 1" (features 8 and 9) makes, greedily, exactly the event
+// gate's choices, frame for frame.
+TEST(InProcess, APolicyOnTheSendFeaturesReproducesTheEventGate) {
+  const auto s = sar();
+  auto policy = agent::GatePolicy::initial({agent::kObservationSize, 1, 1}, 1);
+  // Parameters: W0 (1 x 12), b0, W1 (1 x 1), b1. The hidden unit is positive iff
+  // 10 changed + 10 refresh_progress > 9.5; the output saturates the sigmoid either way.
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(policy.actor().parameters().size());
+  p(8) = 10.0;
+  p(9) = 10.0;
+  p(agent::kObservationSize) = -9.5;
+  p(agent::kObservationSize + 1) = 100.0;
+  ASSERT_TRUE(policy.mutable_actor().set_parameters(p).ok());
+  agent::GateOptions learned;
+  learned.kind = agent::GateKind::kPolicy;
+  learned.policy = std::make_shared<const agent::GatePolicy>(policy);
+  learned.greedy = true;
+  agent::GateOptions event;
+  event.kind = agent::GateKind::kEvent;
+  for (uint64_t seed : {5, 6}) {
+    const auto a = run_gated_episode(s, seed, learned), b = run_gated_episode(s, seed, event);
+    EXPECT_EQ(a.reward, b.reward) << "seed " << seed;
+    EXPECT_EQ(a.bytes_per_frame, b.bytes_per_frame) << "seed " << seed;
+    EXPECT_GT(a.bytes_per_frame, 0.0);
+    EXPECT_EQ(a.convergence_frame, b.convergence_frame) << "seed " << seed;
+  }
+}
+
 }  // namespace
 }  // namespace tacc::trainer

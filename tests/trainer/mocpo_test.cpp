@@ -78,11 +78,18 @@ TEST(Mocpo, LambdaRisesWhenTheConstraintIsViolatedAndFallsToZeroWhenSlack) {
   MocpoOptions o = bandit_options(true);
   o.lambda_init = 1.0;
   o.lambda_lr = 0.1;
+  o.lambda_kp = 0.0;  // eq. 18 alone
   Mocpo m(o);
   EXPECT_NEAR(m.update_lambda(0.8), 1.05, 1e-12);  // cost 0.8 > 0.3: up by 0.1 * 0.5
   EXPECT_NEAR(m.update_lambda(0.1), 1.03, 1e-12);  // slack 0.2: down by 0.02
   for (int i = 0; i < 1000; ++i) m.update_lambda(0.0);
   EXPECT_EQ(m.lambda(), 0.0);  // projected: never negative
+  // The proportional term adds kp times the current violation to the integral, and goes as soon
+  // as the violation does.
+  o.lambda_kp = 2.0;
+  Mocpo pi(o);
+  EXPECT_NEAR(pi.update_lambda(0.8), 1.05 + 2.0 * 0.5, 1e-12);
+  EXPECT_NEAR(pi.update_lambda(0.3), 1.05, 1e-12);
   o.constrained = false;
   Mocpo u(o);
   EXPECT_EQ(u.update_lambda(5.0), 0.0);
