@@ -9,7 +9,9 @@
 //                   [--cost-limit-bytes B] [--smoke]
 // --smoke: 3 iterations x 2 episodes, evaluation on seeds 1-3 (minutes, for a check of the
 // pipeline). Methods: mocpo macpo hatrpo a2po mocpo-padding mocpo-discarding mocpo-unconstrained;
-// the references acbba (always-transmit) and event are always evaluated.
+// the references acbba (always-transmit) and event are always evaluated. Each learned gate is
+// evaluated greedily (row <method>: the more likely action, as deployed) and sampled (row
+// <method>-sampled: as it was trained).
 // Exit codes: 0 done, 2 bad input, 1 a step failed (named), 130 interrupted.
 #include <google/protobuf/util/json_util.h>
 #include <signal.h>
@@ -224,17 +226,33 @@ int main(int argc, char** argv) {
     const Method* method = nullptr;
   };
   std::vector<Row> rows;
-  std::vector<std::pair<std::string, std::string>> gates{{"acbba", "acbba"}, {"event", "event"}};
-  for (const Method& m : methods)
-    gates.push_back({m.name, "policy:" + (out / "train" / m.name / "policy.pb").string()});
+  // Learned gates twice: greedy (the more likely action, as deployed) and sampled (as trained).
+  struct EvalRun {
+    std::string name, gate, method;
+    bool greedy = false;
+  };
+  std::vector<EvalRun> gates{{"acbba", "acbba", "", false}, {"event", "event", "", false}};
+  for (const Method& m : methods) {
+    const std::string policy = "policy:" + (out / "train" / m.name / "policy.pb").string();
+    gates.push_back({m.name, policy, m.name, true});
+    gates.push_back({m.name + "-sampled", policy, m.name, false});
+  }
   for (size_t k = 0; k < gates.size() && !g_signal; ++k) {
-    const auto& [name, gate] = gates[k];
+    const std::string& name = gates[k].name;
     const fs::path dir = out / "eval" / name;
     std::fprintf(stderr, "tacc_experiment: [%zu/%zu] evaluating %s on seeds %s (%.0f s so far)\n",
                  k + 1, gates.size(), name.c_str(), eval_seeds.c_str(), elapsed());
-    const int code = run_child({(bin / "tacc_eval").string(), "--scenario", scenario.string(),
-                                "--gate", gate, "--seeds", eval_seeds, "--out", dir.string()},
-                               out / "eval" / (name + ".log"));
+    std::vector<std::string> eval_args{(bin / "tacc_eval").string(),
+                                       "--scenario",
+                                       scenario.string(),
+                                       "--gate",
+                                       gates[k].gate,
+                                       "--seeds",
+                                       eval_seeds,
+                                       "--out",
+                                       dir.string()};
+    if (gates[k].greedy) eval_args.push_back("--greedy");
+    const int code = run_child(eval_args, out / "eval" / (name + ".log"));
     if (g_signal) break;
     if (code != 0) {
       std::cerr << "tacc_experiment: evaluating " << name << " failed (exit " << code << "); see "
@@ -252,9 +270,9 @@ int main(int argc, char** argv) {
       std::cerr << "tacc_experiment: " << (dir / "summary.json") << " unreadable\n";
       return 1;
     }
-    if (train_seconds.count(name)) r.train_s = train_seconds[name];
+    if (train_seconds.count(gates[k].method)) r.train_s = train_seconds[gates[k].method];
     for (const Method& m : methods)
-      if (m.name == name) r.method = &m;
+      if (m.name == gates[k].method) r.method = &m;
     rows.push_back(std::move(r));
   }
   if (g_signal) return 130;
@@ -308,7 +326,8 @@ int main(int argc, char** argv) {
        << " episodes per method (seed " << *seed << ", reward " << reward
        << "), evaluated on seeds " << eval_seeds << "\n\n"
        << "Values: mean +- 95% CI over the evaluation seeds; in brackets the change vs ACBBA "
-          "(always-transmit); paper: the paper's change vs ACBBA (n/r: not reported).\n\n"
+          "(always-transmit); paper: the paper's change vs ACBBA (n/r: not reported). Learned "
+          "gates greedy (<method>) and sampled (<method>-sampled).\n\n"
        << "| method | conflict ratio (mean over episode) | overhead (B/frame) | convergence "
           "(frames) | convergence (ms) | conflict-free | paper conflicts / overhead / "
           "convergence |\n|---|---|---|---|---|---|---|\n";

@@ -30,7 +30,8 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
   std::vector<std::string> methods;
   while (std::getline(csv, line)) methods.push_back(line.substr(0, line.find(',')));
   EXPECT_EQ(methods,
-            (std::vector<std::string>{"acbba", "event", "mocpo", "a2po", "mocpo-padding"}));
+            (std::vector<std::string>{"acbba", "event", "mocpo", "mocpo-sampled", "a2po",
+                                      "a2po-sampled", "mocpo-padding", "mocpo-padding-sampled"}));
   const std::string md = read_file(dir / "comparison.md");
   EXPECT_NE(md.find("| mocpo | "), std::string::npos) << md;
   EXPECT_NE(md.find("-28.1% / -81.4% / -84.6%"), std::string::npos) << md;  // the paper's MOCPO
