@@ -204,6 +204,9 @@ int main(int argc, char** argv) {
                  "(p_sup = %d slots / (%d agents * %.2f rounds/frame * %.0f slots/message))\n",
                  p_sup, mean_bytes, 1000 * cost_limit_kb, s.channel.slots_per_frame, s.num_agents(),
                  rounds_per_frame, slots_per_msg);
+  } else {
+    std::fprintf(stderr, "tacc_trainer: c_sup = %.1f B per decision (%s)\n", 1000 * cost_limit_kb,
+                 *limit_bytes >= 0 ? "--cost-limit-bytes" : "from the checkpoint");
   }
   m.set_cost_limit(cost_limit_kb);
 
