@@ -358,7 +358,12 @@ int main(int argc, char** argv) {
        << "set datafile separator ','\nset key outside bottom center horizontal\n"
        << "set multiplot layout 1,3 title '" << file->name() << ": training curves'\n"
        << "set xlabel 'iteration'\n";
-    const char* panels[][2] = {{"5", "conflict ratio (end of episode)"},
+    // Panel 1: the episode reward; with --reward conflicts it is minus the conflicts summed over
+    // the episode's frames (the end-of-episode ratio is 0 once episodes converge).
+    const std::string reward_title = reward == "conflicts"
+                                         ? "episode reward = -(conflicts summed over frames)"
+                                         : "episode reward (eq. 3)";
+    const char* panels[][2] = {{"4", reward_title.c_str()},
                                {"6", "overhead (bytes/frame)"},
                                {"7", "convergence time t* (frames)"}};
     for (const auto& p : panels) {
