@@ -170,18 +170,20 @@ int main(int argc, char** argv) {
   };
 
   // Episode control. A start for a later episode that arrives early is kept for the next turn.
-  tacc::dds::EpisodeControl ctl;
   std::optional<tacc::dds::EpisodeControl> next_start;
   bool shutdown = false;
   int64_t last_episode = -1;
+  int64_t stopped_episode = -1;  // the last episode the channel said was over
   auto poll_control = [&] {
     SampleInfo info;
-    while ((*ctl_r)->take_next_sample(&ctl, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data || (*run_id != 0 && ctl.run_id() != *run_id)) continue;
-      if (ctl.command() == agent::kCommandShutdown) shutdown = true;
-      if (ctl.command() == agent::kCommandStart &&
-          static_cast<int64_t>(ctl.episode()) > last_episode)
-        next_start = ctl;
+    tacc::dds::EpisodeControl c;  // samples of other runs must not overwrite what we know
+    while ((*ctl_r)->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || (*run_id != 0 && c.run_id() != *run_id)) continue;
+      if (c.command() == agent::kCommandShutdown) shutdown = true;
+      if (c.command() == agent::kCommandStop)
+        stopped_episode = std::max<int64_t>(stopped_episode, c.episode());
+      if (c.command() == agent::kCommandStart && static_cast<int64_t>(c.episode()) > last_episode)
+        next_start = c;
     }
   };
   auto control_alive = [&] {
@@ -245,6 +247,12 @@ int main(int argc, char** argv) {
         return fail("--gate policy:topic: no policy weights received for episode " +
                         std::to_string(episode),
                     1);
+      if (want != 0 && follower.version() != want)
+        std::fprintf(stderr,
+                     "tacc_agent %d: holds policy weights version %llu (not from this trainer?), "
+                     "episode %u needs %llu; the channel will not start it with this node\n",
+                     id, static_cast<unsigned long long>(follower.version()), episode,
+                     static_cast<unsigned long long>(want));
       options.gate.policy = follower.current();
     }
     agent::AgentNode node(*scenario, id, start.seed(), options);
@@ -265,7 +273,7 @@ int main(int argc, char** argv) {
     while (!g_stop && expected <= frames) {
       poll_control();
       if (shutdown || next_start) break;
-      if (ctl.command() == agent::kCommandStop && ctl.episode() == episode) break;
+      if (stopped_episode >= static_cast<int64_t>(episode)) break;
       if (!(*down_r)->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 200'000'000))) {
         if (Clock::now() - last_heard > silence) return fail("the channel went silent", 1);
         continue;
@@ -307,8 +315,7 @@ int main(int argc, char** argv) {
       wait_until(
           [&] {
             poll_control();
-            return shutdown || next_start ||
-                   (ctl.command() == agent::kCommandStop && ctl.episode() == episode);
+            return shutdown || next_start || stopped_episode >= static_cast<int64_t>(episode);
           },
           std::chrono::duration<double>(*timeout));
       // Every decision of the episode, then its end: reliable and keep-all, numbered from 1.

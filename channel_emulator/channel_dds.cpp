@@ -100,6 +100,7 @@ class DdsHost::Impl {
                    "tacc_channel: nodes not connected after %.1f s:%s (they will be marked down)\n",
                    options_.discovery_timeout.count(), absent.c_str());
 
+    start_.run_id(options_.run_id);  // a shutdown before the first episode must reach the agents
     return {};
   }
 
@@ -131,11 +132,23 @@ class DdsHost::Impl {
     while (!all_ready() && Clock::now() < end && !(stop_ && stop_->load())) {
       tacc::dds::Heartbeat hb;
       SampleInfo info;
-      while (heartbeats_->take_next_sample(&hb, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data && (options_.run_id == 0 || hb.run_id() == options_.run_id) &&
-            hb.node() < n_ && hb.state() == agent::kHeartbeatReady && hb.episode() == episode &&
-            hb.scenario_digest().to_string() == digest)
-          ready[hb.node()] = true;
+      while (heartbeats_->take_next_sample(&hb, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data || (options_.run_id != 0 && hb.run_id() != options_.run_id) ||
+            hb.node() >= n_ || hb.state() != agent::kHeartbeatReady || hb.episode() != episode ||
+            hb.scenario_digest().to_string() != digest)
+          continue;
+        // A node set up with other weights than the episode needs (weights from another writer)
+        // is not ready: its experience would be off-policy.
+        if (policy_version != 0 && hb.policy_version() != policy_version) {
+          std::fprintf(stderr,
+                       "tacc_channel: episode %u: node %d holds policy weights version %llu, the "
+                       "episode needs %llu\n",
+                       episode, hb.node(), static_cast<unsigned long long>(hb.policy_version()),
+                       static_cast<unsigned long long>(policy_version));
+          continue;
+        }
+        ready[hb.node()] = true;
+      }
       if (!all_ready())
         heartbeats_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 20'000'000));
     }

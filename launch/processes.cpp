@@ -52,6 +52,13 @@ uint64_t new_run_id() {
 }
 
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+  // Everything the child needs is built before fork: a process with other threads (Fast DDS's)
+  // must not allocate between fork and exec.
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const std::string log_path = log.string();
+  const std::string exec_error = "exec " + args[0];
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
@@ -62,19 +69,16 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   // The child dies with its parent, even if the parent is SIGKILLed.
   prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (getppid() != parent) _exit(1);
-  if (!log.empty()) {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!log_path.empty()) {
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, 1);
       dup2(fd, 2);
       close(fd);
     }
   }
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
   execv(argv[0], argv.data());
-  std::perror(("exec " + args[0]).c_str());
+  std::perror(exec_error.c_str());
   _exit(127);
 }
 

@@ -8,14 +8,18 @@
 //   DIR/paths_<B>s.png, DIR/schedule_<B>s.png      Fig. 5's two pictures, ACBBA next to TACC
 //   DIR/<gate>_<B>s/                               each run (tacc_launch's run directory)
 //   tacc_sar --scenario FILE --policy FILE --out DIR [--budgets 0.5,1] [--seed S] [--quiet]
-// Execution: each UAV flies its path in order at its speed from its start and serves each survivor
-// for the survivor's service time; a survivor held by several UAVs counts as served by the first
-// to arrive. Exit codes: 0 done, 2 bad input, 1 a run failed, 130 interrupted.
+// Execution: when the budget is spent each UAV flies its path in order at its speed from its start
+// and serves each survivor for the survivor's service time; a survivor held by several UAVs counts
+// as served by the first to arrive. (The allocator's deadline check reads eq. 22-24 with direct
+// distances from the start, agent/scoring.hpp; the flown tour is longer, so a survivor can be late
+// here although its allocation was deadline-feasible.) Exit codes: 0 done, 2 bad input, 1 a run
+// failed, 130 interrupted.
 #include <google/protobuf/util/json_util.h>
 #include <signal.h>
 #include <sys/wait.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +28,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "agent/agent_node.hpp"
@@ -70,7 +75,8 @@ struct Outcome {
   std::vector<double> first_arrival;
 };
 
-Outcome execute(const agent::Scenario& s, const idl::RunSummary& sum) {
+// `start_s`: when the UAVs leave (the budget spent on communication and scheduling).
+Outcome execute(const agent::Scenario& s, const idl::RunSummary& sum, double start_s) {
   Outcome o;
   o.holders.assign(s.num_tasks(), 0);
   o.first_arrival.assign(s.num_tasks(), std::numeric_limits<double>::infinity());
@@ -78,7 +84,7 @@ Outcome execute(const agent::Scenario& s, const idl::RunSummary& sum) {
     if (a.agent() < 0 || a.agent() >= s.num_agents()) continue;
     const agent::AgentSpec& u = s.agents[a.agent()];
     agent::Vec2 at = u.start;
-    double t = 0.0;
+    double t = start_s;
     for (int k : a.path()) {
       if (k < 0 || k >= s.num_tasks()) continue;
       const agent::TaskSpec& task = s.tasks[k];
@@ -270,12 +276,16 @@ int main(int argc, char** argv) {
            std::to_string(frames), "--seed", std::to_string(*seed), "--gate", gate, "--quiet"},
           out / (name + "_" + budget_name(b) + "s.log"));
       if (pid < 0) return 1;
+      // Polled, so that a signal that came before the wait still reaches the launcher.
       int status = 0;
-      while (waitpid(pid, &status, 0) < 0)
-        if (errno != EINTR)
-          return 1;
-        else if (g_signal)
+      bool forwarded = false;
+      while (waitpid(pid, &status, WNOHANG) == 0) {
+        if (g_signal && !forwarded) {
           kill(pid, SIGINT);
+          forwarded = true;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
       if (g_signal) return 130;
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::cerr << "tacc_sar: the " << name << " run for " << budget_name(b) << " s failed ("
@@ -292,7 +302,7 @@ int main(int argc, char** argv) {
         std::cerr << "tacc_sar: " << (dir / "summary.json") << " unreadable\n";
         return 1;
       }
-      Outcome o = execute(*s, sum);
+      Outcome o = execute(*s, sum, b);
       o.gate = name;
       o.budget_s = b;
       o.frames = frames;
@@ -327,9 +337,10 @@ int main(int argc, char** argv) {
       if (o.budget_s == b) runs.push_back(&o);
     write_pictures(*s, out, b, runs);
     const fs::path gp = out / ("pictures_" + budget_name(b) + "s.gp");
-    pictures &=
-        std::system(("gnuplot " + gp.string() + " > " + (out / "pictures.log").string() + " 2>&1")
-                        .c_str()) == 0;
+    // No shell: paths with spaces or quotes stay one argument.
+    int st = 0;
+    const pid_t g = launch::spawn({"/usr/bin/gnuplot", gp.string()}, out / "pictures.log");
+    pictures &= g > 0 && waitpid(g, &st, 0) == g && WIFEXITED(st) && WEXITSTATUS(st) == 0;
   }
   std::cout << md.str();
   std::fprintf(stderr, "tacc_sar: %s/sar.{csv,md}%s\n", out.c_str(),

@@ -166,7 +166,9 @@ void trust_region_update(agent::GatePolicy& policy, const std::vector<Sample>& s
       policy.mutable_actor().mutable_parameters() = theta0 + frac * step;
       const double kl = tr.kl(policy, p0);
       const double improve = tr.surrogate(policy, false) - L0;
-      bool accept = kl <= delta && (improve > 0 || optim_case == 0);
+      // CPO asks for reward improvement only where the constraint does not bind (cases 2
+      // and 3); a case-0 or case-1 step may trade reward for cost.
+      bool accept = kl <= delta && (improve > 0 || optim_case <= 1);
       double cost_change = 0.0;
       if (constrained) {
         cost_change = tr.surrogate(policy, true) - C0;
@@ -265,7 +267,7 @@ CpoStep cpo_step(const Eigen::VectorXd& Finv_g, const Eigen::VectorXd& Finv_b, d
   const double A = q - r * r / (s + eps);
   auto proj = [](double x, double lo, double hi) { return std::max(lo, std::min(hi, x)); };
   const double inf = std::numeric_limits<double>::infinity();
-  const double mid = r / (c - (c == 0 ? eps : 0.0));
+  const double mid = r / (c == 0 ? eps : c);  // c = 0 takes the c >= 0 ranges below
   double la_lo, la_hi, lb_lo, lb_hi;
   if (c < 0) {
     la_lo = 0;

@@ -180,6 +180,7 @@ class DdsActorLearner::Impl {
   Status collect(uint32_t episode, int episode_index, EpisodeOutcome* out) {
     std::vector<std::vector<Decision>> per_agent(n_);
     std::vector<bool> ended(n_, false);
+    bool complete = true;  // every announced decision arrived
     int open = n_;
     const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>(options_.timeout_s));
@@ -193,8 +194,21 @@ class DdsActorLearner::Impl {
           reject("a sample of another run or an unknown node " + std::to_string(a));
           continue;
         }
-        // A node is pinned to the writer of its first sample.
-        if (writer_of_[a] == InstanceHandle_t()) writer_of_[a] = info.publication_handle;
+        // A node is pinned to one writer: the writer of its first sample that passes every check
+        // (numbered 1, this episode and policy version, well formed). Samples of any other writer
+        // are dropped, so a forged sample can take a node only by being first and flawless.
+        if (writer_of_[a] == InstanceHandle_t()) {
+          const bool fits = x.sequence_number() == next_sequence_[a] && x.episode() == episode &&
+                            x.policy_version() == version_ &&
+                            (x.kind() == agent::kExperienceEpisodeEnd ||
+                             static_cast<bool>(agent::decision_from_wire(x)));
+          if (!fits) {
+            reject("agent " + std::to_string(a) +
+                   ": a first sample that does not start its numbering or does not check");
+            continue;
+          }
+          writer_of_[a] = info.publication_handle;
+        }
         if (writer_of_[a] != info.publication_handle) {
           reject("agent " + std::to_string(a) + ": a sample from another DDS writer");
           continue;
@@ -229,6 +243,7 @@ class DdsActorLearner::Impl {
           const int64_t announced = x.decisions();
           const int64_t got = static_cast<int64_t>(per_agent[a].size());
           if (announced != got) {
+            complete = false;
             counters_.missing += std::max<int64_t>(0, announced - got);
             std::fprintf(stderr,
                          "tacc_trainer: agent %d: episode %u announced %lld decisions, %lld "
@@ -268,7 +283,7 @@ class DdsActorLearner::Impl {
       }
       experience_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50'000'000));
     }
-    ++counters_.episodes;
+    if (complete) ++counters_.episodes;
     for (auto& v : per_agent) out->decisions.insert(out->decisions.end(), v.begin(), v.end());
     return {};
   }

@@ -40,7 +40,8 @@ struct ExperienceCounters {
   int64_t gaps = 0;       // sequence numbers that never arrived
   int64_t repeats = 0;    // sequence numbers seen before (dropped)
   int64_t invalid = 0;    // malformed, foreign, stale or mis-numbered samples (dropped)
-  int64_t missing = 0;    // decisions an episode end announced that did not arrive
+  int64_t missing = 0;    // decisions an episode end announced that did not arrive (a lost
+                          // decision sample is also a gap: two views of one loss)
   int64_t episodes = 0;   // episodes whose experience was complete
 };
 

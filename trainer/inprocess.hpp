@@ -19,11 +19,11 @@ struct EpisodeOutcome {
   int frames = 0;
   int convergence_frame = 0;  // t* (eq. 21), the episode length when censored
   bool converged = false;
-  double conflict_ratio = 0.0;   // at the end (eq. 19)
+  double conflict_ratio = 0.0;       // at the end (eq. 19)
   double mean_conflict_ratio = 0.0;  // eq. 19 averaged over the episode's frames
-  double bytes_per_frame = 0.0;  // eq. 20
-  double mean_reward = 0.0;      // sum of reward over the episode
-  double total_reward = 0.0;     // J (eq. 1) of the final allocation
+  double bytes_per_frame = 0.0;      // eq. 20
+  double mean_reward = 0.0;          // sum of reward over the episode
+  double total_reward = 0.0;         // J (eq. 1) of the final allocation
 };
 
 // Runs one episode of `scenario` resolved with `episode_seed`, every node virtual, gated by

@@ -80,6 +80,12 @@ class Mocpo {
   const agent::Mlp& penalty() const { return penalty_; }
   double lambda() const { return lambda_; }
   void set_lambda(double l) { lambda_ = integral_ = l; }
+  // For checkpoints: the integral part alone (lambda adds the proportional term).
+  double lambda_integral() const { return integral_; }
+  void set_lambda_state(double lambda, double integral) {
+    lambda_ = lambda;
+    integral_ = integral;
+  }
   void set_cost_limit(double c_sup) { o_.cost_limit = c_sup; }
   const MocpoOptions& options() const { return o_; }
 

@@ -29,6 +29,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "agent/cli_flags.hpp"
@@ -83,14 +84,19 @@ const std::vector<Method>& all_methods() {
 
 // Runs a child to completion (stdout and stderr to `log`); its exit code, or -1.
 int run_child(const std::vector<std::string>& args, const fs::path& log) {
+  if (g_signal) return -1;
   const pid_t pid = tacc::launch::spawn(args, log);
   if (pid < 0) return -1;
+  // Polled, so that a signal that came before the wait still reaches the child.
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR)
-      return -1;
-    else if (g_signal)
+  bool forwarded = false;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (g_signal && !forwarded) {
       kill(pid, SIGINT);  // the trainer checkpoints on SIGINT
+      forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return -1;
 }
@@ -122,11 +128,22 @@ int main(int argc, char** argv) {
     return usage_error("--scenario and --out are required");
   const bool smoke = flags->has("smoke");
   auto iterations = flags->get_int("iterations", smoke ? 3 : 70, 1, 1'000'000);
-  auto episodes = flags->get_int("episodes-per-iteration", smoke ? 2 : 4, 1, 4096);
+  auto episodes = flags->get_int("episodes-per-iteration", smoke ? 2 : 4, 1, 64);
   auto seed = flags->get_uint64("seed", 1);
   auto limit = flags->get_double("cost-limit-bytes", 150, 0, 1e9);
   if (auto e = first_error(iterations, episodes, seed, limit)) return usage_error(*e);
   const std::string eval_seeds = flags->get_or("eval-seeds", smoke ? "1-3" : "1-20");
+  {
+    // Checked here, not after the training: A-B with A <= B.
+    const auto dash = eval_seeds.find('-');
+    char* end = nullptr;
+    const unsigned long long a = std::strtoull(eval_seeds.c_str(), &end, 10);
+    const bool first_ok = dash != std::string::npos && dash > 0 && end == eval_seeds.c_str() + dash;
+    const unsigned long long b =
+        first_ok ? std::strtoull(eval_seeds.c_str() + dash + 1, &end, 10) : 0;
+    if (!first_ok || *end != '\0' || end == eval_seeds.c_str() + dash + 1 || b < a)
+      return usage_error("--eval-seeds: must be A-B with A <= B, got '" + eval_seeds + "'");
+  }
   const std::string reward = flags->get_or("reward", "conflicts");
   if (reward != "eq3" && reward != "conflicts")
     return usage_error("--reward: must be eq3 or conflicts, got '" + reward + "'");
@@ -375,9 +392,9 @@ int main(int argc, char** argv) {
     }
     gp << "unset multiplot\n";
   }
-  const int plotted = std::system(
-      ("gnuplot " + (out / "curves.gp").string() + " > " + (out / "curves.log").string() + " 2>&1")
-          .c_str());
+  // No shell: paths with spaces or quotes stay one argument.
+  const int plotted =
+      run_child({"/usr/bin/gnuplot", (out / "curves.gp").string()}, out / "curves.log");
   std::ifstream md(out / "comparison.md");
   std::cout << md.rdbuf();
   std::fprintf(stderr, "tacc_experiment: done in %.0f s; %s/comparison.{csv,json,md}%s\n",

@@ -70,6 +70,7 @@ Status save_checkpoint(const fs::path& dir, const trainer::Mocpo& m, int iterati
   *c.mutable_critic() = weights_of(m.critic());
   *c.mutable_penalty() = weights_of(m.penalty());
   c.set_lambda(m.lambda());
+  c.set_lambda_integral(m.lambda_integral());
   c.set_iteration(iteration);
   c.set_seed(seed);
   c.set_aggregation(trainer::to_string(agg));
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
     return usage_error("--mode: must be inprocess or dds, got '" + mode + "'");
   auto iterations = flags->get_int("iterations", 100, 1, 1'000'000);
   auto seed = flags->get_uint64("seed", 1);
-  auto episodes = flags->get_int("episodes-per-iteration", 4, 1, 4096);
+  auto episodes = flags->get_int("episodes-per-iteration", 4, 1, 64);  // seeds: 64 per iteration
   auto threads = flags->get_int("threads", 2, 1, 256);
   auto every = flags->get_int("checkpoint-every", 10, 1, 1'000'000);
   auto limit_bytes = flags->get_double("cost-limit-bytes", -1, -1, 1e9);
@@ -176,7 +177,8 @@ int main(int argc, char** argv) {
     if (algo != trainer::to_string(mo.algorithm))
       return usage_error("--resume: the checkpoint was trained with --algorithm " + algo);
     m.policy() = std::move(*policy);
-    m.set_lambda(c.lambda());
+    // Older checkpoints have no integral: lambda itself was the integral then.
+    m.set_lambda_state(c.lambda(), c.has_lambda_integral() ? c.lambda_integral() : c.lambda());
     start = static_cast<int>(c.iteration());
     if (cost_limit_kb < 0) cost_limit_kb = c.cost_limit();
     std::fprintf(stderr, "tacc_trainer: resumed after iteration %d (lambda %.4f)\n", start,
@@ -306,16 +308,18 @@ int main(int argc, char** argv) {
     csv.flush();
     const double per_it = wall / (it + 1 - start);
     if (!flags->has("quiet"))
-      std::fprintf(
-          stderr,
-          "iter %d/%d  samples %d  reward %.3f  conflicts %.3f  bytes/frame %.0f  t* %.0f "
-          " lambda %.3f  "
-          "transmit %.2f  %.0f decisions/s%s  %.0f s left\n",
-          it + 1, start + static_cast<int>(*iterations), st.samples, reward, ratio, bytes, conv,
-          st.lambda, decisions ? sent / decisions : 0.0,
-          collect_s > 0 ? decisions / collect_s : 0.0,
-          actors ? ("  experience gaps " + std::to_string(xc.gaps + xc.missing)).c_str() : "",
-          per_it * (start + *iterations - it - 1));
+      std::fprintf(stderr,
+                   "iter %d/%d  samples %d  reward %.3f  conflicts %.3f  bytes/frame %.0f  t* %.0f "
+                   " lambda %.3f  "
+                   "transmit %.2f  %.0f decisions/s%s  %.0f s left\n",
+                   it + 1, start + static_cast<int>(*iterations), st.samples, reward, ratio, bytes,
+                   conv, st.lambda, decisions ? sent / decisions : 0.0,
+                   collect_s > 0 ? decisions / collect_s : 0.0,
+                   actors ? ("  experience gaps " + std::to_string(xc.gaps) + " missing " +
+                             std::to_string(xc.missing))
+                                .c_str()
+                          : "",
+                   per_it * (start + *iterations - it - 1));
     if ((it + 1) % *every == 0)
       if (auto s = save_checkpoint(out, m, it + 1, *seed, agg, cost_limit_kb, reward_name); !s) {
         std::cerr << "tacc_trainer: " << s.message() << "\n";

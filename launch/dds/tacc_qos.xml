@@ -112,14 +112,16 @@
          reader falls behind blocks (up to max_blocking_time) instead of dropping; the per-node
          sequence numbers let the trainer count anything that still goes missing. A writer
          carries one node (one instance); the reader's limits must hold max_instances times
-         max_samples_per_instance. -->
+         max_samples_per_instance, and bound what a flood can pile up (2 Mi samples): training
+         over DDS takes swarms of up to 256 agents and 8192 decisions per agent between two
+         collections; beyond that samples are refused and the trainer counts them as gaps. -->
     <data_writer profile_name="tacc_experience_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>100000</max_samples>
+          <max_samples>8192</max_samples>
           <max_instances>1</max_instances>
-          <max_samples_per_instance>100000</max_samples_per_instance>
+          <max_samples_per_instance>8192</max_samples_per_instance>
           <allocated_samples>256</allocated_samples>
         </resourceLimitsQos>
       </topic>
@@ -140,9 +142,9 @@
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
-          <max_samples>102400000</max_samples>
-          <max_instances>1024</max_instances>
-          <max_samples_per_instance>100000</max_samples_per_instance>
+          <max_samples>2097152</max_samples>
+          <max_instances>256</max_instances>
+          <max_samples_per_instance>8192</max_samples_per_instance>
           <allocated_samples>1024</allocated_samples>
         </resourceLimitsQos>
       </topic>
