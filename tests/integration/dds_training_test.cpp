@@ -150,9 +150,6 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
   const auto p2 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 22);
   using tacc::trainer::RewardKind;
   ASSERT_TRUE((*actors)->publish_policy(p1, 1));
-  auto first = (*actors)->run_episode(6001, 0, RewardKind::kConflicts);
-  ASSERT_TRUE(first) << first.error().message;  // every real writer is pinned now
-
   auto intruder =
       tacc::agent::DdsParticipant::create({(*actors)->domain(), ""}, "tacc_test_intruder");
   ASSERT_TRUE(intruder) << intruder.error().message;
@@ -172,6 +169,28 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
        ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   ASSERT_EQ(pm.current_count, 10);
+  // Before any genuine sample: forgeries that do not start a node's numbering (node 3, sample
+  // 1000) or name another episode (node 5, sample 1 of episode 7) must not take the node.
+  {
+    tacc::dds::Experience early;
+    early.run_id((*actors)->run_id());
+    early.kind(tacc::agent::kExperienceDecision);
+    early.frame(5);
+    early.policy_version(1);
+    early.observation(std::vector<double>(tacc::agent::kObservationSize, 0.5));
+    early.node(3);
+    early.sequence_number(1000);
+    (*xw)->write(&early);
+    early.node(5);
+    early.sequence_number(1);
+    early.episode(7);
+    (*xw)->write(&early);
+    (*xw)->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(5, 0));
+  }
+  auto first = (*actors)->run_episode(6001, 0, RewardKind::kConflicts);
+  ASSERT_TRUE(first) << first.error().message;  // every real writer is pinned now
+  expect_same_experience(
+      *first, tacc::trainer::run_episode(*file, 6001, p1, false, 0, RewardKind::kConflicts));
   // Corrupted weights, version 99: every agent must refuse them and keep what it has.
   std::string bytes = p2.to_proto(99, "intruder").SerializeAsString();
   bytes[bytes.size() / 2] ^= 0x44;
@@ -208,7 +227,7 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
   expect_same_experience(
       *dds, tacc::trainer::run_episode(*file, 6003, p2, false, 2, RewardKind::kConflicts));
   const auto& c = (*actors)->counters();
-  EXPECT_GE(c.invalid, 3);
+  EXPECT_GE(c.invalid, 5);
   EXPECT_EQ(c.gaps, 0);
   EXPECT_EQ(c.missing, 0);
   intruder->reset();
