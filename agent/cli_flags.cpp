@@ -1,5 +1,6 @@
 #include "agent/cli_flags.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -79,6 +80,28 @@ Result<double> Flags::get_double(const std::string& name, double fallback, doubl
     return Error{"--" + name + ": must be in [" + std::to_string(min) + ", " + std::to_string(max) +
                  "], got " + *v};
   return out;
+}
+
+Result<std::pair<uint64_t, uint64_t>> Flags::get_seed_range(const std::string& name,
+                                                            const std::string& fallback,
+                                                            uint64_t max_count) const {
+  const std::string text = get_or(name, fallback);
+  const auto bad = [&] {
+    return Error{"--" + name + ": must be A-B with A <= B (at most " + std::to_string(max_count) +
+                 " seeds), got '" + text + "'"};
+  };
+  const auto dash = text.find('-');
+  if (dash == std::string::npos || dash == 0 || dash + 1 == text.size()) return bad();
+  for (size_t i = 0; i < text.size(); ++i)
+    if (i != dash && !std::isdigit(static_cast<unsigned char>(text[i]))) return bad();
+  try {
+    const uint64_t a = std::stoull(text.substr(0, dash));
+    const uint64_t b = std::stoull(text.substr(dash + 1));
+    if (b < a || b - a >= max_count) return bad();
+    return std::pair<uint64_t, uint64_t>{a, b};
+  } catch (...) {
+    return bad();
+  }
 }
 
 }  // namespace tacc

@@ -7,6 +7,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/status.hpp"
@@ -26,6 +27,10 @@ class Flags {
                           int64_t max) const;
   Result<uint64_t> get_uint64(const std::string& name, uint64_t fallback) const;
   Result<double> get_double(const std::string& name, double fallback, double min, double max) const;
+  // "A-B" with A <= B and at most `max_count` seeds (the flag's value, or `fallback`).
+  Result<std::pair<uint64_t, uint64_t>> get_seed_range(const std::string& name,
+                                                       const std::string& fallback,
+                                                       uint64_t max_count = 100001) const;
 
  private:
   std::map<std::string, std::string> values_;

@@ -63,20 +63,9 @@ int main(int argc, char** argv) {
   if (!flags) return usage_error(flags.error().message);
   for (const char* f : {"scenario", "gate", "seeds", "out"})
     if (!flags->has(f)) return usage_error(std::string("--") + f + " is required");
-  const std::string seeds = *flags->get("seeds");
-  const auto dash = seeds.find('-');
-  uint64_t first = 0, last = 0;
-  try {
-    size_t a = 0, b = 0;
-    if (dash == std::string::npos) throw std::invalid_argument("");
-    first = std::stoull(seeds.substr(0, dash), &a);
-    last = std::stoull(seeds.substr(dash + 1), &b);
-    if (a != dash || b != seeds.size() - dash - 1 || last < first || last - first > 100000)
-      throw std::invalid_argument("");
-  } catch (...) {
-    return usage_error("--seeds: must be A-B with A <= B (at most 100001 seeds), got '" + seeds +
-                       "'");
-  }
+  auto range = flags->get_seed_range("seeds", "");
+  if (!range) return usage_error(range.error().message);
+  const auto [first, last] = *range;
   std::string spec = *flags->get("gate");
   if (spec == "acbba") spec = "full";
   auto gate = agent::parse_gate(spec);

@@ -133,17 +133,9 @@ int main(int argc, char** argv) {
   auto limit = flags->get_double("cost-limit-bytes", 150, 0, 1e9);
   if (auto e = first_error(iterations, episodes, seed, limit)) return usage_error(*e);
   const std::string eval_seeds = flags->get_or("eval-seeds", smoke ? "1-3" : "1-20");
-  {
-    // Checked here, not after the training: A-B with A <= B.
-    const auto dash = eval_seeds.find('-');
-    char* end = nullptr;
-    const unsigned long long a = std::strtoull(eval_seeds.c_str(), &end, 10);
-    const bool first_ok = dash != std::string::npos && dash > 0 && end == eval_seeds.c_str() + dash;
-    const unsigned long long b =
-        first_ok ? std::strtoull(eval_seeds.c_str() + dash + 1, &end, 10) : 0;
-    if (!first_ok || *end != '\0' || end == eval_seeds.c_str() + dash + 1 || b < a)
-      return usage_error("--eval-seeds: must be A-B with A <= B, got '" + eval_seeds + "'");
-  }
+  // Checked here, not after the training.
+  if (auto r = flags->get_seed_range("eval-seeds", eval_seeds); !r)
+    return usage_error(r.error().message);
   const std::string reward = flags->get_or("reward", "conflicts");
   if (reward != "eq3" && reward != "conflicts")
     return usage_error("--reward: must be eq3 or conflicts, got '" + reward + "'");

@@ -3,7 +3,11 @@
 //                [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E]
 //                [--threads T] [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]
 //                [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]
-//                [--algorithm mocpo|a2po|hatrpo|macpo]
+//                [--algorithm mocpo|a2po|hatrpo|macpo] [--select-every K] [--select-seeds A-B]
+// --select-every K: every K iterations the policy is run greedily on the selection seeds (default
+// 900001-900010: neither training nor evaluation seeds) and DIR/best_policy.pb keeps the best so
+// far: among the policies within the cost limit the one with the highest episode reward, else
+// the cheapest (DIR/selection.csv has every candidate). The final iterate is not always the best.
 // inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
 // (trainer/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
 // DDS, episodes one after another; the same seeds give the same experience as inprocess.
@@ -91,12 +95,12 @@ Status save_checkpoint(const fs::path& dir, const trainer::Mocpo& m, int iterati
 
 int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) g_command += std::string(" ") + argv[i];
-  auto flags =
-      Flags::parse(argc, argv,
-                   {"scenario", "out", "mode", "iterations", "seed", "aggregation",
-                    "episodes-per-iteration", "threads", "cost-limit-bytes", "checkpoint-every",
-                    "reward", "profile", "domain", "dds-timeout-s", "algorithm"},
-                   {"resume", "unconstrained", "quiet"});
+  auto flags = Flags::parse(
+      argc, argv,
+      {"scenario", "out", "mode", "iterations", "seed", "aggregation", "episodes-per-iteration",
+       "threads", "cost-limit-bytes", "checkpoint-every", "reward", "profile", "domain",
+       "dds-timeout-s", "algorithm", "select-every", "select-seeds"},
+      {"resume", "unconstrained", "quiet"});
   if (!flags) return usage_error(flags.error().message);
   if (!flags->has("scenario") || !flags->has("out"))
     return usage_error("--scenario and --out are required");
@@ -111,6 +115,10 @@ int main(int argc, char** argv) {
   auto limit_bytes = flags->get_double("cost-limit-bytes", -1, -1, 1e9);
   auto domain = flags->get_int("domain", -1, -1, 232);
   auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
+  auto select_every = flags->get_int("select-every", 0, 0, 1'000'000);
+  auto select_seeds = flags->get_seed_range("select-seeds", "900001-900010", 1000);
+  if (!select_every) return usage_error(select_every.error().message);
+  if (!select_seeds) return usage_error(select_seeds.error().message);
   if (auto e =
           first_error(iterations, seed, episodes, threads, every, limit_bytes, domain, dds_timeout))
     return usage_error(*e);
@@ -238,6 +246,15 @@ int main(int argc, char** argv) {
            "frame,converged_share,"
            "lambda,mean_cost_kb,approx_kl,entropy,transmit_share,wall_s,decisions_per_s,"
            "experience_gaps,experience_missing,experience_invalid\n";
+  // Checkpoint selection (--select-every): restarts with the run (not kept in checkpoints).
+  std::ofstream selection;
+  if (*select_every > 0) {
+    selection.open(out / "selection.csv", std::ios::trunc);
+    selection
+        << "iteration,episode_reward,convergence_frame,bytes_per_decision,within_limit,best\n";
+  }
+  bool have_best = false, best_feasible = false;
+  double best_reward = 0, best_cost_kb = 0;
   const auto t0 = std::chrono::steady_clock::now();
   int it = start;
   for (; it < start + *iterations && !g_stop; ++it) {
@@ -320,6 +337,44 @@ int main(int argc, char** argv) {
                                 .c_str()
                           : "",
                    per_it * (start + *iterations - it - 1));
+    if (*select_every > 0 && (it + 1) % *select_every == 0) {
+      // Greedy episodes on the selection seeds, in this process (whatever the mode).
+      const auto [sa, sb] = *select_seeds;
+      const int n = static_cast<int>(sb - sa + 1);
+      std::vector<trainer::EpisodeOutcome> sel(n);
+      std::vector<std::thread> pool;
+      std::atomic<int> next{0};
+      for (int t = 0; t < *threads; ++t)
+        pool.emplace_back([&] {
+          for (int e; (e = next++) < n;)
+            sel[e] = trainer::run_episode(*file, sa + e, m.policy(), true, e, reward_kind);
+        });
+      for (auto& t : pool) t.join();
+      double r = 0, cost = 0, decided = 0, t_star = 0;
+      for (const auto& e : sel) {
+        r += e.mean_reward / n;
+        t_star += static_cast<double>(e.convergence_frame) / n;
+        for (const auto& d : e.decisions) cost += d.cost, ++decided;
+      }
+      const double per_decision_kb = decided ? cost / decided / 1000.0 : 0.0;
+      const bool feasible = per_decision_kb <= cost_limit_kb;
+      const bool better = !have_best || (feasible && !best_feasible) ||
+                          (feasible == best_feasible &&
+                           (feasible ? r > best_reward : per_decision_kb < best_cost_kb));
+      if (better) {
+        have_best = true;
+        best_feasible = feasible;
+        best_reward = r;
+        best_cost_kb = per_decision_kb;
+        if (auto st = m.policy().save((out / "best_policy.pb").string(), it + 1, g_command); !st) {
+          std::cerr << "tacc_trainer: " << st.message() << "\n";
+          return 1;
+        }
+      }
+      selection << it + 1 << "," << r << "," << t_star << "," << 1000 * per_decision_kb << ","
+                << (feasible ? 1 : 0) << "," << (better ? 1 : 0) << "\n";
+      selection.flush();
+    }
     if ((it + 1) % *every == 0)
       if (auto s = save_checkpoint(out, m, it + 1, *seed, agg, cost_limit_kb, reward_name); !s) {
         std::cerr << "tacc_trainer: " << s.message() << "\n";

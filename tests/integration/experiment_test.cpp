@@ -52,4 +52,50 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
   fs::remove_all(dir);
 }
 
+// Checkpoint selection: every K iterations the greedy policy is scored on the selection seeds and
+// best_policy.pb keeps the best (within the cost limit, the highest episode reward).
+TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("tacc_selection_test_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string sar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+  auto r = run_command(std::string(TACC_BIN_DIR) + "/tacc_trainer --quiet --scenario " + sar +
+                       " --iterations 40 --select-every 10 --select-seeds 900001-900004 --reward "
+                       "conflicts --cost-limit-bytes 40 --out " +
+                       dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::stringstream csv(read_file(dir / "selection.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line,
+            "iteration,episode_reward,convergence_frame,bytes_per_decision,within_limit,best");
+  int rows = 0, best_rows = 0;
+  double best_reward = -1e300, best_seen = -1e300;
+  while (std::getline(csv, line)) {
+    ++rows;
+    std::stringstream f(line);
+    std::vector<std::string> c;
+    for (std::string cell; std::getline(f, cell, ',');) c.push_back(cell);
+    ASSERT_EQ(c.size(), 6u) << line;
+    const double reward = std::stod(c[1]);
+    if (c[4] == "1") best_seen = std::max(best_seen, reward);
+    if (c[5] == "1") {
+      ++best_rows;
+      best_reward = reward;
+    }
+  }
+  EXPECT_EQ(rows, 4);
+  EXPECT_GE(best_rows, 1);
+  EXPECT_EQ(best_reward, best_seen);  // the kept one is the best within the limit
+  auto e = run_command(std::string(TACC_BIN_DIR) + "/tacc_eval --scenario " + sar +
+                       " --gate policy:" + (dir / "best_policy.pb").string() +
+                       " --greedy --seeds 1-2 --out " + (dir / "eval").string());
+  EXPECT_EQ(e.exit_code, 0) << e.output;
+  auto bad = run_command(std::string(TACC_BIN_DIR) + "/tacc_trainer --scenario " + sar +
+                         " --select-seeds 9-1 --out " + (dir / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--select-seeds"), std::string::npos) << bad.output;
+  fs::remove_all(dir);
+}
+
 }  // namespace
