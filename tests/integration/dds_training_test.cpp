@@ -30,11 +30,11 @@ const std::string kBin = TACC_BIN_DIR;
 const std::string kSar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
 
 // tacc_agent processes still running on DDS domain `d` (each run holds a domain of its own).
-int agents_on_domain(int d) {
-  auto p = run_command("pgrep -c -f -- '[t]acc_agent .*--domain " + std::to_string(d) +
-                       " --run-id' || true");
-  return std::atoi(p.output.c_str());
+std::vector<pid_t> agents_of_domain(int d) {
+  return tacc::testing::processes_with(
+      {"/tacc_agent ", " --domain " + std::to_string(d) + " --run-id "});
 }
+int agents_on_domain(int d) { return static_cast<int>(agents_of_domain(d).size()); }
 
 // The domain tacc_trainer reported ("... agent processes on DDS domain D ...").
 int domain_in(const std::string& output) {
@@ -274,8 +274,9 @@ TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       const int d = domain_in(read_file(log));
       if (d > 0 && fs::exists(dir / "training.csv")) {
-        run_command("pkill -9 -f -- '[t]acc_agent --node 4 .*--domain " + std::to_string(d) +
-                    " --run-id'");
+        for (pid_t pid : tacc::testing::processes_with(
+                 {"/tacc_agent --node 4 ", " --domain " + std::to_string(d) + " --run-id "}))
+          kill(pid, SIGKILL);
         return;
       }
     }

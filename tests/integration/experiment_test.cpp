@@ -39,7 +39,7 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
   EXPECT_TRUE(fs::exists(dir / "train" / "a2po" / "policy.pb"));
   EXPECT_TRUE(fs::exists(dir / "eval" / "event" / "summary.json"));
   EXPECT_TRUE(fs::exists(dir / "curves.gp"));
-  if (run_command("command -v gnuplot").exit_code == 0) {
+  {  // gnuplot-nox is a bootstrap package: the pictures must be there
     EXPECT_TRUE(fs::exists(dir / "curves.png"));
   }
   // A method it does not know is refused before anything runs.

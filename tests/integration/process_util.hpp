@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 #include <string>
@@ -51,6 +52,26 @@ inline std::vector<pid_t> launched_pids(const std::filesystem::path& out) {
 }
 
 inline bool alive(pid_t pid) { return kill(pid, 0) == 0; }
+
+// Live processes whose command line (arguments joined by spaces) contains every one of `parts`
+// (read from /proc: no procps needed, which a minimal Debian does not have). Zombies have an empty
+// command line and never match.
+inline std::vector<pid_t> processes_with(const std::vector<std::string>& parts) {
+  std::vector<pid_t> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline", std::ios::binary);
+    std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    bool all = !cmd.empty();
+    for (const auto& p : parts) all = all && cmd.find(p) != std::string::npos;
+    if (all) out.push_back(static_cast<pid_t>(std::stol(name)));
+  }
+  return out;
+}
 
 inline std::set<std::string> dds_shm_entries() {
   std::set<std::string> out;

@@ -49,7 +49,7 @@ TEST(SarStudy, EachBudgetAndGateIsRunAndReportedWithItsPictures) {
               std::string::npos)
         << run;
   }
-  if (run_command("command -v gnuplot").exit_code == 0) {
+  {  // gnuplot-nox is a bootstrap package: the pictures must be there
     for (const char* png :
          {"paths_0.3s.png", "schedule_0.3s.png", "paths_0.6s.png", "schedule_0.6s.png"})
       EXPECT_GT(fs::file_size(dir / "sar" / png), 1000u) << png;
