@@ -3,8 +3,10 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 
 namespace tacc {
 
@@ -49,6 +51,16 @@ std::string to_json_file_text(const google::protobuf::Message& message) {
     json = std::regex_replace(json, scalar, "$1$2");
   }
   return json + "\n";
+}
+
+bool read_json_file(const std::string& path, google::protobuf::Message* message) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::stringstream buf;
+  buf << in.rdbuf();
+  google::protobuf::util::JsonParseOptions opts;
+  opts.ignore_unknown_fields = true;
+  return google::protobuf::util::JsonStringToMessage(buf.str(), message, opts).ok();
 }
 
 }  // namespace tacc

@@ -11,4 +11,8 @@ namespace tacc {
 
 std::string to_json_file_text(const google::protobuf::Message& message);
 
+// Reads a JSON file written by one of our tools into `message` (unknown fields ignored, so newer
+// files still read). False if the file is missing or does not parse.
+bool read_json_file(const std::string& path, google::protobuf::Message* message);
+
 }  // namespace tacc

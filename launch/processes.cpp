@@ -88,6 +88,22 @@ std::string describe_status(int status) {
   return "stopped";
 }
 
+int run_to_completion(const std::vector<std::string>& args, const fs::path& log,
+                      const std::atomic<int>* interrupted) {
+  const pid_t pid = spawn(args, log);
+  if (pid < 0) return -1;
+  int status = 0;
+  bool forwarded = false;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (interrupted && interrupted->load() && !forwarded) {
+      kill(pid, SIGINT);
+      forwarded = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return status;
+}
+
 pid_t ChildSet::start(const std::string& name, const std::vector<std::string>& args,
                       const fs::path& log) {
   const pid_t pid = spawn(args, log);

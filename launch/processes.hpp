@@ -6,6 +6,7 @@
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -45,6 +46,12 @@ pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& l
 
 // "exited with code N" / "killed by signal N".
 std::string describe_status(int wait_status);
+
+// Starts `args` (as spawn) and waits for it. When `*interrupted` becomes non-zero the child gets
+// SIGINT once (our tools checkpoint or tear down on it); polled, so a signal that came before the
+// wait still reaches it. Returns the wait status, or -1 if it could not be started.
+int run_to_completion(const std::vector<std::string>& args, const std::filesystem::path& log,
+                      const std::atomic<int>* interrupted = nullptr);
 
 // Children started together, stopped together: on destruction (or stop()) they get SIGTERM, and
 // SIGKILL after `grace`.

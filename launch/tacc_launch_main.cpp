@@ -5,7 +5,6 @@
 // lifetime, so two runs side by side never cross-talk.
 // Exit codes: the channel's (0 done), 2 bad flags or scenario, 1 failure, 130 interrupted.
 #include <fcntl.h>
-#include <google/protobuf/util/json_util.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
@@ -28,6 +27,7 @@
 
 #include "agent/agent_node.hpp"
 #include "agent/cli_flags.hpp"
+#include "agent/json_output.hpp"
 #include "agent/scenario.hpp"
 #include "channel_emulator/emulation.hpp"
 #include "idl/run_summary.pb.h"
@@ -62,13 +62,8 @@ std::set<std::string> shm_entries() {
 }
 
 void print_table(const fs::path& summary_path) {
-  std::ifstream in(summary_path);
-  std::stringstream buf;
-  buf << in.rdbuf();
   tacc::idl::RunSummary s;
-  google::protobuf::util::JsonParseOptions opts;
-  opts.ignore_unknown_fields = true;
-  if (!google::protobuf::util::JsonStringToMessage(buf.str(), &s, opts).ok()) return;
+  if (!tacc::read_json_file(summary_path.string(), &s)) return;
   std::printf("\n%-28s %s\n", "scenario", s.scenario().c_str());
   std::printf("%-28s %s\n", "clock", s.clock().c_str());
   std::printf("%-28s %s (t* = %d of %d frames%s)\n", "conflict-free", s.converged() ? "yes" : "no",

@@ -14,12 +14,10 @@
 // distances from the start, agent/scoring.hpp; the flown tour is longer, so a survivor can be late
 // here although its allocation was deadline-feasible.) Exit codes: 0 done, 2 bad input, 1 a run
 // failed, 130 interrupted.
-#include <google/protobuf/util/json_util.h>
 #include <signal.h>
 #include <sys/wait.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -28,11 +26,11 @@
 #include <limits>
 #include <map>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include "agent/agent_node.hpp"
 #include "agent/cli_flags.hpp"
+#include "agent/json_output.hpp"
 #include "agent/scenario.hpp"
 #include "idl/run_summary.pb.h"
 #include "launch/processes.hpp"
@@ -270,22 +268,12 @@ int main(int argc, char** argv) {
             stderr,
             "tacc_sar: %s, budget %s s (%d frames of %.2f ms), realtime, %d agent processes\n",
             name.c_str(), budget_name(b).c_str(), frames, 1e3 * frame_s, s->num_agents());
-      const pid_t pid = launch::spawn(
+      const int status = launch::run_to_completion(
           {(bin / "tacc_launch").string(), "--scenario", scenario_path.string(), "--out",
            dir.string(), "--clock", "realtime", "--nodes", "process", "--frames",
            std::to_string(frames), "--seed", std::to_string(*seed), "--gate", gate, "--quiet"},
-          out / (name + "_" + budget_name(b) + "s.log"));
-      if (pid < 0) return 1;
-      // Polled, so that a signal that came before the wait still reaches the launcher.
-      int status = 0;
-      bool forwarded = false;
-      while (waitpid(pid, &status, WNOHANG) == 0) {
-        if (g_signal && !forwarded) {
-          kill(pid, SIGINT);
-          forwarded = true;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
+          out / (name + "_" + budget_name(b) + "s.log"), &g_signal);
+      if (status < 0) return 1;
       if (g_signal) return 130;
       if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
         std::cerr << "tacc_sar: the " << name << " run for " << budget_name(b) << " s failed ("
@@ -293,12 +281,7 @@ int main(int argc, char** argv) {
         return 1;
       }
       idl::RunSummary sum;
-      std::ifstream in(dir / "summary.json");
-      std::stringstream buf;
-      buf << in.rdbuf();
-      google::protobuf::util::JsonParseOptions po;
-      po.ignore_unknown_fields = true;
-      if (!google::protobuf::util::JsonStringToMessage(buf.str(), &sum, po).ok()) {
+      if (!read_json_file((dir / "summary.json").string(), &sum)) {
         std::cerr << "tacc_sar: " << (dir / "summary.json") << " unreadable\n";
         return 1;
       }
@@ -338,9 +321,9 @@ int main(int argc, char** argv) {
     write_pictures(*s, out, b, runs);
     const fs::path gp = out / ("pictures_" + budget_name(b) + "s.gp");
     // No shell: paths with spaces or quotes stay one argument.
-    int st = 0;
-    const pid_t g = launch::spawn({"/usr/bin/gnuplot", gp.string()}, out / "pictures.log");
-    pictures &= g > 0 && waitpid(g, &st, 0) == g && WIFEXITED(st) && WEXITSTATUS(st) == 0;
+    const int st =
+        launch::run_to_completion({"/usr/bin/gnuplot", gp.string()}, out / "pictures.log");
+    pictures &= st >= 0 && WIFEXITED(st) && WEXITSTATUS(st) == 0;
   }
   std::cout << md.str();
   std::fprintf(stderr, "tacc_sar: %s/sar.{csv,md}%s\n", out.c_str(),

@@ -6,24 +6,14 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "trainer/bernoulli.hpp"
 #include "trainer/mocpo.hpp"
 
 namespace tacc::trainer {
 
 namespace {
 
-double sigmoid(double z) { return 1.0 / (1.0 + std::exp(-z)); }
-double log_sigmoid(double z) {
-  return z >= 0 ? -std::log1p(std::exp(-z)) : z - std::log1p(std::exp(z));
-}
-double log_prob_of(double z, bool action) { return action ? log_sigmoid(z) : log_sigmoid(-z); }
-
-// KL(p || q) of two Bernoullis.
-double bernoulli_kl(double p, double q) {
-  p = std::clamp(p, 1e-12, 1 - 1e-12);
-  q = std::clamp(q, 1e-12, 1 - 1e-12);
-  return p * std::log(p / q) + (1 - p) * std::log((1 - p) / (1 - q));
-}
+using bernoulli::sigmoid;
 
 // The logits of the gate for the given samples (with its normalisation).
 std::vector<double> logits(const agent::GatePolicy& policy, const std::vector<Sample>& samples,
@@ -49,7 +39,7 @@ void add_log_ratios(const agent::GatePolicy& policy, const std::vector<Sample>& 
   const std::vector<double> z = logits(policy, samples, idx);
   for (size_t i = 0; i < idx.size(); ++i) {
     const Sample& s = samples[idx[i]];
-    (*joint_log_ratio)[s.joint] += log_prob_of(z[i], s.action) - s.log_prob;
+    (*joint_log_ratio)[s.joint] += bernoulli::log_prob(z[i], s.action) - s.log_prob;
   }
 }
 
@@ -72,7 +62,7 @@ struct TrustRegion {
     double sum = 0.0;
     for (size_t i = 0; i < idx.size(); ++i) {
       const Sample& s = samples[idx[i]];
-      const double w = std::exp(log_prob_of(z[i], s.action) - s.log_prob);
+      const double w = std::exp(bernoulli::log_prob(z[i], s.action) - s.log_prob);
       sum += factor[i] * w * (cost ? s.cost_advantage : s.advantage);
     }
     return sum / idx.size();
@@ -84,7 +74,7 @@ struct TrustRegion {
     for (size_t k = 0; k < idx.size(); ++k) {
       const Sample& s = samples[idx[k]];
       const double z = policy.actor().forward(policy.normalize(s.observation), ws);
-      const double w = std::exp(log_prob_of(z, s.action) - s.log_prob);
+      const double w = std::exp(bernoulli::log_prob(z, s.action) - s.log_prob);
       const double dlogp_dz = (s.action ? 1.0 : 0.0) - sigmoid(z);
       policy.actor().backward(
           ws, factor[k] * w * (cost ? s.cost_advantage : s.advantage) * dlogp_dz / idx.size(), g);
@@ -95,7 +85,7 @@ struct TrustRegion {
   double kl(const agent::GatePolicy& p, const std::vector<double>& old_p) const {
     const std::vector<double> z = logits(p, samples, idx);
     double sum = 0.0;
-    for (size_t i = 0; i < idx.size(); ++i) sum += bernoulli_kl(old_p[i], sigmoid(z[i]));
+    for (size_t i = 0; i < idx.size(); ++i) sum += bernoulli::kl(old_p[i], sigmoid(z[i]));
     return sum / idx.size();
   }
 };
@@ -326,7 +316,7 @@ void a2po_update(agent::GatePolicy& policy, Adam& optimizer, const std::vector<S
           const Sample& s = samples[idx[b]];
           const double z = policy.actor().forward(policy.normalize(s.observation), ws);
           const double p = sigmoid(z);
-          const double logp = log_prob_of(z, s.action);
+          const double logp = bernoulli::log_prob(z, s.action);
           const double ratio = std::exp(logp - s.log_prob);
           const double adv = factor[idx[b]] * s.advantage;
           const double unclipped = ratio * adv;
@@ -338,8 +328,7 @@ void a2po_update(agent::GatePolicy& policy, Adam& optimizer, const std::vector<S
           policy.actor().backward(ws, dloss_dz * inv, g);
           loss_sum += -std::min(unclipped, clipped) * inv;
           kl_sum += s.log_prob - logp;
-          ent_sum +=
-              -(p * std::log(std::max(p, 1e-12)) + (1 - p) * std::log(std::max(1 - p, 1e-12)));
+          ent_sum += bernoulli::entropy(p);
           ++n;
         }
         optimizer.step(policy.mutable_actor().mutable_parameters(), g);

@@ -46,9 +46,7 @@ class DdsActorLearner::Impl {
     fs::create_directories(options_.log_dir, ec);
     if (ec) return Error{"cannot create " + options_.log_dir.string() + ": " + ec.message()};
     const fs::path bin = launch::self_dir();
-    const fs::path agent_exe = fs::exists(bin / "tacc_agent")
-                                   ? bin / "tacc_agent"
-                                   : bin.parent_path() / "bin" / "tacc_agent";
+    const fs::path agent_exe = bin / "tacc_agent";  // every executable is built into one directory
     if (!fs::exists(agent_exe)) return Error{"tacc_agent not found next to " + bin.string()};
     for (int a = 0; a < n_; ++a) {
       std::vector<std::string> args{agent_exe.string(),

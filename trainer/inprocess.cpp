@@ -1,6 +1,9 @@
 #include "trainer/inprocess.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <memory>
+#include <thread>
 
 #include "channel_emulator/allocation_metrics.hpp"
 #include "channel_emulator/frame_engine.hpp"
@@ -106,6 +109,16 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
   out.bytes_per_frame = tracker.overhead_bytes_per_step();
   out.total_reward = channel::evaluate_allocation(s, final_bundles).total_reward;
   return out;
+}
+
+void parallel_for(int n, int threads, const std::function<void(int)>& fn) {
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, threads); ++t)
+    pool.emplace_back([&] {
+      for (int i; (i = next++) < n;) fn(i);
+    });
+  for (auto& t : pool) t.join();
 }
 
 uint64_t training_episode_seed(uint64_t seed, int iteration, int e) {

@@ -3,6 +3,7 @@
 // the gate decisions and the shared reward of every frame.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "agent/agent_node.hpp"
@@ -50,6 +51,10 @@ EpisodeOutcome run_episode(const idl::Scenario& scenario, uint64_t episode_seed,
 EpisodeOutcome run_environment(const agent::Scenario& scenario, uint64_t episode_seed,
                                std::vector<std::unique_ptr<channel::NodeHost>> hosts,
                                RewardKind reward);
+
+// Runs fn(i) for every i in [0, n) on `threads` threads, each index once, in no set order (the
+// episodes of an iteration, of an evaluation, of a benchmark).
+void parallel_for(int n, int threads, const std::function<void(int)>& fn);
 
 // The training episode's seed: iteration `iteration`, episode `e` of the run seeded `seed`
 // (disjoint from the evaluation seeds, which are small).

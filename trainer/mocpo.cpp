@@ -4,14 +4,11 @@
 #include <cmath>
 #include <numeric>
 
+#include "trainer/bernoulli.hpp"
+
 namespace tacc::trainer {
 
-namespace {
-double sigmoid(double z) { return 1.0 / (1.0 + std::exp(-z)); }
-double log_sigmoid(double z) {
-  return z >= 0 ? -std::log1p(std::exp(-z)) : z - std::log1p(std::exp(z));
-}
-}  // namespace
+using bernoulli::sigmoid;
 
 Mocpo::Mocpo(const MocpoOptions& o)
     : o_(o),
@@ -41,7 +38,7 @@ double Mocpo::cost_value(const agent::Observation& o) const {
 double Mocpo::log_prob(const agent::Observation& o, bool action) const {
   const Eigen::VectorXd x = policy_.normalize(o);
   const double z = policy_.actor().forward(x, ws_);
-  return action ? log_sigmoid(z) : log_sigmoid(-z);
+  return bernoulli::log_prob(z, action);
 }
 
 std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& trajectories) const {
@@ -148,7 +145,7 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
         if (mocpo_actor) {
           const double z = policy_.actor().forward(x, wa);
           const double p = sigmoid(z);
-          const double logp = s.action ? log_sigmoid(z) : log_sigmoid(-z);
+          const double logp = bernoulli::log_prob(z, s.action);
           const double ratio = std::exp(logp - s.log_prob);
           const double dlogp_dz = (s.action ? 1.0 : 0.0) - p;
           // Clipped surrogate: gradient flows only where the unclipped term is the minimum.
@@ -166,8 +163,7 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
           st.actor_loss +=
               scale * (-std::min(unclipped, clipped) + lambda_ * ratio * s.cost_advantage) * inv;
           kl_sum += s.log_prob - logp;
-          ent_sum +=
-              -(p * std::log(std::max(p, 1e-12)) + (1 - p) * std::log(std::max(1 - p, 1e-12)));
+          ent_sum += bernoulli::entropy(p);
           ++kl_n;
         }
         const double v = critic_.forward(x, wc);

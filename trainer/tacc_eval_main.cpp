@@ -87,18 +87,13 @@ int main(int argc, char** argv) {
   agent::GateOptions acbba;
   acbba.kind = agent::GateKind::kFull;
   std::vector<trainer::EpisodeOutcome> mine(n), base(n);
-  std::atomic<int> next{0}, done{0};
-  std::vector<std::thread> pool;
-  for (int t = 0; t < *threads; ++t)
-    pool.emplace_back([&] {
-      for (int i; (i = next++) < n;) {
-        mine[i] = trainer::run_gated_episode(*file, first + i, *gate);
-        base[i] = trainer::run_gated_episode(*file, first + i, acbba);
-        const int d = ++done;
-        if (d % 5 == 0 || d == n) std::fprintf(stderr, "\rtacc_eval: %d/%d episodes", d, n);
-      }
-    });
-  for (auto& t : pool) t.join();
+  std::atomic<int> done{0};
+  trainer::parallel_for(n, static_cast<int>(*threads), [&](int i) {
+    mine[i] = trainer::run_gated_episode(*file, first + i, *gate);
+    base[i] = trainer::run_gated_episode(*file, first + i, acbba);
+    const int d = ++done;
+    if (d % 5 == 0 || d == n) std::fprintf(stderr, "\rtacc_eval: %d/%d episodes", d, n);
+  });
   std::fprintf(stderr, "\n");
 
   const double frame_ms = 1e3 * probe->channel.frame_duration_s();

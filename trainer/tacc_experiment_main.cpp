@@ -13,7 +13,6 @@
 // evaluated greedily (row <method>: the more likely action, as deployed) and sampled (row
 // <method>-sampled: as it was trained).
 // Exit codes: 0 done, 2 bad input, 1 a step failed (named), 130 interrupted.
-#include <google/protobuf/util/json_util.h>
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -29,10 +28,10 @@
 #include <limits>
 #include <map>
 #include <sstream>
-#include <thread>
 #include <vector>
 
 #include "agent/cli_flags.hpp"
+#include "agent/json_output.hpp"
 #include "agent/scenario.hpp"
 #include "idl/eval_summary.pb.h"
 #include "launch/processes.hpp"
@@ -82,23 +81,12 @@ const std::vector<Method>& all_methods() {
   return m;
 }
 
-// Runs a child to completion (stdout and stderr to `log`); its exit code, or -1.
+// Runs a child to completion (stdout and stderr to `log`); its exit code, or -1. The trainer
+// checkpoints on the SIGINT a signal to us forwards.
 int run_child(const std::vector<std::string>& args, const fs::path& log) {
   if (g_signal) return -1;
-  const pid_t pid = tacc::launch::spawn(args, log);
-  if (pid < 0) return -1;
-  // Polled, so that a signal that came before the wait still reaches the child.
-  int status = 0;
-  bool forwarded = false;
-  while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (g_signal && !forwarded) {
-      kill(pid, SIGINT);  // the trainer checkpoints on SIGINT
-      forwarded = true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return -1;
+  const int status = tacc::launch::run_to_completion(args, log, &g_signal);
+  return status >= 0 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 std::string fmt(double v, int prec) {
@@ -270,12 +258,7 @@ int main(int argc, char** argv) {
     }
     Row r;
     r.name = name;
-    std::ifstream in(dir / "summary.json");
-    std::stringstream buf;
-    buf << in.rdbuf();
-    google::protobuf::util::JsonParseOptions po;
-    po.ignore_unknown_fields = true;
-    if (!google::protobuf::util::JsonStringToMessage(buf.str(), &r.eval, po).ok()) {
+    if (!read_json_file((dir / "summary.json").string(), &r.eval)) {
       std::cerr << "tacc_experiment: " << (dir / "summary.json") << " unreadable\n";
       return 1;
     }
@@ -318,10 +301,8 @@ int main(int argc, char** argv) {
                        ",\n  \"seed\": " + std::to_string(*seed) + ",\n  \"eval_seeds\": \"" +
                        eval_seeds + "\",\n  \"reward\": \"" + reward + "\",\n  \"rows\": [\n";
     for (size_t i = 0; i < rows.size(); ++i) {
-      std::string e;
-      google::protobuf::util::JsonPrintOptions jo;
-      jo.always_print_primitive_fields = true;
-      (void)google::protobuf::util::MessageToJsonString(rows[i].eval, &e, jo);
+      std::string e = to_json_file_text(rows[i].eval);
+      while (!e.empty() && (e.back() == '\n' || e.back() == ' ')) e.pop_back();
       json += "    {\"method\": \"" + rows[i].name + "\", \"train_s\": " +
               (std::isnan(rows[i].train_s) ? std::string("null") : fmt(rows[i].train_s, 1)) +
               ", \"eval\": " + e + "}" + (i + 1 < rows.size() ? "," : "") + "\n";

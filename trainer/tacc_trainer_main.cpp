@@ -278,15 +278,10 @@ int main(int argc, char** argv) {
         return 1;
       }
     } else {
-      std::vector<std::thread> pool;
-      std::atomic<int> next{0};
-      for (int t = 0; t < *threads; ++t)
-        pool.emplace_back([&] {
-          for (int e; (e = next++) < *episodes;)
-            eps[e] = trainer::run_episode(*file, trainer::training_episode_seed(*seed, it, e),
-                                          m.policy(), false, e, reward_kind);
-        });
-      for (auto& t : pool) t.join();
+      trainer::parallel_for(static_cast<int>(*episodes), static_cast<int>(*threads), [&](int e) {
+        eps[e] = trainer::run_episode(*file, trainer::training_episode_seed(*seed, it, e),
+                                      m.policy(), false, e, reward_kind);
+      });
     }
     const double collect_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - collect_start).count();
@@ -342,14 +337,9 @@ int main(int argc, char** argv) {
       const auto [sa, sb] = *select_seeds;
       const int n = static_cast<int>(sb - sa + 1);
       std::vector<trainer::EpisodeOutcome> sel(n);
-      std::vector<std::thread> pool;
-      std::atomic<int> next{0};
-      for (int t = 0; t < *threads; ++t)
-        pool.emplace_back([&] {
-          for (int e; (e = next++) < n;)
-            sel[e] = trainer::run_episode(*file, sa + e, m.policy(), true, e, reward_kind);
-        });
-      for (auto& t : pool) t.join();
+      trainer::parallel_for(n, static_cast<int>(*threads), [&](int e) {
+        sel[e] = trainer::run_episode(*file, sa + e, m.policy(), true, e, reward_kind);
+      });
       double r = 0, cost = 0, decided = 0, t_star = 0;
       for (const auto& e : sel) {
         r += e.mean_reward / n;

@@ -117,15 +117,10 @@ int main(int argc, char** argv) {
                                         "/launch/scenarios/swarm_30uav.json");
   if (!file) return 1;
   std::vector<size_t> counts(episodes, 0);
-  std::atomic<int> next{0};
   t0 = Clock::now();
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
-      for (int e; (e = next++) < episodes;)
-        counts[e] = trainer::run_episode(*file, 100 + e, policy, false).decisions.size();
-    });
-  for (auto& t : pool) t.join();
+  trainer::parallel_for(episodes, threads, [&](int e) {
+    counts[e] = trainer::run_episode(*file, 100 + e, policy, false).decisions.size();
+  });
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   size_t total = 0;
   for (size_t c : counts) total += c;

@@ -40,17 +40,12 @@ int main(int argc, char** argv) {
 
   for (int threads : {1, 2}) {
     std::vector<size_t> counts(*episodes, 0);
-    std::atomic<int> next{0};
     const auto t0 = Clock::now();
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-      pool.emplace_back([&] {
-        for (int e; (e = next++) < *episodes;)
-          counts[e] =
-              trainer::run_episode(*file, trainer::training_episode_seed(1, 0, e), policy, false, e)
-                  .decisions.size();
-      });
-    for (auto& t : pool) t.join();
+    trainer::parallel_for(static_cast<int>(*episodes), threads, [&](int e) {
+      counts[e] =
+          trainer::run_episode(*file, trainer::training_episode_seed(1, 0, e), policy, false, e)
+              .decisions.size();
+    });
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
     size_t total = 0;
     for (size_t c : counts) total += c;

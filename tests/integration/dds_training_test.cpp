@@ -26,8 +26,8 @@ namespace fs = std::filesystem;
 using tacc::testing::read_file;
 using tacc::testing::run_command;
 
-const std::string kBin = TACC_BIN_DIR;
-const std::string kSar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+using tacc::testing::kBin;
+using tacc::testing::kSar;
 
 // tacc_agent processes still running on DDS domain `d` (each run holds a domain of its own).
 std::vector<pid_t> agents_of_domain(int d) {

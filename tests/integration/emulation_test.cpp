@@ -18,8 +18,8 @@ namespace fs = std::filesystem;
 using tacc::testing::read_file;
 using tacc::testing::run_command;
 
-const std::string kBin = TACC_BIN_DIR;
-const std::string kSar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+using tacc::testing::kBin;
+using tacc::testing::kSar;
 
 tacc::idl::RunSummary summary_of(const fs::path& dir) {
   tacc::idl::RunSummary s;

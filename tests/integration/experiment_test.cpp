@@ -18,8 +18,8 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
   const fs::path dir =
       fs::temp_directory_path() / ("tacc_experiment_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
-  const std::string sar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
-  auto r = run_command(std::string(TACC_BIN_DIR) +
+  const std::string sar = tacc::testing::kSar;
+  auto r = run_command(tacc::testing::kBin +
                        "/tacc_experiment --smoke --methods mocpo,a2po,mocpo-padding --scenario " +
                        sar + " --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -43,9 +43,8 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
     EXPECT_TRUE(fs::exists(dir / "curves.png"));
   }
   // A method it does not know is refused before anything runs.
-  auto bad =
-      run_command(std::string(TACC_BIN_DIR) + "/tacc_experiment --methods mocpo,ppo --scenario " +
-                  sar + " --out " + (dir / "bad").string());
+  auto bad = run_command(tacc::testing::kBin + "/tacc_experiment --methods mocpo,ppo --scenario " +
+                         sar + " --out " + (dir / "bad").string());
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("unknown method 'ppo'"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "bad" / "train"));
@@ -58,8 +57,8 @@ TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
   const fs::path dir =
       fs::temp_directory_path() / ("tacc_selection_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
-  const std::string sar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
-  auto r = run_command(std::string(TACC_BIN_DIR) + "/tacc_trainer --quiet --scenario " + sar +
+  const std::string sar = tacc::testing::kSar;
+  auto r = run_command(tacc::testing::kBin + "/tacc_trainer --quiet --scenario " + sar +
                        " --iterations 40 --select-every 10 --select-seeds 900001-900004 --reward "
                        "conflicts --cost-limit-bytes 40 --out " +
                        dir.string());
@@ -87,11 +86,11 @@ TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
   EXPECT_EQ(rows, 4);
   EXPECT_GE(best_rows, 1);
   EXPECT_EQ(best_reward, best_seen);  // the kept one is the best within the limit
-  auto e = run_command(std::string(TACC_BIN_DIR) + "/tacc_eval --scenario " + sar +
+  auto e = run_command(tacc::testing::kBin + "/tacc_eval --scenario " + sar +
                        " --gate policy:" + (dir / "best_policy.pb").string() +
                        " --greedy --seeds 1-2 --out " + (dir / "eval").string());
   EXPECT_EQ(e.exit_code, 0) << e.output;
-  auto bad = run_command(std::string(TACC_BIN_DIR) + "/tacc_trainer --scenario " + sar +
+  auto bad = run_command(tacc::testing::kBin + "/tacc_trainer --scenario " + sar +
                          " --select-seeds 9-1 --out " + (dir / "bad").string());
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--select-seeds"), std::string::npos) << bad.output;

@@ -25,8 +25,8 @@ using namespace eprosima::fastdds::dds;
 using tacc::testing::read_file;
 using tacc::testing::run_command;
 
-const std::string kBin = TACC_BIN_DIR;
-const std::string kSar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+using tacc::testing::kBin;
+using tacc::testing::kSar;
 
 int lock_free_domain(int* fd_out) {
   for (int d = 150; d <= 232; ++d) {

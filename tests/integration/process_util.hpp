@@ -16,6 +16,11 @@
 
 namespace tacc::testing {
 
+// Where the executables are, and the shipped SAR scenario most integration tests run.
+inline const std::string kBin = TACC_BIN_DIR;
+inline const std::string kSar =
+    std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+
 struct ProcessRun {
   int exit_code;
   std::string output;  // stdout and stderr

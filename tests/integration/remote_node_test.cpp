@@ -20,8 +20,8 @@ namespace fs = std::filesystem;
 using tacc::testing::read_file;
 using tacc::testing::run_command;
 
-const std::string kBin = TACC_BIN_DIR;
-const std::string kSar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+using tacc::testing::kBin;
+using tacc::testing::kSar;
 const std::string kExample = std::string(TACC_SOURCE_DIR) + "/launch/dds/remote_example.xml";
 
 class RemoteNode : public ::testing::Test {

@@ -17,8 +17,8 @@ using tacc::testing::run_command;
 TEST(SarStudy, EachBudgetAndGateIsRunAndReportedWithItsPictures) {
   const fs::path dir = fs::temp_directory_path() / ("tacc_sar_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
-  const std::string bin = TACC_BIN_DIR;
-  const std::string sar = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+  const std::string bin = tacc::testing::kBin;
+  const std::string sar = tacc::testing::kSar;
   auto t = run_command(bin + "/tacc_trainer --quiet --iterations 1 --episodes-per-iteration 1 " +
                        "--scenario " + sar + " --out " + (dir / "policy").string());
   ASSERT_EQ(t.exit_code, 0) << t.output;
