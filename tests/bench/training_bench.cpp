@@ -13,6 +13,7 @@
 #include "agent/scenario.hpp"
 #include "trainer/dds_actors.hpp"
 #include "trainer/inprocess.hpp"
+#include "trainer/mocpo.hpp"
 
 int main(int argc, char** argv) {
   using namespace tacc;
@@ -34,9 +35,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", file.error().message.c_str());
     return 2;
   }
-  const auto policy = agent::GatePolicy::initial({agent::kObservationSize, 64, 2}, 1);
-  std::printf("scenario %s, %d episodes, policy 2x64 (P(transmit) about 0.5)\n",
-              file->name().c_str(), static_cast<int>(*episodes));
+  // The trainer's default actor (the shape of the shipped policies), near P(transmit) = 0.5.
+  const agent::MlpShape shape = trainer::MocpoOptions{}.actor;
+  const auto policy = agent::GatePolicy::initial(shape, 1);
+  std::printf("scenario %s, %d episodes, policy %dx%d (P(transmit) about 0.5)\n",
+              file->name().c_str(), static_cast<int>(*episodes), shape.layers, shape.hidden);
 
   for (int threads : {1, 2}) {
     std::vector<size_t> counts(*episodes, 0);
