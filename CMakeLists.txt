@@ -10,26 +10,65 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(TACC_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(TACC_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(TACC_WERROR "Treat warnings as errors (CI turns it on)" OFF)
 
-add_compile_options(-Wall -Wextra)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+if(TACC_WERROR)
+  add_compile_options(-Werror)
+endif()
 
+include(GNUInstallDirs)
 find_package(Protobuf REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
-# Includes are spelled from the repository root ("agent/scoring.hpp") and, for generated
-# code, from the build root ("idl/scenario.pb.h").
-include_directories(${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-
 # Every executable lands in build/bin, so that tacc_launch finds its siblings.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# tacc_library(NAME sources...): a static library of one folder. Its headers are included as
+# spelled from the repository root ("agent/allocation/scoring.hpp"); there is no global include
+# path, so a target reaches only the headers of the targets it links. Every library is installed
+# and exported (find_package(tacc) from an install prefix).
+function(tacc_library name)
+  add_library(${name} STATIC ${ARGN})
+  add_library(tacc::${name} ALIAS ${name})
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  set_property(GLOBAL APPEND PROPERTY TACC_LIBRARIES ${name})
+endfunction()
 
 add_subdirectory(idl)
 add_subdirectory(agent)
 add_subdirectory(channel_emulator)
 add_subdirectory(trainer)
 add_subdirectory(launch)
+
+# Installation: the tools, the libraries with their headers and a CMake package, and the data
+# files (DDS profiles, scenarios, policies) under share/tacc, where the tools look for them
+# relative to their own location.
+get_property(tacc_libraries GLOBAL PROPERTY TACC_LIBRARIES)
+install(TARGETS ${tacc_libraries} tacc_idl tacc_dds_types EXPORT taccTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS tacc_agent tacc_channel tacc_allocate tacc_replay tacc_trainer tacc_eval
+  tacc_launch tacc_experiment tacc_sar RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir agent channel_emulator trainer launch)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir}
+    FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+install(DIRECTORY ${PROJECT_BINARY_DIR}/idl/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/idl
+  FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY launch/dds launch/scenarios launch/policies
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/tacc)
+install(EXPORT taccTargets NAMESPACE tacc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tacc)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(launch/cmake/taccConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/taccConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tacc)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/taccConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/taccConfig.cmake ${PROJECT_BINARY_DIR}/taccConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tacc)
 
 if(TACC_BUILD_TESTS)
   enable_testing()

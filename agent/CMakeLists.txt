@@ -1,37 +1,58 @@
-# The UAV: scenario model, scoring, bundle construction, consensus, bid messages.
-add_library(tacc_agent_lib STATIC
-  agent_node.cpp
-  allocation_agent.cpp
-  cli_flags.cpp
-  json_output.cpp
-  gate_policy.cpp
-  policy_follower.cpp
-  mlp.cpp
-  observation.cpp
-  bid_message.cpp
-  cliques.cpp
-  consensus_rules.cpp
-  scenario.cpp
-  scenario_generator.cpp
-  scoring.cpp
-  sga.cpp
-)
-target_link_libraries(tacc_agent_lib PUBLIC tacc_idl Eigen3::Eigen)
+# The UAV. One library target per concern; each names only what it needs, so the build keeps the
+# layering: common <- scenario <- allocation <- gate <- node <- dds. Only agent/dds knows DDS.
+
+# Shared utilities of the whole project: errors, flags, JSON output, logging, random streams.
+tacc_library(tacc_common
+  common/cli_flags.cpp
+  common/json_output.cpp
+  common/log.cpp
+  common/paths.cpp
+  common/status.cpp)
+target_link_libraries(tacc_common PUBLIC tacc_idl Threads::Threads)
+
+# The scenario model (section V, Table I): files, validation, resolution per seed, generator.
+tacc_library(tacc_scenario scenario/scenario.cpp scenario/scenario_generator.cpp)
+target_link_libraries(tacc_scenario PUBLIC tacc_common tacc_idl)
+
+# Task allocation (eq. 1-2, 22-24): scoring, bundles, CBBA/ACBBA consensus, bid messages, SGA.
+tacc_library(tacc_allocation
+  allocation/allocation_agent.cpp
+  allocation/bid_message.cpp
+  allocation/consensus_rules.cpp
+  allocation/scoring.cpp
+  allocation/sga.cpp)
+target_link_libraries(tacc_allocation PUBLIC tacc_scenario)
+
+# The communication gate (eq. 3, 9-18 at inference): observation, policy network, weights.
+tacc_library(tacc_gate
+  gate/cliques.cpp
+  gate/gate_policy.cpp
+  gate/mlp.cpp
+  gate/observation.cpp
+  gate/policy_follower.cpp)
+target_link_libraries(tacc_gate PUBLIC tacc_allocation Eigen3::Eigen)
 # The gate's features count bits on every decision: without this flag std::popcount is a library
 # call on x86-64 (measured 3% of a decision). Only these files, so the binaries still start on any
 # CPU that has popcnt (every x86-64 since 2008).
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-mpopcnt TACC_HAVE_MPOPCNT)
 if(TACC_HAVE_MPOPCNT)
-  set_source_files_properties(observation.cpp cliques.cpp PROPERTIES COMPILE_OPTIONS -mpopcnt)
+  set_source_files_properties(gate/observation.cpp gate/cliques.cpp PROPERTIES COMPILE_OPTIONS -mpopcnt)
 endif()
 
+# One UAV as a node of the frame protocol: allocation + gate, the same as a process or virtual.
+tacc_library(tacc_node node/agent_node.cpp)
+target_link_libraries(tacc_node PUBLIC tacc_gate)
+
 # The agent's DDS binding: the only part of agent/ that knows DDS exists.
-add_library(tacc_agent_dds STATIC dds_participant.cpp dds_wire.cpp)
-target_link_libraries(tacc_agent_dds PUBLIC tacc_agent_lib tacc_dds_types)
-target_compile_definitions(tacc_agent_dds PRIVATE
-  TACC_DEFAULT_DDS_PROFILE="${PROJECT_SOURCE_DIR}/launch/dds/tacc_profiles.xml"
-  TACC_DDS_QOS_FILE="${PROJECT_SOURCE_DIR}/launch/dds/tacc_qos.xml")
+tacc_library(tacc_agent_dds dds/dds_participant.cpp dds/dds_wire.cpp)
+target_link_libraries(tacc_agent_dds PUBLIC tacc_node tacc_dds_types)
+# The DDS profiles, where data_dir() finds them: build/share/tacc mirrors <prefix>/share/tacc.
+add_custom_target(tacc_data ALL
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/launch/dds
+          ${PROJECT_BINARY_DIR}/share/tacc/dds
+  COMMENT "DDS profiles into share/tacc")
+add_dependencies(tacc_agent_dds tacc_data)
 
 add_executable(tacc_agent tacc_agent_main.cpp)
 target_link_libraries(tacc_agent PRIVATE tacc_agent_dds)

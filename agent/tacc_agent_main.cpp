@@ -13,11 +13,11 @@
 #include <optional>
 #include <thread>
 
-#include "agent/cli_flags.hpp"
-#include "agent/dds_participant.hpp"
-#include "agent/dds_wire.hpp"
-#include "agent/policy_follower.hpp"
-#include "agent/scenario.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/dds/dds_participant.hpp"
+#include "agent/dds/dds_wire.hpp"
+#include "agent/gate/policy_follower.hpp"
+#include "agent/scenario/scenario.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 
 namespace {

@@ -1,28 +1,41 @@
-# The medium and the environment: in-process media and runner, ground-truth metrics.
-add_library(tacc_channel_lib STATIC
-  allocation_metrics.cpp
-  allocation_runner.cpp
-  emulation.cpp
-  frame_engine.cpp
-  geometry.cpp
-  ground_truth.cpp
-  link_model.cpp
-  medium.cpp
-  node_host.cpp
-  run_accumulator.cpp
-  run_output.cpp
-  tdma_scheduler.cpp
-)
-target_link_libraries(tacc_channel_lib PUBLIC tacc_agent_lib)
+# The TDMA medium and the environment. medium <- metrics <- record <- engine <- dds.
+
+# The medium (Table I): TDMA scheduling, link model, geometry, the simple media of tacc_allocate.
+tacc_library(tacc_medium
+  medium/geometry.cpp
+  medium/link_model.cpp
+  medium/medium.cpp
+  medium/tdma_scheduler.cpp)
+target_link_libraries(tacc_medium PUBLIC tacc_scenario)
+
+# Ground truth (eq. 3-4, 19-21): conflicts, overhead, convergence, reward, run summaries.
+tacc_library(tacc_metrics
+  metrics/allocation_metrics.cpp
+  metrics/ground_truth.cpp
+  metrics/run_accumulator.cpp)
+target_link_libraries(tacc_metrics PUBLIC tacc_node)
+
+# The files a run leaves: frames.csv, summary.json, record.pb.
+tacc_library(tacc_record record/run_output.cpp)
+target_link_libraries(tacc_record PUBLIC tacc_metrics)
+
+# The frame engine: one TDMA frame per step over hosted nodes; the allocation runner.
+tacc_library(tacc_engine
+  engine/allocation_runner.cpp
+  engine/emulation.cpp
+  engine/frame_engine.cpp
+  engine/node_host.cpp)
+target_link_libraries(tacc_engine PUBLIC tacc_medium tacc_record)
+
+# The channel's DDS host: the frame protocol with agent processes.
+tacc_library(tacc_channel_dds dds/channel_dds.cpp)
+target_link_libraries(tacc_channel_dds PUBLIC tacc_engine tacc_agent_dds)
 
 add_executable(tacc_allocate tacc_allocate_main.cpp)
-target_link_libraries(tacc_allocate PRIVATE tacc_channel_lib)
-
-add_library(tacc_channel_dds STATIC channel_dds.cpp)
-target_link_libraries(tacc_channel_dds PUBLIC tacc_channel_lib tacc_agent_dds)
+target_link_libraries(tacc_allocate PRIVATE tacc_engine)
 
 add_executable(tacc_channel tacc_channel_main.cpp)
 target_link_libraries(tacc_channel PRIVATE tacc_channel_dds)
 
 add_executable(tacc_replay tacc_replay_main.cpp)
-target_link_libraries(tacc_replay PRIVATE tacc_channel_lib)
+target_link_libraries(tacc_replay PRIVATE tacc_record)

@@ -7,11 +7,11 @@
 #include <fstream>
 #include <iostream>
 
-#include "agent/cli_flags.hpp"
-#include "agent/json_output.hpp"
-#include "agent/scenario.hpp"
-#include "agent/scoring.hpp"
-#include "channel_emulator/allocation_runner.hpp"
+#include "agent/allocation/scoring.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/common/json_output.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "channel_emulator/engine/allocation_runner.hpp"
 #include "idl/run_summary.pb.h"
 
 namespace {

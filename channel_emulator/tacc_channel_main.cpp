@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <iostream>
 
-#include "agent/cli_flags.hpp"
-#include "channel_emulator/channel_dds.hpp"
-#include "channel_emulator/emulation.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "channel_emulator/dds/channel_dds.hpp"
+#include "channel_emulator/engine/emulation.hpp"
 
 namespace {
 

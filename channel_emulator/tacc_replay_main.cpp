@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <iostream>
 
-#include "agent/cli_flags.hpp"
-#include "channel_emulator/run_output.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "channel_emulator/record/run_output.hpp"
 
 int main(int argc, char** argv) {
   using namespace tacc;

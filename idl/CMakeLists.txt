@@ -1,9 +1,12 @@
-# Protobuf schemas: scenario and run configuration (DDS IDL types arrive with the emulation issue).
+# Protobuf schemas (scenario, run summary and record, policy, evaluation) and the DDS wire types.
 add_library(tacc_idl STATIC scenario.proto run_summary.proto run_record.proto policy.proto eval_summary.proto)
 protobuf_generate(TARGET tacc_idl LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(tacc_idl PUBLIC protobuf::libprotobuf)
+# Generated headers are included as "idl/scenario.pb.h", from the build root.
+target_include_directories(tacc_idl PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Generated code is not ours to warn about.
 target_compile_options(tacc_idl PRIVATE -w)
 
@@ -22,4 +25,6 @@ add_custom_command(
   VERBATIM)
 add_library(tacc_dds_types STATIC ${TACC_DDS_SOURCES})
 target_link_libraries(tacc_dds_types PUBLIC fastrtps fastcdr)
+target_include_directories(tacc_dds_types PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(tacc_dds_types PRIVATE -w)

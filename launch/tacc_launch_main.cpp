@@ -25,13 +25,14 @@
 #include <thread>
 #include <vector>
 
-#include "agent/agent_node.hpp"
-#include "agent/cli_flags.hpp"
-#include "agent/json_output.hpp"
-#include "agent/scenario.hpp"
-#include "channel_emulator/emulation.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/common/json_output.hpp"
+#include "agent/common/paths.hpp"
+#include "agent/node/agent_node.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "channel_emulator/engine/emulation.hpp"
 #include "idl/run_summary.pb.h"
-#include "launch/processes.hpp"
+#include "launch/process/processes.hpp"
 
 namespace {
 
@@ -151,7 +152,7 @@ int main(int argc, char** argv) {
   }
   const uint64_t run_id = launch::new_run_id();
 
-  const fs::path bin = launch::self_dir();
+  const fs::path bin = tacc::self_dir();
   std::vector<std::string> common{"--scenario", scenario_path,
                                   "--domain",   std::to_string(lock.domain()),
                                   "--run-id",   std::to_string(run_id)};

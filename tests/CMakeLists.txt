@@ -1,43 +1,56 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# tacc_test(NAME LIBS target... SOURCES file... [LABELS label...]): one GoogleTest binary that links
+# only the libraries it tests, so a test cannot reach past the layer it belongs to.
 function(tacc_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE tacc_trainer_lib GTest::gtest_main)
+  cmake_parse_arguments(T "" "" "LIBS;SOURCES;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(T_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
-tacc_test(agent_tests
-  agent/agent_node_test.cpp
-  agent/allocation_agent_test.cpp
-  agent/bid_message_test.cpp
-  agent/bundle_test.cpp
-  agent/cliques_test.cpp
-  agent/consensus_rules_test.cpp
-  agent/gate_policy_test.cpp
-  agent/json_output_test.cpp
-  agent/mlp_test.cpp
-  agent/observation_test.cpp
-  agent/policy_follower_test.cpp
-  agent/scenario_test.cpp
-  agent/scoring_test.cpp
-)
-tacc_test(trainer_tests
-  trainer/baselines_test.cpp
-  trainer/experience_test.cpp
-  trainer/inprocess_test.cpp
-  trainer/mocpo_test.cpp
-)
-tacc_test(channel_emulator_tests
-  channel_emulator/allocation_metrics_test.cpp
-  channel_emulator/allocation_oracle_test.cpp
-  channel_emulator/frame_engine_test.cpp
-  channel_emulator/ground_truth_test.cpp
-  channel_emulator/link_model_test.cpp
-  channel_emulator/medium_test.cpp
-  channel_emulator/tdma_scheduler_test.cpp
-)
+# Unit tests mirror the tree: tests/<component>/<folder>/<file>_test.cpp tests <component>/<folder>/<file>.
+tacc_test(agent_common_tests LIBS tacc_common SOURCES
+  agent/common/json_output_test.cpp)
+tacc_test(agent_scenario_tests LIBS tacc_scenario SOURCES
+  agent/scenario/scenario_test.cpp)
+tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES
+  agent/allocation/allocation_agent_test.cpp
+  agent/allocation/bid_message_test.cpp
+  agent/allocation/bundle_test.cpp
+  agent/allocation/consensus_rules_test.cpp
+  agent/allocation/scoring_test.cpp)
+tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
+  agent/gate/cliques_test.cpp
+  agent/gate/gate_policy_test.cpp
+  agent/gate/mlp_test.cpp
+  agent/gate/observation_test.cpp
+  agent/gate/policy_follower_test.cpp)
+tacc_test(agent_node_tests LIBS tacc_node SOURCES
+  agent/node/agent_node_test.cpp)
+tacc_test(channel_medium_tests LIBS tacc_medium SOURCES
+  channel_emulator/medium/link_model_test.cpp
+  channel_emulator/medium/medium_test.cpp
+  channel_emulator/medium/tdma_scheduler_test.cpp)
+tacc_test(channel_metrics_tests LIBS tacc_metrics SOURCES
+  channel_emulator/metrics/allocation_metrics_test.cpp
+  channel_emulator/metrics/ground_truth_test.cpp)
+tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
+  channel_emulator/engine/allocation_oracle_test.cpp
+  channel_emulator/engine/frame_engine_test.cpp)
+# The learning tests train small problems to a known answer: seconds each.
+tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
+  trainer/rl/baselines_test.cpp
+  trainer/rl/experience_test.cpp
+  trainer/rl/mocpo_test.cpp)
+tacc_test(trainer_env_tests LIBS tacc_env SOURCES
+  trainer/env/inprocess_test.cpp)
 
 # Integration tests start real processes; run them alone with `ctest -L integration`.
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
@@ -51,18 +64,18 @@ gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS in
 
 # Benchmarks print figures; they are labelled `bench` and not run by `launch/tacc test` or CI.
 add_executable(tacc_bench_allocation bench/allocation_bench.cpp)
-target_link_libraries(tacc_bench_allocation PRIVATE tacc_channel_lib)
+target_link_libraries(tacc_bench_allocation PRIVATE tacc_engine)
 add_test(NAME bench_allocation COMMAND tacc_bench_allocation --seeds 3)
 set_tests_properties(bench_allocation PROPERTIES LABELS bench)
 
 add_executable(tacc_bench_emulation bench/emulation_bench.cpp)
-target_link_libraries(tacc_bench_emulation PRIVATE tacc_agent_lib)
+target_link_libraries(tacc_bench_emulation PRIVATE tacc_scenario)
 add_dependencies(tacc_bench_emulation tacc_channel tacc_agent)
 add_test(NAME bench_emulation COMMAND tacc_bench_emulation --agents 10,30 --process-frames 500)
 set_tests_properties(bench_emulation PROPERTIES LABELS bench)
 
 add_executable(tacc_bench_gate bench/gate_bench.cpp)
-target_link_libraries(tacc_bench_gate PRIVATE tacc_trainer_lib)
+target_link_libraries(tacc_bench_gate PRIVATE tacc_env)
 target_compile_definitions(tacc_bench_gate PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME bench_gate COMMAND tacc_bench_gate --decisions 20000 --episodes 4)
 set_tests_properties(bench_gate PROPERTIES LABELS bench)

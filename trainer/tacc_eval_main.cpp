@@ -11,11 +11,11 @@
 #include <iostream>
 #include <thread>
 
-#include "agent/cli_flags.hpp"
-#include "agent/json_output.hpp"
-#include "channel_emulator/run_output.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/common/json_output.hpp"
+#include "channel_emulator/record/run_output.hpp"
 #include "idl/eval_summary.pb.h"
-#include "trainer/inprocess.hpp"
+#include "trainer/env/inprocess.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 // far: among the policies within the cost limit the one with the highest episode reward, else
 // the cheapest (DIR/selection.csv has every candidate). The final iterate is not always the best.
 // inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
-// (trainer/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
+// (trainer/dds/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
 // DDS, episodes one after another; the same seeds give the same experience as inprocess.
 // Writes DIR/training.csv (one row per iteration), DIR/policy.pb and DIR/checkpoint.pb (every K
 // iterations, at the end and on Ctrl-C), and in dds mode DIR/logs/agent_N.log. Exit codes:
@@ -23,11 +23,11 @@
 #include <iostream>
 #include <thread>
 
-#include "agent/cli_flags.hpp"
-#include "agent/scenario.hpp"
-#include "trainer/dds_actors.hpp"
-#include "trainer/inprocess.hpp"
-#include "trainer/mocpo.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "trainer/dds/dds_actors.hpp"
+#include "trainer/env/inprocess.hpp"
+#include "trainer/rl/mocpo.hpp"
 
 namespace {
 
@@ -62,7 +62,7 @@ Status load_weights(const idl::NetworkWeights& w, agent::Mlp& m) {
   if (static_cast<int>(w.inputs()) != m.shape().inputs ||
       static_cast<int>(w.hidden()) != m.shape().hidden ||
       static_cast<int>(w.layers()) != m.shape().layers)
-    return Error{"network shape differs from this trainer's"};
+    return Error::corruption("network shape differs from this trainer's");
   return m.set_parameters(
       Eigen::Map<const Eigen::VectorXd>(w.parameters().data(), w.parameters_size()));
 }
@@ -85,7 +85,7 @@ Status save_checkpoint(const fs::path& dir, const trainer::Mocpo& m, int iterati
   const fs::path tmp = dir / "checkpoint.pb.tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!c.SerializeToOstream(&out)) return Error{tmp.string() + ": cannot write"};
+    if (!c.SerializeToOstream(&out)) return Error::io_error(tmp.string() + ": cannot write");
   }
   fs::rename(tmp, dir / "checkpoint.pb");
   return m.policy().save((dir / "policy.pb").string(), iteration, g_command);

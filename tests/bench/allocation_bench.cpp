@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <sstream>
 
-#include "agent/cli_flags.hpp"
-#include "agent/scenario_generator.hpp"
-#include "channel_emulator/allocation_runner.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/scenario/scenario_generator.hpp"
+#include "channel_emulator/engine/allocation_runner.hpp"
 
 int main(int argc, char** argv) {
   using namespace tacc;

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "agent/cli_flags.hpp"
-#include "agent/json_output.hpp"
-#include "agent/scenario_generator.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/common/json_output.hpp"
+#include "agent/scenario/scenario_generator.hpp"
 #include "idl/run_summary.pb.h"
 
 namespace {

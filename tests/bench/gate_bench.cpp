@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <thread>
 
-#include "agent/cli_flags.hpp"
-#include "agent/observation.hpp"
-#include "agent/scenario_generator.hpp"
-#include "trainer/inprocess.hpp"
-#include "trainer/mocpo.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/gate/observation.hpp"
+#include "agent/scenario/scenario_generator.hpp"
+#include "trainer/env/inprocess.hpp"
+#include "trainer/rl/mocpo.hpp"
 
 int main(int argc, char** argv) {
   using namespace tacc;

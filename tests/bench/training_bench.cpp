@@ -9,11 +9,11 @@
 #include <thread>
 #include <vector>
 
-#include "agent/cli_flags.hpp"
-#include "agent/scenario.hpp"
-#include "trainer/dds_actors.hpp"
-#include "trainer/inprocess.hpp"
-#include "trainer/mocpo.hpp"
+#include "agent/common/cli_flags.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "trainer/dds/dds_actors.hpp"
+#include "trainer/env/inprocess.hpp"
+#include "trainer/rl/mocpo.hpp"
 
 int main(int argc, char** argv) {
   using namespace tacc;

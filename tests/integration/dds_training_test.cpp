@@ -12,13 +12,13 @@
 #include <string>
 #include <thread>
 
-#include "agent/dds_participant.hpp"
-#include "agent/dds_wire.hpp"
-#include "agent/scenario.hpp"
+#include "agent/dds/dds_participant.hpp"
+#include "agent/dds/dds_wire.hpp"
+#include "agent/scenario/scenario.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 #include "process_util.hpp"
-#include "trainer/dds_actors.hpp"
-#include "trainer/inprocess.hpp"
+#include "trainer/dds/dds_actors.hpp"
+#include "trainer/env/inprocess.hpp"
 
 namespace {
 

@@ -12,8 +12,8 @@
 #include <sstream>
 #include <thread>
 
-#include "agent/dds_participant.hpp"
-#include "agent/dds_wire.hpp"
+#include "agent/dds/dds_participant.hpp"
+#include "agent/dds/dds_wire.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 #include "idl/run_summary.pb.h"
 #include "tests/integration/process_util.hpp"

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "agent/scenario.hpp"
+#include "agent/scenario/scenario.hpp"
 #include "idl/run_summary.pb.h"
 #include "tests/integration/process_util.hpp"
 

@@ -1,0 +1,112 @@
+#include "agent/dds/dds_participant.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <filesystem>
+#include <mutex>
+#include <set>
+
+#include "agent/common/log.hpp"
+#include "agent/common/paths.hpp"
+#include "agent/gate/gate_policy.hpp"
+
+namespace tacc::agent {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+std::string dds_qos_file() {
+  if (const char* env = std::getenv("TACC_DDS_QOS"); env && *env) return env;
+  return (data_dir() / "dds" / "tacc_qos.xml").string();
+}
+
+std::string default_dds_profile_file() {
+  if (const char* env = std::getenv("TACC_DDS_PROFILE"); env && *env) return env;
+  return (data_dir() / "dds" / "tacc_profiles.xml").string();
+}
+
+std::string scenario_digest(const std::string& bytes) { return fnv1a_hex(bytes); }
+
+namespace {
+
+Status load_profiles(const std::string& path) {
+  static std::mutex mu;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mu);
+  if (loaded.count(path)) return {};
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return Error::invalid_argument(
+        "DDS profile file " + path +
+        " not found (refusing Fast DDS defaults, which multicast on every interface)");
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
+      ReturnCode_t::RETCODE_OK)
+    return Error::invalid_argument("DDS profile file " + path + " could not be loaded");
+  loaded.insert(path);
+  return {};
+}
+
+}  // namespace
+
+Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& config,
+                                                               const std::string& name) {
+  // A DEFAULT_FASTRTPS_PROFILES.xml in the working directory must not change our transports.
+  setenv("SKIP_DEFAULT_XML_FILE", "1", 1);
+  const std::string file =
+      config.profile_file.empty() ? default_dds_profile_file() : config.profile_file;
+  if (auto st = load_profiles(file); !st) return st.error();
+  if (auto st = load_profiles(dds_qos_file()); !st) return st.error();
+  auto* factory = DomainParticipantFactory::get_instance();
+  DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile("tacc_participant", qos) !=
+      ReturnCode_t::RETCODE_OK)
+    return Error::invalid_argument("DDS profile file " + file +
+                                   " has no participant profile 'tacc_participant'");
+  qos.name(name);
+  std::unique_ptr<DdsParticipant> p(new DdsParticipant());
+  p->participant_ = factory->create_participant(config.domain, qos);
+  if (!p->participant_)
+    return Error::unavailable("cannot create DDS participant on domain " +
+                              std::to_string(config.domain));
+  p->publisher_ = p->participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  p->subscriber_ = p->participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (!p->publisher_ || !p->subscriber_)
+    return Error::unavailable("cannot create DDS publisher/subscriber");
+  return p;
+}
+
+DdsParticipant::~DdsParticipant() {
+  if (!participant_) return;
+  if (participant_->delete_contained_entities() != ReturnCode_t::RETCODE_OK)
+    log::warning("dds", "DDS delete_contained_entities failed");
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Result<Topic*> DdsParticipant::topic(const std::string& name, TypeSupport type) {
+  if (!participant_->find_type(type.get_type_name())) {
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK)
+      return Error::unavailable("cannot register DDS type " + type.get_type_name());
+  }
+  Topic* t = participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  if (!t) return Error::unavailable("cannot create DDS topic " + name);
+  return t;
+}
+
+Result<DataWriter*> DdsParticipant::writer(Topic* topic, const std::string& profile) {
+  DataWriter* w = publisher_->create_datawriter_with_profile(topic, profile);
+  if (!w)
+    return Error::unavailable("cannot create DDS writer with profile " + profile + " on " +
+                              topic->get_name());
+  return w;
+}
+
+Result<DataReader*> DdsParticipant::reader(Topic* topic, const std::string& profile) {
+  DataReader* r = subscriber_->create_datareader_with_profile(topic, profile);
+  if (!r)
+    return Error::unavailable("cannot create DDS reader with profile " + profile + " on " +
+                              topic->get_name());
+  return r;
+}
+
+}  // namespace tacc::agent

@@ -1,0 +1,60 @@
+// The project's one door to Fast DDS: a participant created from the XML profiles file (the
+// loopback-only launch/dds/tacc_profiles.xml unless the user passes another), with RAII for
+// everything it creates. Used by tacc_agent and by the channel emulator's DDS host.
+#pragma once
+
+#include <cstdint>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <memory>
+#include <string>
+
+#include "agent/common/status.hpp"
+
+namespace tacc::agent {
+
+struct DdsConfig {
+  int domain = 0;            // each run gets its own (tacc_launch picks a free one)
+  std::string profile_file;  // empty: default_dds_profile_file()
+};
+
+// $TACC_DDS_PROFILE if set, else dds/tacc_profiles.xml in data_dir() (agent/common/paths.hpp):
+// build/share/tacc in the build tree (a copy of launch/dds), <prefix>/share/tacc when installed.
+std::string default_dds_profile_file();
+
+// Digest of a resolved scenario (FNV-1a 64 of its serialisation, hex): agents and channel check
+// that they run the same episode.
+std::string scenario_digest(const std::string& serialized_resolved_scenario);
+
+class DdsParticipant {
+ public:
+  // Refuses to start (with the reason) if the profile file is missing or invalid: falling back
+  // to Fast DDS's defaults would send discovery traffic out of every interface.
+  static Result<std::unique_ptr<DdsParticipant>> create(const DdsConfig& config,
+                                                        const std::string& name);
+  ~DdsParticipant();
+  DdsParticipant(const DdsParticipant&) = delete;
+  DdsParticipant& operator=(const DdsParticipant&) = delete;
+
+  // Registers the type (once) and creates the topic.
+  Result<eprosima::fastdds::dds::Topic*> topic(const std::string& name,
+                                               eprosima::fastdds::dds::TypeSupport type);
+  // Profiles: tacc_frame_writer / tacc_frame_reader / tacc_state_writer / tacc_state_reader.
+  Result<eprosima::fastdds::dds::DataWriter*> writer(eprosima::fastdds::dds::Topic* topic,
+                                                     const std::string& profile);
+  Result<eprosima::fastdds::dds::DataReader*> reader(eprosima::fastdds::dds::Topic* topic,
+                                                     const std::string& profile);
+
+ private:
+  DdsParticipant() = default;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+};
+
+}  // namespace tacc::agent

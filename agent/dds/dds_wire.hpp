@@ -1,0 +1,51 @@
+// Conversions between the node's frame data and the DDS wire types (idl/tacc_dds.idl), for both
+// ends: tacc_agent writes Uplinks and reads Downlinks, the channel the other way round.
+// Conversions from a received sample check every length and offset: a malformed sample becomes
+// an error, never an out-of-bounds read.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "agent/common/status.hpp"
+#include "agent/node/agent_node.hpp"
+#include "idl/dds/tacc_dds.h"
+
+namespace tacc::agent {
+
+inline constexpr const char* kUplinkTopic = "tacc_uplink";
+inline constexpr const char* kControlTopic = "tacc_control";
+inline constexpr const char* kHeartbeatTopic = "tacc_heartbeat";
+inline constexpr const char* kPolicyWeightsTopic = "tacc_policy_weights";
+inline constexpr const char* kExperienceTopic = "tacc_experience";
+std::string downlink_topic(int node);
+
+inline constexpr uint8_t kCommandStart = 1;
+inline constexpr uint8_t kCommandStop = 2;
+inline constexpr uint8_t kCommandShutdown = 3;  // agents serving many episodes exit
+inline constexpr uint8_t kHeartbeatConnected = 1;
+inline constexpr uint8_t kHeartbeatReady = 2;  // set up for Heartbeat::episode
+inline constexpr uint8_t kExperienceDecision = 1;
+inline constexpr uint8_t kExperienceEpisodeEnd = 2;
+inline constexpr size_t kMaxPolicyBytes = 262144;      // bound of PolicyWeights::policy
+inline constexpr size_t kMaxWireMessageBytes = 16000;  // bound of the IDL sequences
+
+// Fails if the message is larger than the wire type carries.
+Status to_wire(const NodeFrameOutput& out, uint64_t run_id, uint32_t episode, dds::Uplink* sample);
+NodeFrameOutput from_wire(const dds::Uplink& sample);
+
+Status to_wire(const std::vector<ReceivedMessage>& deliveries, const ChannelFeedback& feedback,
+               int node, int frame, uint64_t run_id, uint32_t episode, dds::Downlink* sample);
+ChannelFeedback feedback_from_wire(const dds::Downlink& sample);
+Result<std::vector<ReceivedMessage>> from_wire(const dds::Downlink& sample);
+
+// One gate decision as an Experience sample (kind decision); `sequence_number` and run fields by
+// the caller.
+void to_wire(const GateDecision& d, int node, uint32_t episode, uint64_t policy_version,
+             dds::Experience* sample);
+// The decision in a received Experience sample, checked: kind decision, an observation of
+// kObservationSize finite features in [0, 1], a log-probability <= 0, bytes within the wire
+// bound, a frame >= 1. Fails with the reason.
+Result<GateDecision> decision_from_wire(const dds::Experience& sample);
+
+}  // namespace tacc::agent

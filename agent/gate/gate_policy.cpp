@@ -1,0 +1,182 @@
+#include "agent/gate/gate_policy.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace tacc::agent {
+
+const std::array<std::string_view, kObservationSize> kObservationSpec = {
+    // Neighbourhood and message value.
+    "bk_clique_share", "disagree_share", "vom_change_share",
+    // Time and channel access.
+    "staleness", "time", "queue_fill", "slot_occupancy", "last_delivered",
+    // The event gate's signals.
+    "changed_since_send", "refresh_progress", "changed_entries_share", "outgoing_share"};
+
+std::string policy_checksum(const idl::Policy& p) {
+  idl::Policy copy = p;
+  copy.clear_checksum();
+  std::string bytes;
+  copy.SerializeToString(&bytes);  // deterministic for a given message (no maps)
+  return fnv1a_hex(bytes);
+}
+
+std::string fnv1a_hex(const std::string& bytes) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+GatePolicy GatePolicy::initial(const MlpShape& shape, uint64_t seed) {
+  GatePolicy g(shape);
+  g.actor_.initialize(seed, 0.01);
+  return g;
+}
+
+Status GatePolicy::set_normalization(const Observation& mean, const Observation& variance,
+                                     double count) {
+  if (!mean.allFinite() || !variance.allFinite() || (variance.array() <= 0).any())
+    return Error::corruption("normalisation needs finite means and positive variances");
+  mean_ = mean;
+  variance_ = variance;
+  inv_std_ = variance.array().rsqrt();
+  count_ = count;
+  return {};
+}
+
+Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
+  auto fail = [](const std::string& why) { return Error::corruption("policy refused: " + why); };
+  if (p.format_version() != kPolicyFormatVersion)
+    return fail("format_version " + std::to_string(p.format_version()) + ", this build reads " +
+                std::to_string(kPolicyFormatVersion));
+  if (p.architecture() != kPolicyArchitecture)
+    return fail("architecture '" + p.architecture() + "'");
+  if (p.checksum() != policy_checksum(p))
+    return fail("checksum mismatch (corrupted or edited file)");
+  if (p.observation_spec_size() != kObservationSize)
+    return fail("observation_spec has " + std::to_string(p.observation_spec_size()) +
+                " features, expected " + std::to_string(kObservationSize));
+  for (int i = 0; i < kObservationSize; ++i)
+    if (p.observation_spec(i) != kObservationSpec[i])
+      return fail("observation_spec[" + std::to_string(i) + "] is '" + p.observation_spec(i) +
+                  "', expected '" + std::string(kObservationSpec[i]) + "'");
+  const auto& a = p.actor();
+  if (a.inputs() != static_cast<uint32_t>(kObservationSize) || a.hidden() < 1 ||
+      a.hidden() > 4096 || a.layers() < 1 || a.layers() > 8)
+    return fail("actor shape " + std::to_string(a.inputs()) + "x" + std::to_string(a.hidden()) +
+                "x" + std::to_string(a.layers()));
+  const MlpShape shape{static_cast<int>(a.inputs()), static_cast<int>(a.hidden()),
+                       static_cast<int>(a.layers())};
+  if (a.parameters_size() != shape.num_parameters())
+    return fail("actor has " + std::to_string(a.parameters_size()) +
+                " parameters, its shape needs " + std::to_string(shape.num_parameters()));
+  GatePolicy g(shape);
+  Eigen::VectorXd params =
+      Eigen::Map<const Eigen::VectorXd>(a.parameters().data(), a.parameters_size());
+  if (auto st = g.actor_.set_parameters(params); !st) return fail(st.message());
+  const auto& n = p.normalization();
+  if (n.mean_size() != kObservationSize || n.variance_size() != kObservationSize)
+    return fail("normalisation statistics do not match the observation size");
+  Observation mean, var;
+  for (int i = 0; i < kObservationSize; ++i) {
+    mean(i) = n.mean(i);
+    var(i) = n.variance(i);
+  }
+  if (auto st = g.set_normalization(mean, var, n.count()); !st) return fail(st.message());
+  return g;
+}
+
+Result<GatePolicy> GatePolicy::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error::not_found(path + ": cannot open policy file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  idl::Policy p;
+  if (!p.ParseFromString(buf.str()))
+    return Error::corruption(path + ": policy refused: not a Policy message");
+  auto g = from_proto(p);
+  if (!g) return g.error().with_context(path);
+  return g;
+}
+
+idl::Policy GatePolicy::to_proto(uint64_t version, const std::string& trained_by) const {
+  idl::Policy p;
+  p.set_format_version(kPolicyFormatVersion);
+  p.set_architecture(kPolicyArchitecture);
+  for (auto name : kObservationSpec) p.add_observation_spec(std::string(name));
+  for (int i = 0; i < kObservationSize; ++i) {
+    p.mutable_normalization()->add_mean(mean_(i));
+    p.mutable_normalization()->add_variance(variance_(i));
+  }
+  p.mutable_normalization()->set_count(count_);
+  auto* a = p.mutable_actor();
+  a->set_inputs(actor_.shape().inputs);
+  a->set_hidden(actor_.shape().hidden);
+  a->set_layers(actor_.shape().layers);
+  for (int i = 0; i < actor_.parameters().size(); ++i) a->add_parameters(actor_.parameters()(i));
+  p.set_version(version);
+  p.set_trained_by(trained_by);
+  p.set_checksum(policy_checksum(p));
+  return p;
+}
+
+Status GatePolicy::save(const std::string& path, uint64_t version,
+                        const std::string& trained_by) const {
+  std::string bytes;
+  if (!to_proto(version, trained_by).SerializeToString(&bytes))
+    return Error::io_error("cannot serialise the policy");
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << bytes;
+    if (!out) return Error::io_error(tmp + ": cannot write");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    return Error::io_error(path + ": cannot replace");
+  return {};
+}
+
+void GatePolicy::refresh_fast() const {
+  const MlpShape& s = actor_.shape();
+  const Eigen::VectorXd& p = actor_.parameters();
+  fast_w_.clear();
+  fast_b_.clear();
+  fast_a_.assign(s.layers + 1, Eigen::VectorXf());
+  int at = 0, in = s.inputs;
+  for (int l = 0; l <= s.layers; ++l) {
+    const int rows = l < s.layers ? s.hidden : 1;
+    fast_w_.push_back(Eigen::Map<const Eigen::MatrixXd>(p.data() + at, rows, in).cast<float>());
+    at += rows * in;
+    fast_b_.push_back(Eigen::Map<const Eigen::VectorXd>(p.data() + at, rows).cast<float>());
+    at += rows;
+    fast_a_[l].resize(l == 0 ? s.inputs : s.hidden);
+    in = rows;
+  }
+  fast_valid_ = true;
+}
+
+double GatePolicy::transmit_probability(const Observation& o) const {
+  if (!fast_valid_) refresh_fast();
+  const int L = actor_.shape().layers;
+  fast_a_[0] = normalize(o).cast<float>();
+  for (int l = 0; l < L; ++l) {
+    Eigen::VectorXf& out = fast_a_[l + 1];
+    out.noalias() = fast_w_[l] * fast_a_[l];
+    out = (out + fast_b_[l]).array().tanh();
+  }
+  const double logit = fast_w_[L].row(0).dot(fast_a_[L]) + fast_b_[L](0);
+  return 1.0 / (1.0 + std::exp(-logit));
+}
+
+bool GatePolicy::decide(const Observation& o, Rng& rng, bool greedy) const {
+  const double p = transmit_probability(o);
+  return greedy ? p >= 0.5 : rng.uniform() < p;
+}
+
+}  // namespace tacc::agent

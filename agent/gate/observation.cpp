@@ -1,0 +1,243 @@
+#include "agent/gate/observation.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <climits>
+#include <cstring>
+
+#include "agent/gate/cliques.hpp"
+
+namespace tacc::agent {
+
+namespace {
+constexpr uint64_t bit(int k) { return uint64_t{1} << k; }
+void set_bit(uint64_t& mask, int k, bool on) { mask = on ? mask | bit(k) : mask & ~bit(k); }
+bool same_claim(const TaskBelief& a, const TaskBelief& b) {
+  return a.winner == b.winner && a.bid == b.bid;
+}
+}  // namespace
+
+ObservationTracker::ObservationTracker(int num_agents, int num_tasks, int self, int episode_frames,
+                                       int window)
+    : n_(num_agents),
+      m_(num_tasks),
+      self_(self),
+      episode_frames_(std::max(1, episode_frames)),
+      window_(window),
+      fast_(num_agents <= 64),
+      heard_at_(num_agents, 0),
+      relayed_at_(static_cast<size_t>(num_agents) * num_agents, 0),
+      known_(static_cast<size_t>(num_agents) * num_tasks),
+      sent_(num_tasks) {
+  if (!fast_) return;
+  // Everything starts empty on both sides: no disagreement, and identical (empty) entries, which
+  // the rules leave alone, so no change bit is set or stale.
+  mine_.resize(num_tasks);
+  relays_.assign(num_agents, 0);
+  relayed_by_.assign(num_agents, 0);
+  oldest_relay_.assign(num_agents, INT_MAX);
+  disagreements_.assign(num_agents, 0);
+  changes_.assign(num_tasks, 0);
+  dirty_.assign(num_tasks, 0);
+  adjacency_.assign(num_agents, 0);
+}
+
+void ObservationTracker::on_message(const BidMessage& m, int frame) {
+  if (m.sender < 0 || m.sender >= n_ || m.sender == self_) return;
+  const int k = m.sender;
+  heard_at_[k] = frame;
+  for (const BidEntry& e : m.entries) {
+    if (e.task < 0 || e.task >= m_) continue;
+    TaskBelief& kn = known(k, e.task);
+    if (fast_) {
+      const int mine = mine_[e.task].winner;
+      const int delta = (e.time > 0 && e.winner != mine) - (kn.time > 0 && kn.winner != mine);
+      if (delta != 0) {
+        disagreements_[k] += delta;
+        set_bit(disagreeing_, k, disagreements_[k] > 0);
+      }
+      dirty_[e.task] |= bit(k);
+    }
+    kn = {e.winner, e.bid, e.time};
+    if (e.winner >= 0 && e.winner < n_ && e.winner != k) {
+      relayed_at(k, e.winner) = frame;
+      if (fast_) {
+        relays_[k] |= bit(e.winner);
+        relayed_by_[e.winner] |= bit(k);
+        oldest_relay_[k] = std::min(oldest_relay_[k], frame);
+      }
+    }
+  }
+}
+
+void ObservationTracker::on_sent(const AllocationAgent& agent, int frame) {
+  last_sent_ = frame;
+  if (fast_) sync_beliefs(agent);
+  sent_ = agent.beliefs();
+  changed_since_sent_ = 0;
+}
+
+void ObservationTracker::sync_beliefs(const AllocationAgent& agent) {
+  const std::vector<TaskBelief>& now = agent.beliefs();
+  // Most decisions follow rounds that changed nothing: one block compare first (no padding, so
+  // equal bytes are equal beliefs; unequal bytes, e.g. -0 and +0, just take the loop).
+  static_assert(sizeof(TaskBelief) == sizeof(int) + sizeof(Bid) + sizeof(Tick));
+  if (std::memcmp(mine_.data(), now.data(), sizeof(TaskBelief) * m_) == 0) return;
+  for (int t = 0; t < m_; ++t) {
+    TaskBelief& was = mine_[t];
+    const TaskBelief& is = now[t];
+    if (same_claim(was, is) && was.time == is.time) continue;
+    if (was.winner != is.winner) {
+      for (int k = 0; k < n_; ++k) {
+        const TaskBelief& kn = known(k, t);
+        if (kn.time == 0) continue;
+        const int delta = (kn.winner != is.winner) - (kn.winner != was.winner);
+        if (delta == 0) continue;
+        disagreements_[k] += delta;
+        set_bit(disagreeing_, k, disagreements_[k] > 0);
+      }
+    }
+    changed_since_sent_ += !same_claim(is, sent_[t]) - !same_claim(was, sent_[t]);
+    dirty_[t] = ~uint64_t{0};
+    was = is;
+  }
+}
+
+void ObservationTracker::expire_relays(int k, int frame) {
+  int oldest = INT_MAX;
+  for (uint64_t row = relays_[k]; row; row &= row - 1) {
+    const int j = std::countr_zero(row);
+    const int at = relayed_at(k, j);
+    if (recent(at, frame)) {
+      oldest = std::min(oldest, at);
+    } else {
+      relays_[k] &= ~bit(j);
+      relayed_by_[j] &= ~bit(k);
+    }
+  }
+  oldest_relay_[k] = oldest;
+}
+
+void ObservationTracker::fill_local(Observation& o, size_t outgoing, int frame,
+                                    const ChannelFeedback& fb, const SendState& send) const {
+  o(3) = std::min(1.0, (frame - last_sent_) / 50.0);
+  o(4) = std::min(1.0, static_cast<double>(frame) / episode_frames_);
+  o(5) = fb.queue_capacity > 0
+             ? std::min(1.0, static_cast<double>(fb.queue_length) / fb.queue_capacity)
+             : 0.0;
+  o(6) = std::clamp(fb.slot_occupancy, 0.0, 1.0);
+  o(7) = fb.last_delivered ? 1.0 : 0.0;
+  o(8) = send.changed ? 1.0 : 0.0;
+  o(9) = send.refresh_rounds > 0
+             ? std::min(1.0, static_cast<double>(send.rounds_since_send) / send.refresh_rounds)
+             : 0.0;
+  o(11) = m_ > 0 ? std::min(1.0, static_cast<double>(outgoing) / m_) : 0.0;
+}
+
+Observation ObservationTracker::observe(const AllocationAgent& agent,
+                                        std::span<const BidEntry> outgoing, int frame,
+                                        const ChannelFeedback& fb, const SendState& send) {
+  if (!fast_) return observe_reference(agent, outgoing, frame, fb, send);
+  sync_beliefs(agent);
+  Observation o = Observation::Zero();
+  uint64_t heard = 0;
+  for (int k = 0; k < n_; ++k)
+    if (k != self_ && recent(heard_at_[k], frame)) heard |= bit(k);
+  const int num_heard = std::popcount(heard);
+
+  // The agent is adjacent to every vertex, so its largest clique is itself plus a maximum
+  // clique of the heard neighbours; searched again only when their graph changed.
+  bool same_graph = heard == graph_vertices_ && graph_clique_ >= 0;
+  for (uint64_t v = heard; v; v &= v - 1) {
+    // oldest_relay_ bounds the relay frames of a row from below: while it is recent, all are.
+    const int k = std::countr_zero(v);
+    if (oldest_relay_[k] != INT_MAX && frame - oldest_relay_[k] > window_) expire_relays(k, frame);
+  }
+  for (uint64_t v = heard; v; v &= v - 1) {
+    const int k = std::countr_zero(v);
+    const uint64_t adj = (relays_[k] | relayed_by_[k]) & heard;
+    if (adj != adjacency_[k]) {
+      adjacency_[k] = adj;
+      same_graph = false;
+    }
+  }
+  if (!same_graph) {
+    graph_clique_ = max_clique_size(adjacency_.data(), heard);
+    graph_vertices_ = heard;
+  }
+  o(0) = static_cast<double>(1 + graph_clique_) / n_;
+  o(1) = num_heard > 0 ? static_cast<double>(std::popcount(disagreeing_ & heard)) / num_heard : 0.0;
+
+  int pairs = 0, changes = 0;
+  for (const BidEntry& e : outgoing) {
+    const int t = e.task;
+    const uint64_t stale = dirty_[t] & heard;
+    for (uint64_t v = stale; v; v &= v - 1) {
+      const int k = std::countr_zero(v);
+      const AcbbaDecision d =
+          decide_acbba({self_, k, mine_[t], known(k, t)}, AcbbaRules::kTotalOrder);
+      set_bit(changes_[t], k, d.action != Action::kLeave);
+    }
+    dirty_[t] &= ~stale;
+    changes += std::popcount(changes_[t] & heard);
+    pairs += num_heard;
+  }
+  o(2) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
+  o(10) = m_ > 0 ? static_cast<double>(changed_since_sent_) / m_ : 0.0;
+  fill_local(o, outgoing.size(), frame, fb, send);
+  return o;
+}
+
+Observation ObservationTracker::observe_reference(const AllocationAgent& agent,
+                                                  std::span<const BidEntry> outgoing, int frame,
+                                                  const ChannelFeedback& fb,
+                                                  const SendState& send) const {
+  Observation o = Observation::Zero();
+  // Vertices: self (index 0) and the recently heard neighbours.
+  std::vector<int> ids{self_};
+  for (int k = 0; k < n_; ++k)
+    if (k != self_ && recent(heard_at_[k], frame)) ids.push_back(k);
+  const int v = static_cast<int>(ids.size());
+  Graph g(v);
+  for (int a = 1; a < v; ++a) {
+    g.add_edge(0, a);
+    for (int b = 1; b < v; ++b)
+      if (a != b && recent(relayed_at(ids[a], ids[b]), frame)) g.add_edge(a, b);
+  }
+  int largest = 1;
+  for_each_maximal_clique(g, [&](const std::vector<int>& c) {
+    if (!c.empty() && c.front() == 0) largest = std::max(largest, static_cast<int>(c.size()));
+  });
+  o(0) = static_cast<double>(largest) / n_;
+
+  const auto& mine = agent.beliefs();
+  int disagree = 0;
+  for (int a = 1; a < v; ++a) {
+    bool differs = false;
+    for (int t = 0; t < m_ && !differs; ++t) {
+      const TaskBelief& theirs = known(ids[a], t);
+      differs = theirs.time > 0 && theirs.winner != mine[t].winner;
+    }
+    disagree += differs;
+  }
+  o(1) = v > 1 ? static_cast<double>(disagree) / (v - 1) : 0.0;
+
+  int pairs = 0, changes = 0;
+  for (const BidEntry& e : outgoing) {
+    for (int a = 1; a < v; ++a) {
+      const AcbbaDecision d =
+          decide_acbba({self_, ids[a], {e.winner, e.bid, e.time}, known(ids[a], e.task)},
+                       AcbbaRules::kTotalOrder);
+      ++pairs;
+      changes += d.action != Action::kLeave;
+    }
+  }
+  o(2) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
+  int changed = 0;
+  for (int t = 0; t < m_; ++t) changed += !same_claim(mine[t], sent_[t]);
+  o(10) = m_ > 0 ? static_cast<double>(changed) / m_ : 0.0;
+  fill_local(o, outgoing.size(), frame, fb, send);
+  return o;
+}
+
+}  // namespace tacc::agent

@@ -1,0 +1,128 @@
+// The observation o_{j,t} of one gate decision (paper section III-A). The paper takes its
+// features from its reference [23], which is not public; these are our definitions, each in
+// [0, 1]:
+//
+//  0 bk_clique_share        size of the largest maximal clique containing the agent, over n, in
+//                           the neighbour graph as the agent knows it (below), found with
+//                           Bron-Kerbosch with pivoting;
+//  1 disagree_share         of the recently heard neighbours, the share whose last-known claims
+//                           disagree with the agent's beliefs (another winner for some task);
+//                           0 when it heard nobody;
+//  2 vom_change_share       value of message: of the (neighbour, entry) pairs formed by the
+//                           entries the agent would send now and its neighbours' last-known
+//                           entries for the same tasks, the share that the ACBBA rules would
+//                           change (any action but leave);
+//  3 staleness              frames since the agent last sent, over 50, capped at 1;
+//  4 time                   the normalised time step t / T;
+//  5 queue_fill             its TDMA queue length over the queue capacity;
+//  6 slot_occupancy         the share of the last frame's slots that were used;
+//  7 last_delivered         1 if its last message reached at least one receiver;
+//  8 changed_since_send     1 if the agent's beliefs or bundle changed since its last send (the
+//                           event-triggered gate's trigger);
+//  9 refresh_progress       computation rounds since its last send over the refresh period in
+//                           rounds, capped at 1 (1: the event gate's staleness refresh is due);
+//                           0 when the scenario has no refresh;
+// 10 changed_entries_share  tasks whose winner or bid differs from what the agent believed at
+//                           its last send (before any send: from no winner), over m;
+// 11 outgoing_share         the entries it would send now, over m (the message's size).
+//
+// (Feature 1 used to be "of the disagreeing neighbours, the share in a maximal clique with the
+// agent"; since the agent has an edge to every neighbour it knows, every maximal clique contains
+// it and that share was always 1 or 0.)
+//
+// The neighbour graph as the agent knows it: the vertices are the agent and every agent it heard
+// from in the last `window` frames; there is an edge agent-k for each of those k, and k-j when k's
+// recent message carried a claim of j's that j also sent itself recently (k evidently hears j).
+// Channel-access features 5-7 come from the channel's feedback in the Downlink.
+//
+// Cost: for swarms of at most 64 agents observe() keeps per-neighbour bitsets and counts up to
+// date as messages arrive and beliefs change, so a decision costs O(n + m + changes since the
+// last decision) word operations plus a maximum-clique search when the neighbour graph changed;
+// larger swarms use observe_reference(), which computes every definition from scratch.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "agent/allocation/allocation_agent.hpp"
+#include "agent/allocation/bid_message.hpp"
+#include "agent/gate/gate_policy.hpp"
+
+namespace tacc::agent {
+
+struct ChannelFeedback {
+  int queue_length = 0;
+  int queue_capacity = 4;
+  double slot_occupancy = 0.0;
+  bool last_delivered = false;
+};
+
+// What the agent node knows about its own sending (features 8 and 9).
+struct SendState {
+  bool changed = false;       // beliefs or bundle changed since the last send
+  int rounds_since_send = 0;  // computation rounds since the last send
+  int refresh_rounds = 0;     // the staleness refresh period in rounds (0: none)
+};
+
+class ObservationTracker {
+ public:
+  ObservationTracker(int num_agents, int num_tasks, int self, int episode_frames,
+                     int window_frames = 20);
+
+  // A message from m.sender received at `frame` (frames never decrease between calls).
+  void on_message(const BidMessage& m, int frame);
+  // The agent sent at `frame`, with the beliefs it has now.
+  void on_sent(const AllocationAgent& agent, int frame);
+
+  // The observation for a decision at `frame`. `outgoing` is what the agent would send now: its
+  // current beliefs for some tasks (as AllocationAgent::pending_entries gives them). Updates the
+  // tracker's caches; the result equals observe_reference() on the same state.
+  Observation observe(const AllocationAgent& agent, std::span<const BidEntry> outgoing, int frame,
+                      const ChannelFeedback& feedback, const SendState& send);
+  // The same features computed directly from the definitions (allocates, scans all n x m
+  // last-known entries): the oracle of the tests and the path for more than 64 agents.
+  Observation observe_reference(const AllocationAgent& agent, std::span<const BidEntry> outgoing,
+                                int frame, const ChannelFeedback& feedback,
+                                const SendState& send) const;
+
+ private:
+  bool recent(int heard, int frame) const { return heard > 0 && frame - heard <= window_; }
+  TaskBelief& known(int k, int task) { return known_[static_cast<size_t>(k) * m_ + task]; }
+  const TaskBelief& known(int k, int task) const {
+    return known_[static_cast<size_t>(k) * m_ + task];
+  }
+  int& relayed_at(int k, int j) { return relayed_at_[static_cast<size_t>(k) * n_ + j]; }
+  int relayed_at(int k, int j) const { return relayed_at_[static_cast<size_t>(k) * n_ + j]; }
+  // Features 3-9 and 11, which need no neighbour state.
+  void fill_local(Observation& o, size_t outgoing, int frame, const ChannelFeedback& fb,
+                  const SendState& send) const;
+  // Brings the cached copy of the agent's beliefs, and everything derived from it, up to date.
+  void sync_beliefs(const AllocationAgent& agent);
+  // Drops the relay edges of row k that are no longer recent; refreshes oldest_relay_[k].
+  void expire_relays(int k, int frame);
+
+  int n_, m_, self_, episode_frames_, window_;
+  bool fast_;  // n <= 64: bitset state below is maintained
+  int last_sent_ = 0;
+  std::vector<int> heard_at_;      // last frame a message came from each agent
+  std::vector<int> relayed_at_;    // [k * n + j]: last frame k carried a claim of j's
+  std::vector<TaskBelief> known_;  // [k * m + task]: what k last said about task
+  std::vector<TaskBelief> sent_;   // the agent's beliefs at its last send
+
+  // Fast-path state (n <= 64); bit k of a mask is agent k.
+  std::vector<TaskBelief> mine_;      // the agent's beliefs when last synced
+  std::vector<uint64_t> relays_;      // [k]: bits j with relayed_at(k, j) set and not expired
+  std::vector<uint64_t> relayed_by_;  // [j]: bits k with relayed_at(k, j) set and not expired
+  std::vector<int> oldest_relay_;     // [k]: a lower bound of relayed_at(k, j) over relays_[k]
+  std::vector<int> disagreements_;    // [k]: tasks on which k's last-known winner differs
+  uint64_t disagreeing_ = 0;          // bits k with disagreements_[k] > 0
+  std::vector<uint64_t> changes_;     // [task]: bits k whose known entry the rules would change
+  std::vector<uint64_t> dirty_;       // [task]: bits k whose changes_ bit is out of date
+  int changed_since_sent_ = 0;        // tasks whose winner or bid differs from sent_
+  std::vector<uint64_t> adjacency_;   // [k]: the last neighbour graph searched
+  uint64_t graph_vertices_ = 0;
+  int graph_clique_ = -1;  // its maximum clique (-1: none searched yet)
+};
+
+}  // namespace tacc::agent

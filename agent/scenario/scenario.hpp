@@ -1,0 +1,115 @@
+// The resolved scenario: every position fixed for one episode seed, every default filled in.
+// Produced from a scenario file (idl/scenario.proto in JSON) by load_scenario_file() +
+// resolve_scenario(); this is what the allocation, channel and trainer code consume.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/common/status.hpp"
+#include "idl/scenario.pb.h"
+
+namespace tacc::agent {
+
+struct Vec2 {
+  double x = 0.0;  // m
+  double y = 0.0;  // m
+};
+
+double distance(Vec2 a, Vec2 b);  // m
+
+struct InterferenceZone {
+  Vec2 center;
+  double radius_m = 0.0;
+  double noise_rise_db = 0.0;
+};
+
+enum class NodeKind { kProcess, kVirtual, kRemote };
+const char* to_string(NodeKind k);
+
+struct AgentSpec {
+  int id = 0;  // == index in Scenario::agents
+  Vec2 start;
+  double speed_mps = 1.0;
+  int capacity = 1;  // N_j
+  NodeKind node = NodeKind::kProcess;
+};
+
+struct TaskSpec {
+  int id = 0;  // == index in Scenario::tasks
+  Vec2 position;
+  double base_reward = 1.0;
+  double distance_scale_m = 1000.0;
+  double service_time_s = 0.0;
+  std::optional<double> deadline_s;
+};
+
+struct GilbertElliottParams {
+  double p_good_to_bad = 0.002;  // per frame
+  double p_bad_to_good = 0.2;    // per frame
+  double bad_loss = 1.0;
+};
+
+// Table I of the paper, the TDMA queue and the link model (see idl/scenario.proto).
+struct ChannelParams {
+  int slots_per_frame = 64;
+  double slot_duration_us = 345.0;
+  int mtu_bits = 1000;
+  int queue_capacity = 4;  // messages per agent
+  double range_m = 5000.0;
+  double tx_power_dbm = 20.0;
+  double reference_loss_db = 40.0;
+  double path_loss_exponent = 2.2;
+  double shadowing_sigma_db = 4.0;
+  double noise_floor_dbm = -110.0;
+  double obstacle_loss_db = 30.0;
+  GilbertElliottParams outage;
+  double frame_duration_s() const { return slots_per_frame * slot_duration_us * 1e-6; }
+};
+
+struct NodeParams {
+  int compute_frames_min = 1;
+  int compute_frames_max = 3;
+  int refresh_rounds = 10;
+};
+
+struct Scenario {
+  std::string name;
+  double side_m = 1000.0;
+  std::vector<std::vector<Vec2>> obstacles;  // simple polygons
+  std::vector<InterferenceZone> interference_zones;
+  std::vector<AgentSpec> agents;
+  std::vector<TaskSpec> tasks;
+  double discount = 1.0;  // phi per second, (0, 1]
+  ChannelParams channel;
+  NodeParams nodes;
+  int episode_frames = 100;
+  uint64_t seed = 0;  // episode seed the positions were drawn with
+
+  int num_agents() const { return static_cast<int>(agents.size()); }
+  int num_tasks() const { return static_cast<int>(tasks.size()); }
+};
+
+// Largest supported agent and task counts (ids travel as 16-bit values, 0xFFFF = none).
+inline constexpr int kMaxAgents = 4096;
+inline constexpr int kMaxTasks = 4096;
+
+// Reads a JSON scenario file into the schema message. Errors name the file and the JSON problem.
+Result<idl::Scenario> load_scenario_file(const std::string& path);
+Result<idl::Scenario> parse_scenario_json(const std::string& json);
+
+// Checks every field; all problems are reported, one per line, each naming the field and value
+// ("agents[2].speed_mps: must be > 0, got -3").
+Status validate_scenario(const idl::Scenario& scenario);
+
+// Validates, fills defaults and draws region placements from `seed`. Deterministic in (file, seed).
+Result<Scenario> resolve_scenario(const idl::Scenario& scenario, uint64_t seed);
+
+// The resolved scenario as a schema message with every position fixed (for DIR/scenario.json);
+// resolving it again with any seed gives the same Scenario.
+idl::Scenario to_proto(const Scenario& scenario);
+std::string to_json(const idl::Scenario& scenario);
+
+}  // namespace tacc::agent

@@ -1,0 +1,103 @@
+#include "channel_emulator/engine/emulation.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "agent/common/log.hpp"
+#include "channel_emulator/engine/frame_engine.hpp"
+#include "channel_emulator/record/run_output.hpp"
+
+namespace tacc::channel {
+
+Result<std::vector<agent::NodeKind>> parse_node_kinds(const std::string& spec,
+                                                      const agent::Scenario& s) {
+  const int n = s.num_agents();
+  std::vector<agent::NodeKind> kinds(n);
+  if (spec == "process" || spec == "virtual") {
+    kinds.assign(n, spec == "process" ? agent::NodeKind::kProcess : agent::NodeKind::kVirtual);
+  } else if (spec == "scenario") {
+    for (int a = 0; a < n; ++a) kinds[a] = s.agents[a].node;
+  } else if (spec.rfind("mixed:", 0) == 0) {
+    int k = -1;
+    try {
+      size_t used = 0;
+      k = std::stoi(spec.substr(6), &used);
+      if (used != spec.size() - 6) k = -1;
+    } catch (...) {
+      k = -1;
+    }
+    if (k < 0 || k > n)
+      return Error::invalid_argument("--nodes: mixed:K needs 0 <= K <= " + std::to_string(n) +
+                                     ", got '" + spec + "'");
+    for (int a = 0; a < n; ++a)
+      kinds[a] = a < k ? agent::NodeKind::kProcess : agent::NodeKind::kVirtual;
+  } else {
+    return Error::invalid_argument("--nodes: must be process, virtual, mixed:K or scenario, got '" +
+                                   spec + "'");
+  }
+  return kinds;
+}
+
+Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationOptions& o,
+                                      const std::vector<agent::NodeKind>& kinds,
+                                      std::vector<std::unique_ptr<NodeHost>> hosts,
+                                      const std::atomic<bool>* stop) {
+  using Clock = std::chrono::steady_clock;
+  EngineOptions eo;
+  eo.seed = o.seed;
+  eo.frames = o.frames;
+  eo.mark_down_on_first_miss = o.clock == ClockMode::kVirtual;
+  // Realtime: a node is given up after one second of emulated time without an answer.
+  eo.realtime_misses_before_down = static_cast<int>(1.0 / s.channel.frame_duration_s()) + 1;
+  std::vector<NodeHost*> raw;
+  for (auto& h : hosts) raw.push_back(h.get());
+  FrameEngine engine(s, eo, std::move(hosts));
+
+  idl::RecordHeader header;
+  header.set_format("tacc-record-1");
+  *header.mutable_scenario() = agent::to_proto(s);
+  header.set_seed(o.seed);
+  header.set_episode(0);
+  header.set_clock(o.clock == ClockMode::kVirtual ? "virtual" : "realtime");
+  header.set_frames(engine.frames());
+  for (int a = 0; a < s.num_agents(); ++a) {
+    auto* ni = header.add_nodes();
+    ni->set_node(a);
+    ni->set_kind(agent::to_string(kinds[a]));
+  }
+  auto out = RunOutput::open(o.out, s, header);
+  if (!out) return out.error();
+
+  const auto t0 = Clock::now();
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(s.channel.frame_duration_s() / o.realtime_scale));
+  double max_lag = 0.0;
+  while (!engine.done() && !(stop && stop->load())) {
+    const int f = engine.frame() + 1;
+    if (o.clock == ClockMode::kRealtime) {
+      const auto start = t0 + period * (f - 1);
+      const auto deadline = t0 + period * f;
+      const double lag = std::max(0.0, std::chrono::duration<double>(Clock::now() - start).count());
+      max_lag = std::max(max_lag, lag);
+      engine.set_lag(lag);
+      std::this_thread::sleep_until(start);
+      for (NodeHost* h : raw) h->set_deadline(deadline);
+    }
+    const idl::FrameRecord rec = engine.step();
+    if (auto st = (*out)->write_frame(rec); !st) return st.error();
+    if (!o.quiet && isatty(2) && (f % 50 == 0 || engine.done()))
+      std::fprintf(stderr, "\r%s: frame %d/%d", log::program_name().c_str(), f, engine.frames());
+  }
+  if (!o.quiet && isatty(2)) std::fprintf(stderr, "\n");
+  idl::RunSummary extra;
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  extra.set_wall_time_s(wall);
+  extra.mutable_realtime()->set_scale(o.clock == ClockMode::kRealtime ? o.realtime_scale : 0.0);
+  extra.mutable_realtime()->set_wall_time_s(wall);
+  return (*out)->finish(extra);
+}
+
+}  // namespace tacc::channel

@@ -1,0 +1,41 @@
+// One emulation run: the frame engine on a clock, writing the run directory.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agent/common/status.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "channel_emulator/engine/node_host.hpp"
+#include "idl/run_summary.pb.h"
+
+namespace tacc::channel {
+
+enum class ClockMode { kVirtual, kRealtime };
+
+struct EmulationOptions {
+  std::filesystem::path out;
+  uint64_t seed = 1;
+  ClockMode clock = ClockMode::kVirtual;
+  double realtime_scale = 1.0;  // emulated seconds per wall-clock second (realtime clock)
+  int frames = 0;               // 0: the scenario's episode_frames
+  bool quiet = false;           // no progress line on stderr
+};
+
+// --nodes: "process" (every agent a tacc_agent), "virtual" (all inside the channel),
+// "mixed:K" (agents 0..K-1 processes, the rest virtual), "scenario" (each agent's `node` field).
+Result<std::vector<agent::NodeKind>> parse_node_kinds(const std::string& spec,
+                                                      const agent::Scenario& s);
+
+// Runs the episode over `hosts` (which together serve every node). Stops early, after finishing
+// the current frame, when `stop` becomes true.
+Result<idl::RunSummary> run_emulation(const agent::Scenario& scenario,
+                                      const EmulationOptions& options,
+                                      const std::vector<agent::NodeKind>& kinds,
+                                      std::vector<std::unique_ptr<NodeHost>> hosts,
+                                      const std::atomic<bool>* stop = nullptr);
+
+}  // namespace tacc::channel

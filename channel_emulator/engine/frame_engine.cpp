@@ -1,0 +1,119 @@
+#include "channel_emulator/engine/frame_engine.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "agent/common/log.hpp"
+
+namespace tacc::channel {
+
+FrameEngine::FrameEngine(const agent::Scenario& s, const EngineOptions& o,
+                         std::vector<std::unique_ptr<NodeHost>> hosts)
+    : scenario_(s),
+      options_(o),
+      hosts_(std::move(hosts)),
+      tdma_(s.num_agents(),
+            {s.channel.slots_per_frame, s.channel.mtu_bits, s.channel.queue_capacity}),
+      link_(s, o.seed, o.episode),
+      frames_(o.frames > 0 ? o.frames : s.episode_frames),
+      down_(s.num_agents(), false),
+      consecutive_misses_(s.num_agents(), 0),
+      next_downlinks_(s.num_agents()) {
+  for (int a = 0; a < s.num_agents(); ++a) next_downlinks_[a].node = a;
+}
+
+idl::FrameRecord FrameEngine::step() {
+  ++frame_;
+  idl::FrameRecord rec;
+  rec.set_frame(frame_);
+  rec.set_lag_s(lag_s_);
+  const int n = scenario_.num_agents();
+  for (auto& d : next_downlinks_) d.frame = frame_;
+  for (auto& h : hosts_) h->send(frame_, next_downlinks_);
+  CollectResult got;
+  got.uplinks.resize(n);
+  for (auto& h : hosts_) h->collect(frame_, got);
+  for (int node : got.late) rec.add_late(node);
+  int invalid = got.invalid;
+
+  // Uplinks in node order: the run does not depend on the order in which nodes answered.
+  for (int node = 0; node < n; ++node) {
+    if (down_[node]) continue;
+    auto& slot = got.uplinks[node];
+    std::string why;
+    if (slot && !validate_uplink(scenario_, node, frame_, *slot, &why)) {
+      log::warning("frame_engine", "frame %d: dropped uplink of node %d: %s", frame_, node,
+                   why.c_str());
+      ++invalid;
+      slot.reset();
+    }
+    if (!slot) {
+      rec.add_missing(node);
+      ++consecutive_misses_[node];
+      const bool give_up = options_.mark_down_on_first_miss ||
+                           (options_.realtime_misses_before_down > 0 &&
+                            consecutive_misses_[node] >= options_.realtime_misses_before_down);
+      if (give_up) {
+        down_[node] = true;
+        rec.add_went_down(node);
+        for (auto& h : hosts_) h->mark_down(node);
+        log::warning("frame_engine", "frame %d: node %d marked down (no uplink)", frame_, node);
+      }
+      continue;
+    }
+    consecutive_misses_[node] = 0;
+    const agent::NodeFrameOutput& u = *slot;
+    auto* ur = rec.add_uplinks();
+    ur->set_node(node);
+    ur->set_status(static_cast<uint32_t>(u.status));
+    ur->set_transmit(u.transmit);
+    if (u.transmit) ur->set_message(u.message.data(), u.message.size());
+    for (int t : u.bundle) ur->add_bundle(t);
+    for (int t : u.path) ur->add_path(t);
+    ur->set_rejected_messages(u.rejected_messages);
+    if (u.transmit && tdma_.enqueue(frame_, node, u.message) != EnqueueResult::kQueued)
+      rec.set_queue_drops(rec.queue_drops() + 1);
+  }
+  rec.set_invalid_uplinks(invalid);
+
+  for (auto& d : next_downlinks_) d.deliveries.clear();
+  int losses = 0, slots = 0;
+  std::vector<int> granted_to(n, 0), delivered_from(n, 0);
+  for (TdmaGrant& g : tdma_.schedule(frame_)) {
+    slots += g.num_slots;
+    ++granted_to[g.sender];
+    auto* gr = rec.add_grants();
+    gr->set_sender(g.sender);
+    gr->set_first_slot(g.first_slot);
+    gr->set_num_slots(g.num_slots);
+    gr->set_bytes(static_cast<uint32_t>(g.bytes.size()));
+    gr->set_queue_delay_frames(g.queue_delay_frames);
+    const int64_t bits = 8 * static_cast<int64_t>(g.bytes.size());
+    const auto shared = agent::make_wire_message(std::move(g.bytes));
+    for (int r = 0; r < n; ++r) {
+      if (r == g.sender || down_[r]) continue;
+      if (!link_.delivered(g.sender, r, frame_, g.first_slot, bits)) {
+        ++losses;
+        continue;
+      }
+      next_downlinks_[r].deliveries.push_back({g.sender, g.first_slot, shared});
+      ++delivered_from[g.sender];
+      auto* dr = rec.add_deliveries();
+      dr->set_source(g.sender);
+      dr->set_receiver(r);
+      dr->set_slot(g.first_slot);
+    }
+  }
+  rec.set_link_losses(losses);
+  for (int a = 0; a < n; ++a) {
+    agent::ChannelFeedback& fb = next_downlinks_[a].feedback;
+    fb.queue_length = tdma_.queued(a);
+    fb.queue_capacity = scenario_.channel.queue_capacity;
+    fb.slot_occupancy = static_cast<double>(slots) / scenario_.channel.slots_per_frame;
+    if (granted_to[a] > 0) fb.last_delivered = delivered_from[a] > 0;
+  }
+  rec.set_queued_after(tdma_.total_queued());
+  return rec;
+}
+
+}  // namespace tacc::channel

@@ -1,0 +1,61 @@
+// The channel emulator's frame loop: the environment of one swarm episode.
+//
+// Frame f: every live node gets its Downlink (what was delivered to it during f - 1) and
+// answers with its Uplink for f; the engine checks each uplink (a malformed one is dropped and
+// counted, and never touches another node's state), queues the offered messages, grants TDMA
+// slots, decides every (message, receiver) delivery with the link model, and emits the frame's
+// record. A live node that does not answer is marked down (virtual clock) or counted as missing
+// (realtime clock). Deterministic in (scenario, seed) whatever hosts the nodes.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "agent/scenario/scenario.hpp"
+#include "channel_emulator/engine/node_host.hpp"
+#include "channel_emulator/medium/link_model.hpp"
+#include "channel_emulator/medium/tdma_scheduler.hpp"
+#include "idl/run_record.pb.h"
+
+namespace tacc::channel {
+
+struct EngineOptions {
+  uint64_t seed = 1;
+  uint32_t episode = 0;
+  int frames = 0;  // 0: the scenario's episode_frames
+  // Virtual clock: a node missing the barrier is marked down. Realtime: missing answers are
+  // only counted, and a node is marked down after this many consecutive misses.
+  bool mark_down_on_first_miss = true;
+  int realtime_misses_before_down = 0;  // 0: never
+};
+
+class FrameEngine {
+ public:
+  FrameEngine(const agent::Scenario& scenario, const EngineOptions& options,
+              std::vector<std::unique_ptr<NodeHost>> hosts);
+
+  // Runs one frame (frames are 1-based and consecutive); returns its record.
+  idl::FrameRecord step();
+  int frame() const { return frame_; }
+  int frames() const { return frames_; }
+  bool done() const { return frame_ >= frames_; }
+  bool is_down(int node) const { return down_[node]; }
+  // For realtime runs: the lag of the frame about to be recorded.
+  void set_lag(double lag_s) { lag_s_ = lag_s; }
+
+ private:
+  const agent::Scenario& scenario_;
+  EngineOptions options_;
+  std::vector<std::unique_ptr<NodeHost>> hosts_;
+  TdmaScheduler tdma_;
+  LinkModel link_;
+  int frame_ = 0;
+  int frames_ = 0;
+  std::vector<bool> down_;
+  std::vector<int> consecutive_misses_;
+  std::vector<Downlink> next_downlinks_;
+  double lag_s_ = 0.0;
+};
+
+}  // namespace tacc::channel

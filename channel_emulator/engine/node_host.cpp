@@ -1,0 +1,48 @@
+#include "channel_emulator/engine/node_host.hpp"
+
+#include <algorithm>
+
+namespace tacc::channel {
+
+bool validate_uplink(const agent::Scenario& scenario, int node, int frame,
+                     const agent::NodeFrameOutput& u, std::string* why) {
+  const int m = scenario.num_tasks();
+  if (u.node != node || u.frame != frame) return *why = "wrong node or frame", false;
+  if (static_cast<int>(u.bundle.size()) > scenario.agents[node].capacity)
+    return *why = "bundle larger than capacity", false;
+  std::vector<int> b = u.bundle, p = u.path;
+  std::sort(b.begin(), b.end());
+  std::sort(p.begin(), p.end());
+  if (b != p) return *why = "path is not a permutation of the bundle", false;
+  if (std::adjacent_find(b.begin(), b.end()) != b.end()) return *why = "duplicate task", false;
+  if (!b.empty() && (b.front() < 0 || b.back() >= m)) return *why = "task id out of range", false;
+  if (u.transmit) {
+    if (u.message.empty()) return *why = "transmit without a message", false;
+    auto msg = agent::decode(u.message, {scenario.num_agents(), m});
+    if (!msg) return *why = msg.error().message, false;
+    if (msg->sender != node) return *why = "message names another sender", false;
+  }
+  return true;
+}
+
+VirtualHost::VirtualHost(const agent::Scenario& s, const std::vector<int>& nodes,
+                         uint64_t episode_seed, const agent::GateOptions& gate)
+    : ids_(nodes) {
+  agent::AgentNodeOptions o;
+  o.allocation = agent::allocation_options_for(s);
+  o.gate = gate;
+  nodes_.reserve(nodes.size());
+  for (int id : nodes) nodes_.emplace_back(s, id, episode_seed, o);
+}
+
+void VirtualHost::send(int /*frame*/, const std::vector<Downlink>& downlinks) {
+  pending_.clear();
+  for (int id : ids_) pending_.push_back(&downlinks[id]);
+}
+
+void VirtualHost::collect(int frame, CollectResult& result) {
+  for (size_t i = 0; i < nodes_.size(); ++i)
+    result.uplinks[ids_[i]] = nodes_[i].step(frame, pending_[i]->deliveries, pending_[i]->feedback);
+}
+
+}  // namespace tacc::channel

@@ -1,0 +1,82 @@
+// How the frame engine reaches the swarm's nodes. A host serves a set of node ids: the virtual
+// host runs them in this process; the DDS host talks to tacc_agent processes. Per frame the
+// engine calls send() on every host, then collect() on every host.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/node/agent_node.hpp"
+#include "agent/scenario/scenario.hpp"
+
+namespace tacc::channel {
+
+struct Downlink {
+  int node = 0;
+  int frame = 0;
+  std::vector<agent::ReceivedMessage> deliveries;  // delivered during frame - 1, in slot order
+  agent::ChannelFeedback feedback;                 // the node's medium access after frame - 1
+};
+
+struct CollectResult {
+  // Indexed by node id (size: number of agents); only the host's own nodes are filled.
+  std::vector<std::optional<agent::NodeFrameOutput>> uplinks;
+  std::vector<int> late;  // realtime: answers for this frame that came after its deadline
+  int invalid = 0;        // uplinks the host dropped (unknown node, wrong frame or episode, ...)
+};
+
+// Checks an uplink before it may touch the environment: it answers `frame` for `node`, its
+// bundle fits the agent's capacity and its path is a permutation of it with valid task ids, and
+// a transmitted message decodes and names the node as its sender. False with the reason.
+bool validate_uplink(const agent::Scenario& scenario, int node, int frame,
+                     const agent::NodeFrameOutput& u, std::string* why);
+
+class NodeHost {
+ public:
+  virtual ~NodeHost() = default;
+  virtual const std::vector<int>& nodes() const = 0;
+  // `downlinks` is indexed by node id; the host sends its own nodes' entries.
+  virtual void send(int frame, const std::vector<Downlink>& downlinks) = 0;
+  virtual void collect(int frame, CollectResult& result) = 0;
+  // The engine gave up on this node (missed the barrier); the host stops waiting for it.
+  virtual void mark_down(int /*node*/) {}
+  // Realtime clock: collect() must return by this time; answers after it are late.
+  virtual void set_deadline(std::chrono::steady_clock::time_point /*deadline*/) {}
+};
+
+// A NodeHost that forwards to one that lives longer (a DdsHost serving many episodes, each
+// with a frame engine of its own; virtual nodes whose decisions are read after the episode).
+class BorrowedHost : public NodeHost {
+ public:
+  explicit BorrowedHost(NodeHost& host) : host_(host) {}
+  const std::vector<int>& nodes() const override { return host_.nodes(); }
+  void send(int frame, const std::vector<Downlink>& d) override { host_.send(frame, d); }
+  void collect(int frame, CollectResult& r) override { host_.collect(frame, r); }
+  void mark_down(int node) override { host_.mark_down(node); }
+  void set_deadline(std::chrono::steady_clock::time_point t) override { host_.set_deadline(t); }
+
+ private:
+  NodeHost& host_;
+};
+
+// Agents hosted inside the channel process: the paper's virtual nodes.
+class VirtualHost : public NodeHost {
+ public:
+  VirtualHost(const agent::Scenario& scenario, const std::vector<int>& nodes, uint64_t episode_seed,
+              const agent::GateOptions& gate = {});
+  const agent::AgentNode& node(size_t i) const { return nodes_[i]; }
+  const std::vector<int>& nodes() const override { return ids_; }
+  void send(int frame, const std::vector<Downlink>& downlinks) override;
+  void collect(int frame, CollectResult& result) override;
+
+ private:
+  std::vector<int> ids_;
+  std::vector<agent::AgentNode> nodes_;
+  std::vector<const Downlink*> pending_;
+};
+
+}  // namespace tacc::channel

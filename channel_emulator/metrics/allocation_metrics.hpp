@@ -1,0 +1,55 @@
+// The paper's metrics over the environment's ground truth (every agent's bundle and path).
+//   eq. 1  global reward J: sum over agents of S_j(p_j) (eq. 22); a task claimed by several
+//          agents is credited once, to the claimant that scores it highest
+//   eq. 19 conflict ratio: |{k : more than one agent holds k}| / m
+//   eq. 20 overhead: bytes sent by all agents, divided by the number of steps t_max
+//   eq. 21 convergence step t*: the first step t such that the allocation is conflict-free after
+//          t and after every later step of the run; if the last step still has a conflict, t* is
+//          censored at the episode length (converged = false)
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "agent/allocation/bundle.hpp"
+#include "agent/scenario/scenario.hpp"
+
+namespace tacc::channel {
+
+struct AllocationQuality {
+  int conflicted_tasks = 0;
+  double conflict_ratio = 0.0;
+  double total_reward = 0.0;
+  int unassigned_tasks = 0;
+  int late_tasks = 0;
+};
+
+// `bundles[a]` is agent a's bundle and path.
+int count_conflicted_tasks(int num_tasks, const std::vector<agent::Bundle>& bundles);
+AllocationQuality evaluate_allocation(const agent::Scenario& scenario,
+                                      const std::vector<agent::Bundle>& bundles);
+
+// Tracks eq. 20 and 21 step by step.
+class ConvergenceTracker {
+ public:
+  explicit ConvergenceTracker(int episode_steps) : episode_steps_(episode_steps) {}
+  // Report the state after step `step` (1-based, increasing).
+  void record(int step, int conflicted_tasks, int64_t bytes);
+  int convergence_step() const;  // t*
+  bool converged() const { return last_step_ == 0 || last_conflicted_ == 0; }
+  bool censored() const { return !converged(); }
+  int max_conflicted() const { return max_conflicted_; }
+  int64_t total_bytes() const { return total_bytes_; }
+  int steps() const { return last_step_; }
+  double overhead_bytes_per_step() const;
+
+ private:
+  int episode_steps_;
+  int last_step_ = 0;
+  int last_conflicted_ = 0;
+  int last_conflict_step_ = 0;  // last step after which there was a conflict
+  int max_conflicted_ = 0;
+  int64_t total_bytes_ = 0;
+};
+
+}  // namespace tacc::channel

@@ -1,0 +1,48 @@
+// Turns a run's frame records into its results: one frames.csv row per frame and the final
+// summary. The live channel and tacc_replay both feed it, so a replay recomputes exactly what
+// the run reported, from the record alone.
+//
+// Ground truth counts the bundles of live nodes only: a node marked down is gone with its
+// bundle (its tasks count as unassigned), and the others' conflicts are what is left.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "agent/scenario/scenario.hpp"
+#include "channel_emulator/metrics/allocation_metrics.hpp"
+#include "channel_emulator/metrics/ground_truth.hpp"
+#include "idl/run_record.pb.h"
+#include "idl/run_summary.pb.h"
+
+namespace tacc::channel {
+
+class RunAccumulator {
+ public:
+  RunAccumulator(const agent::Scenario& scenario, const idl::RecordHeader& header);
+
+  static std::string csv_header();
+  // Adds one frame; returns its frames.csv row (with trailing newline).
+  std::string add(const idl::FrameRecord& frame);
+  // The summary after the frames added so far. Wall-clock fields are left for the caller.
+  idl::RunSummary summary() const;
+
+ private:
+  const agent::Scenario& scenario_;
+  idl::RecordHeader header_;
+  GroundTruth truth_;
+  ConvergenceTracker tracker_;
+  std::vector<std::vector<int>> bundles_;  // live nodes' latest bundles
+  std::vector<std::vector<int>> paths_;
+  std::vector<bool> down_;
+  std::vector<int> down_at_;
+  std::vector<int> rounds_, transmissions_;
+  std::vector<std::vector<int>> last_bundle_;
+  idl::ChannelFigures channel_;
+  int64_t queue_delay_sum_ = 0;
+  int frames_ = 0;
+  int settled_step_ = 0;
+  double max_lag_s_ = 0.0, final_lag_s_ = 0.0;
+};
+
+}  // namespace tacc::channel

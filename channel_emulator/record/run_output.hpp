@@ -1,0 +1,41 @@
+// The files an emulation run leaves in its directory: scenario.json (resolved), record.pb (the
+// header and every frame, length-delimited), frames.csv (one row per frame) and summary.json.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "agent/common/status.hpp"
+#include "channel_emulator/metrics/run_accumulator.hpp"
+
+namespace tacc::channel {
+
+class RunOutput {
+ public:
+  // Creates the directory and writes scenario.json and the record header.
+  static Result<std::unique_ptr<RunOutput>> open(const std::filesystem::path& dir,
+                                                 const agent::Scenario& scenario,
+                                                 const idl::RecordHeader& header);
+  Status write_frame(const idl::FrameRecord& frame);
+  // Writes summary.json from the accumulated frames plus `extra` (wall time, realtime figures).
+  Result<idl::RunSummary> finish(const idl::RunSummary& extra);
+  const RunAccumulator& accumulator() const { return accumulator_; }
+
+ private:
+  RunOutput(std::filesystem::path dir, const agent::Scenario& scenario,
+            const idl::RecordHeader& header);
+  std::filesystem::path dir_;
+  RunAccumulator accumulator_;
+  std::ofstream record_, csv_;
+};
+
+// Re-reads DIR/record.pb; writes frames.csv and summary.json into out_dir, recomputed from the
+// record alone. Errors name the file and what is wrong (a corrupt record loses nothing written).
+Result<idl::RunSummary> replay_record(const std::filesystem::path& record,
+                                      const std::filesystem::path& out_dir);
+
+Status write_text_file(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace tacc::channel

@@ -1,0 +1,79 @@
+#include "channel_emulator/metrics/allocation_metrics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace tacc::channel {
+namespace {
+
+agent::Scenario three_tasks() {
+  agent::Scenario s;
+  s.side_m = 10000;
+  s.discount = 1.0;
+  s.agents.push_back({0, {0, 0}, 10.0, 3});
+  s.agents.push_back({1, {3000, 0}, 10.0, 3});
+  for (int k = 0; k < 3; ++k) {
+    agent::TaskSpec t;
+    t.id = k;
+    t.position = {1000.0 * (k + 1), 0};
+    s.tasks.push_back(t);
+  }
+  s.tasks[2].deadline_s = 50;  // agent 0 reaches it at 300 s, agent 1 at 0 s
+  return s;
+}
+
+agent::Bundle bundle(std::vector<int> path) {
+  agent::Bundle b;
+  b.tasks = path;
+  b.path = path;
+  b.bids.assign(path.size(), 0.1f);
+  return b;
+}
+
+TEST(AllocationMetrics, ConflictsUnassignedLateAndRewardCreditedOnce) {
+  const auto s = three_tasks();
+  // Both hold task 1; nobody holds task 0; agent 0 reaches task 2 late.
+  const auto q = evaluate_allocation(s, {bundle({1, 2}), bundle({1})});
+  EXPECT_EQ(q.conflicted_tasks, 1);
+  EXPECT_NEAR(q.conflict_ratio, 1.0 / 3.0, 1e-12);
+  EXPECT_EQ(q.unassigned_tasks, 1);
+  EXPECT_EQ(q.late_tasks, 1);
+  // Task 1 credited once, to the better claimant (agent 1, 1 km away: e^-1, not agent 0's e^-2);
+  // the late task 2 scores nothing.
+  EXPECT_NEAR(q.total_reward, std::exp(-1.0), 1e-12);
+  EXPECT_EQ(count_conflicted_tasks(3, {bundle({0, 1}), bundle({1, 0}), bundle({2})}), 2);
+}
+
+TEST(ConvergenceTracker, ConvergenceIsTheStepAfterTheLastConflict) {
+  ConvergenceTracker t(10);
+  t.record(1, 0, 100);
+  t.record(2, 3, 100);
+  t.record(3, 1, 50);
+  t.record(4, 0, 0);
+  t.record(5, 0, 0);
+  EXPECT_TRUE(t.converged());
+  EXPECT_EQ(t.convergence_step(), 4);
+  EXPECT_EQ(t.max_conflicted(), 3);
+  EXPECT_EQ(t.total_bytes(), 250);
+  EXPECT_DOUBLE_EQ(t.overhead_bytes_per_step(), 50.0);
+}
+
+TEST(ConvergenceTracker, ConflictAtTheEndIsCensoredAtTheEpisodeLength) {
+  ConvergenceTracker t(6);
+  t.record(1, 0, 0);
+  t.record(2, 2, 0);
+  EXPECT_FALSE(t.converged());
+  EXPECT_TRUE(t.censored());
+  EXPECT_EQ(t.convergence_step(), 6);
+}
+
+TEST(ConvergenceTracker, NoConflictEverConvergesAtStepOne) {
+  ConvergenceTracker t(6);
+  t.record(1, 0, 0);
+  t.record(2, 0, 0);
+  EXPECT_EQ(t.convergence_step(), 1);
+}
+
+}  // namespace
+}  // namespace tacc::channel

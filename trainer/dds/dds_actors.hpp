@@ -1,0 +1,73 @@
+// The actor-learner deployment of training (tacc_trainer --mode dds): the trainer hosts the
+// environment (the frame engine and TDMA channel, whose ground truth gives the shared reward) and
+// talks over DDS to one tacc_agent process per UAV, which it starts on a DDS domain of its own.
+//  - weights: the trainer publishes versioned PolicyWeights (reliable, transient-local: a late
+//    joiner gets the latest); each episode start names the version it needs, and the agents swap
+//    to it between episodes;
+//  - experience: every agent publishes each gate decision (reliable, keep-all), numbered from 1,
+//    and an episode end with the episode's count. The trainer checks the numbering: gaps,
+//    repeats, malformed samples and decisions an episode end announced but that never came are
+//    counted and reported, never silently dropped.
+// Given the same seed and policy, an episode gives the same experience as the in-process
+// environment (run_episode), decision by decision.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "agent/common/status.hpp"
+#include "agent/gate/gate_policy.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "trainer/env/inprocess.hpp"
+
+namespace tacc::trainer {
+
+struct DdsActorOptions {
+  std::string scenario_path;        // the file the agents load (made absolute)
+  std::filesystem::path log_dir;    // agent_N.log for every agent
+  std::string profile;              // DDS participant profile file; empty: loopback-only default
+  int domain = -1;                  // -1: a free one (held by a lock file)
+  double timeout_s = 60.0;          // discovery, episode set-up, experience arrival
+  int barrier_timeout_ms = 10'000;  // per frame
+  bool greedy = false;              // agents take the more likely action
+};
+
+struct ExperienceCounters {
+  int64_t decisions = 0;  // decision samples accepted
+  int64_t gaps = 0;       // sequence numbers that never arrived
+  int64_t repeats = 0;    // sequence numbers seen before (dropped)
+  int64_t invalid = 0;    // malformed, foreign, stale or mis-numbered samples (dropped)
+  int64_t missing = 0;    // decisions an episode end announced that did not arrive (a lost
+                          // decision sample is also a gap: two views of one loss)
+  int64_t episodes = 0;   // episodes whose experience was complete
+};
+
+class DdsActorLearner {
+ public:
+  // Starts the agent processes and waits for them (options.timeout_s).
+  static Result<std::unique_ptr<DdsActorLearner>> start(const idl::Scenario& file,
+                                                        uint64_t probe_seed,
+                                                        const DdsActorOptions& options,
+                                                        const std::atomic<bool>* stop = nullptr);
+  ~DdsActorLearner();  // shuts the agents down (and kills those that do not go)
+
+  // Publishes `policy` as PolicyWeights `version` (greater than the last one).
+  Status publish_policy(const agent::GatePolicy& policy, uint64_t version);
+  // One episode with the last published policy; decisions from the agents' experience samples.
+  Result<EpisodeOutcome> run_episode(uint64_t episode_seed, int episode_index, RewardKind reward);
+  const ExperienceCounters& counters() const;
+  int domain() const;
+  uint64_t run_id() const;  // every sample of this deployment carries it
+  int num_agents() const;
+
+  class Impl;
+
+ private:
+  explicit DdsActorLearner(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace tacc::trainer

@@ -1,0 +1,128 @@
+#include "trainer/env/inprocess.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "channel_emulator/engine/frame_engine.hpp"
+#include "channel_emulator/engine/node_host.hpp"
+#include "channel_emulator/metrics/allocation_metrics.hpp"
+#include "channel_emulator/metrics/ground_truth.hpp"
+
+namespace tacc::trainer {
+
+namespace {
+// The episode with a gate whose policy this call owns.
+EpisodeOutcome run_private_gate(const idl::Scenario& file, uint64_t episode_seed,
+                                const agent::GateOptions& gate, int episode_index,
+                                RewardKind reward_kind);
+}  // namespace
+
+EpisodeOutcome run_episode(const idl::Scenario& file, uint64_t episode_seed,
+                           const agent::GatePolicy& policy, bool greedy, int episode_index,
+                           RewardKind reward_kind) {
+  agent::GateOptions gate;
+  gate.kind = agent::GateKind::kPolicy;
+  gate.policy =
+      std::make_shared<const agent::GatePolicy>(policy);  // a copy per episode: thread-safe
+  gate.greedy = greedy;
+  gate.record = true;
+  return run_private_gate(file, episode_seed, gate, episode_index, reward_kind);
+}
+
+EpisodeOutcome run_gated_episode(const idl::Scenario& file, uint64_t episode_seed,
+                                 const agent::GateOptions& gate, int episode_index,
+                                 RewardKind reward_kind) {
+  // A private copy of the policy: its inference workspace must not be shared between threads.
+  agent::GateOptions own = gate;
+  if (gate.policy) own.policy = std::make_shared<const agent::GatePolicy>(*gate.policy);
+  return run_private_gate(file, episode_seed, own, episode_index, reward_kind);
+}
+
+namespace {
+
+EpisodeOutcome run_private_gate(const idl::Scenario& file, uint64_t episode_seed,
+                                const agent::GateOptions& gate, int episode_index,
+                                RewardKind reward_kind) {
+  auto resolved = agent::resolve_scenario(file, episode_seed);
+  if (!resolved) return {};
+  const agent::Scenario& s = *resolved;
+  std::vector<int> ids(s.num_agents());
+  for (int a = 0; a < s.num_agents(); ++a) ids[a] = a;
+  channel::VirtualHost nodes(s, ids, episode_seed, gate);
+  std::vector<std::unique_ptr<channel::NodeHost>> hosts;
+  hosts.push_back(std::make_unique<channel::BorrowedHost>(nodes));
+  EpisodeOutcome out = run_environment(s, episode_seed, std::move(hosts), reward_kind);
+  for (size_t i = 0; i < ids.size(); ++i)
+    for (const agent::GateDecision& g : nodes.node(i).decisions()) {
+      Decision d;
+      d.episode = episode_index;
+      d.agent = static_cast<int>(i);
+      d.frame = g.frame;
+      d.observation = g.observation;
+      d.action = g.action;
+      d.log_prob = g.log_prob;
+      d.cost = g.bytes;
+      out.decisions.push_back(d);
+    }
+  return out;
+}
+
+}  // namespace
+
+EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
+                               std::vector<std::unique_ptr<channel::NodeHost>> hosts,
+                               RewardKind reward_kind) {
+  EpisodeOutcome out;
+  channel::EngineOptions eo;
+  eo.seed = episode_seed;
+  channel::FrameEngine engine(s, eo, std::move(hosts));
+  channel::GroundTruth truth(s.num_agents(), s.num_tasks());
+  channel::ConvergenceTracker tracker(engine.frames());
+  std::vector<std::vector<int>> bundles(s.num_agents());
+  std::vector<agent::Bundle> final_bundles(s.num_agents());
+  out.reward.push_back(0.0);
+  double last_ratio = 0.0;
+  while (!engine.done()) {
+    const idl::FrameRecord rec = engine.step();
+    for (const auto& u : rec.uplinks()) {
+      bundles[u.node()].assign(u.bundle().begin(), u.bundle().end());
+      final_bundles[u.node()].tasks = bundles[u.node()];
+      final_bundles[u.node()].path.assign(u.path().begin(), u.path().end());
+    }
+    int64_t bytes = 0;
+    for (const auto& g : rec.grants()) bytes += g.bytes();
+    const channel::FrameTruth t = truth.update(bundles);
+    tracker.record(static_cast<int>(rec.frame()), t.conflicted_tasks, bytes);
+    const double r = reward_kind == RewardKind::kEq3 ? t.reward : -t.summed_conflicts;
+    out.reward.push_back(r);
+    out.mean_reward += r;
+    last_ratio = t.conflict_ratio;
+    out.mean_conflict_ratio += t.conflict_ratio;
+  }
+  if (engine.frames() > 0) out.mean_conflict_ratio /= engine.frames();
+  out.frames = engine.frames();
+  out.converged = tracker.converged();
+  out.convergence_frame = tracker.convergence_step();
+  out.conflict_ratio = last_ratio;
+  out.bytes_per_frame = tracker.overhead_bytes_per_step();
+  out.total_reward = channel::evaluate_allocation(s, final_bundles).total_reward;
+  return out;
+}
+
+void parallel_for(int n, int threads, const std::function<void(int)>& fn) {
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, threads); ++t)
+    pool.emplace_back([&] {
+      for (int i; (i = next++) < n;) fn(i);
+    });
+  for (auto& t : pool) t.join();
+}
+
+uint64_t training_episode_seed(uint64_t seed, int iteration, int e) {
+  return 1'000'000 + seed * 100'000 + static_cast<uint64_t>(iteration) * 64 + e;
+}
+
+}  // namespace tacc::trainer

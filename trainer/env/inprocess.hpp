@@ -1,0 +1,63 @@
+// In-process training environments: whole episodes of the emulation (the same frame engine,
+// TDMA channel and agent nodes as tacc_channel's virtual nodes) with the learned gate, returning
+// the gate decisions and the shared reward of every frame.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "agent/gate/gate_policy.hpp"
+#include "agent/node/agent_node.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "channel_emulator/engine/node_host.hpp"
+#include "trainer/rl/experience.hpp"
+
+namespace tacc::trainer {
+
+struct EpisodeOutcome {
+  std::vector<Decision> decisions;  // every gate decision of every agent (value fields unset)
+  std::vector<double> reward;       // reward[f], f = 1..frames (eq. 3); reward[0] = 0
+  int frames = 0;
+  int convergence_frame = 0;  // t* (eq. 21), the episode length when censored
+  bool converged = false;
+  double conflict_ratio = 0.0;       // at the end (eq. 19)
+  double mean_conflict_ratio = 0.0;  // eq. 19 averaged over the episode's frames
+  double bytes_per_frame = 0.0;      // eq. 20
+  double mean_reward = 0.0;          // sum of reward over the episode
+  double total_reward = 0.0;         // J (eq. 1) of the final allocation
+};
+
+// Runs one episode of `scenario` resolved with `episode_seed`, every node virtual, gated by
+// `policy` (sampled, or greedy). Deterministic in its arguments. Thread-safe for distinct policies.
+// The per-frame reward: eq3 is the paper's (the decrease of sum_j Delta p_j); conflicts is
+// -sum_j Delta p_j itself, which charges every frame spent in conflict (so that time to
+// convergence counts; eq. 3's episode sum telescopes to zero).
+enum class RewardKind { kEq3, kConflicts };
+
+// The same episode under any gate (the gate's decisions are recorded only if gate.record).
+// Thread-safe: the gate's policy is copied for the episode.
+EpisodeOutcome run_gated_episode(const idl::Scenario& scenario, uint64_t episode_seed,
+                                 const agent::GateOptions& gate, int episode_index = 0,
+                                 RewardKind reward = RewardKind::kEq3);
+
+EpisodeOutcome run_episode(const idl::Scenario& scenario, uint64_t episode_seed,
+                           const agent::GatePolicy& policy, bool greedy, int episode_index = 0,
+                           RewardKind reward = RewardKind::kEq3);
+
+// The environment's side of an episode, whoever hosts the nodes (virtual nodes in this process,
+// or tacc_agent processes over DDS): the frame engine to the end of `scenario` (resolved with
+// `episode_seed`), the shared reward of every frame and the episode's metrics; `decisions` is
+// left empty (the hosts own them).
+EpisodeOutcome run_environment(const agent::Scenario& scenario, uint64_t episode_seed,
+                               std::vector<std::unique_ptr<channel::NodeHost>> hosts,
+                               RewardKind reward);
+
+// Runs fn(i) for every i in [0, n) on `threads` threads, each index once, in no set order (the
+// episodes of an iteration, of an evaluation, of a benchmark).
+void parallel_for(int n, int threads, const std::function<void(int)>& fn);
+
+// The training episode's seed: iteration `iteration`, episode `e` of the run seeded `seed`
+// (disjoint from the evaluation seeds, which are small).
+uint64_t training_episode_seed(uint64_t seed, int iteration, int e);
+
+}  // namespace tacc::trainer

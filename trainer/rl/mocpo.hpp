@@ -1,0 +1,121 @@
+// MOCPO (paper Algorithm 1, eq. 9-18): PPO with a Lagrangian transmission constraint.
+//
+//  - a shared actor (the gate: logit of P(transmit)), a central critic V(o) for the shared reward
+//    and a penalty network V_c(o) for the cost (bytes transmitted), all agent::Mlp;
+//  - GAE for reward and cost along each agent's (spliced) trajectory;
+//  - actor loss (eq. 14-15), minimised:
+//      (-E[min(w A, clip(w, 1-eps, 1+eps) A)] + lambda E[w A_c]) / (1 + lambda) - entropy_coef * H
+//    with w = pi(a|o) / pi_old(a|o) and both advantages normalised over the batch (the division
+//    by 1 + lambda keeps the step size independent of lambda);
+//  - critic and penalty regression to their returns (eq. 16-17);
+//  - lambda by projected dual ascent (eq. 18): I <- max(0, I + lr_lambda (J_c - c_sup)), plus a
+//    proportional term: lambda = max(0, I + kp (J_c - c_sup)) (kp = 0 is eq. 18 alone); J_c the
+//    mean (scaled) cost per decision of the batch, so c_sup is in bytes per decision divided by
+//    cost_scale. The unconstrained variant keeps lambda at 0.
+#pragma once
+
+#include <vector>
+
+#include "agent/gate/gate_policy.hpp"
+#include "agent/gate/mlp.hpp"
+#include "trainer/rl/adam.hpp"
+#include "trainer/rl/baselines.hpp"
+#include "trainer/rl/experience.hpp"
+
+namespace tacc::trainer {
+
+struct MocpoOptions {
+  // 2 x 32: inference 0.1-0.15 us per decision in single precision (2 x 64: 0.4 us), within the
+  // 1 us budget for features plus inference; the gate's decision rule is simple enough.
+  agent::MlpShape actor{agent::kObservationSize, 32, 2};
+  agent::MlpShape critic{agent::kObservationSize, 64, 2};
+  double gamma = 0.99;
+  double gae_lambda = 0.95;
+  double clip = 0.2;
+  double entropy_coef = 0.01;
+  int epochs = 4;
+  int minibatch = 256;
+  AdamOptions actor_adam{3e-4};
+  AdamOptions critic_adam{1e-3};
+  double lambda_init = 0.0;
+  double lambda_lr = 0.05;
+  double lambda_kp = 10.0;  // per unit of (scaled) cost over c_sup
+  double cost_limit = 0.0;  // c_sup, in the cost's units per decision
+  bool constrained = true;  // false: MOCPO-unconstrained (lambda fixed at 0)
+  double cost_scale = 1.0;  // costs are divided by this before entering the losses
+  uint64_t seed = 1;
+  // The actor update: MOCPO's, or a baseline's (trainer/rl/baselines.hpp) on the same samples and
+  // networks. The baselines keep lambda at 0 (MACPO handles its constraint in its own step).
+  Algorithm algorithm = Algorithm::kMocpo;
+  BaselineOptions baseline;
+};
+
+// One training sample after GAE.
+struct Sample {
+  agent::Observation observation;
+  bool action = false;
+  double log_prob = 0.0;
+  double cost = 0.0;  // scaled a * E of the decision
+  double advantage = 0.0, cost_advantage = 0.0;
+  double ret = 0.0, cost_ret = 0.0;
+  int agent = 0;      // who decided
+  int64_t joint = 0;  // (episode, frame): the decisions taken in the same joint step share it
+};
+
+struct UpdateStats {
+  double mean_cost = 0.0;  // J_c of the batch (scaled)
+  double lambda = 0.0;     // after the update
+  double actor_loss = 0.0, critic_loss = 0.0, penalty_loss = 0.0;
+  double approx_kl = 0.0, entropy = 0.0;
+  int samples = 0;
+};
+
+class Mocpo {
+ public:
+  explicit Mocpo(const MocpoOptions& options);
+
+  agent::GatePolicy& policy() { return policy_; }
+  const agent::GatePolicy& policy() const { return policy_; }
+  const agent::Mlp& critic() const { return critic_; }
+  const agent::Mlp& penalty() const { return penalty_; }
+  double lambda() const { return lambda_; }
+  void set_lambda(double l) { lambda_ = integral_ = l; }
+  // For checkpoints: the integral part alone (lambda adds the proportional term).
+  double lambda_integral() const { return integral_; }
+  void set_lambda_state(double lambda, double integral) {
+    lambda_ = lambda;
+    integral_ = integral;
+  }
+  void set_cost_limit(double c_sup) { o_.cost_limit = c_sup; }
+  const MocpoOptions& options() const { return o_; }
+
+  // V(o), V_c(o) with the policy's normalisation.
+  double value(const agent::Observation& o) const;
+  double cost_value(const agent::Observation& o) const;
+  // log pi(a | o).
+  double log_prob(const agent::Observation& o, bool action) const;
+
+  // GAE over trajectories (padded steps are dropped from the samples).
+  std::vector<Sample> prepare(const std::vector<std::vector<Step>>& trajectories) const;
+  // The dual step alone (eq. 18), returns the new lambda.
+  double update_lambda(double mean_cost);
+  // One MOCPO iteration on the samples: lambda, then epochs of minibatch actor, critic and
+  // penalty updates.
+  UpdateStats update(std::vector<Sample> samples);
+
+  // Parameters of all three networks and the optimisers' step counts, for checkpoints.
+  agent::Mlp& mutable_critic() { return critic_; }
+  agent::Mlp& mutable_penalty() { return penalty_; }
+
+ private:
+  MocpoOptions o_;
+  agent::GatePolicy policy_;
+  agent::Mlp critic_, penalty_;
+  Adam actor_opt_, critic_opt_, penalty_opt_;
+  double lambda_;
+  double integral_;  // the integral (dual ascent) part of lambda
+  Rng rng_;
+  mutable agent::Mlp::Workspace ws_;
+};
+
+}  // namespace tacc::trainer
