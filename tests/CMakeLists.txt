@@ -86,3 +86,9 @@ target_compile_definitions(tacc_bench_training PRIVATE TACC_SOURCE_DIR="${PROJEC
 add_dependencies(tacc_bench_training tacc_agent)
 add_test(NAME bench_training COMMAND tacc_bench_training --episodes 4)
 set_tests_properties(bench_training PROPERTIES LABELS bench)
+
+# The installed tree: cmake --install, then a project of its own with find_package(tacc), and the
+# installed tools run from the prefix (they find their data files relative to themselves).
+add_test(NAME InstallAndFindPackage
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(InstallAndFindPackage PROPERTIES LABELS "integration;slow" TIMEOUT 600)

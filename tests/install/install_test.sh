@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs the build into a fresh prefix, builds a project of its own against it with
+# find_package(tacc), and runs both the consumer and the installed tools from the prefix:
+#   tests/install/install_test.sh BUILD_DIR SOURCE_DIR
+# Checks: the prefix holds the tools, libraries, headers (generated ones too), the CMake package and
+# the data files; the consumer runs an in-process episode of the installed SAR scenario with the
+# installed policy to convergence; the installed tacc_launch, started outside any source tree, runs
+# a mixed episode (one tacc_agent process over DDS) with the DDS profiles of <prefix>/share/tacc.
+set -euo pipefail
+build="$1"
+src="$2"
+work="$(mktemp -d /tmp/tacc-install-test.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+prefix="$work/prefix"
+
+cmake --install "$build" --prefix "$prefix" >/dev/null
+for f in bin/tacc_launch bin/tacc_agent bin/tacc_channel share/tacc/dds/tacc_profiles.xml \
+         share/tacc/dds/tacc_qos.xml share/tacc/scenarios/sar_10uav_20tasks.json \
+         share/tacc/policies/sar_10uav_20tasks.pb lib/cmake/tacc/taccConfig.cmake \
+         include/agent/scenario/scenario.hpp include/idl/scenario.pb.h include/idl/dds/tacc_dds.h; do
+  [ -e "$prefix/$f" ] || { echo "install_test: $f missing from the install prefix" >&2; exit 1; }
+done
+
+cmake -S "$src/tests/install/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$work/consumer" -j 2 >/dev/null
+scenario="$prefix/share/tacc/scenarios/sar_10uav_20tasks.json"
+policy="$prefix/share/tacc/policies/sar_10uav_20tasks.pb"
+out=$("$work/consumer/tacc_consumer" "$scenario" "$policy")
+echo "consumer: $out"
+case "$out" in
+  frames=*" converged=1 "*) ;;
+  *) echo "install_test: the consumer's episode did not converge: $out" >&2; exit 1 ;;
+esac
+
+# The installed launcher, run from elsewhere, with the source tree out of reach of its paths.
+(cd "$work" && "$prefix/bin/tacc_launch" --scenario "$scenario" --out "$work/run" \
+  --nodes mixed:1 --seed 2 --quiet)
+grep -q '"converged": true' "$work/run/summary.json" ||
+  { echo "install_test: the installed tacc_launch run did not converge" >&2; exit 1; }
+echo "install_test: ok"
