@@ -11,7 +11,7 @@ tacc_library(tacc_common
 target_link_libraries(tacc_common PUBLIC tacc_idl Threads::Threads)
 
 # The scenario model (section V, Table I): files, validation, resolution per seed, generator.
-tacc_library(tacc_scenario scenario/scenario.cpp scenario/scenario_generator.cpp)
+tacc_library(tacc_scenario scenario/parameters.cpp scenario/scenario.cpp scenario/scenario_generator.cpp)
 target_link_libraries(tacc_scenario PUBLIC tacc_common tacc_idl)
 
 # Task allocation (eq. 1-2, 22-24): scoring, bundles, CBBA/ACBBA consensus, bid messages, SGA.

@@ -11,6 +11,7 @@ target_link_libraries(tacc_medium PUBLIC tacc_scenario)
 # Ground truth (eq. 3-4, 19-21): conflicts, overhead, convergence, reward, run summaries.
 tacc_library(tacc_metrics
   metrics/allocation_metrics.cpp
+  metrics/episode_metrics.cpp
   metrics/ground_truth.cpp
   metrics/run_accumulator.cpp)
 target_link_libraries(tacc_metrics PUBLIC tacc_node)

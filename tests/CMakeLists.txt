@@ -19,6 +19,7 @@ endfunction()
 tacc_test(agent_common_tests LIBS tacc_common SOURCES
   agent/common/json_output_test.cpp)
 tacc_test(agent_scenario_tests LIBS tacc_scenario SOURCES
+  agent/scenario/parameters_test.cpp
   agent/scenario/scenario_test.cpp)
 tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES
   agent/allocation/allocation_agent_test.cpp
@@ -40,6 +41,7 @@ tacc_test(channel_medium_tests LIBS tacc_medium SOURCES
   channel_emulator/medium/tdma_scheduler_test.cpp)
 tacc_test(channel_metrics_tests LIBS tacc_metrics SOURCES
   channel_emulator/metrics/allocation_metrics_test.cpp
+  channel_emulator/metrics/episode_metrics_test.cpp
   channel_emulator/metrics/ground_truth_test.cpp)
 tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
   channel_emulator/engine/allocation_oracle_test.cpp

@@ -50,7 +50,8 @@ class Rng {
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   // Uniform integer in [0, n), n > 0 (Lemire's multiply-shift; bias < 2^-64 * n).
   uint64_t below(uint64_t n) {
-    return static_cast<uint64_t>((static_cast<unsigned __int128>(next()) * n) >> 64);
+    __extension__ using u128 = unsigned __int128;  // GCC and Clang; __extension__ for -Wpedantic
+    return static_cast<uint64_t>((static_cast<u128>(next()) * n) >> 64);
   }
   bool bernoulli(double p) { return uniform() < p; }
 

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 #include <tuple>
+#include <type_traits>
+#include <variant>
 
 #include "agent/common/json_output.hpp"
 #include "agent/common/random.hpp"
@@ -88,6 +90,76 @@ idl::Vec2 to_proto(Vec2 v) {
   return p;
 }
 
+// The resolved field that parameter `p` fills.
+std::variant<int*, double*> field(Scenario& r, Param p) {
+  ChannelParams& ch = r.channel;
+  switch (p) {
+    case Param::kSlotsPerFrame: return &ch.slots_per_frame;
+    case Param::kSlotDurationUs: return &ch.slot_duration_us;
+    case Param::kMtuBits: return &ch.mtu_bits;
+    case Param::kQueueCapacity: return &ch.queue_capacity;
+    case Param::kRangeM: return &ch.range_m;
+    case Param::kPathLossExponent: return &ch.path_loss_exponent;
+    case Param::kShadowingSigmaDb: return &ch.shadowing_sigma_db;
+    case Param::kObstacleLossDb: return &ch.obstacle_loss_db;
+    case Param::kTxPowerDbm: return &ch.tx_power_dbm;
+    case Param::kReferenceLossDb: return &ch.reference_loss_db;
+    case Param::kNoiseFloorDbm: return &ch.noise_floor_dbm;
+    case Param::kOutagePGoodToBad: return &ch.outage.p_good_to_bad;
+    case Param::kOutagePBadToGood: return &ch.outage.p_bad_to_good;
+    case Param::kOutageBadLoss: return &ch.outage.bad_loss;
+    case Param::kComputeFramesMin: return &r.nodes.compute_frames_min;
+    case Param::kComputeFramesMax: return &r.nodes.compute_frames_max;
+    case Param::kRefreshRounds: return &r.nodes.refresh_rounds;
+    case Param::kCount: break;
+  }
+  return static_cast<int*>(nullptr);
+}
+
+void write_field(Scenario& r, Param p, double v) {
+  std::visit([v](auto* f) { *f = static_cast<std::remove_pointer_t<decltype(f)>>(v); },
+             field(r, p));
+}
+
+double read_field(const Scenario& r, Param p) {
+  return std::visit([](auto* f) { return static_cast<double>(*f); },
+                    field(const_cast<Scenario&>(r), p));
+}
+
+// The scenario file's value at `path` ("channel.outage.bad_loss"), if it is set.
+std::optional<double> read_parameter(const google::protobuf::Message& root, std::string_view path) {
+  const google::protobuf::Message* m = &root;
+  while (true) {
+    const auto dot = path.find('.');
+    const auto* f = m->GetDescriptor()->FindFieldByName(std::string(path.substr(0, dot)));
+    const auto* refl = m->GetReflection();
+    if (!f || !refl->HasField(*m, f)) return std::nullopt;
+    if (dot == std::string_view::npos) {
+      if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_UINT32)
+        return refl->GetUInt32(*m, f);
+      return refl->GetDouble(*m, f);
+    }
+    m = &refl->GetMessage(*m, f);
+    path.remove_prefix(dot + 1);
+  }
+}
+
+void write_parameter(google::protobuf::Message* m, std::string_view path, double v) {
+  while (true) {
+    const auto dot = path.find('.');
+    const auto* f = m->GetDescriptor()->FindFieldByName(std::string(path.substr(0, dot)));
+    const auto* refl = m->GetReflection();
+    if (dot == std::string_view::npos) {
+      if (f->cpp_type() == google::protobuf::FieldDescriptor::CPPTYPE_UINT32)
+        refl->SetUInt32(m, f, static_cast<uint32_t>(v));
+      else
+        refl->SetDouble(m, f, v);
+      return;
+    }
+    m = refl->MutableMessage(m, f);
+    path.remove_prefix(dot + 1);
+  }
+}
 }  // namespace
 
 Result<idl::Scenario> parse_scenario_json(const std::string& json) {
@@ -172,46 +244,21 @@ Status validate_scenario(const idl::Scenario& s) {
 
   if (!std::isfinite(s.discount()) || s.discount() <= 0 || s.discount() > 1)
     c.fail("discount", "must be in (0, 1], got " + num(s.discount()));
-  const auto& ch = s.channel();
-  if (ch.has_slots_per_frame() && (ch.slots_per_frame() < 1 || ch.slots_per_frame() > 65535))
-    c.fail("channel.slots_per_frame",
-           "must be in [1, 65535], got " + std::to_string(ch.slots_per_frame()));
-  if (ch.has_slot_duration_us()) c.positive("channel.slot_duration_us", ch.slot_duration_us());
-  if (ch.has_mtu_bits() && (ch.mtu_bits() < 8 || ch.mtu_bits() > 1'000'000))
-    c.fail("channel.mtu_bits", "must be in [8, 1000000], got " + std::to_string(ch.mtu_bits()));
-  if (ch.has_queue_capacity() && (ch.queue_capacity() < 1 || ch.queue_capacity() > 1024))
-    c.fail("channel.queue_capacity",
-           "must be in [1, 1024], got " + std::to_string(ch.queue_capacity()));
-  if (ch.has_range_m()) c.positive("channel.range_m", ch.range_m());
-  if (ch.has_path_loss_exponent())
-    c.positive("channel.path_loss_exponent", ch.path_loss_exponent());
-  if (ch.has_shadowing_sigma_db())
-    c.non_negative("channel.shadowing_sigma_db", ch.shadowing_sigma_db());
-  if (ch.has_obstacle_loss_db()) c.non_negative("channel.obstacle_loss_db", ch.obstacle_loss_db());
-  for (auto [name, has, v] :
-       {std::tuple{"tx_power_dbm", ch.has_tx_power_dbm(), ch.tx_power_dbm()},
-        {"reference_loss_db", ch.has_reference_loss_db(), ch.reference_loss_db()},
-        {"noise_floor_dbm", ch.has_noise_floor_dbm(), ch.noise_floor_dbm()}})
-    if (has && !std::isfinite(v))
-      c.fail(std::string("channel.") + name, "must be finite, got " + num(v));
-  const auto& ge = ch.outage();
-  for (auto [name, has, v] :
-       {std::tuple{"p_good_to_bad", ge.has_p_good_to_bad(), ge.p_good_to_bad()},
-        {"p_bad_to_good", ge.has_p_bad_to_good(), ge.p_bad_to_good()},
-        {"bad_loss", ge.has_bad_loss(), ge.bad_loss()}})
-    if (has && !(v >= 0 && v <= 1))
-      c.fail(std::string("channel.outage.") + name, "must be in [0, 1], got " + num(v));
   const auto& np = s.nodes();
-  const uint32_t cmin = np.has_compute_frames_min() ? np.compute_frames_min() : 1;
-  const uint32_t cmax = np.has_compute_frames_max() ? np.compute_frames_max() : 3;
-  if (cmin < 1 || cmin > 10000)
-    c.fail("nodes.compute_frames_min", "must be in [1, 10000], got " + std::to_string(cmin));
-  if (cmax < cmin || cmax > 10000)
-    c.fail("nodes.compute_frames_max",
-           "must be in [compute_frames_min, 10000], got " + std::to_string(cmax));
-  if (np.has_refresh_rounds() && np.refresh_rounds() > 1'000'000)
-    c.fail("nodes.refresh_rounds",
-           "must be <= 1000000, got " + std::to_string(np.refresh_rounds()));
+  for (const ParameterSpec& p : kParameters) {
+    if (p.id == Param::kComputeFramesMax) {  // the one rule that reads another field
+      const uint32_t cmin = np.has_compute_frames_min() ? np.compute_frames_min()
+                                                        : default_int(Param::kComputeFramesMin);
+      const uint32_t cmax = np.has_compute_frames_max() ? np.compute_frames_max()
+                                                        : default_int(Param::kComputeFramesMax);
+      if (cmax < cmin || cmax > p.max)
+        c.fail(std::string(p.path),
+               "must be in [compute_frames_min, 10000], got " + std::to_string(cmax));
+      continue;
+    }
+    if (auto v = read_parameter(s, p.path))
+      if (auto why = check_parameter(p, *v); !why.empty()) c.fail(std::string(p.path), why);
+  }
   if (s.episode_frames() < 1 || s.episode_frames() > 10'000'000)
     c.fail("episode_frames", "must be in [1, 10000000], got " + std::to_string(s.episode_frames()));
 
@@ -256,28 +303,8 @@ Result<Scenario> resolve_scenario(const idl::Scenario& s, uint64_t seed) {
     r.tasks.push_back(spec);
   }
   r.discount = s.discount();
-  if (s.channel().has_slots_per_frame()) r.channel.slots_per_frame = s.channel().slots_per_frame();
-  if (s.channel().has_slot_duration_us())
-    r.channel.slot_duration_us = s.channel().slot_duration_us();
-  if (s.channel().has_mtu_bits()) r.channel.mtu_bits = s.channel().mtu_bits();
-  const auto& ch = s.channel();
-  auto& rc = r.channel;
-  if (ch.has_queue_capacity()) rc.queue_capacity = ch.queue_capacity();
-  if (ch.has_range_m()) rc.range_m = ch.range_m();
-  if (ch.has_tx_power_dbm()) rc.tx_power_dbm = ch.tx_power_dbm();
-  if (ch.has_reference_loss_db()) rc.reference_loss_db = ch.reference_loss_db();
-  if (ch.has_path_loss_exponent()) rc.path_loss_exponent = ch.path_loss_exponent();
-  if (ch.has_shadowing_sigma_db()) rc.shadowing_sigma_db = ch.shadowing_sigma_db();
-  if (ch.has_noise_floor_dbm()) rc.noise_floor_dbm = ch.noise_floor_dbm();
-  if (ch.has_obstacle_loss_db()) rc.obstacle_loss_db = ch.obstacle_loss_db();
-  if (ch.outage().has_p_good_to_bad()) rc.outage.p_good_to_bad = ch.outage().p_good_to_bad();
-  if (ch.outage().has_p_bad_to_good()) rc.outage.p_bad_to_good = ch.outage().p_bad_to_good();
-  if (ch.outage().has_bad_loss()) rc.outage.bad_loss = ch.outage().bad_loss();
-  if (s.nodes().has_compute_frames_min())
-    r.nodes.compute_frames_min = s.nodes().compute_frames_min();
-  if (s.nodes().has_compute_frames_max())
-    r.nodes.compute_frames_max = s.nodes().compute_frames_max();
-  if (s.nodes().has_refresh_rounds()) r.nodes.refresh_rounds = s.nodes().refresh_rounds();
+  for (const ParameterSpec& p : kParameters)
+    if (auto v = read_parameter(s, p.path)) write_field(r, p.id, *v);
   r.episode_frames = static_cast<int>(s.episode_frames());
   r.seed = seed;
   return r;
@@ -315,25 +342,7 @@ idl::Scenario to_proto(const Scenario& r) {
     if (t.deadline_s) p->set_deadline_s(*t.deadline_s);
   }
   s.set_discount(r.discount);
-  s.mutable_channel()->set_slots_per_frame(r.channel.slots_per_frame);
-  s.mutable_channel()->set_slot_duration_us(r.channel.slot_duration_us);
-  s.mutable_channel()->set_mtu_bits(r.channel.mtu_bits);
-  auto* ch = s.mutable_channel();
-  const auto& rc = r.channel;
-  ch->set_queue_capacity(rc.queue_capacity);
-  ch->set_range_m(rc.range_m);
-  ch->set_tx_power_dbm(rc.tx_power_dbm);
-  ch->set_reference_loss_db(rc.reference_loss_db);
-  ch->set_path_loss_exponent(rc.path_loss_exponent);
-  ch->set_shadowing_sigma_db(rc.shadowing_sigma_db);
-  ch->set_noise_floor_dbm(rc.noise_floor_dbm);
-  ch->set_obstacle_loss_db(rc.obstacle_loss_db);
-  ch->mutable_outage()->set_p_good_to_bad(rc.outage.p_good_to_bad);
-  ch->mutable_outage()->set_p_bad_to_good(rc.outage.p_bad_to_good);
-  ch->mutable_outage()->set_bad_loss(rc.outage.bad_loss);
-  s.mutable_nodes()->set_compute_frames_min(r.nodes.compute_frames_min);
-  s.mutable_nodes()->set_compute_frames_max(r.nodes.compute_frames_max);
-  s.mutable_nodes()->set_refresh_rounds(r.nodes.refresh_rounds);
+  for (const ParameterSpec& p : kParameters) write_parameter(&s, p.path, read_field(r, p.id));
   s.set_episode_frames(r.episode_frames);
   s.set_seed(r.seed);
   return s;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "agent/common/status.hpp"
+#include "agent/scenario/parameters.hpp"
 #include "idl/scenario.pb.h"
 
 namespace tacc::agent {
@@ -46,33 +47,34 @@ struct TaskSpec {
   std::optional<double> deadline_s;
 };
 
+// The defaults, ranges and meanings of the parameters below are in parameters.hpp.
 struct GilbertElliottParams {
-  double p_good_to_bad = 0.002;  // per frame
-  double p_bad_to_good = 0.2;    // per frame
-  double bad_loss = 1.0;
+  double p_good_to_bad = default_of(Param::kOutagePGoodToBad);  // per frame
+  double p_bad_to_good = default_of(Param::kOutagePBadToGood);  // per frame
+  double bad_loss = default_of(Param::kOutageBadLoss);
 };
 
 // Table I of the paper, the TDMA queue and the link model (see idl/scenario.proto).
 struct ChannelParams {
-  int slots_per_frame = 64;
-  double slot_duration_us = 345.0;
-  int mtu_bits = 1000;
-  int queue_capacity = 4;  // messages per agent
-  double range_m = 5000.0;
-  double tx_power_dbm = 20.0;
-  double reference_loss_db = 40.0;
-  double path_loss_exponent = 2.2;
-  double shadowing_sigma_db = 4.0;
-  double noise_floor_dbm = -110.0;
-  double obstacle_loss_db = 30.0;
+  int slots_per_frame = default_int(Param::kSlotsPerFrame);
+  double slot_duration_us = default_of(Param::kSlotDurationUs);
+  int mtu_bits = default_int(Param::kMtuBits);
+  int queue_capacity = default_int(Param::kQueueCapacity);  // messages per agent
+  double range_m = default_of(Param::kRangeM);
+  double tx_power_dbm = default_of(Param::kTxPowerDbm);
+  double reference_loss_db = default_of(Param::kReferenceLossDb);
+  double path_loss_exponent = default_of(Param::kPathLossExponent);
+  double shadowing_sigma_db = default_of(Param::kShadowingSigmaDb);
+  double noise_floor_dbm = default_of(Param::kNoiseFloorDbm);
+  double obstacle_loss_db = default_of(Param::kObstacleLossDb);
   GilbertElliottParams outage;
   double frame_duration_s() const { return slots_per_frame * slot_duration_us * 1e-6; }
 };
 
 struct NodeParams {
-  int compute_frames_min = 1;
-  int compute_frames_max = 3;
-  int refresh_rounds = 10;
+  int compute_frames_min = default_int(Param::kComputeFramesMin);
+  int compute_frames_max = default_int(Param::kComputeFramesMax);
+  int refresh_rounds = default_int(Param::kRefreshRounds);
 };
 
 struct Scenario {

@@ -15,12 +15,15 @@
 #include <deque>
 #include <vector>
 
+#include "agent/scenario/parameters.hpp"
+
 namespace tacc::channel {
 
 struct TdmaOptions {
-  int slots_per_frame = 64;
-  int mtu_bits = 1000;
-  int queue_capacity = 4;  // messages per agent, including the one at the head
+  int slots_per_frame = agent::default_int(agent::Param::kSlotsPerFrame);
+  int mtu_bits = agent::default_int(agent::Param::kMtuBits);
+  // messages per agent, including the one at the head
+  int queue_capacity = agent::default_int(agent::Param::kQueueCapacity);
 };
 
 struct TdmaGrant {

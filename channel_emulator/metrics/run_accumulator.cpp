@@ -11,11 +11,7 @@ namespace tacc::channel {
 RunAccumulator::RunAccumulator(const agent::Scenario& s, const idl::RecordHeader& header)
     : scenario_(s),
       header_(header),
-      truth_(s.num_agents(), s.num_tasks()),
-      tracker_(static_cast<int>(header.frames())),
-      bundles_(s.num_agents()),
-      paths_(s.num_agents()),
-      down_(s.num_agents(), false),
+      metrics_(s, static_cast<int>(header.frames())),
       down_at_(s.num_agents(), 0),
       rounds_(s.num_agents(), 0),
       transmissions_(s.num_agents(), 0),
@@ -29,36 +25,24 @@ std::string RunAccumulator::csv_header() {
 std::string RunAccumulator::add(const idl::FrameRecord& f) {
   const int n = scenario_.num_agents();
   ++frames_;
-  bool changed = false;
   int busy = 0;
   for (const auto& u : f.uplinks()) {
     const int node = static_cast<int>(u.node());
-    if (node < 0 || node >= n || down_[node]) continue;
-    std::vector<int> bundle(u.bundle().begin(), u.bundle().end());
-    std::vector<int> path(u.path().begin(), u.path().end());
-    if (bundle != bundles_[node] || path != paths_[node]) changed = true;
-    bundles_[node] = std::move(bundle);
-    paths_[node] = std::move(path);
-    last_bundle_[node] = bundles_[node];
+    if (node < 0 || node >= n || metrics_.down(node)) continue;
+    last_bundle_[node].assign(u.bundle().begin(), u.bundle().end());
     if (u.status() == static_cast<uint32_t>(agent::NodeStatus::kDecided)) ++rounds_[node];
     if (u.status() == static_cast<uint32_t>(agent::NodeStatus::kBusy)) ++busy;
     channel_.set_rejected_by_nodes(channel_.rejected_by_nodes() + u.rejected_messages());
   }
-  for (uint32_t node : f.went_down()) {
-    if (node >= static_cast<uint32_t>(n) || down_[node]) continue;
-    down_[node] = true;
-    down_at_[node] = static_cast<int>(f.frame());
-    bundles_[node].clear();
-    paths_[node].clear();
-    changed = true;
-  }
-  if (changed) settled_step_ = static_cast<int>(f.frame());
-  const FrameTruth t = truth_.update(bundles_);
-  int64_t bytes = 0;
+  for (uint32_t node : f.went_down())
+    if (node < static_cast<uint32_t>(n) && !metrics_.down(static_cast<int>(node)))
+      down_at_[node] = static_cast<int>(f.frame());
+  const FrameMetrics& m = metrics_.add(f);
+  const FrameTruth& t = m.truth;
+  const int64_t bytes = m.bytes;
   int senders = 0, slots = 0;
   std::vector<bool> sent(n, false);
   for (const auto& g : f.grants()) {
-    bytes += g.bytes();
     slots += static_cast<int>(g.num_slots());
     queue_delay_sum_ += g.queue_delay_frames();
     if (g.sender() < static_cast<uint32_t>(n) && !sent[g.sender()]) {
@@ -81,9 +65,8 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
   channel_.set_late_uplinks(channel_.late_uplinks() + f.late_size());
   max_lag_s_ = std::max(max_lag_s_, f.lag_s());
   final_lag_s_ = f.lag_s();
-  tracker_.record(static_cast<int>(f.frame()), t.conflicted_tasks, bytes);
-
-  const int live = static_cast<int>(std::count(down_.begin(), down_.end(), false));
+  int live = 0;
+  for (int a = 0; a < n; ++a) live += metrics_.down(a) ? 0 : 1;
   char row[512];
   std::snprintf(row, sizeof row, "%u,%d,%.6f,%.6f,%lld,%d,%d,%u,%d,%u,%u,%u,%d,%d,%d\n", f.frame(),
                 t.conflicted_tasks, t.conflict_ratio, t.reward, static_cast<long long>(bytes),
@@ -99,30 +82,26 @@ idl::RunSummary RunAccumulator::summary() const {
   s.set_scenario(scenario_.name);
   s.set_seed(header_.seed());
   s.set_clock(header_.clock());
-  s.set_converged(tracker_.converged());
-  s.set_censored(tracker_.censored());
-  s.set_convergence_step(tracker_.convergence_step());
-  s.set_settled_step(settled_step_);
+  const ConvergenceTracker& tracker = metrics_.convergence();
+  s.set_converged(tracker.converged());
+  s.set_censored(tracker.censored());
+  s.set_convergence_step(tracker.convergence_step());
+  s.set_settled_step(metrics_.settled_step());
   s.set_steps_run(frames_);
   s.set_episode_steps(static_cast<int>(header_.frames()));
 
-  std::vector<agent::Bundle> live(scenario_.num_agents());
-  for (int a = 0; a < scenario_.num_agents(); ++a) {
-    live[a].tasks = bundles_[a];
-    live[a].path = paths_[a];
-  }
-  const AllocationQuality q = evaluate_allocation(scenario_, live);
+  const AllocationQuality q = metrics_.allocation();
   auto* m = s.mutable_metrics();
   m->set_conflict_ratio(q.conflict_ratio);
   m->set_total_reward(q.total_reward);
-  m->set_overhead_bytes_per_step(tracker_.overhead_bytes_per_step());
+  m->set_overhead_bytes_per_step(tracker.overhead_bytes_per_step());
   m->set_unassigned_tasks(q.unassigned_tasks);
   m->set_late_tasks(q.late_tasks);
-  m->set_total_bytes(tracker_.total_bytes());
+  m->set_total_bytes(tracker.total_bytes());
   m->set_messages_sent(static_cast<int32_t>(channel_.messages_granted()));
   m->set_deliveries(static_cast<int32_t>(channel_.deliveries()));
   m->set_rejected_messages(static_cast<int32_t>(channel_.rejected_by_nodes()));
-  m->set_max_conflicted_tasks(tracker_.max_conflicted());
+  m->set_max_conflicted_tasks(tracker.max_conflicted());
   m->set_slots_per_frame(scenario_.channel.slots_per_frame);
 
   *s.mutable_channel() = channel_;
@@ -136,21 +115,22 @@ idl::RunSummary RunAccumulator::summary() const {
 
   for (int a = 0; a < scenario_.num_agents(); ++a) {
     const agent::Scorer scorer(scenario_, a);
-    if (!down_[a]) {
+    const std::vector<int>& path = metrics_.path(a);
+    if (!metrics_.down(a)) {
       auto* as = s.add_assignments();
       as->set_agent(a);
-      for (size_t i = 0; i < paths_[a].size(); ++i) {
-        as->add_path(paths_[a][i]);
-        as->add_arrival_s(scorer.arrival_time_s(paths_[a], static_cast<int>(i)));
+      for (size_t i = 0; i < path.size(); ++i) {
+        as->add_path(path[i]);
+        as->add_arrival_s(scorer.arrival_time_s(path, static_cast<int>(i)));
       }
-      as->set_score(scorer.path_score(paths_[a]));
+      as->set_score(scorer.path_score(path));
     } else {
       s.add_lost_nodes(a);
     }
     auto* ns = s.add_nodes();
     ns->set_node(a);
     ns->set_kind(a < header_.nodes_size() ? header_.nodes(a).kind() : "");
-    ns->set_status(down_[a] ? "down" : "ok");
+    ns->set_status(metrics_.down(a) ? "down" : "ok");
     ns->set_down_at_frame(down_at_[a]);
     ns->set_rounds(rounds_[a]);
     ns->set_transmissions(transmissions_[a]);

@@ -1,17 +1,14 @@
 // Turns a run's frame records into its results: one frames.csv row per frame and the final
 // summary. The live channel and tacc_replay both feed it, so a replay recomputes exactly what
-// the run reported, from the record alone.
-//
-// Ground truth counts the bundles of live nodes only: a node marked down is gone with its
-// bundle (its tasks count as unassigned), and the others' conflicts are what is left.
+// the run reported, from the record alone. The paper's metrics come from EpisodeMetrics (the
+// same code as the trainer's reward); this adds the channel's and the nodes' own figures.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "agent/scenario/scenario.hpp"
-#include "channel_emulator/metrics/allocation_metrics.hpp"
-#include "channel_emulator/metrics/ground_truth.hpp"
+#include "channel_emulator/metrics/episode_metrics.hpp"
 #include "idl/run_record.pb.h"
 #include "idl/run_summary.pb.h"
 
@@ -30,18 +27,13 @@ class RunAccumulator {
  private:
   const agent::Scenario& scenario_;
   idl::RecordHeader header_;
-  GroundTruth truth_;
-  ConvergenceTracker tracker_;
-  std::vector<std::vector<int>> bundles_;  // live nodes' latest bundles
-  std::vector<std::vector<int>> paths_;
-  std::vector<bool> down_;
+  EpisodeMetrics metrics_;
   std::vector<int> down_at_;
   std::vector<int> rounds_, transmissions_;
   std::vector<std::vector<int>> last_bundle_;
   idl::ChannelFigures channel_;
   int64_t queue_delay_sum_ = 0;
   int frames_ = 0;
-  int settled_step_ = 0;
   double max_lag_s_ = 0.0, final_lag_s_ = 0.0;
 };
 

@@ -7,8 +7,7 @@
 
 #include "channel_emulator/engine/frame_engine.hpp"
 #include "channel_emulator/engine/node_host.hpp"
-#include "channel_emulator/metrics/allocation_metrics.hpp"
-#include "channel_emulator/metrics/ground_truth.hpp"
+#include "channel_emulator/metrics/episode_metrics.hpp"
 
 namespace tacc::trainer {
 
@@ -78,36 +77,23 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
   channel::EngineOptions eo;
   eo.seed = episode_seed;
   channel::FrameEngine engine(s, eo, std::move(hosts));
-  channel::GroundTruth truth(s.num_agents(), s.num_tasks());
-  channel::ConvergenceTracker tracker(engine.frames());
-  std::vector<std::vector<int>> bundles(s.num_agents());
-  std::vector<agent::Bundle> final_bundles(s.num_agents());
+  channel::EpisodeMetrics metrics(s, engine.frames());
   out.reward.push_back(0.0);
   double last_ratio = 0.0;
   while (!engine.done()) {
-    const idl::FrameRecord rec = engine.step();
-    for (const auto& u : rec.uplinks()) {
-      bundles[u.node()].assign(u.bundle().begin(), u.bundle().end());
-      final_bundles[u.node()].tasks = bundles[u.node()];
-      final_bundles[u.node()].path.assign(u.path().begin(), u.path().end());
-    }
-    int64_t bytes = 0;
-    for (const auto& g : rec.grants()) bytes += g.bytes();
-    const channel::FrameTruth t = truth.update(bundles);
-    tracker.record(static_cast<int>(rec.frame()), t.conflicted_tasks, bytes);
+    const channel::FrameTruth& t = metrics.add(engine.step()).truth;
     const double r = reward_kind == RewardKind::kEq3 ? t.reward : -t.summed_conflicts;
     out.reward.push_back(r);
     out.mean_reward += r;
     last_ratio = t.conflict_ratio;
-    out.mean_conflict_ratio += t.conflict_ratio;
   }
-  if (engine.frames() > 0) out.mean_conflict_ratio /= engine.frames();
+  out.mean_conflict_ratio = metrics.mean_conflict_ratio();
   out.frames = engine.frames();
-  out.converged = tracker.converged();
-  out.convergence_frame = tracker.convergence_step();
+  out.converged = metrics.convergence().converged();
+  out.convergence_frame = metrics.convergence().convergence_step();
   out.conflict_ratio = last_ratio;
-  out.bytes_per_frame = tracker.overhead_bytes_per_step();
-  out.total_reward = channel::evaluate_allocation(s, final_bundles).total_reward;
+  out.bytes_per_frame = metrics.convergence().overhead_bytes_per_step();
+  out.total_reward = metrics.allocation().total_reward;
   return out;
 }
 
