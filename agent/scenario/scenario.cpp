@@ -11,6 +11,7 @@
 
 #include "agent/common/json_output.hpp"
 #include "agent/common/random.hpp"
+#include "agent/common/random_streams.hpp"
 
 namespace tacc::agent {
 
@@ -79,9 +80,8 @@ Vec2 draw(const idl::Placement& pl, Rng rng) {
   return {x, y};
 }
 
-// Stream keys for placement draws: adding a task never moves an agent or another task.
-constexpr uint64_t kAgentStartKey = 0xA6E27;
-constexpr uint64_t kTaskPositionKey = 0x7A5C;
+// Placement draws have a stream per agent and task: adding a task never moves an agent or
+// another task.
 
 idl::Vec2 to_proto(Vec2 v) {
   idl::Vec2 p;
@@ -282,7 +282,8 @@ Result<Scenario> resolve_scenario(const idl::Scenario& s, uint64_t seed) {
     const auto& a = s.agents(i);
     AgentSpec spec;
     spec.id = i;
-    spec.start = draw(a.start(), Rng::stream(seed, {kAgentStartKey, static_cast<uint64_t>(i)}));
+    spec.start =
+        draw(a.start(), Rng::stream(seed, {streams::kAgentStart, static_cast<uint64_t>(i)}));
     spec.speed_mps = a.speed_mps();
     spec.capacity = static_cast<int>(a.capacity());
     spec.node = a.node() == "virtual"  ? NodeKind::kVirtual
@@ -295,7 +296,7 @@ Result<Scenario> resolve_scenario(const idl::Scenario& s, uint64_t seed) {
     TaskSpec spec;
     spec.id = i;
     spec.position =
-        draw(t.position(), Rng::stream(seed, {kTaskPositionKey, static_cast<uint64_t>(i)}));
+        draw(t.position(), Rng::stream(seed, {streams::kTaskPosition, static_cast<uint64_t>(i)}));
     if (t.reward().has_base_reward()) spec.base_reward = t.reward().base_reward();
     if (t.reward().has_distance_scale_m()) spec.distance_scale_m = t.reward().distance_scale_m();
     spec.service_time_s = t.service_time_s();

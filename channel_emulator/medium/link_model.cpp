@@ -5,15 +5,12 @@
 #include <limits>
 
 #include "agent/common/random.hpp"
+#include "agent/common/random_streams.hpp"
 #include "channel_emulator/medium/geometry.hpp"
 
 namespace tacc::channel {
 
 namespace {
-
-constexpr uint64_t kShadowKey = 0x5AD0;
-constexpr uint64_t kOutageKey = 0x0E7A;
-constexpr uint64_t kDeliveryKey = 0xDE11;
 
 double gaussian(Rng& rng) {
   const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
@@ -60,7 +57,7 @@ LinkModel::LinkModel(const agent::Scenario& s, uint64_t seed, uint64_t episode)
       for (const auto& poly : s.obstacles)
         blocked = blocked || segment_crosses_polygon(pa, pb, poly);
       Rng rng = Rng::stream(
-          seed, {kShadowKey, episode, static_cast<uint64_t>(a), static_cast<uint64_t>(b)});
+          seed, {streams::kShadowing, episode, static_cast<uint64_t>(a), static_cast<uint64_t>(b)});
       const double shadow = ch.shadowing_sigma_db * gaussian(rng);
       const double loss = ch.reference_loss_db +
                           10.0 * ch.path_loss_exponent * std::log10(std::max(d, 1.0)) + shadow +
@@ -89,8 +86,8 @@ int LinkModel::draw_sojourn(int tx, int rx, uint64_t index, bool bad) const {
   const double p_leave = bad ? ge_.p_bad_to_good : ge_.p_good_to_bad;
   if (p_leave <= 0.0) return std::numeric_limits<int>::max() / 2;
   if (p_leave >= 1.0) return 1;
-  Rng rng = Rng::stream(
-      seed_, {kOutageKey, episode_, static_cast<uint64_t>(tx), static_cast<uint64_t>(rx), index});
+  Rng rng = Rng::stream(seed_, {streams::kOutage, episode_, static_cast<uint64_t>(tx),
+                                static_cast<uint64_t>(rx), index});
   const double u = std::max(rng.uniform(), 1e-300);
   const double frames = std::ceil(std::log(u) / std::log1p(-p_leave));
   return static_cast<int>(std::clamp(frames, 1.0, 1e9));
@@ -115,7 +112,7 @@ bool LinkModel::delivered(int tx, int rx, int frame, int slot, int64_t bits) {
   const double per = packet_error_rate(tx, rx, bits);
   if (per >= 1.0) return false;
   Rng rng = Rng::stream(
-      seed_, {kDeliveryKey, episode_, static_cast<uint64_t>(frame), static_cast<uint64_t>(tx),
+      seed_, {streams::kDelivery, episode_, static_cast<uint64_t>(frame), static_cast<uint64_t>(tx),
               static_cast<uint64_t>(rx), static_cast<uint64_t>(slot)});
   if (rng.uniform() < per) return false;
   if (outage(tx, rx, frame) && rng.uniform() < ge_.bad_loss) return false;

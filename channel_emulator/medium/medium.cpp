@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "agent/common/random.hpp"
+#include "agent/common/random_streams.hpp"
 
 namespace tacc::channel {
 
@@ -51,7 +52,7 @@ std::vector<Delivery> LossyMedium::deliver(int step) {
   std::vector<std::pair<uint64_t, size_t>> key(out.size());
   for (size_t i = 0; i < out.size(); ++i) {
     Rng rng = Rng::stream(
-        options_.seed ^ 0x5EED0FDE11FULL,
+        options_.seed ^ streams::kLossyReorderSalt,
         {static_cast<uint64_t>(step), static_cast<uint64_t>(out[i].sender),
          static_cast<uint64_t>(out[i].sent_step), static_cast<uint64_t>(out[i].receiver)});
     key[i] = {rng.next(), i};
