@@ -51,6 +51,9 @@ tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
   trainer/rl/mocpo_test.cpp)
 tacc_test(trainer_env_tests LIBS tacc_env SOURCES
   trainer/env/inprocess_test.cpp)
+tacc_test(trainer_eval_tests LIBS tacc_evaluation SOURCES
+  trainer/eval/evaluation_test.cpp
+  trainer/eval/statistics_test.cpp)
 
 # Integration tests start real processes; run them alone with `ctest -L integration`.
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
