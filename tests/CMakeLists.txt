@@ -51,6 +51,14 @@ tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
   trainer/rl/mocpo_test.cpp)
 tacc_test(trainer_env_tests LIBS tacc_env SOURCES
   trainer/env/inprocess_test.cpp)
+tacc_test(trainer_training_tests LIBS tacc_training SOURCES
+  trainer/training/checkpoint_test.cpp
+  trainer/training/cost_limit_test.cpp
+  trainer/training/episode_source_test.cpp
+  trainer/training/selection_test.cpp
+  trainer/training/training_flags_test.cpp
+  trainer/training/training_log_test.cpp
+  trainer/training/training_run_test.cpp)
 tacc_test(trainer_eval_tests LIBS tacc_evaluation SOURCES
   trainer/eval/evaluation_test.cpp
   trainer/eval/statistics_test.cpp)

@@ -1,4 +1,4 @@
-# The trainer. rl <- env <- {dds, eval}; the tacc_trainer and tacc_eval mains on top.
+# The trainer. rl <- env <- {dds, training, eval}; the tacc_trainer and tacc_eval mains on top.
 
 # Learning (eq. 8-18): experience aggregation, MOCPO and the MARL baselines, Adam.
 tacc_library(tacc_rl rl/baselines.cpp rl/experience.cpp rl/mocpo.cpp)
@@ -12,12 +12,24 @@ target_link_libraries(tacc_env PUBLIC tacc_rl tacc_engine)
 tacc_library(tacc_trainer_dds dds/dds_actors.cpp)
 target_link_libraries(tacc_trainer_dds PUBLIC tacc_env tacc_channel_dds tacc_process)
 
+# A training run: c_sup, checkpoints, checkpoint selection, the iteration loop over an episode
+# source (in process here; the DDS deployment plugs in through RemoteEpisodes). Free of DDS.
+tacc_library(tacc_training
+  training/checkpoint.cpp
+  training/cost_limit.cpp
+  training/episode_source.cpp
+  training/selection.cpp
+  training/training_flags.cpp
+  training/training_log.cpp
+  training/training_run.cpp)
+target_link_libraries(tacc_training PUBLIC tacc_env)
+
 # Evaluation against ACBBA on a seed range, and the statistics of per-seed results (mean, 95% CI).
 tacc_library(tacc_evaluation eval/evaluation.cpp eval/statistics.cpp)
 target_link_libraries(tacc_evaluation PUBLIC tacc_env)
 
 add_executable(tacc_trainer tacc_trainer_main.cpp)
-target_link_libraries(tacc_trainer PRIVATE tacc_trainer_dds)
+target_link_libraries(tacc_trainer PRIVATE tacc_training tacc_trainer_dds)
 
 add_executable(tacc_eval tacc_eval_main.cpp)
 target_link_libraries(tacc_eval PRIVATE tacc_evaluation)

@@ -1,0 +1,133 @@
+#include "trainer/training/training_flags.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace tacc::trainer {
+namespace {
+
+Result<TrainerCommand> parse(std::vector<std::string> args) {
+  args.insert(args.begin(), "tacc_trainer");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return parse_trainer_flags(static_cast<int>(argv.size()), argv.data());
+}
+
+TEST(TrainingFlags, DefaultsAreTheDocumentedOnes) {
+  auto c = parse({"--scenario", "s.json", "--out", "dir"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  const TrainingOptions& t = c->training;
+  EXPECT_EQ(t.scenario_path, "s.json");
+  EXPECT_EQ(t.out_dir, "dir");
+  EXPECT_EQ(t.iterations, 100);
+  EXPECT_EQ(t.seed, 1u);
+  EXPECT_EQ(t.episodes_per_iteration, 4);
+  EXPECT_EQ(t.threads, 2);
+  EXPECT_EQ(t.checkpoint_every, 10);
+  EXPECT_EQ(t.cost_limit_bytes, -1);
+  EXPECT_TRUE(t.constrained);
+  EXPECT_FALSE(t.resume);
+  EXPECT_EQ(t.aggregation, Aggregation::kSplice);
+  EXPECT_EQ(t.reward, RewardKind::kEq3);
+  EXPECT_EQ(t.algorithm, Algorithm::kMocpo);
+  EXPECT_EQ(t.select_every, 0);
+  EXPECT_EQ(t.select_first_seed, 900001u);
+  EXPECT_EQ(t.select_last_seed, 900010u);
+  EXPECT_FALSE(c->dds);
+  EXPECT_FALSE(c->quiet);
+  EXPECT_EQ(c->domain, -1);
+  EXPECT_EQ(c->dds_timeout_s, 60);
+}
+
+TEST(TrainingFlags, EveryFlagReachesItsOption) {
+  auto c = parse({"--scenario",
+                  "s.json",
+                  "--out",
+                  "dir",
+                  "--mode",
+                  "dds",
+                  "--iterations",
+                  "7",
+                  "--seed",
+                  "9",
+                  "--aggregation",
+                  "discard",
+                  "--resume",
+                  "--episodes-per-iteration",
+                  "3",
+                  "--threads",
+                  "5",
+                  "--cost-limit-bytes",
+                  "40",
+                  "--unconstrained",
+                  "--checkpoint-every",
+                  "2",
+                  "--reward",
+                  "conflicts",
+                  "--profile",
+                  "p.xml",
+                  "--domain",
+                  "17",
+                  "--dds-timeout-s",
+                  "5",
+                  "--algorithm",
+                  "macpo",
+                  "--select-every",
+                  "4",
+                  "--select-seeds",
+                  "10-12",
+                  "--quiet"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  const TrainingOptions& t = c->training;
+  EXPECT_TRUE(c->dds);
+  EXPECT_EQ(t.iterations, 7);
+  EXPECT_EQ(t.seed, 9u);
+  EXPECT_EQ(t.aggregation, Aggregation::kDiscard);
+  EXPECT_TRUE(t.resume);
+  EXPECT_EQ(t.episodes_per_iteration, 3);
+  EXPECT_EQ(t.threads, 5);
+  EXPECT_EQ(t.cost_limit_bytes, 40);
+  EXPECT_FALSE(t.constrained);
+  EXPECT_EQ(t.checkpoint_every, 2);
+  EXPECT_EQ(t.reward, RewardKind::kConflicts);
+  EXPECT_EQ(c->profile, "p.xml");
+  EXPECT_EQ(c->domain, 17);
+  EXPECT_EQ(c->dds_timeout_s, 5);
+  EXPECT_EQ(t.algorithm, Algorithm::kMacpo);
+  EXPECT_EQ(t.select_every, 4);
+  EXPECT_EQ(t.select_first_seed, 10u);
+  EXPECT_EQ(t.select_last_seed, 12u);
+  EXPECT_TRUE(c->quiet);
+}
+
+TEST(TrainingFlags, BadFlagsAreNamed) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--out", "d"}, "--scenario and --out are required"},
+      {{"--scenario", "s", "--out", "d", "--mode", "mpi"},
+       "--mode: must be inprocess or dds, got 'mpi'"},
+      {{"--scenario", "s", "--out", "d", "--domain", "3"},
+       "--profile, --domain and --dds-timeout-s are for --mode dds"},
+      {{"--scenario", "s", "--out", "d", "--reward", "wins"},
+       "--reward: must be eq3 or conflicts, got 'wins'"},
+      {{"--scenario", "s", "--out", "d", "--aggregation", "mix"},
+       "--aggregation: must be splice, pad or discard, got 'mix'"},
+      {{"--scenario", "s", "--out", "d", "--algorithm", "dqn"},
+       "--algorithm: must be mocpo, a2po, hatrpo or macpo, got 'dqn'"},
+  };
+  for (const auto& [args, message] : cases) {
+    auto c = parse(args);
+    ASSERT_FALSE(c.ok()) << message;
+    EXPECT_EQ(c.error().code, Code::kInvalidArgument);
+    EXPECT_EQ(c.error().message, message);
+  }
+  auto seeds = parse({"--scenario", "s", "--out", "d", "--select-seeds", "9-1"});
+  ASSERT_FALSE(seeds.ok());
+  EXPECT_NE(seeds.error().message.find("--select-seeds"), std::string::npos);
+  auto range = parse({"--scenario", "s", "--out", "d", "--episodes-per-iteration", "65"});
+  ASSERT_FALSE(range.ok());
+  EXPECT_NE(range.error().message.find("--episodes-per-iteration"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tacc::trainer

@@ -1,0 +1,68 @@
+#include "trainer/training/training_flags.hpp"
+
+#include "agent/common/cli_flags.hpp"
+
+namespace tacc::trainer {
+
+Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
+  auto flags = Flags::parse(
+      argc, argv,
+      {"scenario", "out", "mode", "iterations", "seed", "aggregation", "episodes-per-iteration",
+       "threads", "cost-limit-bytes", "checkpoint-every", "reward", "profile", "domain",
+       "dds-timeout-s", "algorithm", "select-every", "select-seeds"},
+      {"resume", "unconstrained", "quiet"});
+  if (!flags) return flags.error();
+  if (!flags->has("scenario") || !flags->has("out"))
+    return Error::invalid_argument("--scenario and --out are required");
+  const std::string mode = flags->get_or("mode", "inprocess");
+  if (mode != "inprocess" && mode != "dds")
+    return Error::invalid_argument("--mode: must be inprocess or dds, got '" + mode + "'");
+  auto iterations = flags->get_int("iterations", 100, 1, 1'000'000);
+  auto seed = flags->get_uint64("seed", 1);
+  auto episodes = flags->get_int("episodes-per-iteration", 4, 1, 64);  // seeds: 64 per iteration
+  auto threads = flags->get_int("threads", 2, 1, 256);
+  auto every = flags->get_int("checkpoint-every", 10, 1, 1'000'000);
+  auto limit_bytes = flags->get_double("cost-limit-bytes", -1, -1, 1e9);
+  auto domain = flags->get_int("domain", -1, -1, 232);
+  auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
+  auto select_every = flags->get_int("select-every", 0, 0, 1'000'000);
+  auto select_seeds = flags->get_seed_range("select-seeds", "900001-900010", 1000);
+  if (!select_every) return select_every.error();
+  if (!select_seeds) return select_seeds.error();
+  if (auto e =
+          first_error(iterations, seed, episodes, threads, every, limit_bytes, domain, dds_timeout))
+    return Error::invalid_argument(*e);
+  TrainerCommand c;
+  c.dds = mode == "dds";
+  if (!c.dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s")))
+    return Error::invalid_argument("--profile, --domain and --dds-timeout-s are for --mode dds");
+  TrainingOptions& t = c.training;
+  const std::string reward = flags->get_or("reward", "eq3");
+  if (!parse_reward(reward, &t.reward))
+    return Error::invalid_argument("--reward: must be eq3 or conflicts, got '" + reward + "'");
+  if (!parse_aggregation(flags->get_or("aggregation", "splice"), &t.aggregation))
+    return Error::invalid_argument("--aggregation: must be splice, pad or discard, got '" +
+                                   *flags->get("aggregation") + "'");
+  if (!parse_algorithm(flags->get_or("algorithm", "mocpo"), &t.algorithm))
+    return Error::invalid_argument("--algorithm: must be mocpo, a2po, hatrpo or macpo, got '" +
+                                   *flags->get("algorithm") + "'");
+  t.scenario_path = *flags->get("scenario");
+  t.out_dir = *flags->get("out");
+  t.iterations = static_cast<int>(*iterations);
+  t.seed = *seed;
+  t.episodes_per_iteration = static_cast<int>(*episodes);
+  t.threads = static_cast<int>(*threads);
+  t.checkpoint_every = static_cast<int>(*every);
+  t.cost_limit_bytes = *limit_bytes;
+  t.constrained = !flags->has("unconstrained");
+  t.resume = flags->has("resume");
+  t.select_every = static_cast<int>(*select_every);
+  std::tie(t.select_first_seed, t.select_last_seed) = *select_seeds;
+  c.profile = flags->get_or("profile", "");
+  c.domain = static_cast<int>(*domain);
+  c.dds_timeout_s = *dds_timeout;
+  c.quiet = flags->has("quiet");
+  return c;
+}
+
+}  // namespace tacc::trainer

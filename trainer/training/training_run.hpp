@@ -1,0 +1,101 @@
+// A training run of tacc_trainer: MOCPO (or a baseline) on spliced asynchronous experience, from
+// a fresh start or resumed from DIR/checkpoint.pb, iterations of episodes from an EpisodeSource,
+// writing into DIR: training.csv (one row per iteration), policy.pb and checkpoint.pb (every K
+// iterations, at the end, on a stop request and when the episodes fail), and with checkpoint
+// selection best_policy.pb and selection.csv (trainer/training/selection.hpp).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "agent/common/status.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "trainer/env/inprocess.hpp"
+#include "trainer/rl/baselines.hpp"
+#include "trainer/rl/experience.hpp"
+#include "trainer/rl/mocpo.hpp"
+#include "trainer/training/episode_source.hpp"
+#include "trainer/training/training_log.hpp"
+
+namespace tacc::trainer {
+
+// "eq3" | "conflicts" (the --reward names).
+const char* to_string(RewardKind r);
+bool parse_reward(const std::string& text, RewardKind* out);
+
+struct TrainingOptions {
+  std::string scenario_path;
+  std::filesystem::path out_dir;
+  int iterations = 100;            // this many more (after the checkpoint's when resuming)
+  uint64_t seed = 1;               // the networks' initialisation and the episodes' seeds
+  int episodes_per_iteration = 4;  // 1..64
+  int threads = 2;                 // in-process episodes at once (training and selection)
+  int checkpoint_every = 10;       // iterations
+  double cost_limit_bytes = -1.0;  // c_sup in bytes per decision; < 0: the checkpoint's when
+                                   // resuming, else eq. 5-6 (trainer/training/cost_limit.hpp)
+  bool constrained = true;         // false: lambda stays 0
+  bool resume = false;             // continue from out_dir/checkpoint.pb
+  Aggregation aggregation = Aggregation::kSplice;
+  RewardKind reward = RewardKind::kEq3;
+  Algorithm algorithm = Algorithm::kMocpo;
+  int select_every = 0;                 // checkpoint selection every K iterations; 0: none
+  uint64_t select_first_seed = 900001;  // the selection seeds, both included
+  uint64_t select_last_seed = 900010;
+  std::string trained_by;  // the command line, recorded in the policies written
+};
+
+// Where the run's user-facing lines go (without a newline); the program decides how they look.
+struct TrainingOutput {
+  std::function<void(const std::string&)> note;      // "resumed after iteration 3 (lambda ...)"
+  std::function<void(const std::string&)> progress;  // one line per iteration; empty: quiet
+};
+
+class TrainingRun {
+ public:
+  // Loads and checks the scenario, creates out_dir, builds the learner, restores the checkpoint
+  // when resuming and settles c_sup (a warm-up episode when it is derived). Errors: bad input
+  // (the scenario; the checkpoint, "--resume: ..."), I/O (out_dir). `stop`, if given, is polled
+  // by run() and must outlive the run.
+  static Result<std::unique_ptr<TrainingRun>> open(const TrainingOptions& options,
+                                                   TrainingOutput output,
+                                                   const std::atomic<bool>* stop = nullptr);
+
+  // The iterations, with episodes from `source`. A stop request ends the run after checkpointing
+  // (Error interrupted, whether the iteration under way is finished is the source's affair);
+  // failed episodes checkpoint the iterations done and end it as a failure ("iteration N: ...",
+  // exit code 1 whatever the cause). Errors: I/O (checkpoint, policy), unavailable, interrupted.
+  Status run(EpisodeSource& source);
+
+  const idl::Scenario& scenario() const { return file_; }
+  const agent::Scenario& resolved_scenario() const { return probe_; }
+  int start_iteration() const { return start_; }  // iterations done before this run
+  double cost_limit_kb() const { return cost_limit_kb_; }
+  const Mocpo& learner() const { return mocpo_; }
+
+ private:
+  TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,
+              TrainingOutput output, const std::atomic<bool>* stop);
+  Status prepare();
+  // Values and GAE of the episodes, one update: the record without its clock and loss fields,
+  // and the number of decisions in `decision_count`.
+  IterationRecord learn(std::vector<EpisodeOutcome>& episodes, int iteration,
+                        double* decision_count);
+  Status save(int iteration) const;
+  void note(const std::string& text) const;
+  bool stopped() const { return stop_ && stop_->load(); }
+
+  TrainingOptions o_;
+  idl::Scenario file_;
+  agent::Scenario probe_;
+  TrainingOutput output_;
+  const std::atomic<bool>* stop_;
+  Mocpo mocpo_;
+  int start_ = 0;
+  double cost_limit_kb_ = 0.0;
+};
+
+}  // namespace tacc::trainer
