@@ -1,17 +1,33 @@
-# Process management shared by the launcher and the trainer's DDS mode: a leaf library.
-tacc_library(tacc_process process/processes.cpp)
+# Process management shared by the launcher, the experiments, the trainer's DDS mode and the
+# integration tests: domain locks, children and their supervision, a program runner.
+tacc_library(tacc_process process/processes.cpp process/process_runner.cpp process/supervisor.cpp)
+target_link_libraries(tacc_process PUBLIC tacc_common)
+
+# One emulation run: the channel and the agent processes under supervision, the summary table.
+tacc_library(tacc_launch_run run/launch_run.cpp run/summary_table.cpp)
+target_link_libraries(tacc_launch_run PUBLIC tacc_engine tacc_process)
 
 # The launcher only starts processes.
 add_executable(tacc_launch tacc_launch_main.cpp)
-target_link_libraries(tacc_launch PRIVATE tacc_engine tacc_process)
+target_link_libraries(tacc_launch PRIVATE tacc_launch_run)
 
-# The paper's experiments as orchestrators of the tools above.
-# The comparison (Fig. 4): runs tacc_trainer and tacc_eval for every method.
+# The paper's experiments as orchestrators of the tools above: the comparison (Fig. 4: tacc_trainer
+# and tacc_eval for every method) and the search-and-rescue study (section V, Fig. 5: tacc_launch
+# on the realtime clock per budget, the allocation flown), with their writers.
+tacc_library(tacc_experiments
+  experiments/comparison_writer.cpp
+  experiments/experiment_methods.cpp
+  experiments/experiment_run.cpp
+  experiments/sar_flight.cpp
+  experiments/sar_pictures.cpp
+  experiments/sar_report.cpp
+  experiments/sar_study.cpp)
+target_link_libraries(tacc_experiments PUBLIC tacc_node tacc_process)
+
 add_executable(tacc_experiment experiments/tacc_experiment_main.cpp)
-target_link_libraries(tacc_experiment PRIVATE tacc_scenario tacc_process)
+target_link_libraries(tacc_experiment PRIVATE tacc_experiments)
 add_dependencies(tacc_experiment tacc_trainer tacc_eval)
 
-# The search-and-rescue study (section V, Fig. 5): tacc_launch on the realtime clock per budget.
 add_executable(tacc_sar experiments/tacc_sar_main.cpp)
-target_link_libraries(tacc_sar PRIVATE tacc_node tacc_process)
+target_link_libraries(tacc_sar PRIVATE tacc_experiments)
 add_dependencies(tacc_sar tacc_launch tacc_channel tacc_agent)

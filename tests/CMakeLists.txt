@@ -51,6 +51,16 @@ tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
   trainer/rl/mocpo_test.cpp)
 tacc_test(trainer_env_tests LIBS tacc_env SOURCES
   trainer/env/inprocess_test.cpp)
+tacc_test(launch_process_tests LIBS tacc_process SOURCES
+  launch/process/process_runner_test.cpp
+  launch/process/processes_test.cpp
+  launch/process/supervisor_test.cpp)
+tacc_test(launch_run_tests LIBS tacc_launch_run SOURCES
+  launch/run/launch_run_test.cpp)
+tacc_test(launch_experiments_tests LIBS tacc_experiments SOURCES
+  launch/experiments/comparison_writer_test.cpp
+  launch/experiments/experiment_options_test.cpp
+  launch/experiments/sar_flight_test.cpp)
 
 # Integration tests start real processes; run them alone with `ctest -L integration`.
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp

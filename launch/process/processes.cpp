@@ -45,6 +45,18 @@ uint64_t new_run_id() {
   return (static_cast<uint64_t>(rd()) << 32 | rd()) | 1;
 }
 
+namespace {
+std::atomic<int> g_signal{0};
+void on_signal(int sig) { g_signal = sig; }
+}  // namespace
+
+const std::atomic<int>& catch_signals(std::initializer_list<int> signals) {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  for (int sig : signals) sigaction(sig, &sa, nullptr);
+  return g_signal;
+}
+
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   // Everything the child needs is built before fork: a process with other threads (Fast DDS's)
   // must not allocate between fork and exec.
@@ -105,12 +117,16 @@ pid_t ChildSet::start(const std::string& name, const std::vector<std::string>& a
   return pid;
 }
 
-std::vector<std::string> ChildSet::reap() {
-  std::vector<std::string> out;
+bool ChildExit::clean() const { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+
+std::string ChildExit::describe() const { return name + ": " + describe_status(status); }
+
+std::vector<ChildExit> ChildSet::reap() {
+  std::vector<ChildExit> out;
   for (auto it = children_.begin(); it != children_.end();) {
     int status = 0;
     if (waitpid(it->first, &status, WNOHANG) == it->first) {
-      out.push_back(it->second + ": " + describe_status(status));
+      out.push_back({it->first, it->second, status});
       it = children_.erase(it);
     } else {
       ++it;
@@ -128,11 +144,15 @@ bool ChildSet::wait_all(std::chrono::milliseconds timeout) {
   return children_.empty();
 }
 
+void ChildSet::signal_all(int sig) {
+  for (const auto& [pid, name] : children_) kill(pid, sig);
+}
+
 void ChildSet::stop(std::chrono::milliseconds grace) {
   if (children_.empty()) return;
-  for (const auto& [pid, name] : children_) kill(pid, SIGTERM);
+  signal_all(SIGTERM);
   if (wait_all(grace)) return;
-  for (const auto& [pid, name] : children_) kill(pid, SIGKILL);
+  signal_all(SIGKILL);
   wait_all(std::chrono::milliseconds(2000));
 }
 

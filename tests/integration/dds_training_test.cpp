@@ -1,5 +1,4 @@
 // The trainer's actor-learner deployment over DDS, with real tacc_agent processes on loopback.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -242,9 +241,9 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
 
 TEST_F(DdsTraining, TrainerDdsModeWritesItsCurveAndReportsNoGaps) {
   const fs::path dir = root_ / "run";
-  auto r = run_command(kBin + "/tacc_trainer --mode dds --scenario " + kSar +
-                       " --iterations 2 --episodes-per-iteration 2 --reward conflicts --out " +
-                       dir.string());
+  auto r = run_command({kBin + "/tacc_trainer", "--mode", "dds", "--scenario", kSar, "--iterations",
+                        "2", "--episodes-per-iteration", "2", "--reward", "conflicts", "--out",
+                        dir.string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("0 gaps, 0 missing, 0 repeats, 0 invalid"), std::string::npos)
       << r.output;
@@ -281,10 +280,10 @@ TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
       }
     }
   });
-  auto r = run_command("( " + kBin + "/tacc_trainer --mode dds --scenario " + kSar +
-                       " --iterations 200 --episodes-per-iteration 2 --dds-timeout-s 5 --out " +
-                       dir.string() + " ) > " + log.string() + " 2>&1; c=$?; cat " + log.string() +
-                       "; exit $c");
+  auto r = run_command(
+      {kBin + "/tacc_trainer", "--mode", "dds", "--scenario", kSar, "--iterations", "200",
+       "--episodes-per-iteration", "2", "--dds-timeout-s", "5", "--out", dir.string()},
+      log);  // the output goes to `log` as it comes (the killer reads it)
   killer.join();
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("agent 4"), std::string::npos) << r.output;
@@ -296,17 +295,15 @@ TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
 TEST_F(DdsTraining, CtrlCCheckpointsAndShutsTheAgentsDown) {
   const fs::path dir = root_ / "interrupted";
   const fs::path log = root_ / "interrupted.log";
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    const std::string exe = kBin + "/tacc_trainer";
-    execl(exe.c_str(), exe.c_str(), "--mode", "dds", "--scenario", kSar.c_str(), "--iterations",
-          "1000", "--episodes-per-iteration", "1", "--out", dir.c_str(), nullptr);
-    _exit(127);
-  }
+  tacc::launch::ProcessOptions o;
+  o.merge_stderr = true;
+  o.stdout_file = log;
+  o.timeout = tacc::testing::kCommandTimeout;
+  auto trainer = tacc::launch::Process::start(
+      {kBin + "/tacc_trainer", "--mode", "dds", "--scenario", kSar, "--iterations", "1000",
+       "--episodes-per-iteration", "1", "--out", dir.string()},
+      o);
+  ASSERT_TRUE(trainer) << trainer.error().message;
   // Interrupt once two iterations are written.
   int rows = 0;
   for (int i = 0; i < 600 && rows < 3; ++i) {
@@ -315,9 +312,8 @@ TEST_F(DdsTraining, CtrlCCheckpointsAndShutsTheAgentsDown) {
     rows = static_cast<int>(std::count(csv.begin(), csv.end(), '\n'));
   }
   ASSERT_GE(rows, 3) << read_file(log);
-  kill(pid, SIGINT);
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  kill(trainer->pid(), SIGINT);
+  const int status = trainer->wait().status;
   const std::string output = read_file(log);
   ASSERT_TRUE(WIFEXITED(status)) << output;
   EXPECT_EQ(WEXITSTATUS(status), 130) << output;

@@ -17,6 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using tacc::testing::read_file;
 using tacc::testing::run_command;
+using tacc::testing::with;
 
 using tacc::testing::kBin;
 using tacc::testing::kSar;
@@ -47,18 +48,18 @@ class Emulation : public ::testing::Test {
       EXPECT_TRUE(shm_before_.count(e)) << "/dev/shm/" << e << " left";
   }
   // Runs tacc_launch to completion.
-  tacc::testing::ProcessRun launch(const std::string& name, const std::string& args) {
+  tacc::testing::ProcessRun launch(const std::string& name, const std::vector<std::string>& args) {
     launched_.push_back(root_ / name);
-    return run_command(kBin + "/tacc_launch --scenario " + kSar + " --out " +
-                       (root_ / name).string() + " --quiet " + args);
+    return run_command(with(
+        {kBin + "/tacc_launch", "--scenario", kSar, "--out", (root_ / name).string(), "--quiet"},
+        args));
   }
   // The reference: the same episode with every node virtual, inside the channel process.
   std::string reference_frames(uint64_t seed) {
     const fs::path dir = root_ / ("reference_" + std::to_string(seed));
     if (!fs::exists(dir / "frames.csv")) {
-      auto r = run_command(kBin + "/tacc_channel --scenario " + kSar +
-                           " --nodes virtual --quiet --seed " + std::to_string(seed) + " --out " +
-                           dir.string());
+      auto r = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual",
+                            "--quiet", "--seed", std::to_string(seed), "--out", dir.string()});
       EXPECT_EQ(r.exit_code, 0) << r.output;
     }
     return read_file(dir / "frames.csv");
@@ -69,7 +70,7 @@ class Emulation : public ::testing::Test {
 };
 
 TEST_F(Emulation, TenAgentProcessesOnTheSarScenarioConvergeConflictFree) {
-  auto r = launch("process", "--nodes process");
+  auto r = launch("process", {"--nodes", "process"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = summary_of(root_ / "process");
   EXPECT_TRUE(s.converged());
@@ -92,7 +93,7 @@ TEST_F(Emulation, VirtualMixedAndProcessNodesGiveByteIdenticalFramesCsv) {
   ASSERT_FALSE(reference.empty());
   for (const char* nodes : {"process", "virtual", "mixed:5"}) {
     const std::string name = std::string("identical_") + (nodes[0] == 'm' ? "mixed" : nodes);
-    auto r = launch(name, std::string("--nodes ") + nodes);
+    auto r = launch(name, {"--nodes", nodes});
     ASSERT_EQ(r.exit_code, 0) << nodes << "\n" << r.output;
     EXPECT_EQ(read_file(root_ / name / "frames.csv"), reference) << nodes;
   }
@@ -101,19 +102,19 @@ TEST_F(Emulation, VirtualMixedAndProcessNodesGiveByteIdenticalFramesCsv) {
 TEST_F(Emulation, GatesRunTheSameInAgentProcessesAndVirtualNodes) {
   for (const char* gate : {"event", "random:0.5"}) {
     const std::string tag = gate[0] == 'e' ? "event" : "random";
-    auto r = launch("gate_" + tag, std::string("--nodes mixed:6 --gate ") + gate);
+    auto r = launch("gate_" + tag, {"--nodes", "mixed:6", "--gate", gate});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     auto v =
-        run_command(kBin + "/tacc_channel --scenario " + kSar + " --nodes virtual --quiet --gate " +
-                    gate + " --out " + (root_ / ("gate_virtual_" + tag)).string());
+        run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual", "--quiet",
+                     "--gate", gate, "--out", (root_ / ("gate_virtual_" + tag)).string()});
     ASSERT_EQ(v.exit_code, 0) << v.output;
     EXPECT_EQ(read_file(root_ / ("gate_" + tag) / "frames.csv"),
               read_file(root_ / ("gate_virtual_" + tag) / "frames.csv"))
         << gate;
     EXPECT_NE(read_file(root_ / ("gate_" + tag) / "frames.csv"), reference_frames(1)) << gate;
   }
-  auto bad = run_command(kBin + "/tacc_launch --scenario " + kSar + " --out " +
-                         (root_ / "badgate").string() + " --gate policy:/nonexistent.pb");
+  auto bad = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--out",
+                          (root_ / "badgate").string(), "--gate", "policy:/nonexistent.pb"});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("cannot open policy file"), std::string::npos) << bad.output;
 }
@@ -122,8 +123,8 @@ TEST_F(Emulation, KilledAgentIsNamedInTheSummaryAndTheOthersStillConverge) {
   const fs::path dir = root_ / "kill";
   launched_.push_back(dir);
   std::thread runner([&] {
-    auto r = run_command(kBin + "/tacc_launch --scenario " + kSar +
-                         " --frames 4000 --quiet --out " + dir.string());
+    auto r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--frames", "4000", "--quiet",
+                          "--out", dir.string()});
     EXPECT_EQ(r.exit_code, 0) << r.output;
   });
   // Wait until agent 3 has started its episode, then kill it without warning.
@@ -156,7 +157,7 @@ TEST_F(Emulation, KilledAgentIsNamedInTheSummaryAndTheOthersStillConverge) {
 
 TEST_F(Emulation, RealtimeRunCompletesAndReportsItsLag) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto r = launch("realtime", "--clock realtime --scale 4");
+  auto r = launch("realtime", {"--clock", "realtime", "--scale", "4"});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = summary_of(root_ / "realtime");
@@ -175,8 +176,8 @@ TEST_F(Emulation, TwoRunsStartedAtOnceDoNotInterfere) {
   const std::string ref1 = reference_frames(1), ref2 = reference_frames(2);
   ASSERT_NE(ref1, ref2);
   tacc::testing::ProcessRun a{}, b{};
-  std::thread ta([&] { a = launch("twin_a", "--seed 1"); });
-  std::thread tb([&] { b = launch("twin_b", "--seed 2"); });
+  std::thread ta([&] { a = launch("twin_a", {"--seed", "1"}); });
+  std::thread tb([&] { b = launch("twin_b", {"--seed", "2"}); });
   ta.join();
   tb.join();
   ASSERT_EQ(a.exit_code, 0) << a.output;
@@ -188,13 +189,13 @@ TEST_F(Emulation, TwoRunsStartedAtOnceDoNotInterfere) {
 }
 
 TEST_F(Emulation, ReplayReproducesTheSummaryFromTheRecordAlone) {
-  auto r = launch("replayed", "--nodes mixed:4");
+  auto r = launch("replayed", {"--nodes", "mixed:4"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const fs::path copy = root_ / "replay_input";
   fs::create_directories(copy);
   fs::copy_file(root_ / "replayed" / "record.pb", copy / "record.pb");  // nothing else
-  auto rr = run_command(kBin + "/tacc_replay --record " + (copy / "record.pb").string() +
-                        " --out " + (root_ / "replay_out").string());
+  auto rr = run_command({kBin + "/tacc_replay", "--record", (copy / "record.pb").string(), "--out",
+                         (root_ / "replay_out").string()});
   ASSERT_EQ(rr.exit_code, 0) << rr.output;
   auto live = summary_of(root_ / "replayed");
   auto replayed = summary_of(root_ / "replay_out");
@@ -206,18 +207,21 @@ TEST_F(Emulation, ReplayReproducesTheSummaryFromTheRecordAlone) {
             read_file(root_ / "replay_out" / "frames.csv"));
 }
 
-// Starts tacc_launch in the background on a long realtime episode; returns its pid once every
-// child has started its episode (agents' logs say so).
-pid_t start_long_run(const fs::path& dir, std::vector<fs::path>& launched) {
+// Starts tacc_launch in the background on a long realtime episode (its output to DIR.log); returns
+// it once every child has started its episode (agents' logs say so).
+tacc::Result<tacc::launch::Process> start_long_run(const fs::path& dir,
+                                                   std::vector<fs::path>& launched) {
   launched.push_back(dir);
   fs::create_directories(dir);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string bin = kBin + "/tacc_launch";
-    execl(bin.c_str(), bin.c_str(), "--scenario", kSar.c_str(), "--out", dir.c_str(), "--clock",
-          "realtime", "--frames", "100000", "--quiet", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  tacc::launch::ProcessOptions o;
+  o.merge_stderr = true;
+  o.stdout_file = dir.string() + ".log";
+  o.timeout = tacc::testing::kCommandTimeout;
+  auto launcher = tacc::launch::Process::start(
+      {kBin + "/tacc_launch", "--scenario", kSar, "--out", dir.string(), "--clock", "realtime",
+       "--frames", "100000", "--quiet"},
+      o);
+  if (!launcher) return launcher;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (std::chrono::steady_clock::now() < deadline) {
     int started = 0;
@@ -228,39 +232,36 @@ pid_t start_long_run(const fs::path& dir, std::vector<fs::path>& launched) {
     if (started == 10) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  return pid;
-}
-
-int wait_exit_code(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return launcher;
 }
 
 TEST_F(Emulation, CtrlCTearsTheWholeRunDown) {
-  const pid_t launcher = start_long_run(root_ / "interrupted", launched_);
+  auto launcher = start_long_run(root_ / "interrupted", launched_);
+  ASSERT_TRUE(launcher) << launcher.error().message;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  ASSERT_EQ(kill(launcher, SIGINT), 0);
-  EXPECT_EQ(wait_exit_code(launcher), 130);
+  ASSERT_EQ(kill(launcher->pid(), SIGINT), 0);
+  EXPECT_EQ(launcher->wait().exit_code(), 130);
   // TearDown checks that no child is left and no segment stays in /dev/shm.
 }
 
 TEST_F(Emulation, TheChannelDyingStopsEveryAgent) {
   const fs::path dir = root_ / "channel_killed";
-  const pid_t launcher = start_long_run(dir, launched_);
+  auto launcher = start_long_run(dir, launched_);
+  ASSERT_TRUE(launcher) << launcher.error().message;
   const auto pids = tacc::testing::launched_pids(dir);
   ASSERT_EQ(pids.size(), 11u);
   ASSERT_EQ(kill(pids[0], SIGKILL), 0);  // the channel
-  EXPECT_EQ(wait_exit_code(launcher), 1);
+  EXPECT_EQ(launcher->wait().exit_code(), 1);
 }
 
 TEST_F(Emulation, TrainerResumesFromItsCheckpointAndContinuesTheCurve) {
   const fs::path dir = root_ / "trainer";
-  const std::string base = kBin + "/tacc_trainer --quiet --scenario " + kSar +
-                           " --episodes-per-iteration 2 --out " + dir.string();
-  auto a = run_command(base + " --iterations 3");
+  const std::vector<std::string> base{
+      kBin + "/tacc_trainer",     "--quiet", "--scenario", kSar,
+      "--episodes-per-iteration", "2",       "--out",      dir.string()};
+  auto a = run_command(with(base, {"--iterations", "3"}));
   ASSERT_EQ(a.exit_code, 0) << a.output;
-  auto b = run_command(base + " --iterations 2 --resume");
+  auto b = run_command(with(base, {"--iterations", "2", "--resume"}));
   ASSERT_EQ(b.exit_code, 0) << b.output;
   EXPECT_NE(b.output.find("resumed after iteration 3"), std::string::npos) << b.output;
   std::stringstream csv(read_file(dir / "training.csv"));
@@ -273,42 +274,42 @@ TEST_F(Emulation, TrainerResumesFromItsCheckpointAndContinuesTheCurve) {
   std::string bytes = read_file(dir / "checkpoint.pb");
   bytes[bytes.size() / 3] ^= 0x5A;
   std::ofstream(dir / "checkpoint.pb", std::ios::binary) << bytes;
-  auto c = run_command(base + " --iterations 1 --resume");
+  auto c = run_command(with(base, {"--iterations", "1", "--resume"}));
   EXPECT_EQ(c.exit_code, 2) << c.output;
   EXPECT_EQ(read_file(dir / "checkpoint.pb"), bytes);
 }
 
 TEST_F(Emulation, EvalReportsMeansWithConfidenceIntervalsAgainstAcbba) {
-  const std::string base =
-      kBin + "/tacc_eval --scenario " + kSar + " --gate event --seeds 1-4 --out ";
-  auto one = run_command(base + (root_ / "eval1").string() + " --threads 1");
+  const std::vector<std::string> base{kBin + "/tacc_eval", "--scenario", kSar,   "--gate", "event",
+                                      "--seeds",           "1-4",        "--out"};
+  auto one = run_command(with(base, {(root_ / "eval1").string(), "--threads", "1"}));
   ASSERT_EQ(one.exit_code, 0) << one.output;
-  auto two = run_command(base + (root_ / "eval2").string() + " --threads 2");
+  auto two = run_command(with(base, {(root_ / "eval2").string(), "--threads", "2"}));
   ASSERT_EQ(two.exit_code, 0) << two.output;
   const std::string json = read_file(root_ / "eval1" / "summary.json");
   EXPECT_EQ(json, read_file(root_ / "eval2" / "summary.json"));  // threads do not change results
   for (const char* field : {"\"overhead_bytes_per_frame\"", "\"convergence_ms\"", "\"ci95\"",
                             "\"change_vs_acbba_pct\"", "\"episodes\": 4"})
     EXPECT_NE(json.find(field), std::string::npos) << field;
-  auto bad = run_command(kBin + "/tacc_eval --scenario " + kSar +
-                         " --gate event --seeds 9-3 --out " + (root_ / "eval3").string());
+  auto bad = run_command({kBin + "/tacc_eval", "--scenario", kSar, "--gate", "event", "--seeds",
+                          "9-3", "--out", (root_ / "eval3").string()});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--seeds: must be A-B"), std::string::npos) << bad.output;
 }
 
 TEST_F(Emulation, BadInputIsRefusedWithExitCode2) {
-  auto r = run_command(kBin + "/tacc_launch --scenario " + kSar + " --out " +
-                       (root_ / "bad").string() + " --nodes mixed:11");
+  auto r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--out",
+                        (root_ / "bad").string(), "--nodes", "mixed:11"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("mixed:K needs 0 <= K <= 10"), std::string::npos) << r.output;
-  r = run_command(kBin + "/tacc_launch --scenario " + kSar + " --out " + (root_ / "bad").string() +
-                  " --clock sundial");
+  r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--out", (root_ / "bad").string(),
+                   "--clock", "sundial"});
   EXPECT_EQ(r.exit_code, 2);
-  r = run_command(kBin + "/tacc_agent --node 12 --scenario " + kSar);
+  r = run_command({kBin + "/tacc_agent", "--node", "12", "--scenario", kSar});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("the scenario has 10 agents"), std::string::npos) << r.output;
-  r = run_command(kBin + "/tacc_agent --node 1 --scenario " + kSar +
-                  " --profile /nonexistent.xml --timeout-s 1");
+  r = run_command({kBin + "/tacc_agent", "--node", "1", "--scenario", kSar, "--profile",
+                   "/nonexistent.xml", "--timeout-s", "1"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("not found"), std::string::npos) << r.output;
 }

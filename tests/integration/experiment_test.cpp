@@ -19,9 +19,8 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
       fs::temp_directory_path() / ("tacc_experiment_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
   const std::string sar = tacc::testing::kSar;
-  auto r = run_command(tacc::testing::kBin +
-                       "/tacc_experiment --smoke --methods mocpo,a2po,mocpo-padding --scenario " +
-                       sar + " --out " + dir.string());
+  auto r = run_command({tacc::testing::kBin + "/tacc_experiment", "--smoke", "--methods",
+                        "mocpo,a2po,mocpo-padding", "--scenario", sar, "--out", dir.string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::stringstream csv(read_file(dir / "comparison.csv"));
   std::string line;
@@ -43,8 +42,8 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
     EXPECT_TRUE(fs::exists(dir / "curves.png"));
   }
   // A method it does not know is refused before anything runs.
-  auto bad = run_command(tacc::testing::kBin + "/tacc_experiment --methods mocpo,ppo --scenario " +
-                         sar + " --out " + (dir / "bad").string());
+  auto bad = run_command({tacc::testing::kBin + "/tacc_experiment", "--methods", "mocpo,ppo",
+                          "--scenario", sar, "--out", (dir / "bad").string()});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("unknown method 'ppo'"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "bad" / "train"));
@@ -58,10 +57,10 @@ TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
       fs::temp_directory_path() / ("tacc_selection_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
   const std::string sar = tacc::testing::kSar;
-  auto r = run_command(tacc::testing::kBin + "/tacc_trainer --quiet --scenario " + sar +
-                       " --iterations 40 --select-every 10 --select-seeds 900001-900004 --reward "
-                       "conflicts --cost-limit-bytes 40 --out " +
-                       dir.string());
+  auto r =
+      run_command({tacc::testing::kBin + "/tacc_trainer", "--quiet", "--scenario", sar,
+                   "--iterations", "40", "--select-every", "10", "--select-seeds", "900001-900004",
+                   "--reward", "conflicts", "--cost-limit-bytes", "40", "--out", dir.string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::stringstream csv(read_file(dir / "selection.csv"));
   std::string line;
@@ -86,12 +85,12 @@ TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
   EXPECT_EQ(rows, 4);
   EXPECT_GE(best_rows, 1);
   EXPECT_EQ(best_reward, best_seen);  // the kept one is the best within the limit
-  auto e = run_command(tacc::testing::kBin + "/tacc_eval --scenario " + sar +
-                       " --gate policy:" + (dir / "best_policy.pb").string() +
-                       " --greedy --seeds 1-2 --out " + (dir / "eval").string());
+  auto e = run_command({tacc::testing::kBin + "/tacc_eval", "--scenario", sar, "--gate",
+                        "policy:" + (dir / "best_policy.pb").string(), "--greedy", "--seeds", "1-2",
+                        "--out", (dir / "eval").string()});
   EXPECT_EQ(e.exit_code, 0) << e.output;
-  auto bad = run_command(tacc::testing::kBin + "/tacc_trainer --scenario " + sar +
-                         " --select-seeds 9-1 --out " + (dir / "bad").string());
+  auto bad = run_command({tacc::testing::kBin + "/tacc_trainer", "--scenario", sar,
+                          "--select-seeds", "9-1", "--out", (dir / "bad").string()});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--select-seeds"), std::string::npos) << bad.output;
   fs::remove_all(dir);

@@ -118,19 +118,18 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
 
   tacc::testing::ProcessRun channel{};
   std::thread tc([&] {
-    channel =
-        run_command(kBin + "/tacc_channel --scenario " + kSar +
-                    " --nodes mixed:2 --frames 800 --barrier-timeout-ms 10000 --quiet --domain " +
-                    std::to_string(domain) + " --run-id " + std::to_string(run_id) + " --out " +
-                    (dir / "run").string());
+    channel = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "mixed:2",
+                           "--frames", "800", "--barrier-timeout-ms", "10000", "--quiet",
+                           "--domain", std::to_string(domain), "--run-id", std::to_string(run_id),
+                           "--out", (dir / "run").string()});
   });
   std::vector<std::thread> agents;
   std::vector<tacc::testing::ProcessRun> agent_runs(2);
   for (int a = 0; a < 2; ++a)
     agents.emplace_back([&, a] {
-      agent_runs[a] = run_command(kBin + "/tacc_agent --quiet --node " + std::to_string(a) +
-                                  " --scenario " + kSar + " --domain " + std::to_string(domain) +
-                                  " --run-id " + std::to_string(run_id));
+      agent_runs[a] = run_command({kBin + "/tacc_agent", "--quiet", "--node", std::to_string(a),
+                                   "--scenario", kSar, "--domain", std::to_string(domain),
+                                   "--run-id", std::to_string(run_id)});
     });
   tc.join();
   for (auto& t : agents) t.join();
@@ -156,9 +155,8 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
             0);  // forged old frames are invalid, not the node's lateness
   EXPECT_TRUE(s.converged());
 
-  auto ref =
-      run_command(kBin + "/tacc_channel --scenario " + kSar +
-                  " --nodes virtual --frames 800 --quiet --out " + (dir / "reference").string());
+  auto ref = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual",
+                          "--frames", "800", "--quiet", "--out", (dir / "reference").string()});
   ASSERT_EQ(ref.exit_code, 0) << ref.output;
   EXPECT_EQ(without_invalid_column(read_file(dir / "run" / "frames.csv")),
             without_invalid_column(read_file(dir / "reference" / "frames.csv")));

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "launch/process/process_runner.hpp"
+
 namespace tacc::testing {
 
 // Where the executables are, and the shipped SAR scenario most integration tests run.
@@ -22,26 +25,48 @@ inline const std::string kSar =
     std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
 
 struct ProcessRun {
-  int exit_code;
+  int exit_code;       // -1: killed by a signal, or not started
   std::string output;  // stdout and stderr
 };
 
-// Runs a shell command line to completion.
-inline ProcessRun run_command(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  const int status = pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+// The integration tests' ctest TIMEOUT: a command that takes longer fails its test anyway. The
+// runner kills it (and its process group) rather than leaving it behind.
+inline constexpr std::chrono::seconds kCommandTimeout(120);
 
 inline std::string read_file(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// Runs `argv` (no shell: argv[0] a path or a name in PATH) to completion, stdout and stderr into
+// one stream in the order written (as 2>&1), captured, or written to `log` and then read back.
+inline ProcessRun run_command(const std::vector<std::string>& argv,
+                              const std::filesystem::path& log = {}) {
+  tacc::launch::ProcessOptions o;
+  o.merge_stderr = true;
+  o.stdout_file = log;
+  o.timeout = kCommandTimeout;
+  auto r = tacc::launch::run_process(argv, o);
+  if (!r) return {-1, r.error().message};
+  std::string output = log.empty() ? r->out : read_file(log);
+  if (r->timed_out) output += "\n[" + argv[0] + ": " + r->describe() + "]\n";
+  return {r->exit_code(), output};
+}
+
+// `base` followed by `more`: a command line built from a common part.
+inline std::vector<std::string> with(std::vector<std::string> base,
+                                     const std::vector<std::string>& more) {
+  base.insert(base.end(), more.begin(), more.end());
+  return base;
+}
+
+// The arguments joined by spaces, for messages.
+inline std::string command_line(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const auto& a : argv) out += (out.empty() ? "" : " ") + a;
+  return out;
 }
 
 // The pids tacc_launch recorded in DIR/logs/pids.txt ("agent 3 12345").

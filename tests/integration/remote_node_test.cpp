@@ -4,11 +4,14 @@
 // test's own namespaces. Needs root (CI runs as root); skipped otherwise.
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include "idl/run_summary.pb.h"
@@ -19,6 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using tacc::testing::read_file;
 using tacc::testing::run_command;
+using Argv = std::vector<std::string>;
 
 using tacc::testing::kBin;
 using tacc::testing::kSar;
@@ -28,7 +32,7 @@ class RemoteNode : public ::testing::Test {
  protected:
   void SetUp() override {
     if (geteuid() != 0) GTEST_SKIP() << "network namespaces need root";
-    if (run_command("ip netns list").exit_code != 0) GTEST_SKIP() << "no 'ip netns' here";
+    if (run_command({"ip", "netns", "list"}).exit_code != 0) GTEST_SKIP() << "no 'ip netns' here";
     const int k = static_cast<int>(getpid() % 200) + 20;
     tag_ = std::to_string(getpid());
     ns_a_ = "tacc_ch_" + tag_;
@@ -37,26 +41,29 @@ class RemoteNode : public ::testing::Test {
     addr_b_ = "10.213." + std::to_string(k) + ".2";
     const std::string va = "tva" + std::to_string(getpid() % 100000),
                       vb = "tvb" + std::to_string(getpid() % 100000);
-    if (auto r = run_command("ip netns add " + ns_a_); r.exit_code != 0) {
+    if (auto r = run_command({"ip", "netns", "add", ns_a_}); r.exit_code != 0) {
       ns_a_.clear();
       GTEST_SKIP() << "cannot create network namespaces here: " << r.output;
     }
     // Inside a chroot `ip netns add` works but entering the namespace does not (ip remounts /).
-    if (auto r = run_command("ip netns exec " + ns_a_ + " true"); r.exit_code != 0) {
-      run_command("ip netns del " + ns_a_);
+    if (auto r = run_command({"ip", "netns", "exec", ns_a_, "true"}); r.exit_code != 0) {
+      run_command({"ip", "netns", "del", ns_a_});
       ns_a_.clear();
       GTEST_SKIP() << "cannot enter network namespaces here: " << r.output;
     }
-    for (const std::string& cmd :
-         {"ip netns add " + ns_b_, "ip link add " + va + " type veth peer name " + vb,
-          "ip link set " + va + " netns " + ns_a_, "ip link set " + vb + " netns " + ns_b_,
-          "ip -n " + ns_a_ + " addr add " + addr_a_ + "/24 dev " + va,
-          "ip -n " + ns_b_ + " addr add " + addr_b_ + "/24 dev " + vb,
-          "ip -n " + ns_a_ + " link set " + va + " up",
-          "ip -n " + ns_b_ + " link set " + vb + " up", "ip -n " + ns_a_ + " link set lo up",
-          "ip -n " + ns_b_ + " link set lo up"}) {
+    for (const Argv& cmd :
+         std::vector<Argv>{{"ip", "netns", "add", ns_b_},
+                           {"ip", "link", "add", va, "type", "veth", "peer", "name", vb},
+                           {"ip", "link", "set", va, "netns", ns_a_},
+                           {"ip", "link", "set", vb, "netns", ns_b_},
+                           {"ip", "-n", ns_a_, "addr", "add", addr_a_ + "/24", "dev", va},
+                           {"ip", "-n", ns_b_, "addr", "add", addr_b_ + "/24", "dev", vb},
+                           {"ip", "-n", ns_a_, "link", "set", va, "up"},
+                           {"ip", "-n", ns_b_, "link", "set", vb, "up"},
+                           {"ip", "-n", ns_a_, "link", "set", "lo", "up"},
+                           {"ip", "-n", ns_b_, "link", "set", "lo", "up"}}) {
       auto r = run_command(cmd);
-      ASSERT_EQ(r.exit_code, 0) << cmd << ": " << r.output;
+      ASSERT_EQ(r.exit_code, 0) << tacc::testing::command_line(cmd) << ": " << r.output;
     }
     dir_ = fs::temp_directory_path() / ("tacc_remote_test_" + tag_);
     fs::remove_all(dir_);
@@ -64,10 +71,12 @@ class RemoteNode : public ::testing::Test {
   }
   void TearDown() override {
     if (ns_a_.empty()) return;
-    run_command("ip netns pids " + ns_a_ + " | xargs -r kill -9");
-    run_command("ip netns pids " + ns_b_ + " | xargs -r kill -9");
-    run_command("ip netns del " + ns_a_);
-    run_command("ip netns del " + ns_b_);
+    for (const std::string& ns : {ns_a_, ns_b_}) {  // whatever still runs inside
+      std::stringstream pids(run_command({"ip", "netns", "pids", ns}).output);
+      for (long pid; pids >> pid;) kill(static_cast<pid_t>(pid), SIGKILL);
+    }
+    run_command({"ip", "netns", "del", ns_a_});
+    run_command({"ip", "netns", "del", ns_b_});
     fs::remove_all(dir_);
   }
   // The example profile with this host's and its peer's addresses filled in.
@@ -100,15 +109,31 @@ TEST_F(RemoteNode, AgentInAnotherNamespaceJoinsTheSwarmOverUnicast) {
 
   tacc::testing::ProcessRun channel{}, agent{};
   std::thread tc([&] {
-    channel = run_command("ip netns exec " + ns_a_ + " " + kBin + "/tacc_channel --scenario " +
-                          scenario.string() + " --nodes scenario --profile " + ch_profile.string() +
-                          " --domain 3 --run-id 77 --quiet --discovery-timeout-s 30 --out " +
-                          (dir_ / "run").string());
+    channel = run_command({"ip",
+                           "netns",
+                           "exec",
+                           ns_a_,
+                           kBin + "/tacc_channel",
+                           "--scenario",
+                           scenario.string(),
+                           "--nodes",
+                           "scenario",
+                           "--profile",
+                           ch_profile.string(),
+                           "--domain",
+                           "3",
+                           "--run-id",
+                           "77",
+                           "--quiet",
+                           "--discovery-timeout-s",
+                           "30",
+                           "--out",
+                           (dir_ / "run").string()});
   });
   std::thread ta([&] {
-    agent = run_command("ip netns exec " + ns_b_ + " " + kBin + "/tacc_agent --node 9 --scenario " +
-                        scenario.string() + " --profile " + ag_profile.string() +
-                        " --domain 3 --run-id 77 --timeout-s 30");
+    agent = run_command({"ip", "netns", "exec", ns_b_, kBin + "/tacc_agent", "--node", "9",
+                         "--scenario", scenario.string(), "--profile", ag_profile.string(),
+                         "--domain", "3", "--run-id", "77", "--timeout-s", "30"});
   });
   tc.join();
   ta.join();
@@ -126,16 +151,17 @@ TEST_F(RemoteNode, AgentInAnotherNamespaceJoinsTheSwarmOverUnicast) {
   EXPECT_EQ(s.nodes(0).kind(), "virtual");
 
   // The same episode with every node virtual gives the same frames.
-  auto ref = run_command(kBin + "/tacc_channel --scenario " + kSar +
-                         " --nodes virtual --quiet --out " + (dir_ / "reference").string());
+  auto ref = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual",
+                          "--quiet", "--out", (dir_ / "reference").string()});
   ASSERT_EQ(ref.exit_code, 0) << ref.output;
   EXPECT_EQ(read_file(dir_ / "run" / "frames.csv"), read_file(dir_ / "reference" / "frames.csv"));
 
   // The default loopback profile cannot reach across: the channel alone, remote node absent.
   auto lonely = run_command(
-      "ip netns exec " + ns_a_ + " " + kBin + "/tacc_channel --scenario " + scenario.string() +
-      " --nodes scenario --domain 3 --run-id 78 --quiet --discovery-timeout-s 1 --frames 5 --out " +
-      (dir_ / "lonely").string());
+      {"ip",         "netns",           "exec",    ns_a_,      kBin + "/tacc_channel",
+       "--scenario", scenario.string(), "--nodes", "scenario", "--domain",
+       "3",          "--run-id",        "78",      "--quiet",  "--discovery-timeout-s",
+       "1",          "--frames",        "5",       "--out",    (dir_ / "lonely").string()});
   EXPECT_EQ(lonely.exit_code, 0) << lonely.output;
   EXPECT_NE(lonely.output.find("nodes not connected"), std::string::npos) << lonely.output;
 }

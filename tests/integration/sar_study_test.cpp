@@ -19,12 +19,13 @@ TEST(SarStudy, EachBudgetAndGateIsRunAndReportedWithItsPictures) {
   fs::remove_all(dir);
   const std::string bin = tacc::testing::kBin;
   const std::string sar = tacc::testing::kSar;
-  auto t = run_command(bin + "/tacc_trainer --quiet --iterations 1 --episodes-per-iteration 1 " +
-                       "--scenario " + sar + " --out " + (dir / "policy").string());
+  auto t = run_command({bin + "/tacc_trainer", "--quiet", "--iterations", "1",
+                        "--episodes-per-iteration", "1", "--scenario", sar, "--out",
+                        (dir / "policy").string()});
   ASSERT_EQ(t.exit_code, 0) << t.output;
-  auto r =
-      run_command(bin + "/tacc_sar --quiet --budgets 0.3,0.6 --scenario " + sar + " --policy " +
-                  (dir / "policy" / "policy.pb").string() + " --out " + (dir / "sar").string());
+  auto r = run_command({bin + "/tacc_sar", "--quiet", "--budgets", "0.3,0.6", "--scenario", sar,
+                        "--policy", (dir / "policy" / "policy.pb").string(), "--out",
+                        (dir / "sar").string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::stringstream csv(read_file(dir / "sar" / "sar.csv"));
   std::string line;
@@ -55,8 +56,8 @@ TEST(SarStudy, EachBudgetAndGateIsRunAndReportedWithItsPictures) {
       EXPECT_GT(fs::file_size(dir / "sar" / png), 1000u) << png;
   }
   auto bad =
-      run_command(bin + "/tacc_sar --budgets 0.5,-1 --scenario " + sar + " --policy " +
-                  (dir / "policy" / "policy.pb").string() + " --out " + (dir / "bad").string());
+      run_command({bin + "/tacc_sar", "--budgets", "0.5,-1", "--scenario", sar, "--policy",
+                   (dir / "policy" / "policy.pb").string(), "--out", (dir / "bad").string()});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("got '-1'"), std::string::npos) << bad.output;
   fs::remove_all(dir);

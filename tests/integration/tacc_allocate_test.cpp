@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 using tacc::testing::ProcessRun;
 using tacc::testing::read_file;
 
-ProcessRun run(const std::string& args) {
-  return tacc::testing::run_command(std::string(TACC_ALLOCATE_BIN) + " " + args);
+ProcessRun run(const std::vector<std::string>& args) {
+  return tacc::testing::run_command(tacc::testing::with({TACC_ALLOCATE_BIN}, args));
 }
 
 std::string read(const fs::path& p) { return read_file(p); }
@@ -43,7 +43,7 @@ TEST_F(TaccAllocate, WritesTheResolvedScenarioAndASummaryOfTheDocumentedShape) {
   for (const char* algorithm : {"sga", "cbba", "acbba"}) {
     const fs::path out = dir_ / algorithm;
     const ProcessRun r =
-        run("--scenario " + sar_ + " --algorithm " + algorithm + " --seed 3 --out " + out.string());
+        run({"--scenario", sar_, "--algorithm", algorithm, "--seed", "3", "--out", out.string()});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     tacc::idl::RunSummary summary;
     // Strict parse: every field the file has must be in the schema.
@@ -78,10 +78,10 @@ TEST_F(TaccAllocate, WritesTheResolvedScenarioAndASummaryOfTheDocumentedShape) {
 }
 
 TEST_F(TaccAllocate, LossyMediumIsReproducibleForOneSeed) {
-  const std::string args =
-      "--scenario " + sar_ + " --medium lossy --loss 0.2 --max-delay 3 --seed 5 --out ";
-  ASSERT_EQ(run(args + (dir_ / "a").string()).exit_code, 0);
-  ASSERT_EQ(run(args + (dir_ / "b").string()).exit_code, 0);
+  const std::vector<std::string> args{"--scenario",  sar_, "--medium", "lossy", "--loss", "0.2",
+                                      "--max-delay", "3",  "--seed",   "5",     "--out"};
+  ASSERT_EQ(run(tacc::testing::with(args, {(dir_ / "a").string()})).exit_code, 0);
+  ASSERT_EQ(run(tacc::testing::with(args, {(dir_ / "b").string()})).exit_code, 0);
   tacc::idl::RunSummary a, b;
   ASSERT_TRUE(
       google::protobuf::util::JsonStringToMessage(read(dir_ / "a" / "summary.json"), &a).ok());
@@ -94,19 +94,19 @@ TEST_F(TaccAllocate, LossyMediumIsReproducibleForOneSeed) {
 }
 
 TEST_F(TaccAllocate, BadInputExitsWithCode2AndNamesTheProblem) {
-  const std::string out = " --out " + (dir_ / "x").string();
-  ProcessRun r = run("--scenario " + sar_ + " --algorithm greedy" + out);
+  const std::string out = (dir_ / "x").string();
+  ProcessRun r = run({"--scenario", sar_, "--algorithm", "greedy", "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--algorithm: must be sga, cbba or acbba, got 'greedy'"),
             std::string::npos)
       << r.output;
-  r = run("--scenario " + sar_ + " --loss 1.5" + out);
+  r = run({"--scenario", sar_, "--loss", "1.5", "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--loss"), std::string::npos);
-  r = run("--scenario " + sar_ + " --bogus 1" + out);
+  r = run({"--scenario", sar_, "--bogus", "1", "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("unknown flag --bogus"), std::string::npos);
-  r = run("--scenario /nonexistent.json" + out);
+  r = run({"--scenario", "/nonexistent.json", "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("cannot open scenario file"), std::string::npos);
 
@@ -116,7 +116,7 @@ TEST_F(TaccAllocate, BadInputExitsWithCode2AndNamesTheProblem) {
   ASSERT_NE(at, std::string::npos);
   bad.replace(at, 17, "\"speed_mps\": -3");
   std::ofstream(dir_ / "bad.json") << bad;
-  r = run("--scenario " + (dir_ / "bad.json").string() + out);
+  r = run({"--scenario", (dir_ / "bad.json").string(), "--out", out});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("agents[0].speed_mps: must be > 0, got -3"), std::string::npos)
       << r.output;

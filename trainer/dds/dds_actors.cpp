@@ -13,6 +13,7 @@
 #include "channel_emulator/dds/channel_dds.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 #include "launch/process/processes.hpp"
+#include "launch/process/supervisor.hpp"
 
 namespace tacc::trainer {
 
@@ -141,8 +142,8 @@ class DdsActorLearner::Impl {
 
   Result<EpisodeOutcome> run_episode(uint64_t seed, int episode_index, RewardKind reward) {
     if (version_ == 0) return Error::invalid_argument("no policy published yet");
-    for (const std::string& died : children_.reap())
-      return Error::unavailable(died + "; the DDS swarm is incomplete (see " +
+    for (const launch::ChildExit& died : children_.poll())
+      return Error::unavailable(died.describe() + "; the DDS swarm is incomplete (see " +
                                 options_.log_dir.string() + ")");
     auto resolved = agent::resolve_scenario(file_, seed);
     if (!resolved) return resolved.error();
@@ -160,11 +161,11 @@ class DdsActorLearner::Impl {
     if (stop_ && stop_->load()) return Error::interrupted("interrupted");
     for (int a = 0; a < n_; ++a)
       if (!host_->live(a)) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let a dead one be reaped
         std::string why = "stopped answering";
-        for (const std::string& died : children_.reap())
-          if (died.rfind("agent " + std::to_string(a) + ":", 0) == 0)
-            why = died.substr(died.find(':') + 2);
+        // A dead one may take a moment to be reaped.
+        if (auto died =
+                children_.wait_for("agent " + std::to_string(a), std::chrono::milliseconds(200)))
+          why = launch::describe_status(died->status);
         return Error::unavailable(
             "agent " + std::to_string(a) + " " + why + " during episode " +
             std::to_string(episode) + " (see " +
@@ -302,7 +303,7 @@ class DdsActorLearner::Impl {
   const std::atomic<bool>* stop_;
   int n_;
   launch::DomainLock lock_;
-  launch::ChildSet children_;
+  launch::Supervisor children_;
   uint64_t run_id_ = 0;
   std::unique_ptr<channel::DdsHost> host_;
   DataWriter* weights_ = nullptr;

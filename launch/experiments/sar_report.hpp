@@ -1,0 +1,27 @@
+// The search-and-rescue study's table, side by side per budget and gate:
+//   DIR/sar.csv  one row per run, every figure
+//   DIR/sar.md   the Markdown table (printed by tacc_sar as well)
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "agent/scenario/scenario.hpp"
+#include "launch/experiments/sar_flight.hpp"
+
+namespace tacc::launch {
+
+// A budget as it appears in names and tables: "0.5", "1" (printf %g).
+std::string budget_name(double budget_s);
+
+// The Markdown table of `outcomes` (in their order) for scenario `s` resolved with `seed`.
+std::string sar_markdown(const agent::Scenario& s, uint64_t seed,
+                         const std::vector<SarOutcome>& outcomes);
+
+// Writes DIR/sar.csv and DIR/sar.md (the text of sar_markdown); returns the Markdown.
+std::string write_sar_tables(const std::filesystem::path& dir, const agent::Scenario& s,
+                             uint64_t seed, const std::vector<SarOutcome>& outcomes);
+
+}  // namespace tacc::launch

@@ -1,0 +1,201 @@
+#include "launch/run/launch_run.hpp"
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "agent/common/log.hpp"
+#include "agent/common/paths.hpp"
+#include "agent/node/agent_node.hpp"
+#include "channel_emulator/engine/emulation.hpp"
+#include "launch/process/supervisor.hpp"
+
+namespace tacc::launch {
+
+namespace fs = std::filesystem;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+namespace {
+
+std::string quoted(const fs::path& p) {
+  std::ostringstream s;
+  s << p;
+  return s.str();
+}
+
+std::set<std::string> shm_entries() {
+  std::set<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/dev/shm", ec))
+    out.insert(e.path().filename().string());
+  return out;
+}
+
+}  // namespace
+
+Result<LaunchOptions> launch_options(const Flags& flags) {
+  if (!flags.has("scenario") || !flags.has("out"))
+    return Error::invalid_argument("--scenario and --out are required");
+  LaunchOptions o;
+  o.scenario = *flags.get("scenario");
+  o.out = *flags.get("out");
+  o.clock = flags.get_or("clock", o.clock);
+  o.nodes = flags.get_or("nodes", o.nodes);
+  o.profile = flags.get("profile");
+  o.gate = flags.get("gate");
+  o.quiet = flags.has("quiet");
+  for (const char* f : {"frames", "scale", "barrier-timeout-ms", "discovery-timeout-s"})
+    if (auto v = flags.get(f)) o.channel_flags.emplace_back(f, *v);
+  if (flags.has("seed")) {
+    auto seed = flags.get_uint64("seed", 0);
+    if (!seed) return seed.error();
+    o.seed = *seed;
+  }
+  auto domain = flags.get_int("domain", o.domain, -1, 232);
+  if (!domain) return domain.error();
+  o.domain = static_cast<int>(*domain);
+  return o;
+}
+
+Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& options) {
+  std::unique_ptr<LaunchRun> run(new LaunchRun());
+  run->options_ = options;
+  std::error_code ec;
+  const std::string scenario_path = fs::absolute(options.scenario, ec).string();
+  auto file = agent::load_scenario_file(scenario_path);
+  if (!file) return file.error();
+  const uint64_t seed = options.seed.value_or(file->seed());
+  auto resolved = agent::resolve_scenario(*file, seed);
+  if (!resolved)
+    return Error{resolved.error().code,
+                 scenario_path + ": invalid scenario:\n" + resolved.error().message};
+  run->scenario_ = std::move(*resolved);
+  auto kinds = channel::parse_node_kinds(options.nodes, run->scenario_);
+  if (!kinds) return kinds.error();
+  run->kinds_ = std::move(*kinds);
+  if (options.clock != "virtual" && options.clock != "realtime")
+    return Error::invalid_argument("--clock: must be virtual or realtime, got '" + options.clock +
+                                   "'");
+
+  run->out_ = fs::absolute(options.out, ec);
+  fs::create_directories(run->out_ / "logs", ec);
+  if (ec) return Error::io_error("cannot create " + quoted(run->out_) + ": " + ec.message());
+  if (!run->lock_.acquire(options.domain))
+    return Error::unavailable(options.domain >= 0 ? "DDS domain " + std::to_string(options.domain) +
+                                                        " is in use by another run"
+                                                  : std::string("no free DDS domain (1-232)"));
+  run->run_id_ = new_run_id();
+
+  const fs::path bin = options.bin_dir.empty() ? tacc::self_dir() : options.bin_dir;
+  std::vector<std::string>& common = run->common_args_;
+  common = {"--scenario", scenario_path,
+            "--domain",   std::to_string(run->lock_.domain()),
+            "--run-id",   std::to_string(run->run_id_)};
+  if (options.profile) {
+    common.push_back("--profile");
+    common.push_back(fs::absolute(*options.profile, ec).string());
+  }
+  if (options.gate) {
+    auto parsed = agent::parse_gate(*options.gate);  // refuse a bad gate before starting anything
+    if (!parsed) return parsed.error();
+    std::string spec = *options.gate;
+    if (spec.rfind("policy:", 0) == 0) spec = "policy:" + fs::absolute(spec.substr(7), ec).string();
+    common.push_back("--gate");
+    common.push_back(spec);
+  }
+  std::vector<std::string>& channel_args = run->channel_args_;
+  channel_args = {(bin / "tacc_channel").string()};
+  channel_args.insert(channel_args.end(), common.begin(), common.end());
+  for (const auto& [flag, value] : options.channel_flags) {
+    channel_args.push_back("--" + flag);
+    channel_args.push_back(value);
+  }
+  channel_args.insert(channel_args.end(), {"--seed", std::to_string(seed), "--nodes", options.nodes,
+                                           "--clock", options.clock, "--out", run->out_.string()});
+  if (options.quiet) channel_args.push_back("--quiet");
+  run->agent_exe_ = bin / "tacc_agent";
+  return run;
+}
+
+void LaunchRun::report(const std::string& line) const {
+  if (options_.report)
+    options_.report(line);
+  else
+    log::info("launch", "%s", line.c_str());
+}
+
+Status LaunchRun::run(const std::atomic<int>* interrupted) {
+  auto signalled = [&] { return interrupted && interrupted->load() != 0; };
+  const auto shm_before = shm_entries();
+  Supervisor children;
+  const pid_t channel = children.start("channel", channel_args_, {});
+  if (channel < 0) return Error::unavailable("cannot start " + channel_args_[0]);
+  int process_nodes = 0;
+  for (int a = 0; a < scenario_.num_agents(); ++a) {
+    if (kinds_[a] != agent::NodeKind::kProcess) continue;
+    std::vector<std::string> args{agent_exe_.string(), "--node", std::to_string(a)};
+    args.insert(args.end(), common_args_.begin(), common_args_.end());
+    const fs::path log = out_ / "logs" / ("agent_" + std::to_string(a) + ".log");
+    if (children.start("agent " + std::to_string(a), args, log) < 0) {
+      report("agent " + std::to_string(a) + " not started; the channel will mark it down");
+      continue;
+    }
+    ++process_nodes;
+  }
+  {
+    std::ofstream pids(out_ / "logs" / "pids.txt");
+    for (const auto& [pid, name] : children.children()) pids << name << " " << pid << "\n";
+  }
+  if (!options_.quiet) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "run %016llx on DDS domain %d: channel + %d agent processes, %s clock",
+                  static_cast<unsigned long long>(run_id_), lock_.domain(), process_nodes,
+                  options_.clock.c_str());
+    report(line);
+  }
+
+  int channel_status = -1;
+  while (children.running() > 0) {
+    for (const ChildExit& e : children.poll()) {
+      if (e.pid == channel) {
+        channel_status = e.status;
+        if (!e.clean() && !signalled())
+          report("the channel " + describe_status(e.status) + "; stopping the agents");
+        // The agents stop on the channel's stop command; give them a moment.
+        children.tear_down(seconds(3), seconds(3));
+      } else if (!e.clean() && !children.tearing_down()) {
+        report(e.name + " " + describe_status(e.status) + "; the run goes on without it");
+      }
+    }
+    if (signalled() && !children.tearing_down()) {
+      report("interrupted; stopping the run");
+      children.tear_down(milliseconds(0), seconds(5));
+    }
+    std::this_thread::sleep_for(milliseconds(10));
+  }
+
+  // Fast DDS leaves files in /dev/shm when a process is killed (with its shared-memory transport
+  // or data sharing, both off in the shipped profiles). Report what appeared during the run; it is
+  // not removed, since it may belong to another run started meanwhile.
+  for (const auto& e : shm_entries())
+    if (!shm_before.count(e) &&
+        (e.rfind("fast", 0) == 0 || e.find("fastrtps") != std::string::npos))
+      report("/dev/shm/" + e + " appeared during the run (a DDS profile with shared memory?)");
+
+  if (signalled()) return Error::interrupted("interrupted");
+  if (!(WIFEXITED(channel_status) && WEXITSTATUS(channel_status) == 0)) {
+    const std::string what = "the channel " + describe_status(channel_status);
+    if (WIFEXITED(channel_status) && WEXITSTATUS(channel_status) == 2)
+      return Error::invalid_argument(what);
+    return Error::unavailable(what);
+  }
+  return {};
+}
+
+}  // namespace tacc::launch

@@ -1,0 +1,83 @@
+// One emulation run as tacc_launch starts it: the channel (tacc_channel) plus one tacc_agent
+// process per process node, on a DDS domain of its own (held by a lock file for the run's
+// lifetime, so two runs side by side never cross-talk), supervised until every process is gone.
+//  - the channel ends the run: the agents get its stop command, then 3 s to leave, then SIGTERM
+//    and SIGKILL 3 s after that;
+//  - an agent that dies is reported and the run goes on without it (the channel marks it down);
+//  - an interruption (Ctrl-C, SIGTERM) sends SIGTERM to everything, and SIGKILL after 5 s.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "agent/common/cli_flags.hpp"
+#include "agent/common/status.hpp"
+#include "agent/scenario/scenario.hpp"
+#include "launch/process/processes.hpp"
+
+namespace tacc::launch {
+
+struct LaunchOptions {
+  std::string scenario;           // the scenario file (required)
+  std::filesystem::path out;      // the run directory (required), with logs/ for the agents
+  std::string clock = "virtual";  // virtual | realtime
+  std::string nodes = "process";  // process | virtual | mixed:K | scenario
+  std::optional<uint64_t> seed;   // empty: the scenario file's
+  int domain = -1;                // -1: the first free one of 1-232
+  // DDS participant profile XML; empty: the loopback default.
+  std::optional<std::string> profile;
+  // always | full | event | random:P | policy:FILE; empty: the agents' default.
+  std::optional<std::string> gate;
+  // tacc_channel's own flags, passed on as given ("frames", "200"): frames, scale,
+  // barrier-timeout-ms, discovery-timeout-s.
+  std::vector<std::pair<std::string, std::string>> channel_flags;
+  bool quiet = false;  // no progress line (and tacc_channel --quiet)
+  // Where tacc_channel and tacc_agent are; empty: next to the running program.
+  std::filesystem::path bin_dir;
+  // Progress and problems, one line each as they happen; empty: log::info("launch", ...).
+  std::function<void(const std::string&)> report;
+};
+
+// tacc_launch's flags (scenario, out, clock, nodes, seed, frames, scale, profile,
+// barrier-timeout-ms, discovery-timeout-s, domain, gate; quiet) as options. Errors are the flags'
+// (a number that does not parse); --scenario and --out are required. `report` is left empty.
+Result<LaunchOptions> launch_options(const Flags& flags);
+
+class LaunchRun {
+ public:
+  // Checks the options against the scenario, creates the run directory and takes the domain.
+  // Errors about a flag name it first ("--nodes: ..."); invalid argument, not found or
+  // corruption for bad input; I/O or unavailable (no free domain) for the rest.
+  static Result<std::unique_ptr<LaunchRun>> create(const LaunchOptions& options);
+
+  // Starts the processes and supervises them until every one is gone (`interrupted` becoming
+  // non-zero is the interruption). Every problem has been reported (options.report) by the time
+  // it returns: interrupted; invalid argument (the channel exited with code 2); unavailable (the
+  // channel failed otherwise, or could not be started). Call once.
+  Status run(const std::atomic<int>* interrupted);
+
+  std::filesystem::path summary_path() const { return out_ / "summary.json"; }
+
+ private:
+  LaunchRun() = default;
+  void report(const std::string& line) const;
+
+  LaunchOptions options_;
+  agent::Scenario scenario_;
+  std::vector<agent::NodeKind> kinds_;
+  std::filesystem::path out_;
+  DomainLock lock_;
+  uint64_t run_id_ = 0;
+  std::vector<std::string> channel_args_;
+  std::vector<std::string> common_args_;  // what the channel and every agent are given
+  std::filesystem::path agent_exe_;
+};
+
+}  // namespace tacc::launch

@@ -1,0 +1,13 @@
+// The table tacc_launch prints after a run: the headline figures of DIR/summary.json and one row
+// per node.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+
+namespace tacc::launch {
+
+// Prints the table of the summary at `summary_path` to `out`; nothing if it cannot be read.
+void print_summary_table(const std::filesystem::path& summary_path, std::FILE* out = stdout);
+
+}  // namespace tacc::launch

@@ -1,0 +1,110 @@
+// The experiments' command lines: flags to options, and what is refused before anything runs.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "launch/experiments/experiment_run.hpp"
+#include "launch/experiments/sar_study.hpp"
+
+namespace tacc::launch {
+namespace {
+
+Result<Flags> parse(std::vector<std::string> args, const std::set<std::string>& known,
+                    const std::set<std::string>& switches) {
+  args.insert(args.begin(), "tool");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return Flags::parse(static_cast<int>(argv.size()), argv.data(), known, switches);
+}
+
+Result<Flags> experiment_flags(const std::vector<std::string>& args) {
+  return parse(args,
+               {"scenario", "out", "iterations", "episodes-per-iteration", "seed", "eval-seeds",
+                "methods", "reward", "cost-limit-bytes"},
+               {"smoke"});
+}
+
+Result<Flags> sar_flags(const std::vector<std::string>& args) {
+  return parse(args, {"scenario", "policy", "out", "budgets", "seed"}, {"quiet"});
+}
+
+TEST(ExperimentMethods, AListIsTakenInItsOrderAndAnUnknownNameRefused) {
+  auto all = parse_methods("");
+  ASSERT_TRUE(all);
+  EXPECT_EQ(all->size(), 7u);
+  auto some = parse_methods("a2po,mocpo");
+  ASSERT_TRUE(some);
+  ASSERT_EQ(some->size(), 2u);
+  EXPECT_EQ((*some)[0].name, "a2po");
+  EXPECT_EQ((*some)[0].trainer_flags, (std::vector<std::string>{"--algorithm", "a2po"}));
+  EXPECT_EQ((*some)[1].name, "mocpo");
+  auto bad = parse_methods("mocpo,ppo");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message, "--methods: unknown method 'ppo'");
+}
+
+TEST(ExperimentOptions, SmokeShrinksTheDefaultsButNotWhatIsGiven) {
+  auto o = experiment_options(*experiment_flags({"--scenario", "s", "--out", "o", "--smoke"}));
+  ASSERT_TRUE(o) << o.error().message;
+  EXPECT_EQ(o->iterations, 3);
+  EXPECT_EQ(o->episodes_per_iteration, 2);
+  EXPECT_EQ(o->eval_seeds, "1-3");
+  o = experiment_options(*experiment_flags(
+      {"--scenario", "s", "--out", "o", "--smoke", "--iterations", "5", "--eval-seeds", "4-9"}));
+  ASSERT_TRUE(o) << o.error().message;
+  EXPECT_EQ(o->iterations, 5);
+  EXPECT_EQ(o->eval_seeds, "4-9");
+  o = experiment_options(*experiment_flags({"--scenario", "s", "--out", "o"}));
+  ASSERT_TRUE(o);
+  EXPECT_EQ(o->iterations, 70);
+  EXPECT_EQ(o->episodes_per_iteration, 4);
+  EXPECT_EQ(o->eval_seeds, "1-20");
+  EXPECT_EQ(o->reward, "conflicts");
+  EXPECT_EQ(o->cost_limit_bytes, 150);
+  EXPECT_EQ(o->methods.size(), 7u);
+}
+
+TEST(ExperimentOptions, BadFlagsAreNamed) {
+  for (const auto& [args, starts] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--out", "o"}, "--scenario and --out are required"},
+           {{"--scenario", "s", "--out", "o", "--iterations", "0"}, "--iterations"},
+           {{"--scenario", "s", "--out", "o", "--eval-seeds", "9-3"}, "--eval-seeds"},
+           {{"--scenario", "s", "--out", "o", "--reward", "joy"}, "--reward: must be eq3"},
+           {{"--scenario", "s", "--out", "o", "--methods", "x"}, "--methods: unknown method"}}) {
+    auto o = experiment_options(*experiment_flags(args));
+    ASSERT_FALSE(o) << starts;
+    EXPECT_EQ(o.error().message.rfind(starts, 0), 0u) << o.error().message;
+  }
+}
+
+TEST(SarOptions, BudgetsAreSecondsInRange) {
+  auto b = parse_budgets("0.5,1,3600");
+  ASSERT_TRUE(b);
+  EXPECT_EQ(*b, (std::vector<double>{0.5, 1, 3600}));
+  for (const char* bad : {"0.5,-1", "0", "3601", "1,x", "1s", ""}) {
+    auto r = parse_budgets(bad);
+    ASSERT_FALSE(r) << bad;
+    EXPECT_EQ(r.error().message.rfind("--budgets: ", 0), 0u) << r.error().message;
+  }
+  EXPECT_NE(parse_budgets("0.5,-1").error().message.find("got '-1'"), std::string::npos);
+}
+
+TEST(SarOptions, FlagsBecomeOptions) {
+  auto o = sar_options(*sar_flags({"--scenario", "s", "--policy", "p", "--out", "o", "--seed", "4",
+                                   "--budgets", "0.3", "--quiet"}));
+  ASSERT_TRUE(o) << o.error().message;
+  EXPECT_EQ(o->budgets, (std::vector<double>{0.3}));
+  EXPECT_EQ(o->seed, 4u);
+  EXPECT_TRUE(o->quiet);
+  o = sar_options(*sar_flags({"--scenario", "s", "--policy", "p", "--out", "o"}));
+  ASSERT_TRUE(o);
+  EXPECT_EQ(o->budgets, (std::vector<double>{0.5, 1}));
+  EXPECT_FALSE(o->seed);
+  o = sar_options(*sar_flags({"--scenario", "s", "--out", "o"}));
+  ASSERT_FALSE(o);
+  EXPECT_EQ(o.error().message, "--policy is required");
+}
+
+}  // namespace
+}  // namespace tacc::launch

@@ -1,0 +1,128 @@
+#include "launch/experiments/sar_flight.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "launch/experiments/sar_report.hpp"
+
+namespace tacc::launch {
+namespace {
+
+// Two UAVs and four survivors, laid out for figures that can be worked out by hand:
+//   UAV 0 at (0, 0), 10 m/s; UAV 1 at (100, 0), 5 m/s.
+//   survivor 0 at (30, 40): service 2 s, deadline 10 s   (50 m from UAV 0)
+//   survivor 1 at (30, 100): service 1 s, deadline 8 s   (60 m from survivor 0)
+//   survivor 2 at (100, 50): service 0, no deadline       (50 m from UAV 1)
+//   survivor 3 at (500, 500): deadline 100 s, on nobody's path
+agent::Scenario two_uavs() {
+  agent::Scenario s;
+  s.name = "hand";
+  s.agents.resize(2);
+  s.agents[0] = {0, {0, 0}, 10.0, 2, agent::NodeKind::kProcess};
+  s.agents[1] = {1, {100, 0}, 5.0, 2, agent::NodeKind::kProcess};
+  s.tasks.resize(4);
+  for (int k = 0; k < 4; ++k) s.tasks[k].id = k;
+  s.tasks[0].position = {30, 40};
+  s.tasks[0].service_time_s = 2;
+  s.tasks[0].deadline_s = 10;
+  s.tasks[1].position = {30, 100};
+  s.tasks[1].service_time_s = 1;
+  s.tasks[1].deadline_s = 8;
+  s.tasks[2].position = {100, 50};
+  s.tasks[3].position = {500, 500};
+  s.tasks[3].deadline_s = 100;
+  return s;
+}
+
+idl::RunSummary allocation(const std::vector<std::pair<int, std::vector<int>>>& paths) {
+  idl::RunSummary sum;
+  for (const auto& [agent, path] : paths) {
+    auto* a = sum.add_assignments();
+    a->set_agent(agent);
+    for (int t : path) a->add_path(t);
+  }
+  return sum;
+}
+
+TEST(SarFlight, EachUavFliesItsPathInOrderFromItsStartAtItsSpeed) {
+  // UAV 0: survivors 0 then 1; UAV 1: survivor 2 then survivor 0 (a conflict point).
+  const auto o = fly_allocation(two_uavs(), allocation({{0, {0, 1}}, {1, {2, 0}}}), 1.0);
+  ASSERT_EQ(o.visits.size(), 4u);
+  // UAV 0 leaves at 1 s: 50 m at 10 m/s -> arrives at 6 s, serves 2 s; 60 m more -> 14 s.
+  EXPECT_EQ(o.visits[0].agent, 0);
+  EXPECT_EQ(o.visits[0].task, 0);
+  EXPECT_DOUBLE_EQ(o.visits[0].arrive_s, 6.0);
+  EXPECT_DOUBLE_EQ(o.visits[0].leave_s, 8.0);
+  EXPECT_EQ(o.visits[1].task, 1);
+  EXPECT_DOUBLE_EQ(o.visits[1].arrive_s, 14.0);
+  EXPECT_DOUBLE_EQ(o.visits[1].leave_s, 15.0);
+  // UAV 1: 50 m at 5 m/s -> 11 s (no service time); then sqrt(70^2 + 10^2) m to survivor 0.
+  EXPECT_EQ(o.visits[2].agent, 1);
+  EXPECT_DOUBLE_EQ(o.visits[2].arrive_s, 11.0);
+  EXPECT_DOUBLE_EQ(o.visits[2].leave_s, 11.0);
+  const double second = 11.0 + std::sqrt(5000.0) / 5.0;
+  EXPECT_NEAR(o.visits[3].arrive_s, second, 1e-9);
+  EXPECT_NEAR(o.visits[3].leave_s, second + 2.0, 1e-9);
+  EXPECT_NEAR(o.makespan_s, second + 2.0, 1e-9);
+}
+
+TEST(SarFlight, TheFirstToArriveServesAndDeadlinesAreJudgedByIt) {
+  const auto o = fly_allocation(two_uavs(), allocation({{0, {0, 1}}, {1, {2, 0}}}), 1.0);
+  EXPECT_EQ(o.holders, (std::vector<int>{2, 1, 1, 0}));
+  EXPECT_DOUBLE_EQ(o.first_arrival[0], 6.0);  // UAV 0, not UAV 1 at 25.1 s
+  EXPECT_DOUBLE_EQ(o.first_arrival[1], 14.0);
+  EXPECT_TRUE(std::isinf(o.first_arrival[3]));
+  EXPECT_EQ(o.conflict_points, 1);
+  EXPECT_FALSE(o.conflict_free);
+  EXPECT_EQ(o.unassigned, 1);
+  EXPECT_EQ(o.served, 3);
+  // Deadlines: survivor 0 in time (6 <= 10, although UAV 1 comes late), survivor 1 late
+  // (14 > 8), survivor 3 never reached.
+  EXPECT_EQ(o.with_deadline, 3);
+  EXPECT_EQ(o.served_by_deadline, 1);
+}
+
+TEST(SarFlight, ArrivingAtTheDeadlineIsInTimeAndALaterStartMakesItLate) {
+  agent::Scenario s = two_uavs();
+  s.tasks[0].deadline_s = 6.0;
+  auto o = fly_allocation(s, allocation({{0, {0}}}), 1.0);
+  EXPECT_EQ(o.served_by_deadline, 1);
+  EXPECT_TRUE(o.conflict_free);
+  EXPECT_EQ(o.unassigned, 3);
+  o = fly_allocation(s, allocation({{0, {0}}}), 1.5);  // the budget took half a second more
+  EXPECT_DOUBLE_EQ(o.first_arrival[0], 6.5);
+  EXPECT_EQ(o.served_by_deadline, 0);
+}
+
+TEST(SarFlight, UnknownAgentsAndTasksAreSkippedAndTheRunsFiguresKept) {
+  auto sum = allocation({{0, {7, 2, -1}}, {5, {0}}, {-1, {1}}});
+  sum.add_lost_nodes(1);
+  sum.mutable_metrics()->set_overhead_bytes_per_step(123.5);
+  const auto o = fly_allocation(two_uavs(), sum, 0.0);
+  ASSERT_EQ(o.visits.size(), 1u);
+  EXPECT_EQ(o.visits[0].task, 2);
+  // From (0, 0) to (100, 50) at 10 m/s.
+  EXPECT_NEAR(o.visits[0].arrive_s, std::sqrt(12500.0) / 10.0, 1e-9);
+  EXPECT_EQ(o.lost_nodes, 1);
+  EXPECT_DOUBLE_EQ(o.overhead, 123.5);
+}
+
+TEST(SarReport, TheTableHasOneRowPerRunInTheGivenOrder) {
+  auto o = fly_allocation(two_uavs(), allocation({{0, {0, 1}}, {1, {2, 0}}}), 1.0);
+  o.gate = "acbba";
+  o.budget_s = 0.5;
+  o.frames = 22;
+  o.overhead = 812.4;
+  const std::string md = sar_markdown(two_uavs(), 3, {o});
+  EXPECT_EQ(md.substr(0, md.find('\n')),
+            "# hand (seed 3): 2 UAVs, 4 survivors, agent processes on the realtime clock");
+  EXPECT_NE(md.find("| 0.5 s | acbba | 22 | no | 1 | 1 | 1/3 | 27 s | 812 |\n"), std::string::npos)
+      << md;
+  EXPECT_EQ(budget_name(1), "1");
+  EXPECT_EQ(budget_name(0.25), "0.25");
+}
+
+}  // namespace
+}  // namespace tacc::launch
