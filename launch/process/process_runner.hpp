@@ -38,9 +38,9 @@ struct ProcessResult {
   std::string describe() const;
 };
 
-// A running child. Movable, not copyable. The child gets SIGTERM if the thread that started it
-// ends, and stdin from /dev/null. Destroying a Process that has not been waited for kills its
-// group and reaps it.
+// A running child. Movable, not copyable; one thread uses it. The child gets SIGTERM if the thread
+// that started it ends, and stdin from /dev/null. Destroying a Process that has not been waited
+// for kills its group and reaps it.
 class Process {
  public:
   // argv[0] is a path, or a name looked up in PATH. Errors: not_found (no such program),
