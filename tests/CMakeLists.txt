@@ -64,6 +64,16 @@ tacc_test(trainer_training_tests LIBS tacc_training SOURCES
 tacc_test(trainer_eval_tests LIBS tacc_evaluation SOURCES
   trainer/eval/evaluation_test.cpp
   trainer/eval/statistics_test.cpp)
+tacc_test(launch_process_tests LIBS tacc_process SOURCES
+  launch/process/process_runner_test.cpp
+  launch/process/processes_test.cpp
+  launch/process/supervisor_test.cpp)
+tacc_test(launch_run_tests LIBS tacc_launch_run SOURCES
+  launch/run/launch_run_test.cpp)
+tacc_test(launch_experiments_tests LIBS tacc_experiments SOURCES
+  launch/experiments/comparison_writer_test.cpp
+  launch/experiments/experiment_options_test.cpp
+  launch/experiments/sar_flight_test.cpp)
 
 # Integration tests start real processes; run them alone with `ctest -L integration`.
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
