@@ -23,9 +23,11 @@ tacc_library(tacc_allocation
   allocation/sga.cpp)
 target_link_libraries(tacc_allocation PUBLIC tacc_scenario)
 
-# The communication gate (eq. 3, 9-18 at inference): observation, policy network, weights.
+# The communication gate (eq. 3, 9-18 at inference): its kinds and per-node decisions, the
+# observation, the policy network and its weights.
 tacc_library(tacc_gate
   gate/cliques.cpp
+  gate/gate.cpp
   gate/gate_policy.cpp
   gate/mlp.cpp
   gate/observation.cpp

@@ -28,7 +28,9 @@ tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES
   agent/allocation/scoring_test.cpp)
 tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/cliques_test.cpp
+  agent/gate/features_test.cpp
   agent/gate/gate_policy_test.cpp
+  agent/gate/gate_test.cpp
   agent/gate/mlp_test.cpp
   agent/gate/observation_test.cpp
   agent/gate/policy_follower_test.cpp)

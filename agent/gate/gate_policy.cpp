@@ -1,18 +1,13 @@
 #include "agent/gate/gate_policy.hpp"
 
-#include <cmath>
+#include <atomic>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
-namespace tacc::agent {
+#include "agent/gate/bernoulli.hpp"
 
-const std::array<std::string_view, kObservationSize> kObservationSpec = {
-    // Neighbourhood and message value.
-    "bk_clique_share", "disagree_share", "vom_change_share",
-    // Time and channel access.
-    "staleness", "time", "queue_fill", "slot_occupancy", "last_delivered",
-    // The event gate's signals.
-    "changed_since_send", "refresh_progress", "changed_entries_share", "outgoing_share"};
+namespace tacc::agent {
 
 std::string policy_checksum(const idl::Policy& p) {
   idl::Policy copy = p;
@@ -63,9 +58,9 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
     return fail("observation_spec has " + std::to_string(p.observation_spec_size()) +
                 " features, expected " + std::to_string(kObservationSize));
   for (int i = 0; i < kObservationSize; ++i)
-    if (p.observation_spec(i) != kObservationSpec[i])
+    if (p.observation_spec(i) != kFeatureNames[i])
       return fail("observation_spec[" + std::to_string(i) + "] is '" + p.observation_spec(i) +
-                  "', expected '" + std::string(kObservationSpec[i]) + "'");
+                  "', expected '" + std::string(kFeatureNames[i]) + "'");
   const auto& a = p.actor();
   if (a.inputs() != static_cast<uint32_t>(kObservationSize) || a.hidden() < 1 ||
       a.hidden() > 4096 || a.layers() < 1 || a.layers() > 8)
@@ -109,7 +104,7 @@ idl::Policy GatePolicy::to_proto(uint64_t version, const std::string& trained_by
   idl::Policy p;
   p.set_format_version(kPolicyFormatVersion);
   p.set_architecture(kPolicyArchitecture);
-  for (auto name : kObservationSpec) p.add_observation_spec(std::string(name));
+  for (auto name : kFeatureNames) p.add_observation_spec(std::string(name));
   for (int i = 0; i < kObservationSize; ++i) {
     p.mutable_normalization()->add_mean(mean_(i));
     p.mutable_normalization()->add_variance(variance_(i));
@@ -142,41 +137,55 @@ Status GatePolicy::save(const std::string& path, uint64_t version,
   return {};
 }
 
-void GatePolicy::refresh_fast() const {
+uint64_t GatePolicy::next_revision() {
+  static std::atomic<uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
+void GatePolicy::fill(Workspace& ws) const {
   const MlpShape& s = actor_.shape();
   const Eigen::VectorXd& p = actor_.parameters();
-  fast_w_.clear();
-  fast_b_.clear();
-  fast_a_.assign(s.layers + 1, Eigen::VectorXf());
+  ws.w_.clear();
+  ws.b_.clear();
+  ws.a_.assign(s.layers + 1, Eigen::VectorXf());
   int at = 0, in = s.inputs;
   for (int l = 0; l <= s.layers; ++l) {
     const int rows = l < s.layers ? s.hidden : 1;
-    fast_w_.push_back(Eigen::Map<const Eigen::MatrixXd>(p.data() + at, rows, in).cast<float>());
+    ws.w_.push_back(Eigen::Map<const Eigen::MatrixXd>(p.data() + at, rows, in).cast<float>());
     at += rows * in;
-    fast_b_.push_back(Eigen::Map<const Eigen::VectorXd>(p.data() + at, rows).cast<float>());
+    ws.b_.push_back(Eigen::Map<const Eigen::VectorXd>(p.data() + at, rows).cast<float>());
     at += rows;
-    fast_a_[l].resize(l == 0 ? s.inputs : s.hidden);
+    ws.a_[l].resize(l == 0 ? s.inputs : s.hidden);
     in = rows;
   }
-  fast_valid_ = true;
+  ws.revision_ = revision_;
+}
+
+double GatePolicy::transmit_probability(const Observation& o, Workspace& ws) const {
+  if (ws.revision_ != revision_) fill(ws);
+  const int L = actor_.shape().layers;
+  ws.a_[0] = normalize(o).cast<float>();
+  for (int l = 0; l < L; ++l) {
+    Eigen::VectorXf& out = ws.a_[l + 1];
+    out.noalias() = ws.w_[l] * ws.a_[l];
+    out = (out + ws.b_[l]).array().tanh();
+  }
+  const double logit = ws.w_[L].row(0).dot(ws.a_[L]) + ws.b_[L](0);
+  return bernoulli::sigmoid(logit);
+}
+
+bool GatePolicy::decide(const Observation& o, Rng& rng, bool greedy, Workspace& ws) const {
+  return bernoulli::draw(transmit_probability(o, ws), rng, greedy);
 }
 
 double GatePolicy::transmit_probability(const Observation& o) const {
-  if (!fast_valid_) refresh_fast();
-  const int L = actor_.shape().layers;
-  fast_a_[0] = normalize(o).cast<float>();
-  for (int l = 0; l < L; ++l) {
-    Eigen::VectorXf& out = fast_a_[l + 1];
-    out.noalias() = fast_w_[l] * fast_a_[l];
-    out = (out + fast_b_[l]).array().tanh();
-  }
-  const double logit = fast_w_[L].row(0).dot(fast_a_[L]) + fast_b_[L](0);
-  return 1.0 / (1.0 + std::exp(-logit));
+  thread_local Workspace ws;
+  return transmit_probability(o, ws);
 }
 
 bool GatePolicy::decide(const Observation& o, Rng& rng, bool greedy) const {
-  const double p = transmit_probability(o);
-  return greedy ? p >= 0.5 : rng.uniform() < p;
+  thread_local Workspace ws;
+  return decide(o, rng, greedy, ws);
 }
 
 }  // namespace tacc::agent

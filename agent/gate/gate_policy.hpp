@@ -2,32 +2,41 @@
 // Bernoulli decision (sampled in training, sampled or greedy in evaluation). Loaded from a
 // Protobuf Policy file whose format, architecture, observation spec, shapes, normalisation and
 // checksum are all checked; a bad file is refused with the reason and the caller keeps the
-// policy it had. Thread-compatible (decide() uses a per-object workspace).
+// policy it had. Const methods are thread-safe: one const GatePolicy may serve any number of
+// threads, each passing its own Workspace (or using the calling thread's, see below).
 #pragma once
 
 #include <Eigen/Dense>
-#include <array>
+#include <cstdint>
 #include <string>
-#include <string_view>
+#include <vector>
 
 #include "agent/common/random.hpp"
 #include "agent/common/status.hpp"
+#include "agent/gate/features.hpp"
 #include "agent/gate/mlp.hpp"
 #include "idl/policy.pb.h"
 
 namespace tacc::agent {
-
-// The observation of one decision (definitions in agent/gate/observation.hpp).
-inline constexpr int kObservationSize = 12;
-using Observation = Eigen::Matrix<double, kObservationSize, 1>;
-// Feature names, in input order: the Policy file's observation_spec must equal this list.
-extern const std::array<std::string_view, kObservationSize> kObservationSpec;
 
 inline constexpr uint32_t kPolicyFormatVersion = 1;
 inline constexpr const char* kPolicyArchitecture = "mlp-tanh-bernoulli";
 
 class GatePolicy {
  public:
+  // Scratch of inference, owned by the caller: the single-precision copy of the weights of the
+  // policy state it last served, and the activations. Reused across calls and policies: it refills
+  // its copy when handed a policy state other than the one it holds. Not shareable between
+  // threads; one per thread or per agent node.
+  class Workspace {
+   private:
+    friend class GatePolicy;
+    uint64_t revision_ = 0;  // the policy state the copy is of (0: none)
+    std::vector<Eigen::MatrixXf> w_;
+    std::vector<Eigen::VectorXf> b_;
+    std::vector<Eigen::VectorXf> a_;  // [0] = normalised input, [l] = tanh output of layer l
+  };
+
   // A fresh policy with seeded weights (P(transmit) close to 0.5 everywhere) and identity
   // normalisation.
   static GatePolicy initial(const MlpShape& shape, uint64_t seed);
@@ -39,14 +48,19 @@ class GatePolicy {
               const std::string& trained_by = "") const;
 
   // P(transmit | observation).
-  double transmit_probability(const Observation& o) const;
+  double transmit_probability(const Observation& o, Workspace& ws) const;
   // The gate's action: a Bernoulli draw, or the more likely action when greedy.
+  bool decide(const Observation& o, Rng& rng, bool greedy, Workspace& ws) const;
+  // The same with the calling thread's own workspace (thread_local: no allocation after the
+  // first call, and a refill whenever the thread alternates between policies).
+  double transmit_probability(const Observation& o) const;
   bool decide(const Observation& o, Rng& rng, bool greedy) const;
 
   const Mlp& actor() const { return actor_; }
-  // Invalidates the single-precision copy used for inference; call again after every change.
+  // Gives the policy a new revision, so that workspaces refill their single-precision copy of
+  // the weights; call again after every change made through an earlier reference.
   Mlp& mutable_actor() {
-    fast_valid_ = false;
+    revision_ = next_revision();
     return actor_;
   }
   const Observation& mean() const { return mean_; }
@@ -59,18 +73,18 @@ class GatePolicy {
 
  private:
   explicit GatePolicy(const MlpShape& shape) : actor_(shape) {}
+  // A process-unique id (from 1): each state of the weights gets its own, copies share it.
+  static uint64_t next_revision();
+  // Inference runs in single precision on a copy of the weights (Eigen vectorises float tanh);
+  // training uses the double-precision actor.
+  void fill(Workspace& ws) const;
+
   Mlp actor_;
   Observation mean_ = Observation::Zero();
   Observation variance_ = Observation::Ones();
   Observation inv_std_ = Observation::Ones();
   double count_ = 0.0;
-  // Inference runs in single precision on a copy of the weights (Eigen vectorises float tanh);
-  // training uses the double-precision actor.
-  void refresh_fast() const;
-  mutable bool fast_valid_ = false;
-  mutable std::vector<Eigen::MatrixXf> fast_w_;
-  mutable std::vector<Eigen::VectorXf> fast_b_;
-  mutable std::vector<Eigen::VectorXf> fast_a_;
+  uint64_t revision_ = next_revision();
 };
 
 // FNV-1a 64 of bytes, as 16 hex digits.

@@ -120,18 +120,21 @@ void ObservationTracker::expire_relays(int k, int frame) {
 
 void ObservationTracker::fill_local(Observation& o, size_t outgoing, int frame,
                                     const ChannelFeedback& fb, const SendState& send) const {
-  o(3) = std::min(1.0, (frame - last_sent_) / 50.0);
-  o(4) = std::min(1.0, static_cast<double>(frame) / episode_frames_);
-  o(5) = fb.queue_capacity > 0
-             ? std::min(1.0, static_cast<double>(fb.queue_length) / fb.queue_capacity)
-             : 0.0;
-  o(6) = std::clamp(fb.slot_occupancy, 0.0, 1.0);
-  o(7) = fb.last_delivered ? 1.0 : 0.0;
-  o(8) = send.changed ? 1.0 : 0.0;
-  o(9) = send.refresh_rounds > 0
-             ? std::min(1.0, static_cast<double>(send.rounds_since_send) / send.refresh_rounds)
-             : 0.0;
-  o(11) = m_ > 0 ? std::min(1.0, static_cast<double>(outgoing) / m_) : 0.0;
+  feature(o, Feature::kStaleness) = std::min(1.0, (frame - last_sent_) / 50.0);
+  feature(o, Feature::kTime) = std::min(1.0, static_cast<double>(frame) / episode_frames_);
+  feature(o, Feature::kQueueFill) =
+      fb.queue_capacity > 0
+          ? std::min(1.0, static_cast<double>(fb.queue_length) / fb.queue_capacity)
+          : 0.0;
+  feature(o, Feature::kSlotOccupancy) = std::clamp(fb.slot_occupancy, 0.0, 1.0);
+  feature(o, Feature::kLastDelivered) = fb.last_delivered ? 1.0 : 0.0;
+  feature(o, Feature::kChangedSinceSend) = send.changed ? 1.0 : 0.0;
+  feature(o, Feature::kRefreshProgress) =
+      send.refresh_rounds > 0
+          ? std::min(1.0, static_cast<double>(send.rounds_since_send) / send.refresh_rounds)
+          : 0.0;
+  feature(o, Feature::kOutgoingShare) =
+      m_ > 0 ? std::min(1.0, static_cast<double>(outgoing) / m_) : 0.0;
 }
 
 Observation ObservationTracker::observe(const AllocationAgent& agent,
@@ -165,8 +168,9 @@ Observation ObservationTracker::observe(const AllocationAgent& agent,
     graph_clique_ = max_clique_size(adjacency_.data(), heard);
     graph_vertices_ = heard;
   }
-  o(0) = static_cast<double>(1 + graph_clique_) / n_;
-  o(1) = num_heard > 0 ? static_cast<double>(std::popcount(disagreeing_ & heard)) / num_heard : 0.0;
+  feature(o, Feature::kBkCliqueShare) = static_cast<double>(1 + graph_clique_) / n_;
+  feature(o, Feature::kDisagreeShare) =
+      num_heard > 0 ? static_cast<double>(std::popcount(disagreeing_ & heard)) / num_heard : 0.0;
 
   int pairs = 0, changes = 0;
   for (const BidEntry& e : outgoing) {
@@ -182,8 +186,9 @@ Observation ObservationTracker::observe(const AllocationAgent& agent,
     changes += std::popcount(changes_[t] & heard);
     pairs += num_heard;
   }
-  o(2) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
-  o(10) = m_ > 0 ? static_cast<double>(changed_since_sent_) / m_ : 0.0;
+  feature(o, Feature::kVomChangeShare) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
+  feature(o, Feature::kChangedEntriesShare) =
+      m_ > 0 ? static_cast<double>(changed_since_sent_) / m_ : 0.0;
   fill_local(o, outgoing.size(), frame, fb, send);
   return o;
 }
@@ -208,7 +213,7 @@ Observation ObservationTracker::observe_reference(const AllocationAgent& agent,
   for_each_maximal_clique(g, [&](const std::vector<int>& c) {
     if (!c.empty() && c.front() == 0) largest = std::max(largest, static_cast<int>(c.size()));
   });
-  o(0) = static_cast<double>(largest) / n_;
+  feature(o, Feature::kBkCliqueShare) = static_cast<double>(largest) / n_;
 
   const auto& mine = agent.beliefs();
   int disagree = 0;
@@ -220,7 +225,7 @@ Observation ObservationTracker::observe_reference(const AllocationAgent& agent,
     }
     disagree += differs;
   }
-  o(1) = v > 1 ? static_cast<double>(disagree) / (v - 1) : 0.0;
+  feature(o, Feature::kDisagreeShare) = v > 1 ? static_cast<double>(disagree) / (v - 1) : 0.0;
 
   int pairs = 0, changes = 0;
   for (const BidEntry& e : outgoing) {
@@ -232,10 +237,10 @@ Observation ObservationTracker::observe_reference(const AllocationAgent& agent,
       changes += d.action != Action::kLeave;
     }
   }
-  o(2) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
+  feature(o, Feature::kVomChangeShare) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
   int changed = 0;
   for (int t = 0; t < m_; ++t) changed += !same_claim(mine[t], sent_[t]);
-  o(10) = m_ > 0 ? static_cast<double>(changed) / m_ : 0.0;
+  feature(o, Feature::kChangedEntriesShare) = m_ > 0 ? static_cast<double>(changed) / m_ : 0.0;
   fill_local(o, outgoing.size(), frame, fb, send);
   return o;
 }

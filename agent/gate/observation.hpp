@@ -1,6 +1,6 @@
-// The observation o_{j,t} of one gate decision (paper section III-A). The paper takes its
-// features from its reference [23], which is not public; these are our definitions, each in
-// [0, 1]:
+// The observation o_{j,t} of one gate decision (paper section III-A; the vector and the names of
+// its features are in agent/gate/features.hpp). The paper takes its features from its reference
+// [23], which is not public; these are our definitions, each in [0, 1]:
 //
 //  0 bk_clique_share        size of the largest maximal clique containing the agent, over n, in
 //                           the neighbour graph as the agent knows it (below), found with
@@ -47,7 +47,7 @@
 
 #include "agent/allocation/allocation_agent.hpp"
 #include "agent/allocation/bid_message.hpp"
-#include "agent/gate/gate_policy.hpp"
+#include "agent/gate/features.hpp"
 
 namespace tacc::agent {
 

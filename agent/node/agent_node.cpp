@@ -1,7 +1,5 @@
 #include "agent/node/agent_node.hpp"
 
-#include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 
 #include "agent/common/random.hpp"
@@ -48,13 +46,9 @@ AgentNode::AgentNode(const Scenario& scenario, int id, uint64_t episode_seed,
       seed_(episode_seed),
       compute_min_(scenario.nodes.compute_frames_min),
       compute_max_(scenario.nodes.compute_frames_max),
-      gate_(options.gate),
-      gate_rng_(Rng::stream(episode_seed, {0x6A7E, static_cast<uint64_t>(id)})),
-      refresh_rounds_(options.allocation.refresh_period_steps) {
-  if (gate_.kind == GateKind::kPolicy && !gate_.policy)
+      gate_(options.gate, scenario, id, episode_seed, options.allocation.refresh_period_steps) {
+  if (options.gate.kind == GateKind::kPolicy && !options.gate.policy)
     throw std::invalid_argument("AgentNode: a policy gate needs a policy");
-  if (gate_.kind == GateKind::kPolicy)
-    tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), id, scenario.episode_frames);
   round_end_frame_ = draw_compute_frames();  // the first round starts at frame 1
 }
 
@@ -63,69 +57,6 @@ int AgentNode::draw_compute_frames() {
       seed_, {kComputeKey, static_cast<uint64_t>(agent_.id()), static_cast<uint64_t>(round_)});
   const int span = compute_max_ - compute_min_ + 1;
   return compute_min_ + static_cast<int>(rng.below(static_cast<uint64_t>(span)));
-}
-
-Result<GateOptions> parse_gate(const std::string& spec) {
-  GateOptions g;
-  if (spec == "always") return g;
-  if (spec == "full") {
-    g.kind = GateKind::kFull;
-    return g;
-  }
-  if (spec == "event") {
-    g.kind = GateKind::kEvent;
-    return g;
-  }
-  if (spec.rfind("random:", 0) == 0) {
-    char* end = nullptr;
-    const double p = std::strtod(spec.c_str() + 7, &end);
-    if (end == spec.c_str() + 7 || *end != '\0' || !(p >= 0 && p <= 1))
-      return Error::invalid_argument("--gate: random:P needs 0 <= P <= 1, got '" + spec + "'");
-    g.kind = GateKind::kRandom;
-    g.probability = p;
-    return g;
-  }
-  if (spec == "policy:topic") {  // the weights arrive on the trainer's topic (tacc_agent)
-    g.kind = GateKind::kPolicy;
-    return g;
-  }
-  if (spec.rfind("policy:", 0) == 0) {
-    auto p = GatePolicy::load(spec.substr(7));
-    if (!p) return p.error().with_context("--gate");
-    g.kind = GateKind::kPolicy;
-    g.policy = std::make_shared<const GatePolicy>(std::move(*p));
-    return g;
-  }
-  return Error::invalid_argument(
-      "--gate: must be always, full, event, random:P or policy:FILE, got '" + spec + "'");
-}
-
-bool AgentNode::gate(int frame, const ChannelFeedback& feedback, GateDecision* d) {
-  d->frame = frame;
-  switch (gate_.kind) {
-    case GateKind::kAlways:
-    case GateKind::kFull: return d->action = true;
-    case GateKind::kEvent: {
-      const bool changed = agent_.revision() != revision_at_send_;
-      const bool refresh = refresh_rounds_ > 0 && rounds_since_send_ >= refresh_rounds_;
-      return d->action = changed || refresh;
-    }
-    case GateKind::kRandom:
-      d->action = gate_rng_.bernoulli(gate_.probability);
-      d->log_prob = std::log(d->action ? gate_.probability : 1 - gate_.probability);
-      return d->action;
-    case GateKind::kPolicy: {
-      agent_.pending_entries(frame, &outgoing_);
-      const SendState send{agent_.revision() != revision_at_send_, rounds_since_send_,
-                           refresh_rounds_};
-      d->observation = tracker_->observe(agent_, outgoing_, frame, feedback, send);
-      const double p = gate_.policy->transmit_probability(d->observation);
-      d->action = gate_.greedy ? p >= 0.5 : gate_rng_.uniform() < p;
-      d->log_prob = std::log(std::max(d->action ? p : 1 - p, 1e-300));
-      return d->action;
-    }
-  }
-  return false;
 }
 
 NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& delivered,
@@ -144,7 +75,7 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
       continue;
     }
     inbox_.push_back(*msg);
-    if (tracker_) tracker_->on_message(*msg, frame);
+    gate_.on_delivered(*msg, frame);
   }
   if (frame >= round_end_frame_) {
     // The agent's round counts as one ACBBA step; its timestamps are frame numbers.
@@ -153,21 +84,19 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
     inbox_.clear();
     agent_.compute(frame);
     out.status = NodeStatus::kDecided;
-    ++rounds_since_send_;
-    const bool full = gate_.kind == GateKind::kFull;
+    gate_.on_round_end();
+    const bool full = gate_.sends_everything();
     if (full || agent_.wants_to_send(frame)) {
-      GateDecision d;
-      if (gate(frame, feedback, &d)) {
+      GateDecision d = gate_.decide(agent_, frame, feedback);
+      if (d.action) {
         if (auto msg = agent_.outgoing(frame, full)) {
           out.transmit = true;
           out.message = encode(*msg);
           d.bytes = static_cast<int>(out.message.size());
-          revision_at_send_ = agent_.revision();
-          rounds_since_send_ = 0;
-          if (tracker_) tracker_->on_sent(agent_, frame);
+          gate_.on_sent(agent_, frame);
         }
       }
-      if (gate_.record) decisions_.push_back(d);
+      if (gate_.options().record) decisions_.push_back(d);
     }
     ++round_;
     round_end_frame_ = frame + draw_compute_frames();

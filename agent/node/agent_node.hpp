@@ -6,8 +6,9 @@
 // with its Uplink for f. A computation round takes c frames, drawn per round from
 // [compute_frames_min, compute_frames_max] with a stream keyed by (episode seed, node, round);
 // during a round the node answers busy and buffers deliveries; when the round ends it merges
-// everything buffered (in delivery order), rebuilds its bundle, decides whether to transmit and
-// starts the next round. Thread-compatible.
+// everything buffered (in delivery order), rebuilds its bundle, asks its gate (agent/gate/gate.hpp,
+// which also declares GateOptions, parse_gate and GateDecision) whether to transmit and starts the
+// next round. Thread-compatible.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "agent/allocation/allocation_agent.hpp"
+#include "agent/gate/gate.hpp"
 #include "agent/gate/gate_policy.hpp"
 #include "agent/gate/observation.hpp"
 #include "agent/scenario/scenario.hpp"
@@ -63,39 +65,6 @@ struct NodeFrameOutput {
   int rejected_messages = 0;  // deliveries this frame that failed to decode or apply
 };
 
-// The gate: when a round ends with something to send, whether to transmit it.
-//  always     the ACBBA baseline: transmit whenever the protocol has something to say;
-//  event      transmit only when the agent's own beliefs or bundle changed since its last send,
-//             or when the staleness refresh is due (event-triggered baseline);
-//  random:P   transmit with probability P;
-//  policy     the learned gate (a GatePolicy), sampled or greedy;
-//  full       always-transmit in the paper's sense: at the end of every round the agent transmits
-//             everything it knows, whether or not the protocol has something new to say.
-// What is not transmitted stays pending for the next round.
-enum class GateKind { kAlways, kEvent, kRandom, kPolicy, kFull };
-
-struct GateOptions {
-  GateKind kind = GateKind::kAlways;
-  double probability = 1.0;                  // random:P
-  std::shared_ptr<const GatePolicy> policy;  // policy
-  bool greedy = false;                       // policy: the more likely action instead of a draw
-  bool record = false;                       // keep every decision (for training)
-};
-
-// "always" | "full" | "event" | "random:P" | "policy:FILE" (loads and validates FILE) |
-// "policy:topic" (a policy gate without a policy yet: tacc_agent waits for the weights topic;
-// an AgentNode must not be built with it until a policy is set).
-Result<GateOptions> parse_gate(const std::string& spec);
-
-// One gate decision, for the trainer.
-struct GateDecision {
-  int frame = 0;
-  Observation observation = Observation::Zero();
-  bool action = false;
-  double log_prob = 0.0;  // of the action under the gate (0 for deterministic gates)
-  int bytes = 0;          // what the agent put on the channel (0 when not transmitting)
-};
-
 struct AgentNodeOptions {
   AllocationOptions allocation;
   GateOptions gate;
@@ -118,7 +87,6 @@ class AgentNode {
 
  private:
   int draw_compute_frames();
-  bool gate(int frame, const ChannelFeedback& feedback, GateDecision* d);
 
   AllocationAgent agent_;
   DecodeLimits limits_;
@@ -128,14 +96,7 @@ class AgentNode {
   int round_ = 0;
   int round_end_frame_ = 0;
   std::vector<BidMessage> inbox_;
-  GateOptions gate_;
-  std::optional<ObservationTracker> tracker_;  // only the policy gate observes
-  std::vector<BidEntry> outgoing_;             // the policy gate's view of the message (reused)
-  Rng gate_rng_;
-  uint64_t revision_at_send_ = 0;
-  int last_send_frame_ = 0;
-  int refresh_rounds_ = 0;
-  int rounds_since_send_ = 0;
+  Gate gate_;
   std::vector<GateDecision> decisions_;
 };
 

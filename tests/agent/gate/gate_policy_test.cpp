@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 
 namespace tacc::agent {
 namespace {
@@ -29,6 +31,73 @@ TEST(GatePolicy, StartsNearAFairCoinAndDecidesBySampleOrGreedily) {
   const double p = t.transmit_probability(o);
   EXPECT_NEAR(sent / 20000.0, p, 0.015);  // binomial: sd <= 0.0036
   EXPECT_EQ(t.decide(o, rng, true), p >= 0.5);
+}
+
+std::vector<Observation> random_observations(int n, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Observation> out(n);
+  for (Observation& o : out)
+    for (int k = 0; k < kObservationSize; ++k) o(k) = rng.uniform();
+  return out;
+}
+
+// The probabilities and sampled decisions of one caller: with its own workspace, or with the
+// thread's (own_workspace = false).
+struct Calls {
+  std::vector<double> p;
+  std::vector<bool> decided;
+};
+Calls run(const GatePolicy& g, const std::vector<Observation>& obs, uint64_t seed,
+          bool own_workspace) {
+  Calls out;
+  Rng rng(seed);
+  GatePolicy::Workspace ws;
+  for (const Observation& o : obs) {
+    out.p.push_back(own_workspace ? g.transmit_probability(o, ws) : g.transmit_probability(o));
+    out.decided.push_back(own_workspace ? g.decide(o, rng, false, ws) : g.decide(o, rng, false));
+  }
+  return out;
+}
+
+// One const policy shared by two threads, with no copy: each thread decides exactly as the same
+// calls do one after the other.
+TEST(GatePolicy, ASharedConstPolicyDecidesTheSameFromTwoThreadsAsSequentially) {
+  const GatePolicy g = trained_like();
+  const std::vector<Observation> obs = random_observations(5000, 8);
+  for (bool own_workspace : {true, false}) {
+    const Calls first = run(g, obs, 1, own_workspace), second = run(g, obs, 2, own_workspace);
+    Calls a, b;
+    std::thread ta([&] { a = run(g, obs, 1, own_workspace); });
+    std::thread tb([&] { b = run(g, obs, 2, own_workspace); });
+    ta.join();
+    tb.join();
+    EXPECT_EQ(a.p, first.p) << own_workspace;
+    EXPECT_EQ(a.decided, first.decided) << own_workspace;
+    EXPECT_EQ(b.p, second.p) << own_workspace;
+    EXPECT_EQ(b.decided, second.decided) << own_workspace;
+  }
+}
+
+// A workspace serves whichever policy it is handed, and notices a change made to the weights.
+TEST(GatePolicy, AWorkspaceFollowsThePolicyItIsHandedAndItsChanges) {
+  const GatePolicy g = trained_like();
+  GatePolicy h = GatePolicy::initial({kObservationSize, 8, 3}, 5);
+  h.mutable_actor().initialize(6, 1.0);
+  const std::vector<Observation> obs = random_observations(20, 9);
+  GatePolicy::Workspace shared, for_g, for_h;
+  for (const Observation& o : obs) {
+    EXPECT_EQ(g.transmit_probability(o, shared), g.transmit_probability(o, for_g));
+    EXPECT_EQ(h.transmit_probability(o, shared), h.transmit_probability(o, for_h));
+  }
+  const GatePolicy copy = h;  // the same weights: the workspace's copy is still good
+  EXPECT_EQ(copy.transmit_probability(obs[0], for_h), h.transmit_probability(obs[0], for_h));
+  const double before = h.transmit_probability(obs[0], for_h);
+  h.mutable_actor().mutable_parameters().array() += 0.1;  // a change through mutable_actor()
+  const double after = h.transmit_probability(obs[0], for_h);
+  EXPECT_NE(after, before);
+  GatePolicy::Workspace fresh;
+  EXPECT_EQ(after, h.transmit_probability(obs[0], fresh));
+  EXPECT_EQ(before, copy.transmit_probability(obs[0], fresh));
 }
 
 TEST(GatePolicy, SaveAndLoadRoundTrip) {

@@ -61,21 +61,6 @@ TEST(AgentNode, RefusesDeliveriesThatAreNotFromTheirSource) {
   EXPECT_EQ(out.rejected_messages, 2);
 }
 
-TEST(AgentNode, GateSpecsParseAndBadOnesAreRefused) {
-  EXPECT_EQ(parse_gate("always")->kind, GateKind::kAlways);
-  EXPECT_EQ(parse_gate("event")->kind, GateKind::kEvent);
-  auto r = parse_gate("random:0.25");
-  ASSERT_TRUE(r.ok());
-  EXPECT_EQ(r->kind, GateKind::kRandom);
-  EXPECT_EQ(r->probability, 0.25);
-  EXPECT_FALSE(parse_gate("random:1.5").ok());
-  EXPECT_FALSE(parse_gate("random:").ok());
-  EXPECT_FALSE(parse_gate("sometimes").ok());
-  auto missing = parse_gate("policy:/nonexistent.pb");
-  ASSERT_FALSE(missing.ok());
-  EXPECT_NE(missing.error().message.find("cannot open policy file"), std::string::npos);
-}
-
 TEST(AgentNode, RecordsGateDecisionsWithObservationsAndCosts) {
   const Scenario s = two();
   GateOptions g;

@@ -1,0 +1,99 @@
+#include "agent/gate/gate.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "agent/gate/bernoulli.hpp"
+
+namespace tacc::agent {
+
+namespace {
+constexpr uint64_t kGateKey = 0x6A7E;
+}
+
+Result<GateOptions> parse_gate(const std::string& spec) {
+  GateOptions g;
+  if (spec == "always") return g;
+  if (spec == "full") {
+    g.kind = GateKind::kFull;
+    return g;
+  }
+  if (spec == "event") {
+    g.kind = GateKind::kEvent;
+    return g;
+  }
+  if (spec.rfind("random:", 0) == 0) {
+    char* end = nullptr;
+    const double p = std::strtod(spec.c_str() + 7, &end);
+    if (end == spec.c_str() + 7 || *end != '\0' || !(p >= 0 && p <= 1))
+      return Error::invalid_argument("--gate: random:P needs 0 <= P <= 1, got '" + spec + "'");
+    g.kind = GateKind::kRandom;
+    g.probability = p;
+    return g;
+  }
+  if (spec == "policy:topic") {  // the weights arrive on the trainer's topic (tacc_agent)
+    g.kind = GateKind::kPolicy;
+    return g;
+  }
+  if (spec.rfind("policy:", 0) == 0) {
+    auto p = GatePolicy::load(spec.substr(7));
+    if (!p) return p.error().with_context("--gate");
+    g.kind = GateKind::kPolicy;
+    g.policy = std::make_shared<const GatePolicy>(std::move(*p));
+    return g;
+  }
+  return Error::invalid_argument(
+      "--gate: must be always, full, event, random:P or policy:FILE, got '" + spec + "'");
+}
+
+Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint64_t episode_seed,
+           int refresh_rounds)
+    : o_(options),
+      rng_(Rng::stream(episode_seed, {kGateKey, static_cast<uint64_t>(self)})),
+      refresh_rounds_(refresh_rounds) {
+  if (o_.kind == GateKind::kPolicy)
+    tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames);
+}
+
+void Gate::on_delivered(const BidMessage& m, int frame) {
+  if (tracker_) tracker_->on_message(m, frame);
+}
+
+GateDecision Gate::decide(const AllocationAgent& agent, int frame,
+                          const ChannelFeedback& feedback) {
+  GateDecision d;
+  d.frame = frame;
+  switch (o_.kind) {
+    case GateKind::kAlways:
+    case GateKind::kFull: d.action = true; break;
+    case GateKind::kEvent: {
+      const bool changed = agent.revision() != revision_at_send_;
+      const bool refresh = refresh_rounds_ > 0 && rounds_since_send_ >= refresh_rounds_;
+      d.action = changed || refresh;
+      break;
+    }
+    case GateKind::kRandom:
+      d.action = rng_.bernoulli(o_.probability);
+      d.log_prob = std::log(d.action ? o_.probability : 1 - o_.probability);
+      break;
+    case GateKind::kPolicy: {
+      agent.pending_entries(frame, &outgoing_);
+      const SendState send{agent.revision() != revision_at_send_, rounds_since_send_,
+                           refresh_rounds_};
+      d.observation = tracker_->observe(agent, outgoing_, frame, feedback, send);
+      const double p = o_.policy->transmit_probability(d.observation, inference_);
+      d.action = bernoulli::draw(p, rng_, o_.greedy);
+      d.log_prob = bernoulli::log_prob_of(p, d.action);
+      break;
+    }
+  }
+  return d;
+}
+
+void Gate::on_sent(const AllocationAgent& agent, int frame) {
+  revision_at_send_ = agent.revision();
+  rounds_since_send_ = 0;
+  if (tracker_) tracker_->on_sent(agent, frame);
+}
+
+}  // namespace tacc::agent

@@ -1,0 +1,93 @@
+// The communication gate of one UAV: when a computation round ends with something to send,
+// whether to transmit it. Its kinds, their options and their command-line spelling, the record of
+// one decision, and the per-node decision maker that an AgentNode (agent/node/agent_node.hpp)
+// consults at the end of every round.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/allocation/allocation_agent.hpp"
+#include "agent/common/random.hpp"
+#include "agent/common/status.hpp"
+#include "agent/gate/features.hpp"
+#include "agent/gate/gate_policy.hpp"
+#include "agent/gate/observation.hpp"
+#include "agent/scenario/scenario.hpp"
+
+namespace tacc::agent {
+
+// The gate's kinds:
+//  always     the ACBBA baseline: transmit whenever the protocol has something to say;
+//  event      transmit only when the agent's own beliefs or bundle changed since its last send,
+//             or when the staleness refresh is due (event-triggered baseline);
+//  random:P   transmit with probability P;
+//  policy     the learned gate (a GatePolicy), sampled or greedy;
+//  full       always-transmit in the paper's sense: at the end of every round the agent transmits
+//             everything it knows, whether or not the protocol has something new to say.
+// What is not transmitted stays pending for the next round.
+enum class GateKind { kAlways, kEvent, kRandom, kPolicy, kFull };
+
+struct GateOptions {
+  GateKind kind = GateKind::kAlways;
+  double probability = 1.0;                  // random:P
+  std::shared_ptr<const GatePolicy> policy;  // policy (shared read-only, by any threads)
+  bool greedy = false;                       // policy: the more likely action instead of a draw
+  bool record = false;                       // keep every decision (for training)
+};
+
+// "always" | "full" | "event" | "random:P" | "policy:FILE" (loads and validates FILE) |
+// "policy:topic" (a policy gate without a policy yet: tacc_agent waits for the weights topic;
+// an AgentNode must not be built with it until a policy is set). Errors: invalid_argument for a
+// bad spec or P outside [0, 1]; GatePolicy::load's not_found or corruption for FILE, with the
+// context "--gate".
+Result<GateOptions> parse_gate(const std::string& spec);
+
+// One gate decision, for the trainer.
+struct GateDecision {
+  int frame = 0;
+  Observation observation = Observation::Zero();
+  bool action = false;
+  double log_prob = 0.0;  // of the action under the gate (0 for deterministic gates)
+  int bytes = 0;          // what the agent put on the channel (0 when not transmitting)
+};
+
+// The gate of one node: what its kind needs to decide (the policy gate's observation tracker and
+// inference workspace, the event gate's record of the last send, the draws' random stream, keyed
+// by (episode seed, node)). Told what the node receives and sends, it decides at the end of a
+// round. Thread-compatible; the policy it shares is only read.
+class Gate {
+ public:
+  // A policy gate needs options.policy (AgentNode checks). `refresh_rounds`: the staleness
+  // refresh period in computation rounds (0: none).
+  Gate(const GateOptions& options, const Scenario& scenario, int self, uint64_t episode_seed,
+       int refresh_rounds);
+
+  const GateOptions& options() const { return o_; }
+  // The full gate sends everything the agent knows at the end of every round.
+  bool sends_everything() const { return o_.kind == GateKind::kFull; }
+
+  // A decoded message from m.sender, delivered at `frame` (frames never decrease).
+  void on_delivered(const BidMessage& m, int frame);
+  // A computation round ended (before its decision, if any).
+  void on_round_end() { ++rounds_since_send_; }
+  // Whether the agent transmits what it has at the end of its round at `frame`; `feedback` is the
+  // channel's report on the node's medium access after the previous frame. bytes stays 0.
+  GateDecision decide(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback);
+  // The agent transmitted at `frame`, with the beliefs it has now.
+  void on_sent(const AllocationAgent& agent, int frame);
+
+ private:
+  GateOptions o_;
+  std::optional<ObservationTracker> tracker_;  // only the policy gate observes
+  std::vector<BidEntry> outgoing_;             // the policy gate's view of the message (reused)
+  GatePolicy::Workspace inference_;            // the policy gate's scratch
+  Rng rng_;
+  uint64_t revision_at_send_ = 0;
+  int refresh_rounds_ = 0;
+  int rounds_since_send_ = 0;
+};
+
+}  // namespace tacc::agent

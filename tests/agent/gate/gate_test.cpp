@@ -1,0 +1,160 @@
+#include "agent/gate/gate.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace tacc::agent {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kPolicyFile = std::string(TACC_SOURCE_DIR) + "/launch/policies/swarm_30uav.pb";
+
+TEST(Gate, SpecsParseAndBadOnesAreRefused) {
+  EXPECT_EQ(parse_gate("always")->kind, GateKind::kAlways);
+  EXPECT_EQ(parse_gate("event")->kind, GateKind::kEvent);
+  auto r = parse_gate("random:0.25");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->kind, GateKind::kRandom);
+  EXPECT_EQ(r->probability, 0.25);
+  EXPECT_FALSE(parse_gate("random:1.5").ok());
+  EXPECT_FALSE(parse_gate("random:").ok());
+  EXPECT_FALSE(parse_gate("sometimes").ok());
+  auto missing = parse_gate("policy:/nonexistent.pb");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("cannot open policy file"), std::string::npos);
+}
+
+TEST(Gate, EverySpellingParsesToItsKind) {
+  EXPECT_EQ(parse_gate("full")->kind, GateKind::kFull);
+  EXPECT_EQ(parse_gate("random:0")->probability, 0.0);
+  EXPECT_EQ(parse_gate("random:1")->probability, 1.0);
+  auto topic = parse_gate("policy:topic");
+  ASSERT_TRUE(topic.ok());
+  EXPECT_EQ(topic->kind, GateKind::kPolicy);
+  EXPECT_EQ(topic->policy, nullptr);  // the weights come later
+  auto file = parse_gate("policy:" + kPolicyFile);
+  ASSERT_TRUE(file.ok()) << file.error().message;
+  EXPECT_EQ(file->kind, GateKind::kPolicy);
+  ASSERT_NE(file->policy, nullptr);
+  EXPECT_FALSE(file->greedy);
+  EXPECT_FALSE(file->record);
+}
+
+// Each way a spec can be wrong, with the category that decides the exit code and the message.
+TEST(Gate, ParseErrorsCarryTheirCodeAndSayWhatWasWrong) {
+  struct Case {
+    std::string spec;
+    Code code;
+    std::string message;  // a part of it
+  };
+  const std::string kinds = "--gate: must be always, full, event, random:P or policy:FILE, got '";
+  const std::vector<Case> cases = {
+      {"random:1.5", Code::kInvalidArgument,
+       "--gate: random:P needs 0 <= P <= 1, got 'random:1.5'"},
+      {"random:-0.1", Code::kInvalidArgument, "random:P needs 0 <= P <= 1"},
+      {"random:", Code::kInvalidArgument, "random:P needs 0 <= P <= 1, got 'random:'"},
+      {"random:0.5x", Code::kInvalidArgument, "random:P needs 0 <= P <= 1"},
+      {"random:nan", Code::kInvalidArgument, "random:P needs 0 <= P <= 1"},
+      {"sometimes", Code::kInvalidArgument, kinds + "sometimes'"},
+      {"", Code::kInvalidArgument, kinds + "'"},
+      {"Always", Code::kInvalidArgument, kinds + "Always'"},
+      {"policy", Code::kInvalidArgument, kinds + "policy'"},
+      {"policy:/nonexistent.pb", Code::kNotFound,
+       "--gate: /nonexistent.pb: cannot open policy file"},
+      {"policy:", Code::kNotFound, "--gate: : cannot open policy file"},
+  };
+  for (const Case& c : cases) {
+    auto r = parse_gate(c.spec);
+    ASSERT_FALSE(r.ok()) << c.spec;
+    EXPECT_EQ(r.error().code, c.code) << c.spec << ": " << r.error().message;
+    EXPECT_NE(r.error().message.find(c.message), std::string::npos) << r.error().message;
+    EXPECT_EQ(exit_code(r.error()), 2) << c.spec;  // bad input, whatever the kind
+  }
+}
+
+TEST(Gate, ADamagedPolicyFileIsCorruption) {
+  const fs::path dir = fs::temp_directory_path() / ("tacc_gate_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path garbage = dir / "garbage.pb", edited = dir / "edited.pb";
+  std::ofstream(garbage, std::ios::binary) << "not a policy";
+  idl::Policy p = GatePolicy::initial({kObservationSize, 4, 1}, 1).to_proto(1);
+  p.mutable_actor()->set_parameters(0, 0.5);  // the checksum no longer matches
+  std::ofstream(edited, std::ios::binary) << p.SerializeAsString();
+
+  auto r = parse_gate("policy:" + garbage.string());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, Code::kCorruption);
+  EXPECT_EQ(r.error().message.rfind("--gate: " + garbage.string() + ": policy refused", 0), 0u)
+      << r.error().message;
+  r = parse_gate("policy:" + edited.string());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, Code::kCorruption);
+  EXPECT_NE(r.error().message.find("checksum mismatch"), std::string::npos) << r.error().message;
+  fs::remove_all(dir);
+}
+
+Scenario one_task() {
+  Scenario s;
+  s.side_m = 10000;
+  s.discount = 0.99;
+  s.agents.push_back({0, {0, 0}, 10.0, 1});
+  s.agents.push_back({1, {1500, 0}, 10.0, 1});
+  TaskSpec t;
+  t.position = {1000, 0};
+  s.tasks.push_back(t);
+  return s;
+}
+
+TEST(Gate, EventGateSendsOnChangeOrWhenTheRefreshIsDue) {
+  const Scenario s = one_task();
+  AllocationAgent agent(s, 0, {});
+  GateOptions o;
+  o.kind = GateKind::kEvent;
+  Gate g(o, s, 0, 1, /*refresh_rounds=*/2);
+  agent.compute(1);  // its first bid: a change
+  g.on_round_end();
+  EXPECT_TRUE(g.decide(agent, 1, {}).action);
+  g.on_sent(agent, 1);
+  g.on_round_end();
+  EXPECT_FALSE(g.decide(agent, 2, {}).action);  // nothing new, one round since the send
+  g.on_round_end();
+  EXPECT_TRUE(g.decide(agent, 3, {}).action);  // the refresh is due
+}
+
+TEST(Gate, RandomAndPolicyGatesRecordTheLogProbabilityOfTheirAction) {
+  const Scenario s = one_task();
+  AllocationAgent agent(s, 0, {});
+  agent.compute(1);
+  GateOptions random;
+  random.kind = GateKind::kRandom;
+  random.probability = 0.25;
+  Gate r(random, s, 0, 5, 0);
+  GateOptions policy;
+  policy.kind = GateKind::kPolicy;
+  policy.policy =
+      std::make_shared<const GatePolicy>(GatePolicy::initial({kObservationSize, 8, 1}, 2));
+  Gate p(policy, s, 0, 5, 0);
+  for (int f = 1; f <= 50; ++f) {
+    const GateDecision d = r.decide(agent, f, {});
+    EXPECT_EQ(d.frame, f);
+    EXPECT_DOUBLE_EQ(d.log_prob, std::log(d.action ? 0.25 : 0.75));
+    const GateDecision e = p.decide(agent, f, {});
+    const double pt = policy.policy->transmit_probability(e.observation);
+    EXPECT_DOUBLE_EQ(e.log_prob, std::log(e.action ? pt : 1 - pt));
+    EXPECT_EQ(e.bytes, 0);
+  }
+  GateOptions always;
+  const GateDecision a = Gate(always, s, 0, 5, 0).decide(agent, 1, {});
+  EXPECT_TRUE(a.action);
+  EXPECT_EQ(a.log_prob, 0.0);
+  EXPECT_TRUE(Gate(parse_gate("full").value(), s, 0, 5, 0).sends_everything());
+  EXPECT_FALSE(Gate(always, s, 0, 5, 0).sends_everything());
+}
+
+}  // namespace
+}  // namespace tacc::agent
