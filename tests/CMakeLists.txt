@@ -48,8 +48,10 @@ tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
   channel_emulator/engine/frame_engine_test.cpp)
 # The learning tests train small problems to a known answer: seconds each.
 tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
+  trainer/rl/actor_update_test.cpp
   trainer/rl/baselines_test.cpp
   trainer/rl/experience_test.cpp
+  trainer/rl/minibatches_test.cpp
   trainer/rl/mocpo_test.cpp)
 tacc_test(trainer_env_tests LIBS tacc_env SOURCES
   trainer/env/inprocess_test.cpp)

@@ -1,7 +1,15 @@
 # The trainer. rl <- env <- dds; training and eval on top.
 
-# Learning (eq. 8-18): experience aggregation, MOCPO and the MARL baselines, Adam.
-tacc_library(tacc_rl rl/baselines.cpp rl/experience.cpp rl/mocpo.cpp)
+# Learning (eq. 8-18): experience aggregation, MOCPO and the MARL baselines (one actor update
+# each), Adam.
+tacc_library(tacc_rl
+  rl/a2po.cpp
+  rl/algorithm.cpp
+  rl/experience.cpp
+  rl/mocpo.cpp
+  rl/mocpo_actor.cpp
+  rl/sequential.cpp
+  rl/trust_region.cpp)
 target_link_libraries(tacc_rl PUBLIC tacc_gate)
 
 # The in-process environment: episodes of the frame engine with every node virtual.

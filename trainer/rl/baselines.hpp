@@ -1,5 +1,6 @@
 // The MARL baselines of the paper's comparison (Fig. 4), as actor updates on the same gate, the
-// same samples and the same critic and penalty networks as MOCPO (trainer/rl/mocpo.hpp):
+// same samples and the same critic and penalty networks as MOCPO (trainer/rl/mocpo.hpp; the
+// algorithm is chosen with MocpoOptions::algorithm, trainer/rl/actor_update.hpp):
 //
 //  A2PO (Wang et al. 2023, "Order matters: agent-by-agent policy optimization"): agents are
 //    updated one after another in a random order, each with PPO's clipped surrogate on its own
@@ -27,21 +28,14 @@
 
 #include <Eigen/Dense>
 #include <functional>
-#include <string>
 #include <vector>
 
 #include "agent/common/random.hpp"
 #include "agent/gate/gate_policy.hpp"
 #include "trainer/rl/adam.hpp"
+#include "trainer/rl/sample.hpp"
 
 namespace tacc::trainer {
-
-struct Sample;
-struct UpdateStats;
-
-enum class Algorithm { kMocpo, kA2po, kHatrpo, kMacpo };
-const char* to_string(Algorithm a);
-bool parse_algorithm(const std::string& text, Algorithm* out);
 
 struct BaselineOptions {
   // A2PO
@@ -86,8 +80,9 @@ CpoStep cpo_step(const Eigen::VectorXd& Finv_g, const Eigen::VectorXd& Finv_b, d
 // The sequential agent order of an iteration: every agent present in `samples`, shuffled.
 std::vector<int> agent_order(const std::vector<Sample>& samples, Rng& rng);
 
-// Actor updates. `samples` have normalised advantages; `policy` is updated in place.
-// `cost_gap` (MACPO) = J_c - c_sup in the samples' cost units per decision.
+// Actor updates (trainer/rl/a2po.cpp, trainer/rl/trust_region.cpp). `samples` have normalised
+// advantages; `policy` is updated in place. `cost_gap` (MACPO) = J_c - c_sup in the samples'
+// cost units per decision.
 void a2po_update(agent::GatePolicy& policy, Adam& optimizer, const std::vector<Sample>& samples,
                  const BaselineOptions& o, Rng& rng, UpdateStats* stats);
 void hatrpo_update(agent::GatePolicy& policy, const std::vector<Sample>& samples,

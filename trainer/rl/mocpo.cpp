@@ -2,13 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
-#include "trainer/rl/bernoulli.hpp"
+#include "agent/gate/bernoulli.hpp"
+#include "trainer/rl/actor_update.hpp"
+#include "trainer/rl/minibatches.hpp"
 
 namespace tacc::trainer {
 
-using bernoulli::sigmoid;
+namespace {
+
+std::shared_ptr<const ActorUpdate> actor_update_for(const MocpoOptions& o) {
+  switch (o.algorithm) {
+    case Algorithm::kMocpo: return mocpo_actor_update(o.clip, o.entropy_coef);
+    case Algorithm::kA2po: return a2po_actor_update(o.baseline);
+    case Algorithm::kHatrpo: return hatrpo_actor_update(o.baseline);
+    case Algorithm::kMacpo: return macpo_actor_update(o.baseline);
+  }
+  return mocpo_actor_update(o.clip, o.entropy_coef);
+}
+
+// The scratch of the const evaluations below, one per thread.
+agent::Mlp::Workspace& scratch() {
+  thread_local agent::Mlp::Workspace ws;
+  return ws;
+}
+
+}  // namespace
 
 Mocpo::Mocpo(const MocpoOptions& o)
     : o_(o),
@@ -20,25 +39,26 @@ Mocpo::Mocpo(const MocpoOptions& o)
       penalty_opt_(o.critic.num_parameters(), o.critic_adam),
       lambda_(o.constrained ? o.lambda_init : 0.0),
       integral_(lambda_),
-      rng_(o.seed ^ 0x40C90) {
+      rng_(o.seed ^ 0x40C90),
+      actor_update_(actor_update_for(o)) {
   critic_.initialize(o.seed + 1, 1.0);
   penalty_.initialize(o.seed + 2, 1.0);
 }
 
 double Mocpo::value(const agent::Observation& o) const {
   const Eigen::VectorXd x = policy_.normalize(o);
-  return critic_.forward(x, ws_);
+  return critic_.forward(x, scratch());
 }
 
 double Mocpo::cost_value(const agent::Observation& o) const {
   const Eigen::VectorXd x = policy_.normalize(o);
-  return penalty_.forward(x, ws_);
+  return penalty_.forward(x, scratch());
 }
 
 double Mocpo::log_prob(const agent::Observation& o, bool action) const {
   const Eigen::VectorXd x = policy_.normalize(o);
-  const double z = policy_.actor().forward(x, ws_);
-  return bernoulli::log_prob(z, action);
+  const double z = policy_.actor().forward(x, scratch());
+  return agent::bernoulli::log_prob(z, action);
 }
 
 std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& trajectories) const {
@@ -77,7 +97,7 @@ std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& traject
 }
 
 double Mocpo::update_lambda(double mean_cost) {
-  if (!o_.constrained || o_.algorithm != Algorithm::kMocpo) return lambda_ = 0.0;
+  if (!o_.constrained || !actor_update_->uses_lambda()) return lambda_ = 0.0;
   // Projected dual ascent (eq. 18): grad d(lambda) = c_sup - J_c; lambda <- (lambda - lr grad)^+.
   // The ascent is the integral term; the proportional term (PID Lagrangian, Stooke, Achiam and
   // Abbeel 2020) answers a violation at once. Without it the policy overshoots while the integral
@@ -112,81 +132,35 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
   normalise([](Sample& s) -> double& { return s.advantage; });
   const double cost_sd = normalise([](Sample& s) -> double& { return s.cost_advantage; });
 
-  // A baseline's actor step first; the critic and penalty regressions below are shared.
-  const bool mocpo_actor = o_.algorithm == Algorithm::kMocpo;
-  switch (o_.algorithm) {
-    case Algorithm::kMocpo: break;
-    case Algorithm::kA2po: a2po_update(policy_, actor_opt_, samples, o_.baseline, rng_, &st); break;
-    case Algorithm::kHatrpo: hatrpo_update(policy_, samples, o_.baseline, rng_, &st); break;
-    case Algorithm::kMacpo:
-      // The constraint's value in the units of the normalised cost surrogate.
-      macpo_update(policy_, samples, o_.baseline, (jc - o_.cost_limit) / cost_sd, rng_, &st);
-      break;
-  }
+  // The actor's step, then the critic and penalty regressions to their returns (eq. 16-17) on
+  // the same minibatches. Whichever first needs the minibatches draws them from rng_.
+  MinibatchSchedule minibatches(samples.size(), o_.epochs, o_.minibatch, rng_);
+  // MACPO's constraint value in the units of the normalised cost surrogate.
+  const double cost_gap = (jc - o_.cost_limit) / cost_sd;
+  actor_update_->update({policy_, actor_opt_, rng_, samples, minibatches, lambda_, cost_gap}, st);
 
-  std::vector<size_t> order(samples.size());
-  std::iota(order.begin(), order.end(), 0);
-  const int P = o_.actor.num_parameters(), C = o_.critic.num_parameters();
-  Eigen::VectorXd ga(P), gc(C), gp(C);
-  agent::Mlp::Workspace wa, wc, wp;
-  double kl_sum = 0, ent_sum = 0;
-  int kl_n = 0;
-  for (int epoch = 0; epoch < o_.epochs; ++epoch) {
-    for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng_.below(i)]);
-    for (size_t start = 0; start < order.size(); start += o_.minibatch) {
-      const size_t end = std::min(order.size(), start + o_.minibatch);
-      const double inv = 1.0 / (end - start);
-      ga.setZero();
-      gc.setZero();
-      gp.setZero();
-      for (size_t b = start; b < end; ++b) {
-        const Sample& s = samples[order[b]];
-        const Eigen::VectorXd x = policy_.normalize(s.observation);
-        if (mocpo_actor) {
-          const double z = policy_.actor().forward(x, wa);
-          const double p = sigmoid(z);
-          const double logp = bernoulli::log_prob(z, s.action);
-          const double ratio = std::exp(logp - s.log_prob);
-          const double dlogp_dz = (s.action ? 1.0 : 0.0) - p;
-          // Clipped surrogate: gradient flows only where the unclipped term is the minimum.
-          const double unclipped = ratio * s.advantage;
-          const double clipped = std::clamp(ratio, 1 - o_.clip, 1 + o_.clip) * s.advantage;
-          // The Lagrangian is divided by (1 + lambda) so that its scale stays that of one
-          // normalised advantage whatever lambda is (as PPO-Lagrangian implementations do).
-          const double scale = 1.0 / (1.0 + lambda_);
-          double dloss_dz = 0.0;
-          if (unclipped <= clipped) dloss_dz -= scale * s.advantage * ratio * dlogp_dz;
-          dloss_dz += scale * lambda_ * s.cost_advantage * ratio * dlogp_dz;  // + lambda E[w A_c]
-          // Entropy of the Bernoulli: H = -p log p - (1-p) log(1-p); dH/dz = -z p (1-p).
-          dloss_dz -= o_.entropy_coef * (-z * p * (1 - p));
-          policy_.actor().backward(wa, dloss_dz * inv, ga);
-          st.actor_loss +=
-              scale * (-std::min(unclipped, clipped) + lambda_ * ratio * s.cost_advantage) * inv;
-          kl_sum += s.log_prob - logp;
-          ent_sum += bernoulli::entropy(p);
-          ++kl_n;
-        }
-        const double v = critic_.forward(x, wc);
-        critic_.backward(wc, 2 * (v - s.ret) * inv, gc);
-        st.critic_loss += (v - s.ret) * (v - s.ret) * inv;
-        const double cv = penalty_.forward(x, wp);
-        penalty_.backward(wp, 2 * (cv - s.cost_ret) * inv, gp);
-        st.penalty_loss += (cv - s.cost_ret) * (cv - s.cost_ret) * inv;
-      }
-      if (mocpo_actor) actor_opt_.step(policy_.mutable_actor().mutable_parameters(), ga);
-      critic_opt_.step(critic_.mutable_parameters(), gc);
-      penalty_opt_.step(penalty_.mutable_parameters(), gp);
+  const int C = o_.critic.num_parameters();
+  Eigen::VectorXd gc(C), gp(C);
+  agent::Mlp::Workspace wc, wp;
+  minibatches.for_each_batch([&](std::span<const size_t> batch) {
+    const double inv = 1.0 / batch.size();
+    gc.setZero();
+    gp.setZero();
+    for (size_t i : batch) {
+      const Sample& s = samples[i];
+      const Eigen::VectorXd x = policy_.normalize(s.observation);
+      const double v = critic_.forward(x, wc);
+      critic_.backward(wc, 2 * (v - s.ret) * inv, gc);
+      st.critic_loss += (v - s.ret) * (v - s.ret) * inv;
+      const double cv = penalty_.forward(x, wp);
+      penalty_.backward(wp, 2 * (cv - s.cost_ret) * inv, gp);
+      st.penalty_loss += (cv - s.cost_ret) * (cv - s.cost_ret) * inv;
     }
-  }
-  const int batches =
-      o_.epochs * static_cast<int>((samples.size() + o_.minibatch - 1) / o_.minibatch);
-  st.critic_loss /= batches;
-  st.penalty_loss /= batches;
-  if (mocpo_actor) {
-    st.actor_loss /= batches;
-    st.approx_kl = kl_n ? kl_sum / kl_n : 0.0;
-    st.entropy = kl_n ? ent_sum / kl_n : 0.0;
-  }
+    critic_opt_.step(critic_.mutable_parameters(), gc);
+    penalty_opt_.step(penalty_.mutable_parameters(), gp);
+  });
+  st.critic_loss /= minibatches.batches();
+  st.penalty_loss /= minibatches.batches();
   return st;
 }
 

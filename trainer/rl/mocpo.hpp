@@ -12,15 +12,23 @@
 //    proportional term: lambda = max(0, I + kp (J_c - c_sup)) (kp = 0 is eq. 18 alone); J_c the
 //    mean (scaled) cost per decision of the batch, so c_sup is in bytes per decision divided by
 //    cost_scale. The unconstrained variant keeps lambda at 0.
+//
+// Mocpo holds what every algorithm shares (the critic and penalty network, GAE, lambda, the
+// minibatches, the actor's optimiser) and runs the actor update of MocpoOptions::algorithm: its
+// own (trainer/rl/mocpo_actor.cpp) or a baseline's (trainer/rl/actor_update.hpp). Const methods
+// may be called from several threads; update() and the setters need the object alone.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "agent/gate/gate_policy.hpp"
 #include "agent/gate/mlp.hpp"
 #include "trainer/rl/adam.hpp"
+#include "trainer/rl/algorithm.hpp"
 #include "trainer/rl/baselines.hpp"
 #include "trainer/rl/experience.hpp"
+#include "trainer/rl/sample.hpp"
 
 namespace tacc::trainer {
 
@@ -50,25 +58,7 @@ struct MocpoOptions {
   BaselineOptions baseline;
 };
 
-// One training sample after GAE.
-struct Sample {
-  agent::Observation observation;
-  bool action = false;
-  double log_prob = 0.0;
-  double cost = 0.0;  // scaled a * E of the decision
-  double advantage = 0.0, cost_advantage = 0.0;
-  double ret = 0.0, cost_ret = 0.0;
-  int agent = 0;      // who decided
-  int64_t joint = 0;  // (episode, frame): the decisions taken in the same joint step share it
-};
-
-struct UpdateStats {
-  double mean_cost = 0.0;  // J_c of the batch (scaled)
-  double lambda = 0.0;     // after the update
-  double actor_loss = 0.0, critic_loss = 0.0, penalty_loss = 0.0;
-  double approx_kl = 0.0, entropy = 0.0;
-  int samples = 0;
-};
+class ActorUpdate;
 
 class Mocpo {
  public:
@@ -115,7 +105,7 @@ class Mocpo {
   double lambda_;
   double integral_;  // the integral (dual ascent) part of lambda
   Rng rng_;
-  mutable agent::Mlp::Workspace ws_;
+  std::shared_ptr<const ActorUpdate> actor_update_;  // of o_.algorithm
 };
 
 }  // namespace tacc::trainer

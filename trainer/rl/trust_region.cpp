@@ -1,52 +1,20 @@
-#include "trainer/rl/baselines.hpp"
-
+// HATRPO and MACPO (baselines.hpp): agent-by-agent trust-region steps on the shared gate, by
+// conjugate gradient on exact Fisher-vector products, with CPO's step for MACPO's constraint.
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
-#include <unordered_map>
 
-#include "trainer/rl/bernoulli.hpp"
-#include "trainer/rl/mocpo.hpp"
+#include "agent/gate/bernoulli.hpp"
+#include "trainer/rl/actor_update.hpp"
+#include "trainer/rl/baselines.hpp"
+#include "trainer/rl/sequential.hpp"
 
 namespace tacc::trainer {
 
-namespace {
-
+namespace bernoulli = agent::bernoulli;
 using bernoulli::sigmoid;
 
-// The logits of the gate for the given samples (with its normalisation).
-std::vector<double> logits(const agent::GatePolicy& policy, const std::vector<Sample>& samples,
-                           const std::vector<size_t>& idx) {
-  agent::Mlp::Workspace ws;
-  std::vector<double> z(idx.size());
-  for (size_t i = 0; i < idx.size(); ++i)
-    z[i] = policy.actor().forward(policy.normalize(samples[idx[i]].observation), ws);
-  return z;
-}
-
-// The samples of each agent, and each sample's joint step (episode, frame).
-std::unordered_map<int, std::vector<size_t>> by_agent(const std::vector<Sample>& samples) {
-  std::unordered_map<int, std::vector<size_t>> out;
-  for (size_t i = 0; i < samples.size(); ++i) out[samples[i].agent].push_back(i);
-  return out;
-}
-
-// After an agent's update: its samples' log-ratios join the products of their joint steps.
-void add_log_ratios(const agent::GatePolicy& policy, const std::vector<Sample>& samples,
-                    const std::vector<size_t>& idx,
-                    std::unordered_map<int64_t, double>* joint_log_ratio) {
-  const std::vector<double> z = logits(policy, samples, idx);
-  for (size_t i = 0; i < idx.size(); ++i) {
-    const Sample& s = samples[idx[i]];
-    (*joint_log_ratio)[s.joint] += bernoulli::log_prob(z[i], s.action) - s.log_prob;
-  }
-}
-
-double factor_of(const Sample& s, const std::unordered_map<int64_t, double>& joint_log_ratio) {
-  const auto it = joint_log_ratio.find(s.joint);
-  return it == joint_log_ratio.end() ? 1.0 : std::exp(std::clamp(it->second, -20.0, 20.0));
-}
+namespace {
 
 // One agent's trust-region problem on the shared parameters.
 struct TrustRegion {
@@ -58,7 +26,7 @@ struct TrustRegion {
   // mean_i M_i w_i(theta) X_i for X = advantage (cost = false) or cost advantage, and its gradient
   // at the current parameters.
   double surrogate(const agent::GatePolicy& p, bool cost) const {
-    const std::vector<double> z = logits(p, samples, idx);
+    const std::vector<double> z = sequential::logits(p, samples, idx);
     double sum = 0.0;
     for (size_t i = 0; i < idx.size(); ++i) {
       const Sample& s = samples[idx[i]];
@@ -83,7 +51,7 @@ struct TrustRegion {
   }
   // Mean KL(pi_old || pi_new) over the agent's samples; `old_p` are P(transmit) under pi_old.
   double kl(const agent::GatePolicy& p, const std::vector<double>& old_p) const {
-    const std::vector<double> z = logits(p, samples, idx);
+    const std::vector<double> z = sequential::logits(p, samples, idx);
     double sum = 0.0;
     for (size_t i = 0; i < idx.size(); ++i) sum += bernoulli::kl(old_p[i], sigmoid(z[i]));
     return sum / idx.size();
@@ -106,8 +74,8 @@ std::vector<agent::Observation> fvp_subset(const std::vector<Sample>& samples,
 void trust_region_update(agent::GatePolicy& policy, const std::vector<Sample>& samples,
                          const BaselineOptions& o, bool constrained, double cost_gap, Rng& rng,
                          UpdateStats* stats) {
-  auto groups = by_agent(samples);
-  std::unordered_map<int64_t, double> joint_log_ratio;
+  auto groups = sequential::by_agent(samples);
+  sequential::JointLogRatios joint_log_ratio;
   double kl_sum = 0.0;
   int accepted = 0, agents = 0;
   const std::vector<int> order = agent_order(samples, rng);
@@ -119,9 +87,10 @@ void trust_region_update(agent::GatePolicy& policy, const std::vector<Sample>& s
   for (int a : order) {
     const std::vector<size_t>& idx = groups[a];
     std::vector<double> factor(idx.size());
-    for (size_t i = 0; i < idx.size(); ++i) factor[i] = factor_of(samples[idx[i]], joint_log_ratio);
+    for (size_t i = 0; i < idx.size(); ++i)
+      factor[i] = sequential::factor_of(samples[idx[i]], joint_log_ratio);
     TrustRegion tr{policy, samples, idx, factor};
-    const std::vector<double> z0 = logits(policy, samples, idx);
+    const std::vector<double> z0 = sequential::logits(policy, samples, idx);
     std::vector<double> p0(z0.size());
     for (size_t i = 0; i < z0.size(); ++i) p0[i] = sigmoid(z0[i]);
     const auto obs = fvp_subset(samples, idx, o.fvp_samples, rng);
@@ -172,7 +141,7 @@ void trust_region_update(agent::GatePolicy& policy, const std::vector<Sample>& s
     }
     if (!ok) policy.mutable_actor().mutable_parameters() = theta0;
     accepted += ok;
-    add_log_ratios(policy, samples, idx, &joint_log_ratio);
+    sequential::add_log_ratios(policy, samples, idx, &joint_log_ratio);
   }
   if (stats) {
     stats->approx_kl = accepted ? kl_sum / accepted : 0.0;
@@ -182,25 +151,6 @@ void trust_region_update(agent::GatePolicy& policy, const std::vector<Sample>& s
 }
 
 }  // namespace
-
-const char* to_string(Algorithm a) {
-  switch (a) {
-    case Algorithm::kMocpo: return "mocpo";
-    case Algorithm::kA2po: return "a2po";
-    case Algorithm::kHatrpo: return "hatrpo";
-    case Algorithm::kMacpo: return "macpo";
-  }
-  return "?";
-}
-
-bool parse_algorithm(const std::string& text, Algorithm* out) {
-  for (Algorithm a : {Algorithm::kMocpo, Algorithm::kA2po, Algorithm::kHatrpo, Algorithm::kMacpo})
-    if (text == to_string(a)) {
-      *out = a;
-      return true;
-    }
-  return false;
-}
 
 Eigen::VectorXd conjugate_gradient(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& A,
                                    const Eigen::VectorXd& b, int iterations, double residual_tol) {
@@ -282,68 +232,6 @@ CpoStep cpo_step(const Eigen::VectorXd& Finv_g, const Eigen::VectorXd& Finv_b, d
   return out;
 }
 
-std::vector<int> agent_order(const std::vector<Sample>& samples, Rng& rng) {
-  std::vector<int> agents;
-  for (const Sample& s : samples) agents.push_back(s.agent);
-  std::sort(agents.begin(), agents.end());
-  agents.erase(std::unique(agents.begin(), agents.end()), agents.end());
-  for (size_t i = agents.size(); i > 1; --i) std::swap(agents[i - 1], agents[rng.below(i)]);
-  return agents;
-}
-
-void a2po_update(agent::GatePolicy& policy, Adam& optimizer, const std::vector<Sample>& samples,
-                 const BaselineOptions& o, Rng& rng, UpdateStats* stats) {
-  auto groups = by_agent(samples);
-  std::unordered_map<int64_t, double> joint_log_ratio;
-  const int P = policy.actor().shape().num_parameters();
-  Eigen::VectorXd g(P);
-  agent::Mlp::Workspace ws;
-  double kl_sum = 0, ent_sum = 0, loss_sum = 0;
-  int n = 0, batches = 0;
-  for (int a : agent_order(samples, rng)) {
-    std::vector<size_t> idx = groups[a];
-    std::vector<double> factor(samples.size(), 1.0);
-    for (size_t i : idx)
-      factor[i] = std::clamp(factor_of(samples[i], joint_log_ratio), 1 - o.product_clip,
-                             1 + o.product_clip);
-    for (int epoch = 0; epoch < o.epochs; ++epoch) {
-      for (size_t i = idx.size(); i > 1; --i) std::swap(idx[i - 1], idx[rng.below(i)]);
-      for (size_t start = 0; start < idx.size(); start += o.minibatch) {
-        const size_t end = std::min(idx.size(), start + o.minibatch);
-        const double inv = 1.0 / (end - start);
-        g.setZero();
-        for (size_t b = start; b < end; ++b) {
-          const Sample& s = samples[idx[b]];
-          const double z = policy.actor().forward(policy.normalize(s.observation), ws);
-          const double p = sigmoid(z);
-          const double logp = bernoulli::log_prob(z, s.action);
-          const double ratio = std::exp(logp - s.log_prob);
-          const double adv = factor[idx[b]] * s.advantage;
-          const double unclipped = ratio * adv;
-          const double clipped = std::clamp(ratio, 1 - o.clip, 1 + o.clip) * adv;
-          const double dlogp_dz = (s.action ? 1.0 : 0.0) - p;
-          double dloss_dz = 0.0;
-          if (unclipped <= clipped) dloss_dz -= adv * ratio * dlogp_dz;
-          dloss_dz -= o.entropy_coef * (-z * p * (1 - p));
-          policy.actor().backward(ws, dloss_dz * inv, g);
-          loss_sum += -std::min(unclipped, clipped) * inv;
-          kl_sum += s.log_prob - logp;
-          ent_sum += bernoulli::entropy(p);
-          ++n;
-        }
-        optimizer.step(policy.mutable_actor().mutable_parameters(), g);
-        ++batches;
-      }
-    }
-    add_log_ratios(policy, samples, groups[a], &joint_log_ratio);
-  }
-  if (stats) {
-    stats->actor_loss = batches ? loss_sum / batches : 0.0;
-    stats->approx_kl = n ? kl_sum / n : 0.0;
-    stats->entropy = n ? ent_sum / n : 0.0;
-  }
-}
-
 void hatrpo_update(agent::GatePolicy& policy, const std::vector<Sample>& samples,
                    const BaselineOptions& o, Rng& rng, UpdateStats* stats) {
   trust_region_update(policy, samples, o, false, 0.0, rng, stats);
@@ -352,6 +240,36 @@ void hatrpo_update(agent::GatePolicy& policy, const std::vector<Sample>& samples
 void macpo_update(agent::GatePolicy& policy, const std::vector<Sample>& samples,
                   const BaselineOptions& o, double cost_gap, Rng& rng, UpdateStats* stats) {
   trust_region_update(policy, samples, o, true, cost_gap, rng, stats);
+}
+
+namespace {
+
+// HATRPO (constrained = false) or MACPO.
+class TrustRegionActorUpdate final : public ActorUpdate {
+ public:
+  TrustRegionActorUpdate(const BaselineOptions& o, bool constrained)
+      : o_(o), constrained_(constrained) {}
+  bool uses_lambda() const override { return false; }
+  void update(const ActorStep& step, UpdateStats& stats) const override {
+    if (constrained_)
+      macpo_update(step.policy, step.samples, o_, step.cost_gap, step.rng, &stats);
+    else
+      hatrpo_update(step.policy, step.samples, o_, step.rng, &stats);
+  }
+
+ private:
+  BaselineOptions o_;
+  bool constrained_;
+};
+
+}  // namespace
+
+std::shared_ptr<const ActorUpdate> hatrpo_actor_update(const BaselineOptions& o) {
+  return std::make_shared<const TrustRegionActorUpdate>(o, false);
+}
+
+std::shared_ptr<const ActorUpdate> macpo_actor_update(const BaselineOptions& o) {
+  return std::make_shared<const TrustRegionActorUpdate>(o, true);
 }
 
 }  // namespace tacc::trainer

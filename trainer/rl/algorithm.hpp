@@ -1,0 +1,16 @@
+// The learning algorithms of the gate (tacc_trainer --algorithm): MOCPO (trainer/rl/mocpo.hpp)
+// and the MARL baselines of the paper's comparison (trainer/rl/baselines.hpp), all actor updates
+// on the same samples, critic and penalty network.
+#pragma once
+
+#include <string>
+
+namespace tacc::trainer {
+
+enum class Algorithm { kMocpo, kA2po, kHatrpo, kMacpo };
+// "mocpo" | "a2po" | "hatrpo" | "macpo".
+const char* to_string(Algorithm a);
+// The inverse of to_string(); false (and *out untouched) for any other text.
+bool parse_algorithm(const std::string& text, Algorithm* out);
+
+}  // namespace tacc::trainer
