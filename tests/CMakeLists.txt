@@ -29,7 +29,9 @@ tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES
   agent/allocation/scoring_test.cpp)
 tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/cliques_test.cpp
+  agent/gate/features_test.cpp
   agent/gate/gate_policy_test.cpp
+  agent/gate/gate_test.cpp
   agent/gate/mlp_test.cpp
   agent/gate/observation_test.cpp
   agent/gate/policy_follower_test.cpp)
@@ -48,8 +50,10 @@ tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
   channel_emulator/engine/frame_engine_test.cpp)
 # The learning tests train small problems to a known answer: seconds each.
 tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
+  trainer/rl/actor_update_test.cpp
   trainer/rl/baselines_test.cpp
   trainer/rl/experience_test.cpp
+  trainer/rl/minibatches_test.cpp
   trainer/rl/mocpo_test.cpp)
 tacc_test(trainer_env_tests LIBS tacc_env SOURCES
   trainer/env/inprocess_test.cpp)
