@@ -44,8 +44,14 @@ endif()
 tacc_library(tacc_node node/agent_node.cpp)
 target_link_libraries(tacc_node PUBLIC tacc_gate)
 
-# The agent's DDS binding: the only part of agent/ that knows DDS exists.
-tacc_library(tacc_agent_dds dds/dds_participant.cpp dds/dds_wire.cpp)
+# The agent's DDS binding: the only part of agent/ that knows DDS exists. The DDS contract
+# (contract.hpp), the participant, the wire conversions, and the agent as a DDS client.
+tacc_library(tacc_agent_dds
+  dds/agent_client.cpp
+  dds/agent_flags.cpp
+  dds/contract.cpp
+  dds/dds_participant.cpp
+  dds/dds_wire.cpp)
 target_link_libraries(tacc_agent_dds PUBLIC tacc_node tacc_dds_types)
 # The DDS profiles, where data_dir() finds them: build/share/tacc mirrors <prefix>/share/tacc.
 add_custom_target(tacc_data ALL

@@ -34,6 +34,12 @@ tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/policy_follower_test.cpp)
 tacc_test(agent_node_tests LIBS tacc_node SOURCES
   agent/node/agent_node_test.cpp)
+# No DDS traffic: flags, the contract, the wire bounds, and what the client refuses before DDS.
+tacc_test(agent_dds_tests LIBS tacc_agent_dds SOURCES
+  agent/dds/agent_client_test.cpp
+  agent/dds/agent_flags_test.cpp
+  agent/dds/contract_test.cpp
+  agent/dds/dds_wire_test.cpp)
 tacc_test(channel_medium_tests LIBS tacc_medium SOURCES
   channel_emulator/medium/link_model_test.cpp
   channel_emulator/medium/medium_test.cpp

@@ -9,6 +9,7 @@
 
 #include "agent/common/log.hpp"
 #include "agent/common/paths.hpp"
+#include "agent/dds/contract.hpp"
 #include "agent/gate/gate_policy.hpp"
 
 namespace tacc::agent {
@@ -37,12 +38,12 @@ Status load_profiles(const std::string& path) {
   if (loaded.count(path)) return {};
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    return Error::invalid_argument(
+    return Error::unavailable(
         "DDS profile file " + path +
         " not found (refusing Fast DDS defaults, which multicast on every interface)");
   if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
       ReturnCode_t::RETCODE_OK)
-    return Error::invalid_argument("DDS profile file " + path + " could not be loaded");
+    return Error::unavailable("DDS profile file " + path + " could not be loaded");
   loaded.insert(path);
   return {};
 }
@@ -59,10 +60,10 @@ Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& 
   if (auto st = load_profiles(dds_qos_file()); !st) return st.error();
   auto* factory = DomainParticipantFactory::get_instance();
   DomainParticipantQos qos;
-  if (factory->get_participant_qos_from_profile("tacc_participant", qos) !=
+  if (factory->get_participant_qos_from_profile(kParticipantProfile, qos) !=
       ReturnCode_t::RETCODE_OK)
-    return Error::invalid_argument("DDS profile file " + file +
-                                   " has no participant profile 'tacc_participant'");
+    return Error::unavailable("DDS profile file " + file + " has no participant profile '" +
+                              kParticipantProfile + "'");
   qos.name(name);
   std::unique_ptr<DdsParticipant> p(new DdsParticipant());
   p->participant_ = factory->create_participant(config.domain, qos);

@@ -34,7 +34,8 @@ std::string scenario_digest(const std::string& serialized_resolved_scenario);
 class DdsParticipant {
  public:
   // Refuses to start (with the reason) if the profile file is missing or invalid: falling back
-  // to Fast DDS's defaults would send discovery traffic out of every interface.
+  // to Fast DDS's defaults would send discovery traffic out of every interface. Every failure is
+  // kUnavailable: the tools report a DDS that cannot be set up as a failure of the run (exit 1).
   static Result<std::unique_ptr<DdsParticipant>> create(const DdsConfig& config,
                                                         const std::string& name);
   ~DdsParticipant();
@@ -44,7 +45,8 @@ class DdsParticipant {
   // Registers the type (once) and creates the topic.
   Result<eprosima::fastdds::dds::Topic*> topic(const std::string& name,
                                                eprosima::fastdds::dds::TypeSupport type);
-  // Profiles: tacc_frame_writer / tacc_frame_reader / tacc_state_writer / tacc_state_reader.
+  // `profile`: an endpoint profile of tacc_qos.xml (the k...Profile names of
+  // agent/dds/contract.hpp).
   Result<eprosima::fastdds::dds::DataWriter*> writer(eprosima::fastdds::dds::Topic* topic,
                                                      const std::string& profile);
   Result<eprosima::fastdds::dds::DataReader*> reader(eprosima::fastdds::dds::Topic* topic,

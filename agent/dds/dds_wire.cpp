@@ -5,8 +5,6 @@
 
 namespace tacc::agent {
 
-std::string downlink_topic(int node) { return "tacc_downlink_" + std::to_string(node); }
-
 Status to_wire(const NodeFrameOutput& out, uint64_t run_id, uint32_t episode, dds::Uplink* s) {
   if (out.message.size() > kMaxWireMessageBytes)
     return Error::corruption("message of " + std::to_string(out.message.size()) +
@@ -61,7 +59,8 @@ Status to_wire(const std::vector<ReceivedMessage>& deliveries, const ChannelFeed
   for (const ReceivedMessage& m : deliveries) {
     if (!m.message) continue;
     const auto& bytes = m.message->bytes();
-    if (s->payload().size() + bytes.size() > kMaxWireMessageBytes || s->deliveries().size() >= 256)
+    if (s->payload().size() + bytes.size() > kMaxWireMessageBytes ||
+        s->deliveries().size() >= kMaxDeliveriesPerFrame)
       return Error::corruption("frame's deliveries exceed the wire bound");
     dds::DeliveryHeader h;
     h.source(static_cast<uint16_t>(m.source));

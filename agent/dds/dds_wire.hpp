@@ -1,5 +1,6 @@
-// Conversions between the node's frame data and the DDS wire types (idl/tacc_dds.idl), for both
-// ends: tacc_agent writes Uplinks and reads Downlinks, the channel the other way round.
+// Conversions between the node's frame data and the DDS wire types (idl/tacc_dds.idl; topics,
+// codes and bounds in agent/dds/contract.hpp), for both ends: tacc_agent writes Uplinks and reads
+// Downlinks, the channel the other way round.
 // Conversions from a received sample check every length and offset: a malformed sample becomes
 // an error, never an out-of-bounds read.
 #pragma once
@@ -8,27 +9,11 @@
 #include <vector>
 
 #include "agent/common/status.hpp"
+#include "agent/dds/contract.hpp"
 #include "agent/node/agent_node.hpp"
 #include "idl/dds/tacc_dds.h"
 
 namespace tacc::agent {
-
-inline constexpr const char* kUplinkTopic = "tacc_uplink";
-inline constexpr const char* kControlTopic = "tacc_control";
-inline constexpr const char* kHeartbeatTopic = "tacc_heartbeat";
-inline constexpr const char* kPolicyWeightsTopic = "tacc_policy_weights";
-inline constexpr const char* kExperienceTopic = "tacc_experience";
-std::string downlink_topic(int node);
-
-inline constexpr uint8_t kCommandStart = 1;
-inline constexpr uint8_t kCommandStop = 2;
-inline constexpr uint8_t kCommandShutdown = 3;  // agents serving many episodes exit
-inline constexpr uint8_t kHeartbeatConnected = 1;
-inline constexpr uint8_t kHeartbeatReady = 2;  // set up for Heartbeat::episode
-inline constexpr uint8_t kExperienceDecision = 1;
-inline constexpr uint8_t kExperienceEpisodeEnd = 2;
-inline constexpr size_t kMaxPolicyBytes = 262144;      // bound of PolicyWeights::policy
-inline constexpr size_t kMaxWireMessageBytes = 16000;  // bound of the IDL sequences
 
 // Fails if the message is larger than the wire type carries.
 Status to_wire(const NodeFrameOutput& out, uint64_t run_id, uint32_t episode, dds::Uplink* sample);

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "agent/common/log.hpp"
+#include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "agent/dds/dds_wire.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
@@ -50,9 +51,9 @@ class DdsHost::Impl {
                                     TypeSupport(new tacc::dds::HeartbeatPubSubType()));
     if (!up_t || !ctl_t || !hb_t)
       return (!up_t ? up_t.error() : !ctl_t ? ctl_t.error() : hb_t.error());
-    auto up_r = participant_->reader(*up_t, "tacc_frame_reader");
-    auto hb_r = participant_->reader(*hb_t, "tacc_state_reader");
-    auto ctl_w = participant_->writer(*ctl_t, "tacc_state_writer");
+    auto up_r = participant_->reader(*up_t, agent::kFrameReaderProfile);
+    auto hb_r = participant_->reader(*hb_t, agent::kStateReaderProfile);
+    auto ctl_w = participant_->writer(*ctl_t, agent::kStateWriterProfile);
     if (!up_r || !hb_r || !ctl_w)
       return (!up_r ? up_r.error() : !hb_r ? hb_r.error() : ctl_w.error());
     uplinks_ = *up_r;
@@ -63,7 +64,7 @@ class DdsHost::Impl {
       auto t = participant_->topic(agent::downlink_topic(id),
                                    TypeSupport(new tacc::dds::DownlinkPubSubType()));
       if (!t) return t.error();
-      auto w = participant_->writer(*t, "tacc_frame_writer");
+      auto w = participant_->writer(*t, agent::kFrameWriterProfile);
       if (!w) return w.error();
       downlinks_[id] = *w;
     }
@@ -289,11 +290,11 @@ Result<std::unique_ptr<DdsHost>> DdsHost::connect(const agent::Scenario& s,
     return Error::invalid_argument("a frame of this scenario carries more than " +
                                    std::to_string(agent::kMaxWireMessageBytes) +
                                    " bytes, more than the DDS wire types hold");
-  if (s.channel.slots_per_frame >
-      256)  // every grant takes a slot: at most 256 deliveries per frame
-    return Error::invalid_argument(
-        "a frame of this scenario has more than 256 slots, more deliveries than the DDS Downlink "
-        "holds");
+  // Every grant takes a slot: at most one delivery per slot and frame.
+  if (static_cast<size_t>(s.channel.slots_per_frame) > agent::kMaxDeliveriesPerFrame)
+    return Error::invalid_argument("a frame of this scenario has more than " +
+                                   std::to_string(agent::kMaxDeliveriesPerFrame) +
+                                   " slots, more deliveries than the DDS Downlink holds");
   auto impl = std::make_unique<Impl>(s, nodes, o, stop);
   if (auto st = impl->connect(); !st) return st.error();
   return std::unique_ptr<DdsHost>(new DdsHost(std::move(impl)));

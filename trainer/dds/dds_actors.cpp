@@ -103,8 +103,8 @@ class DdsActorLearner::Impl {
         p.topic(agent::kPolicyWeightsTopic, TypeSupport(new tacc::dds::PolicyWeightsPubSubType()));
     auto xt = p.topic(agent::kExperienceTopic, TypeSupport(new tacc::dds::ExperiencePubSubType()));
     if (!wt || !xt) return (!wt ? wt.error() : xt.error());
-    auto w = p.writer(*wt, "tacc_weights_writer");
-    auto r = p.reader(*xt, "tacc_experience_reader");
+    auto w = p.writer(*wt, agent::kWeightsWriterProfile);
+    auto r = p.reader(*xt, agent::kExperienceReaderProfile);
     if (!w || !r) return (!w ? w.error() : r.error());
     weights_ = *w;
     experience_ = *r;
