@@ -15,20 +15,24 @@ tacc_library(tacc_metrics
   metrics/run_accumulator.cpp)
 target_link_libraries(tacc_metrics PUBLIC tacc_node)
 
-# The files a run leaves: frames.csv, summary.json, record.pb.
-tacc_library(tacc_record record/run_output.cpp)
+# The files a run leaves: frames.csv, summary.json, record.pb; tacc_allocate's summary; the
+# replay's flags.
+tacc_library(tacc_record record/allocation_summary.cpp record/replay_flags.cpp record/run_output.cpp)
 target_link_libraries(tacc_record PUBLIC tacc_metrics)
 
-# The frame engine: one TDMA frame per step over hosted nodes; the allocation runner.
+# The frame engine: one TDMA frame per step over hosted nodes; the allocation runner, and
+# tacc_allocate's run and flags.
 tacc_library(tacc_engine
+  engine/allocate_flags.cpp
+  engine/allocation_run.cpp
   engine/allocation_runner.cpp
   engine/emulation.cpp
   engine/frame_engine.cpp
   engine/node_host.cpp)
 target_link_libraries(tacc_engine PUBLIC tacc_medium tacc_record)
 
-# The channel's DDS host: the frame protocol with agent processes.
-tacc_library(tacc_channel_dds dds/channel_dds.cpp)
+# The channel's DDS host: the frame protocol with agent processes; tacc_channel's run and flags.
+tacc_library(tacc_channel_dds dds/channel_dds.cpp dds/channel_flags.cpp dds/channel_run.cpp)
 target_link_libraries(tacc_channel_dds PUBLIC tacc_engine tacc_agent_dds)
 
 add_executable(tacc_allocate tacc_allocate_main.cpp)

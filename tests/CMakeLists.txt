@@ -47,9 +47,18 @@ tacc_test(channel_medium_tests LIBS tacc_medium SOURCES
 tacc_test(channel_metrics_tests LIBS tacc_metrics SOURCES
   channel_emulator/metrics/allocation_metrics_test.cpp
   channel_emulator/metrics/ground_truth_test.cpp)
+tacc_test(channel_record_tests LIBS tacc_record SOURCES
+  channel_emulator/record/allocation_summary_test.cpp
+  channel_emulator/record/replay_flags_test.cpp)
 tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
+  channel_emulator/engine/allocate_flags_test.cpp
   channel_emulator/engine/allocation_oracle_test.cpp
+  channel_emulator/engine/allocation_run_test.cpp
   channel_emulator/engine/frame_engine_test.cpp)
+# Virtual nodes only, and refusals before DDS: no DDS traffic.
+tacc_test(channel_dds_tests LIBS tacc_channel_dds SOURCES
+  channel_emulator/dds/channel_flags_test.cpp
+  channel_emulator/dds/channel_run_test.cpp)
 # The learning tests train small problems to a known answer: seconds each.
 tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
   trainer/rl/baselines_test.cpp

@@ -1,0 +1,22 @@
+// tacc_channel's command line: the flags, their ranges and defaults, into ChannelRunOptions.
+#pragma once
+
+#include <string>
+
+#include "agent/common/status.hpp"
+#include "channel_emulator/dds/channel_run.hpp"
+
+namespace tacc::channel {
+
+// What --help prints and what follows the error of a flag.
+extern const char* const kChannelUsage;
+
+// The error of a flag: kInvalidArgument, `what`, then the usage.
+Error channel_usage_error(const std::string& what);
+
+// Parses argv (argv[0] is the program). Every error is kInvalidArgument with the usage after the
+// message, which names the flag. --help sets `help` and checks nothing else. Reads no file but a
+// --gate policy:FILE; the scenario (and --nodes, which depends on it) is ChannelRun's.
+Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv);
+
+}  // namespace tacc::channel

@@ -1,0 +1,63 @@
+#include "channel_emulator/dds/channel_run.hpp"
+
+#include <exception>
+#include <memory>
+#include <vector>
+
+#include "agent/scenario/scenario.hpp"
+#include "channel_emulator/dds/channel_dds.hpp"
+#include "channel_emulator/dds/channel_flags.hpp"
+#include "channel_emulator/engine/node_host.hpp"
+
+namespace tacc::channel {
+
+ChannelRun::ChannelRun(const ChannelRunOptions& options, const std::atomic<bool>* stop)
+    : options_(options), stop_(stop) {}
+
+Result<idl::RunSummary> ChannelRun::run() {
+  auto file = agent::load_scenario_file(options_.scenario_path);
+  if (!file) return file.error();
+  const uint64_t seed = options_.seed.value_or(file->seed());
+  auto resolved = agent::resolve_scenario(*file, seed);
+  if (!resolved)
+    return Error::invalid_argument(options_.scenario_path + ": invalid scenario:\n" +
+                                   resolved.error().message);
+  const agent::Scenario& s = *resolved;
+  auto kinds = parse_node_kinds(options_.nodes, s);
+  if (!kinds) return channel_usage_error(kinds.error().message);
+
+  EmulationOptions eo;
+  eo.out = options_.out;
+  eo.seed = seed;
+  eo.frames = options_.frames;
+  eo.clock = options_.clock;
+  eo.realtime_scale = options_.realtime_scale;
+  eo.quiet = options_.quiet;
+  std::vector<int> virtual_nodes, dds_nodes;
+  for (int a = 0; a < s.num_agents(); ++a)
+    ((*kinds)[a] == agent::NodeKind::kVirtual ? virtual_nodes : dds_nodes).push_back(a);
+  std::vector<std::unique_ptr<NodeHost>> hosts;
+  try {
+    if (!dds_nodes.empty()) {
+      DdsHostOptions ho;
+      ho.domain = options_.domain;
+      ho.profile = options_.profile;
+      ho.barrier_timeout = std::chrono::milliseconds(options_.barrier_timeout_ms);
+      ho.discovery_timeout = std::chrono::duration<double>(options_.discovery_timeout_s);
+      ho.seed = seed;
+      ho.frames = options_.frames;
+      ho.realtime = options_.clock == ClockMode::kRealtime;
+      ho.run_id = options_.run_id;
+      auto host = make_dds_host(s, dds_nodes, ho, stop_);
+      if (!host) return host.error();
+      hosts.push_back(std::move(*host));
+    }
+    if (!virtual_nodes.empty())
+      hosts.push_back(std::make_unique<VirtualHost>(s, virtual_nodes, seed, options_.gate));
+    return run_emulation(s, eo, *kinds, std::move(hosts), stop_);
+  } catch (const std::exception& e) {
+    return Error::unavailable(e.what());
+  }
+}
+
+}  // namespace tacc::channel
