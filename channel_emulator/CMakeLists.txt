@@ -28,7 +28,8 @@ tacc_library(tacc_engine
   engine/allocation_runner.cpp
   engine/emulation.cpp
   engine/frame_engine.cpp
-  engine/node_host.cpp)
+  engine/node_host.cpp
+  engine/run_scenario.cpp)
 target_link_libraries(tacc_engine PUBLIC tacc_medium tacc_record)
 
 # The channel's DDS host: the frame protocol with agent processes; tacc_channel's run and flags.

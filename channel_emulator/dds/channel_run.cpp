@@ -4,10 +4,10 @@
 #include <memory>
 #include <vector>
 
-#include "agent/scenario/scenario.hpp"
 #include "channel_emulator/dds/channel_dds.hpp"
 #include "channel_emulator/dds/channel_flags.hpp"
 #include "channel_emulator/engine/node_host.hpp"
+#include "channel_emulator/engine/run_scenario.hpp"
 
 namespace tacc::channel {
 
@@ -15,14 +15,10 @@ ChannelRun::ChannelRun(const ChannelRunOptions& options, const std::atomic<bool>
     : options_(options), stop_(stop) {}
 
 Result<idl::RunSummary> ChannelRun::run() {
-  auto file = agent::load_scenario_file(options_.scenario_path);
-  if (!file) return file.error();
-  const uint64_t seed = options_.seed.value_or(file->seed());
-  auto resolved = agent::resolve_scenario(*file, seed);
-  if (!resolved)
-    return Error::invalid_argument(options_.scenario_path + ": invalid scenario:\n" +
-                                   resolved.error().message);
-  const agent::Scenario& s = *resolved;
+  auto loaded = load_run_scenario(options_.scenario_path, options_.seed);
+  if (!loaded) return loaded.error();
+  const agent::Scenario& s = loaded->scenario;
+  const uint64_t seed = loaded->seed;
   auto kinds = parse_node_kinds(options_.nodes, s);
   if (!kinds) return channel_usage_error(kinds.error().message);
 

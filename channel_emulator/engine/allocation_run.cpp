@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "agent/allocation/scoring.hpp"
+#include "channel_emulator/engine/run_scenario.hpp"
 #include "channel_emulator/record/allocation_summary.hpp"
 
 namespace tacc::channel {
@@ -53,14 +54,10 @@ idl::RunSummary make_allocation_summary(const agent::Scenario& s, const RunOptio
 AllocationRun::AllocationRun(const AllocationRunOptions& options) : options_(options) {}
 
 Result<idl::RunSummary> AllocationRun::run() {
-  auto file = agent::load_scenario_file(options_.scenario_path);
-  if (!file) return file.error();
-  const uint64_t seed = options_.seed.value_or(file->seed());
-  auto resolved = agent::resolve_scenario(*file, seed);
-  if (!resolved)
-    return Error::invalid_argument(options_.scenario_path + ": invalid scenario:\n" +
-                                   resolved.error().message);
-  const agent::Scenario& s = *resolved;
+  auto loaded = load_run_scenario(options_.scenario_path, options_.seed);
+  if (!loaded) return loaded.error();
+  const agent::Scenario& s = loaded->scenario;
+  const uint64_t seed = loaded->seed;
 
   std::unique_ptr<Medium> medium;
   if (options_.medium == MediumKind::kLossy) {
