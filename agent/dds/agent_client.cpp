@@ -62,6 +62,7 @@ Status AgentClient::run() {
   if (auto st = validate(options_); !st) return st;
   if (auto st = load_scenario(); !st) return st;
   if (auto st = connect(); !st) return st;
+  if (auto st = connect_training(); !st) return st;
   if (auto st = say_hello(); !st) return st;
   while (!stopping() && (options_.episodes == 0 || served_ < options_.episodes)) {
     auto start = wait_for_start();
@@ -116,6 +117,11 @@ Status AgentClient::connect() {
   heartbeat_ = *hb_w;
   downlink_ = *down_r;
   control_ = *ctl_r;
+  return {};
+}
+
+Status AgentClient::connect_training() {
+  DdsParticipant& p = *participant_;
   if (gate_.kind == GateKind::kPolicy) {
     auto t = make_topic<dds::PolicyWeightsPubSubType>(p, kPolicyWeightsTopic);
     if (!t) return t.error();

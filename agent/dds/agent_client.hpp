@@ -67,7 +67,10 @@ class AgentClient {
   bool wait_until(Cond cond) const;
 
   Status load_scenario();
+  // The participant and the frame and episode endpoints.
   Status connect();
+  // The weights reader of a policy gate, the experience writer.
+  Status connect_training();
   Status say_hello();
   // Offers every new PolicyWeights sample of the run to the follower.
   void drain_weights();

@@ -38,7 +38,8 @@ struct DdsHostOptions {
 class DdsHost : public NodeHost {
  public:
   // Creates the participant and endpoints and waits for the nodes (discovery timeout); nodes
-  // that do not connect are reported and marked down.
+  // that do not connect are reported and marked down. kInvalidArgument for a scenario whose
+  // frames the wire types cannot carry (agent/dds/contract.hpp bounds), kUnavailable for DDS.
   static Result<std::unique_ptr<DdsHost>> connect(const agent::Scenario& scenario,
                                                   const std::vector<int>& nodes,
                                                   const DdsHostOptions& options,
