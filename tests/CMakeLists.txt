@@ -37,6 +37,12 @@ tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/policy_follower_test.cpp)
 tacc_test(agent_node_tests LIBS tacc_node SOURCES
   agent/node/agent_node_test.cpp)
+# No DDS traffic: flags, the contract, the wire bounds, and what the client refuses before DDS.
+tacc_test(agent_dds_tests LIBS tacc_agent_dds SOURCES
+  agent/dds/agent_client_test.cpp
+  agent/dds/agent_flags_test.cpp
+  agent/dds/contract_test.cpp
+  agent/dds/dds_wire_test.cpp)
 tacc_test(channel_medium_tests LIBS tacc_medium SOURCES
   channel_emulator/medium/link_model_test.cpp
   channel_emulator/medium/medium_test.cpp
@@ -45,9 +51,19 @@ tacc_test(channel_metrics_tests LIBS tacc_metrics SOURCES
   channel_emulator/metrics/allocation_metrics_test.cpp
   channel_emulator/metrics/episode_metrics_test.cpp
   channel_emulator/metrics/ground_truth_test.cpp)
+tacc_test(channel_record_tests LIBS tacc_record SOURCES
+  channel_emulator/record/allocation_summary_test.cpp
+  channel_emulator/record/replay_flags_test.cpp)
 tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
+  channel_emulator/engine/allocate_flags_test.cpp
   channel_emulator/engine/allocation_oracle_test.cpp
-  channel_emulator/engine/frame_engine_test.cpp)
+  channel_emulator/engine/allocation_run_test.cpp
+  channel_emulator/engine/frame_engine_test.cpp
+  channel_emulator/engine/run_scenario_test.cpp)
+# Virtual nodes only, and refusals before DDS: no DDS traffic.
+tacc_test(channel_dds_tests LIBS tacc_channel_dds SOURCES
+  channel_emulator/dds/channel_flags_test.cpp
+  channel_emulator/dds/channel_run_test.cpp)
 # The learning tests train small problems to a known answer: seconds each.
 tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
   trainer/rl/actor_update_test.cpp
