@@ -3,13 +3,10 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "agent/common/random_streams.hpp"
 #include "agent/gate/bernoulli.hpp"
 
 namespace tacc::agent {
-
-namespace {
-constexpr uint64_t kGateKey = 0x6A7E;
-}
 
 Result<GateOptions> parse_gate(const std::string& spec) {
   GateOptions g;
@@ -49,7 +46,7 @@ Result<GateOptions> parse_gate(const std::string& spec) {
 Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint64_t episode_seed,
            int refresh_rounds)
     : o_(options),
-      rng_(Rng::stream(episode_seed, {kGateKey, static_cast<uint64_t>(self)})),
+      rng_(Rng::stream(episode_seed, {streams::kGate, static_cast<uint64_t>(self)})),
       refresh_rounds_(refresh_rounds) {
   if (o_.kind == GateKind::kPolicy)
     tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames);

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "agent/common/random.hpp"
+#include "agent/common/random_streams.hpp"
 
 namespace tacc::agent {
 
@@ -13,10 +14,6 @@ const char* to_string(NodeStatus s) {
     case NodeStatus::kDown: return "down";
   }
   return "?";
-}
-
-namespace {
-constexpr uint64_t kComputeKey = 0xC0FFEE;
 }
 
 const Result<BidMessage>& WireMessage::decoded(const DecodeLimits& limits) const {
@@ -53,8 +50,8 @@ AgentNode::AgentNode(const Scenario& scenario, int id, uint64_t episode_seed,
 }
 
 int AgentNode::draw_compute_frames() {
-  Rng rng = Rng::stream(
-      seed_, {kComputeKey, static_cast<uint64_t>(agent_.id()), static_cast<uint64_t>(round_)});
+  Rng rng = Rng::stream(seed_, {streams::kComputeFrames, static_cast<uint64_t>(agent_.id()),
+                                static_cast<uint64_t>(round_)});
   const int span = compute_max_ - compute_min_ + 1;
   return compute_min_ + static_cast<int>(rng.below(static_cast<uint64_t>(span)));
 }

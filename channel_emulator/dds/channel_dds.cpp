@@ -230,11 +230,10 @@ class DdsHost::Impl {
           continue;
         }
         agent::NodeFrameOutput u = agent::from_wire(up_);
-        std::string why;
-        if (!validate_uplink(*scenario_, id, frame, u, &why)) {
+        if (Status st = validate_uplink(*scenario_, id, frame, u); !st) {
           // Dropped, and the genuine uplink of that node is still awaited.
           log::warning("channel_dds", "frame %d: dropped uplink claiming node %d: %s", frame, id,
-                       why.c_str());
+                       st.message().c_str());
           ++result.invalid;
           continue;
         }

@@ -35,9 +35,9 @@ Result<AllocationRunOptions> parse_allocate_flags(int argc, char** argv) {
   }
   if (!flags->has("scenario")) return usage_error("--scenario is required");
   if (!flags->has("out")) return usage_error("--out is required");
-  if (!parse_algorithm(flags->get_or("algorithm", "acbba"), &o.run.algorithm))
-    return usage_error("--algorithm: must be sga, cbba or acbba, got '" + *flags->get("algorithm") +
-                       "'");
+  auto algorithm = parse_allocation_algorithm(flags->get_or("algorithm", "acbba"));
+  if (!algorithm) return usage_error("--algorithm: " + algorithm.error().message);
+  o.run.algorithm = *algorithm;
   const std::string rules = flags->get_or("acbba-rules", "total-order");
   if (rules == "paper")
     o.run.acbba_rules = agent::AcbbaRules::kPaper;

@@ -14,7 +14,7 @@ idl::RunSummary make_allocation_summary(const agent::Scenario& s, const RunOptio
                                         const RunResult& r, double wall_time_s) {
   idl::RunSummary summary;
   summary.set_algorithm(to_string(run.algorithm));
-  summary.set_medium(run.algorithm == Algorithm::kSga ? "none (centralised)" : medium);
+  summary.set_medium(run.algorithm == AllocationAlgorithm::kSga ? "none (centralised)" : medium);
   summary.set_scenario(s.name);
   summary.set_seed(seed);
   summary.set_converged(r.converged);

@@ -7,22 +7,20 @@
 
 namespace tacc::channel {
 
-std::string to_string(Algorithm a) {
+std::string to_string(AllocationAlgorithm a) {
   switch (a) {
-    case Algorithm::kSga: return "sga";
-    case Algorithm::kCbba: return "cbba";
-    case Algorithm::kAcbba: return "acbba";
+    case AllocationAlgorithm::kSga: return "sga";
+    case AllocationAlgorithm::kCbba: return "cbba";
+    case AllocationAlgorithm::kAcbba: return "acbba";
   }
   return "?";
 }
 
-bool parse_algorithm(const std::string& text, Algorithm* out) {
-  for (Algorithm a : {Algorithm::kSga, Algorithm::kCbba, Algorithm::kAcbba})
-    if (text == to_string(a)) {
-      *out = a;
-      return true;
-    }
-  return false;
+Result<AllocationAlgorithm> parse_allocation_algorithm(const std::string& text) {
+  for (AllocationAlgorithm a :
+       {AllocationAlgorithm::kSga, AllocationAlgorithm::kCbba, AllocationAlgorithm::kAcbba})
+    if (text == to_string(a)) return a;
+  return Error::invalid_argument("must be sga, cbba or acbba, got '" + text + "'");
 }
 
 namespace {
@@ -42,7 +40,7 @@ bool all_agree(const std::vector<agent::AllocationAgent>& agents) {
 RunResult run_allocation(const agent::Scenario& s, Medium& medium, const RunOptions& o) {
   RunResult r;
   r.episode_steps = o.max_steps > 0 ? o.max_steps : s.episode_frames;
-  if (o.algorithm == Algorithm::kSga) {
+  if (o.algorithm == AllocationAlgorithm::kSga) {
     r.bundles = agent::sequential_greedy(s);
     r.quality = evaluate_allocation(s, r.bundles);
     r.converged = r.quality.conflicted_tasks == 0;
@@ -50,7 +48,8 @@ RunResult run_allocation(const agent::Scenario& s, Medium& medium, const RunOpti
   }
 
   agent::AllocationOptions ao;
-  ao.protocol = o.algorithm == Algorithm::kCbba ? agent::Protocol::kCbba : agent::Protocol::kAcbba;
+  ao.protocol =
+      o.algorithm == AllocationAlgorithm::kCbba ? agent::Protocol::kCbba : agent::Protocol::kAcbba;
   ao.acbba_rules = o.acbba_rules;
   ao.refresh_period_steps = o.acbba_refresh_period_steps;
   std::vector<agent::AllocationAgent> agents;
@@ -103,9 +102,9 @@ RunResult run_allocation(const agent::Scenario& s, Medium& medium, const RunOpti
 
     quiet_steps = changed ? 0 : quiet_steps + 1;
     if (o.stop_when_settled && quiet_steps > medium.max_delay_steps()) {
-      const bool acbba_done = o.algorithm == Algorithm::kAcbba &&
+      const bool acbba_done = o.algorithm == AllocationAlgorithm::kAcbba &&
                               o.acbba_refresh_period_steps == 0 && !pending && medium.idle();
-      const bool cbba_done = o.algorithm == Algorithm::kCbba && all_agree(agents);
+      const bool cbba_done = o.algorithm == AllocationAlgorithm::kCbba && all_agree(agents);
       if (acbba_done || cbba_done) break;
     }
   }

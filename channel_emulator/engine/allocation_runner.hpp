@@ -11,13 +11,14 @@
 
 namespace tacc::channel {
 
-enum class Algorithm { kSga, kCbba, kAcbba };
-std::string to_string(Algorithm a);
+enum class AllocationAlgorithm { kSga, kCbba, kAcbba };
+std::string to_string(AllocationAlgorithm a);
 // "sga" | "cbba" | "acbba"; false if unknown.
-bool parse_algorithm(const std::string& text, Algorithm* out);
+// "sga", "cbba" or "acbba"; an invalid-argument error naming the choices otherwise.
+Result<AllocationAlgorithm> parse_allocation_algorithm(const std::string& text);
 
 struct RunOptions {
-  Algorithm algorithm = Algorithm::kAcbba;
+  AllocationAlgorithm algorithm = AllocationAlgorithm::kAcbba;
   agent::AcbbaRules acbba_rules = agent::AcbbaRules::kTotalOrder;
   int acbba_refresh_period_steps = 0;  // see AllocationOptions
   int max_steps = 0;                   // 0: the scenario's episode_frames

@@ -40,10 +40,9 @@ idl::FrameRecord FrameEngine::step() {
   for (int node = 0; node < n; ++node) {
     if (down_[node]) continue;
     auto& slot = got.uplinks[node];
-    std::string why;
-    if (slot && !validate_uplink(scenario_, node, frame_, *slot, &why)) {
+    if (Status st = slot ? validate_uplink(scenario_, node, frame_, *slot) : Status(); !st) {
       log::warning("frame_engine", "frame %d: dropped uplink of node %d: %s", frame_, node,
-                   why.c_str());
+                   st.message().c_str());
       ++invalid;
       slot.reset();
     }

@@ -4,25 +4,26 @@
 
 namespace tacc::channel {
 
-bool validate_uplink(const agent::Scenario& scenario, int node, int frame,
-                     const agent::NodeFrameOutput& u, std::string* why) {
+Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
+                       const agent::NodeFrameOutput& u) {
   const int m = scenario.num_tasks();
-  if (u.node != node || u.frame != frame) return *why = "wrong node or frame", false;
+  if (u.node != node || u.frame != frame) return Error::corruption("wrong node or frame");
   if (static_cast<int>(u.bundle.size()) > scenario.agents[node].capacity)
-    return *why = "bundle larger than capacity", false;
+    return Error::corruption("bundle larger than capacity");
   std::vector<int> b = u.bundle, p = u.path;
   std::sort(b.begin(), b.end());
   std::sort(p.begin(), p.end());
-  if (b != p) return *why = "path is not a permutation of the bundle", false;
-  if (std::adjacent_find(b.begin(), b.end()) != b.end()) return *why = "duplicate task", false;
-  if (!b.empty() && (b.front() < 0 || b.back() >= m)) return *why = "task id out of range", false;
+  if (b != p) return Error::corruption("path is not a permutation of the bundle");
+  if (std::adjacent_find(b.begin(), b.end()) != b.end()) return Error::corruption("duplicate task");
+  if (!b.empty() && (b.front() < 0 || b.back() >= m))
+    return Error::corruption("task id out of range");
   if (u.transmit) {
-    if (u.message.empty()) return *why = "transmit without a message", false;
+    if (u.message.empty()) return Error::corruption("transmit without a message");
     auto msg = agent::decode(u.message, {scenario.num_agents(), m});
-    if (!msg) return *why = msg.error().message, false;
-    if (msg->sender != node) return *why = "message names another sender", false;
+    if (!msg) return msg.error();
+    if (msg->sender != node) return Error::corruption("message names another sender");
   }
-  return true;
+  return {};
 }
 
 VirtualHost::VirtualHost(const agent::Scenario& s, const std::vector<int>& nodes,

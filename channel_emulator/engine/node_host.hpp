@@ -31,9 +31,10 @@ struct CollectResult {
 
 // Checks an uplink before it may touch the environment: it answers `frame` for `node`, its
 // bundle fits the agent's capacity and its path is a permutation of it with valid task ids, and
-// a transmitted message decodes and names the node as its sender. False with the reason.
-bool validate_uplink(const agent::Scenario& scenario, int node, int frame,
-                     const agent::NodeFrameOutput& u, std::string* why);
+// a transmitted message decodes and names the node as its sender. A corruption error with the
+// reason otherwise.
+Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
+                       const agent::NodeFrameOutput& u);
 
 class NodeHost {
  public:

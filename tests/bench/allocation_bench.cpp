@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   std::printf("%-6s %7s %6s %14s %12s %12s %14s %11s %9s\n", "algo", "agents", "tasks", "ms/step",
               "t* (steps)", "settled", "bytes/step", "peak slots", "conflict");
   for (int n : sizes) {
-    for (auto algo : {channel::Algorithm::kCbba, channel::Algorithm::kAcbba}) {
+    for (auto algo : {channel::AllocationAlgorithm::kCbba, channel::AllocationAlgorithm::kAcbba}) {
       double wall = 0, conv = 0, settled = 0, bytes = 0, conflicts = 0, peak = 0;
       long steps = 0;
       for (int64_t seed = 1; seed <= *seeds; ++seed) {

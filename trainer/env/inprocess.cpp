@@ -23,8 +23,9 @@ EpisodeOutcome run_episode(const idl::Scenario& file, uint64_t episode_seed,
                            RewardKind reward_kind) {
   agent::GateOptions gate;
   gate.kind = agent::GateKind::kPolicy;
-  gate.policy =
-      std::make_shared<const agent::GatePolicy>(policy);  // a copy per episode: thread-safe
+  // Borrowed, not copied: inference on a const GatePolicy writes only the caller's workspace (each
+  // node's gate has its own), so one policy serves every episode of every thread.
+  gate.policy = std::shared_ptr<const agent::GatePolicy>(std::shared_ptr<void>(), &policy);
   gate.greedy = greedy;
   gate.record = true;
   return run_private_gate(file, episode_seed, gate, episode_index, reward_kind);
@@ -33,10 +34,7 @@ EpisodeOutcome run_episode(const idl::Scenario& file, uint64_t episode_seed,
 EpisodeOutcome run_gated_episode(const idl::Scenario& file, uint64_t episode_seed,
                                  const agent::GateOptions& gate, int episode_index,
                                  RewardKind reward_kind) {
-  // A private copy of the policy: its inference workspace must not be shared between threads.
-  agent::GateOptions own = gate;
-  if (gate.policy) own.policy = std::make_shared<const agent::GatePolicy>(*gate.policy);
-  return run_private_gate(file, episode_seed, own, episode_index, reward_kind);
+  return run_private_gate(file, episode_seed, gate, episode_index, reward_kind);
 }
 
 namespace {

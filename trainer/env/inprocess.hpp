@@ -28,14 +28,15 @@ struct EpisodeOutcome {
 };
 
 // Runs one episode of `scenario` resolved with `episode_seed`, every node virtual, gated by
-// `policy` (sampled, or greedy). Deterministic in its arguments. Thread-safe for distinct policies.
-// The per-frame reward: eq3 is the paper's (the decrease of sum_j Delta p_j); conflicts is
-// -sum_j Delta p_j itself, which charges every frame spent in conflict (so that time to
-// convergence counts; eq. 3's episode sum telescopes to zero).
+// `policy` (sampled, or greedy). Deterministic in its arguments. Thread-safe, also for one policy
+// shared by several threads (`policy` must outlive the call). The per-frame reward: eq3 is the
+// paper's (the decrease of sum_j Delta p_j); conflicts is -sum_j Delta p_j itself, which charges
+// every frame spent in conflict (so that time to convergence counts; eq. 3's episode sum telescopes
+// to zero).
 enum class RewardKind { kEq3, kConflicts };
 
 // The same episode under any gate (the gate's decisions are recorded only if gate.record).
-// Thread-safe: the gate's policy is copied for the episode.
+// Thread-safe: a const policy is shared, never written (each node has its own workspace).
 EpisodeOutcome run_gated_episode(const idl::Scenario& scenario, uint64_t episode_seed,
                                  const agent::GateOptions& gate, int episode_index = 0,
                                  RewardKind reward = RewardKind::kEq3);

@@ -12,13 +12,10 @@ const char* to_string(Algorithm a) {
   return "?";
 }
 
-bool parse_algorithm(const std::string& text, Algorithm* out) {
+Result<Algorithm> parse_algorithm(const std::string& text) {
   for (Algorithm a : {Algorithm::kMocpo, Algorithm::kA2po, Algorithm::kHatrpo, Algorithm::kMacpo})
-    if (text == to_string(a)) {
-      *out = a;
-      return true;
-    }
-  return false;
+    if (text == to_string(a)) return a;
+  return Error::invalid_argument("must be mocpo, a2po, hatrpo or macpo, got '" + text + "'");
 }
 
 }  // namespace tacc::trainer

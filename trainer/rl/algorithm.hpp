@@ -5,12 +5,14 @@
 
 #include <string>
 
+#include "agent/common/status.hpp"
+
 namespace tacc::trainer {
 
 enum class Algorithm { kMocpo, kA2po, kHatrpo, kMacpo };
 // "mocpo" | "a2po" | "hatrpo" | "macpo".
 const char* to_string(Algorithm a);
 // The inverse of to_string(); false (and *out untouched) for any other text.
-bool parse_algorithm(const std::string& text, Algorithm* out);
+Result<Algorithm> parse_algorithm(const std::string& text);
 
 }  // namespace tacc::trainer

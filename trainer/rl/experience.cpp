@@ -14,13 +14,10 @@ const char* to_string(Aggregation a) {
   return "?";
 }
 
-bool parse_aggregation(const std::string& text, Aggregation* out) {
+Result<Aggregation> parse_aggregation(const std::string& text) {
   for (Aggregation a : {Aggregation::kSplice, Aggregation::kPad, Aggregation::kDiscard})
-    if (text == to_string(a)) {
-      *out = a;
-      return true;
-    }
-  return false;
+    if (text == to_string(a)) return a;
+  return Error::invalid_argument("must be splice, pad or discard, got '" + text + "'");
 }
 
 namespace {

@@ -47,7 +47,7 @@ struct Step {
 
 enum class Aggregation { kSplice, kPad, kDiscard };
 const char* to_string(Aggregation a);
-bool parse_aggregation(const std::string& text, Aggregation* out);
+Result<Aggregation> parse_aggregation(const std::string& text);
 
 // `decisions`: every decision of one episode (any order); `reward[f]` for f = 0..frames (index 0
 // unused). Returns one trajectory per agent (num_agents), steps in frame order.

@@ -38,14 +38,15 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     return Error::invalid_argument("--profile, --domain and --dds-timeout-s are for --mode dds");
   TrainingOptions& t = c.training;
   const std::string reward = flags->get_or("reward", "eq3");
-  if (!parse_reward(reward, &t.reward))
-    return Error::invalid_argument("--reward: must be eq3 or conflicts, got '" + reward + "'");
-  if (!parse_aggregation(flags->get_or("aggregation", "splice"), &t.aggregation))
-    return Error::invalid_argument("--aggregation: must be splice, pad or discard, got '" +
-                                   *flags->get("aggregation") + "'");
-  if (!parse_algorithm(flags->get_or("algorithm", "mocpo"), &t.algorithm))
-    return Error::invalid_argument("--algorithm: must be mocpo, a2po, hatrpo or macpo, got '" +
-                                   *flags->get("algorithm") + "'");
+  auto reward_kind = parse_reward(reward);
+  if (!reward_kind) return reward_kind.error().with_context("--reward");
+  t.reward = *reward_kind;
+  auto aggregation = parse_aggregation(flags->get_or("aggregation", "splice"));
+  if (!aggregation) return aggregation.error().with_context("--aggregation");
+  t.aggregation = *aggregation;
+  auto algorithm = parse_algorithm(flags->get_or("algorithm", "mocpo"));
+  if (!algorithm) return algorithm.error().with_context("--algorithm");
+  t.algorithm = *algorithm;
   t.scenario_path = *flags->get("scenario");
   t.out_dir = *flags->get("out");
   t.iterations = static_cast<int>(*iterations);

@@ -39,10 +39,10 @@ MocpoOptions learner_options(const TrainingOptions& o) {
 
 const char* to_string(RewardKind r) { return r == RewardKind::kEq3 ? "eq3" : "conflicts"; }
 
-bool parse_reward(const std::string& text, RewardKind* out) {
-  if (text != "eq3" && text != "conflicts") return false;
-  *out = text == "eq3" ? RewardKind::kEq3 : RewardKind::kConflicts;
-  return true;
+Result<RewardKind> parse_reward(const std::string& text) {
+  if (text == "eq3") return RewardKind::kEq3;
+  if (text == "conflicts") return RewardKind::kConflicts;
+  return Error::invalid_argument("must be eq3 or conflicts, got '" + text + "'");
 }
 
 TrainingRun::TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,

@@ -25,7 +25,7 @@ namespace tacc::trainer {
 
 // "eq3" | "conflicts" (the --reward names).
 const char* to_string(RewardKind r);
-bool parse_reward(const std::string& text, RewardKind* out);
+Result<RewardKind> parse_reward(const std::string& text);
 
 struct TrainingOptions {
   std::string scenario_path;

@@ -2,21 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/agent/fixtures.hpp"
+
 namespace tacc::agent {
 namespace {
 
-// Two agents, one task between them; agent 1 is closer, so it wins it.
-Scenario duel() {
-  Scenario s;
-  s.side_m = 10000;
-  s.discount = 0.99;
-  s.agents.push_back({0, {0, 0}, 10.0, 1});
-  s.agents.push_back({1, {1500, 0}, 10.0, 1});
-  TaskSpec t;
-  t.position = {1000, 0};
-  s.tasks.push_back(t);
-  return s;
-}
+Scenario duel() { return testing::two_agents_one_task(); }
 
 TEST(AllocationAgent, AcbbaOutbidAgentReleasesAndFallsSilent) {
   const Scenario s = duel();

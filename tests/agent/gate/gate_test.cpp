@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/agent/fixtures.hpp"
+
 namespace tacc::agent {
 namespace {
 
@@ -98,17 +100,7 @@ TEST(Gate, ADamagedPolicyFileIsCorruption) {
   fs::remove_all(dir);
 }
 
-Scenario one_task() {
-  Scenario s;
-  s.side_m = 10000;
-  s.discount = 0.99;
-  s.agents.push_back({0, {0, 0}, 10.0, 1});
-  s.agents.push_back({1, {1500, 0}, 10.0, 1});
-  TaskSpec t;
-  t.position = {1000, 0};
-  s.tasks.push_back(t);
-  return s;
-}
+Scenario one_task() { return testing::two_agents_one_task(); }
 
 TEST(Gate, EventGateSendsOnChangeOrWhenTheRefreshIsDue) {
   const Scenario s = one_task();

@@ -24,7 +24,7 @@ TEST(AllocateFlags, TakesTheDefaultsOfTheDocumentedCommandLine) {
   ASSERT_TRUE(o) << o.error().message;
   EXPECT_EQ(o->scenario_path, "s.json");
   EXPECT_EQ(o->out, "dir");
-  EXPECT_EQ(o->run.algorithm, Algorithm::kAcbba);
+  EXPECT_EQ(o->run.algorithm, AllocationAlgorithm::kAcbba);
   EXPECT_EQ(o->run.acbba_rules, agent::AcbbaRules::kTotalOrder);
   EXPECT_EQ(o->run.acbba_refresh_period_steps, 0);
   EXPECT_EQ(o->run.max_steps, 0);
@@ -43,7 +43,7 @@ TEST(AllocateFlags, ReadsEveryFlag) {
                   "--max-delay", "7",      "--medium-seed", "9",     "--acbba-rules",  "paper",
                   "--refresh",   "5",      "--max-steps",   "300",   "--no-early-stop"});
   ASSERT_TRUE(o) << o.error().message;
-  EXPECT_EQ(o->run.algorithm, Algorithm::kCbba);
+  EXPECT_EQ(o->run.algorithm, AllocationAlgorithm::kCbba);
   EXPECT_EQ(o->run.acbba_rules, agent::AcbbaRules::kPaper);
   EXPECT_EQ(o->run.acbba_refresh_period_steps, 5);
   EXPECT_EQ(o->run.max_steps, 300);

@@ -44,7 +44,7 @@ bool equals_sga(const agent::Scenario& s, const RunResult& r) {
   return true;
 }
 
-RunResult run_ideal(const agent::Scenario& s, Algorithm algorithm) {
+RunResult run_ideal(const agent::Scenario& s, AllocationAlgorithm algorithm) {
   IdealMedium medium(s.num_agents());
   RunOptions o;
   o.algorithm = algorithm;
@@ -54,7 +54,7 @@ RunResult run_ideal(const agent::Scenario& s, Algorithm algorithm) {
 TEST(AllocationOracle, CbbaOverTheIdealMediumEqualsSequentialGreedy) {
   for (uint64_t seed = 1; seed <= 200; ++seed) {
     const auto s = random_scenario(seed);
-    const RunResult r = run_ideal(s, Algorithm::kCbba);
+    const RunResult r = run_ideal(s, AllocationAlgorithm::kCbba);
     const auto sga = agent::sequential_greedy(s);
     ASSERT_TRUE(r.converged) << "seed " << seed;
     for (int a = 0; a < s.num_agents(); ++a) {
@@ -69,7 +69,7 @@ TEST(AllocationOracle, AcbbaOverTheIdealMediumConvergesConflictFree) {
   int equal_to_sga = 0;
   for (uint64_t seed = 1; seed <= 200; ++seed) {
     const auto s = random_scenario(seed);
-    const RunResult r = run_ideal(s, Algorithm::kAcbba);
+    const RunResult r = run_ideal(s, AllocationAlgorithm::kAcbba);
     EXPECT_TRUE(r.converged) << "seed " << seed;
     EXPECT_EQ(r.quality.conflicted_tasks, 0) << "seed " << seed;
     EXPECT_LT(r.steps_run, r.episode_steps) << "seed " << seed << ": never settled";
@@ -87,7 +87,7 @@ TEST(AllocationOracle, AcbbaPaperTableOverTheIdealMediumConvergesConflictFree) {
     const auto s = random_scenario(seed);
     IdealMedium medium(s.num_agents());
     RunOptions o;
-    o.algorithm = Algorithm::kAcbba;
+    o.algorithm = AllocationAlgorithm::kAcbba;
     o.acbba_rules = agent::AcbbaRules::kPaper;
     const RunResult r = run_allocation(s, medium, o);
     converged += r.converged;
@@ -119,7 +119,7 @@ TEST(AllocationOracle, AcbbaResolvesExactlyTiedBids) {
           s.tasks.push_back(t);
         }
         RunOptions o;
-        o.algorithm = Algorithm::kAcbba;
+        o.algorithm = AllocationAlgorithm::kAcbba;
         o.acbba_rules = rules;
         IdealMedium ideal(6);
         LossyMediumOptions lo;
@@ -151,7 +151,7 @@ LossyOutcome run_lossy(int refresh_period_steps) {
     lo.seed = seed;
     LossyMedium medium(s.num_agents(), lo);
     RunOptions o;
-    o.algorithm = Algorithm::kAcbba;
+    o.algorithm = AllocationAlgorithm::kAcbba;
     o.acbba_refresh_period_steps = refresh_period_steps;
     const RunResult r = run_allocation(s, medium, o);
     if (r.converged) {

@@ -60,7 +60,7 @@ TEST_F(AllocationRunTest, SgaRunsWithoutAMedium) {
   AllocationRunOptions o;
   o.scenario_path = kSar;
   o.out = dir_ / "sga";
-  o.run.algorithm = Algorithm::kSga;
+  o.run.algorithm = AllocationAlgorithm::kSga;
   auto s = AllocationRun(o).run();
   ASSERT_TRUE(s) << s.error().message;
   EXPECT_EQ(s->algorithm(), "sga");

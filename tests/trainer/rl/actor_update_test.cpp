@@ -15,14 +15,12 @@ using testing::obs;
 
 TEST(Algorithm, NamesParseBackAndOthersAreRefused) {
   for (Algorithm a : {Algorithm::kMocpo, Algorithm::kA2po, Algorithm::kHatrpo, Algorithm::kMacpo}) {
-    Algorithm back = Algorithm::kMocpo;
-    ASSERT_TRUE(parse_algorithm(to_string(a), &back)) << to_string(a);
-    EXPECT_EQ(back, a);
+    auto back = parse_algorithm(to_string(a));
+    ASSERT_TRUE(back.ok()) << to_string(a);
+    EXPECT_EQ(*back, a);
   }
-  Algorithm untouched = Algorithm::kHatrpo;
-  EXPECT_FALSE(parse_algorithm("ppo", &untouched));
-  EXPECT_FALSE(parse_algorithm("MOCPO", &untouched));
-  EXPECT_EQ(untouched, Algorithm::kHatrpo);
+  EXPECT_FALSE(parse_algorithm("ppo").ok());
+  EXPECT_EQ(parse_algorithm("MOCPO").error().code, Code::kInvalidArgument);
 }
 
 TEST(ActorUpdate, OnlyMocposUsesTheLearnersLambda) {

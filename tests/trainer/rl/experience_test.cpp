@@ -80,10 +80,13 @@ TEST(Experience, SplicingLosesNoRewardAndDiscardingDoes) {
     for (const Step& x : steps) total += x.reward;
     EXPECT_EQ(total, 60);
   }
-  Aggregation a;
-  EXPECT_TRUE(parse_aggregation("pad", &a));
-  EXPECT_EQ(a, Aggregation::kPad);
-  EXPECT_FALSE(parse_aggregation("splicing", &a));
+  auto a = parse_aggregation("pad");
+  ASSERT_TRUE(a.ok());
+  EXPECT_EQ(*a, Aggregation::kPad);
+  auto bad = parse_aggregation("splicing");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, Code::kInvalidArgument);
+  EXPECT_EQ(bad.error().message, "must be splice, pad or discard, got 'splicing'");
 }
 
 }  // namespace
