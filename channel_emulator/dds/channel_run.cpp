@@ -48,8 +48,13 @@ Result<idl::RunSummary> ChannelRun::run() {
       if (!host) return host.error();
       hosts.push_back(std::move(*host));
     }
-    if (!virtual_nodes.empty())
+    if (!virtual_nodes.empty()) {
+      if (options_.gate.kind == agent::GateKind::kPolicy && !options_.gate.policy)
+        return Error::invalid_argument(
+            "--gate policy:topic: virtual nodes need a policy file (--gate policy:FILE); the "
+            "weights topic is followed by tacc_agent processes");
       hosts.push_back(std::make_unique<VirtualHost>(s, virtual_nodes, seed, options_.gate));
+    }
     return run_emulation(s, eo, *kinds, std::move(hosts), stop_);
   } catch (const std::exception& e) {
     return Error::unavailable(e.what());

@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "agent/dds/dds_wire.hpp"
 #include "agent/scenario/scenario.hpp"
@@ -157,8 +158,8 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
   auto wt = (*intruder)->topic(tacc::agent::kPolicyWeightsTopic,
                                TypeSupport(new tacc::dds::PolicyWeightsPubSubType()));
   ASSERT_TRUE(xt && wt);
-  auto xw = (*intruder)->writer(*xt, "tacc_frame_writer");  // any node id it likes
-  auto ww = (*intruder)->writer(*wt, "tacc_weights_writer");
+  auto xw = (*intruder)->writer(*xt, tacc::agent::kFrameWriterProfile);  // any node id it likes
+  auto ww = (*intruder)->writer(*wt, tacc::agent::kWeightsWriterProfile);
   ASSERT_TRUE(xw && ww);
   PublicationMatchedStatus pm;
   for (int i = 0; i < 400 && ((*xw)->get_publication_matched_status(pm), pm.current_count < 1); ++i)

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "agent/dds/dds_wire.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
@@ -72,8 +73,8 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
   auto down_t =
       (*p)->topic(tacc::agent::downlink_topic(1), TypeSupport(new tacc::dds::DownlinkPubSubType()));
   ASSERT_TRUE(up_t.ok() && down_t.ok());
-  auto writer = (*p)->writer(*up_t, "tacc_frame_writer");
-  auto spy = (*p)->reader(*down_t, "tacc_frame_reader");  // learns the current frame
+  auto writer = (*p)->writer(*up_t, tacc::agent::kFrameWriterProfile);
+  auto spy = (*p)->reader(*down_t, tacc::agent::kFrameReaderProfile);  // learns the current frame
   ASSERT_TRUE(writer.ok() && spy.ok());
 
   std::atomic<bool> done{false};

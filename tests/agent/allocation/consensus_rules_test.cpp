@@ -88,7 +88,7 @@ INSTANTIATE_TEST_SUITE_P(
         CbbaCase{"r16_none_m_newer_update", kNone, 0, 2, 3, kNewM, kOld, Action::kUpdate, 16},
         CbbaCase{"r16_none_m_older_leave", kNone, 0, 2, 3, kOld, kOld, Action::kLeave, 0},
         CbbaCase{"r17_none_none_leave", kNone, 0, kNone, 0, kOld, kOld, Action::kLeave, 17}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& test) { return test.param.name; });
 
 TEST(CbbaTable, EveryRowIsCovered) {
   // Rows 1..17 appear in the table data, in order.
@@ -198,7 +198,7 @@ INSTANTIATE_TEST_SUITE_P(
                   R::kSender,
                   1,
                   AcbbaRules::kTotalOrder}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& test) { return test.param.name; });
 
 TEST(AcbbaTable, HasThe32RowsInOrder) {
   int expected = 1;

@@ -85,5 +85,20 @@ TEST_F(ChannelRunTest, RefusesFramesLargerThanTheWireTypesBeforeDds) {
   EXPECT_EQ(exit_code(s.error()), 2);
 }
 
+TEST_F(ChannelRunTest, VirtualNodesWithoutAPolicyFileAreBadInput) {
+  // policy:topic is for tacc_agent processes, which follow the trainer's weights topic; a virtual
+  // node has no topic to follow, so the run is refused as bad input (exit 2), not a crash (1).
+  ChannelRunOptions o = options(kSar, "virtual");
+  auto gate = agent::parse_gate("policy:topic");
+  ASSERT_TRUE(gate);
+  o.gate = *gate;
+  auto s = ChannelRun(o, nullptr).run();
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().code, Code::kInvalidArgument);
+  EXPECT_NE(s.error().message.find("virtual nodes need a policy file"), std::string::npos)
+      << s.error().message;
+  EXPECT_EQ(exit_code(s.error()), 2);
+}
+
 }  // namespace
 }  // namespace tacc::channel
