@@ -32,14 +32,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
 int usage_error(const std::string& what) {
-  std::cerr
-      << "tacc_trainer: " << what
-      << "\nusage: tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] "
-         "[--iterations N] [--seed S]\n"
-         "         [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration "
-         "E] [--threads T]\n"
-         "         [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]\n"
-         "         [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]\n";
+  std::cerr << "tacc_trainer: " << what << "\n" << trainer::kTrainerUsage;
   return 2;
 }
 

@@ -4,6 +4,14 @@
 
 namespace tacc::trainer {
 
+const char* const kTrainerUsage =
+    "usage: tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] "
+    "[--seed S]\n"
+    "         [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E] "
+    "[--threads T]\n"
+    "         [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]\n"
+    "         [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]\n";
+
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto flags = Flags::parse(
       argc, argv,

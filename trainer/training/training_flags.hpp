@@ -22,4 +22,7 @@ struct TrainerCommand {
 // 'x'"); the first one in the order of the flags' checks. training.trained_by is left empty.
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv);
 
+// The usage text printed after a flag error.
+extern const char* const kTrainerUsage;
+
 }  // namespace tacc::trainer
