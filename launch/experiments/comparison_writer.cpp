@@ -112,30 +112,70 @@ void write_comparison(const fs::path& dir, const ComparisonSetup& setup,
   write_markdown(dir, setup, rows);
 }
 
-// Training curves, in the manner of Fig. 4: conflicts, overhead and convergence per iteration.
+// Training curves, in the manner of Fig. 4: reward, overhead, cost per decision against the
+// limit, and convergence per iteration, one colour and dash per method and one legend. Each
+// panel's range is the data's, clipped to 3 interquartile ranges beyond the quartiles so that a
+// few outlying iterations do not flatten the rest (they run off the panel's edge).
 void write_curves_script(const fs::path& out, const ComparisonSetup& setup,
                          const std::vector<Method>& methods) {
+  static constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e",
+                                             "#17becf", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"};
+  constexpr int kNumColours = sizeof(kColours) / sizeof(kColours[0]);
   std::ofstream gp(out / "curves.gp");
   gp << "# gnuplot " << (out / "curves.gp").string() << "\n"
-     << "set terminal pngcairo size 1500,450 font 'sans,10' noenhanced\n"
+     << "set terminal pngcairo size 1400,900 font 'sans,10' noenhanced\n"
      << "set output '" << (out / "curves.png").string() << "'\n"
-     << "set datafile separator ','\nset key outside bottom center horizontal\n"
-     << "set multiplot layout 1,3 title '" << setup.scenario << ": training curves'\n"
-     << "set xlabel 'iteration'\n";
-  // Panel 1: the episode reward; with --reward conflicts it is minus the conflicts summed over
-  // the episode's frames (the end-of-episode ratio is 0 once episodes converge).
+     << "set datafile separator ','\n";
+  for (size_t i = 0; i < methods.size(); ++i)
+    gp << "set linetype " << i + 1 << " lc rgb '" << kColours[i % kNumColours] << "' lw 1.3 dt "
+       << 1 + static_cast<int>(i / kNumColours) % 4 << "\n";
+  std::string files;
+  for (size_t i = 0; i < methods.size(); ++i)
+    files += (i ? " " : "") + (out / "train" / methods[i].name / "training.csv").string();
+  gp << "files = '" << files << "'\n"
+     << "set multiplot layout 2,2 title '" << setup.scenario
+     << ": training curves' margins 0.07,0.97,0.14,0.92 spacing 0.08,0.12\n"
+     << "set xlabel 'iteration'\nunset key\n";
+  // With --reward conflicts the episode reward is minus the conflicts summed over the episode's
+  // frames (the end-of-episode ratio is 0 once episodes converge).
   const std::string reward_title = setup.reward == "conflicts"
                                        ? "episode reward = -(conflicts summed over frames)"
                                        : "episode reward (eq. 3)";
-  const char* panels[][2] = {{"4", reward_title.c_str()},
-                             {"6", "overhead (bytes/frame)"},
-                             {"7", "convergence time t* (frames)"}};
-  for (const auto& p : panels) {
-    gp << "set title '" << p[1] << "'\nplot ";
+  struct Panel {
+    std::string column, title, ylabel;
+  };
+  const Panel panels[] = {
+      {"4", reward_title, "reward"},
+      {"6", "overhead (eq. 20)", "bytes per frame"},
+      {"(1000*$10)", "cost per decision, against the limit c_sup", "bytes per decision"},
+      {"7", "convergence time t* (eq. 21)", "frames"}};
+  for (size_t k = 0; k < 4; ++k) {
+    const Panel& p = panels[k];
+    const std::string col = p.column[0] == '(' ? p.column : "$" + p.column;
+    gp << "set autoscale y\nlo = 1e300; hi = -1e300\n"
+       << "do for [f in files] {\n"
+       << "  stats f every ::1 using (" << col << ") nooutput\n"
+       << "  iqr = STATS_up_quartile - STATS_lo_quartile\n"
+       << "  a = STATS_lo_quartile - 3 * iqr; a = a < STATS_min ? STATS_min : a\n"
+       << "  b = STATS_up_quartile + 3 * iqr; b = b > STATS_max ? STATS_max : b\n"
+       << "  lo = a < lo ? a : lo; hi = b > hi ? b : hi\n"
+       << "}\n";
+    if (k == 2 && setup.cost_limit_bytes == setup.cost_limit_bytes) {  // not NaN
+      gp << "limit = " << setup.cost_limit_bytes << "\n"
+         << "lo = limit < lo ? limit : lo; hi = limit > hi ? limit : hi\n"
+         << "set label 1 sprintf('c_sup = %g B', limit) at graph 0.02, first limit offset 0,0.7\n";
+    }
+    gp << "pad = (hi - lo) * 0.05 + 1e-9\nset yrange [lo - pad : hi + pad]\n"
+       << "set title '" << p.title << "'\nset ylabel '" << p.ylabel << "'\n";
+    if (k == 3) gp << "set key at screen 0.5, 0.02 center bottom horizontal maxrows 2 width 2\n";
+    gp << "plot ";
     for (size_t i = 0; i < methods.size(); ++i)
       gp << (i ? ", " : "") << "'" << (out / "train" / methods[i].name / "training.csv").string()
-         << "' using 1:" << p[0] << " with lines title '" << methods[i].name << "'";
-    gp << "\n";
+         << "' every ::1 using 1:(" << col << ") with lines lt " << i + 1 << " title '"
+         << methods[i].name << "'";
+    if (k == 2 && setup.cost_limit_bytes == setup.cost_limit_bytes)
+      gp << ", limit with lines lc rgb 'black' dt 2 lw 1.5 title 'c_sup (cost limit)'";
+    gp << "\nunset label 1\n";
   }
   gp << "unset multiplot\n";
 }

@@ -24,6 +24,9 @@ struct ComparisonSetup {
   uint64_t seed = 0;
   std::string eval_seeds;  // "A-B"
   std::string reward;      // eq3 | conflicts
+  // The cost limit c_sup the methods trained with, bytes per decision (NaN: not given, derived by
+  // each run; the curves then draw no limit).
+  double cost_limit_bytes = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ComparisonRow {

@@ -199,8 +199,9 @@ Status ExperimentRun::run(const std::atomic<int>* interrupted) {
   }
   if (signalled()) return Error::interrupted("interrupted");
 
-  const ComparisonSetup setup{scenario_name_, options_.iterations, options_.episodes_per_iteration,
-                              options_.seed,  options_.eval_seeds, options_.reward};
+  const ComparisonSetup setup{
+      scenario_name_,      options_.iterations, options_.episodes_per_iteration, options_.seed,
+      options_.eval_seeds, options_.reward,     options_.cost_limit_bytes};
   write_comparison(out_, setup, rows);
   write_curves_script(out_, setup, methods);
   // No shell: paths with spaces or quotes stay one argument.

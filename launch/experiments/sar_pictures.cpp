@@ -1,5 +1,8 @@
 #include "launch/experiments/sar_pictures.hpp"
 
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <string>
@@ -9,6 +12,27 @@
 namespace tacc::launch {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// A colour per UAV that its neighbours in the list can be told from: 20 hand-picked colours
+// (dark enough on white, none of them red: red marks conflicts), then hues a golden angle apart.
+uint32_t uav_colour(int id) {
+  static constexpr uint32_t kPalette[] = {0x1f77b4, 0x006d5b, 0x2ca02c, 0x9467bd, 0xff7f0e,
+                                          0x17becf, 0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22,
+                                          0x393b79, 0x00008b, 0x637939, 0x7b4173, 0x8c6d31,
+                                          0x3182bd, 0x4d4d00, 0x31a354, 0x756bb1, 0x636363};
+  constexpr int kN = sizeof(kPalette) / sizeof(kPalette[0]);
+  if (id < kN) return kPalette[id];
+  const double h = std::fmod(id * 0.618033988749895, 1.0) * 6.0;  // HSV, s = 0.8, v = 0.75
+  const double v = 0.75, c = v * 0.8, x = c * (1 - std::fabs(std::fmod(h, 2.0) - 1)), m = v - c;
+  const int sector = static_cast<int>(h) % 6;
+  const double rgb[6][3] = {{c, x, 0}, {x, c, 0}, {0, c, x}, {0, x, c}, {x, 0, c}, {c, 0, x}};
+  auto byte = [&](double f) { return static_cast<uint32_t>(std::lround((f + m) * 255)); };
+  return byte(rgb[sector][0]) << 16 | byte(rgb[sector][1]) << 8 | byte(rgb[sector][2]);
+}
+
+}  // namespace
 
 fs::path pictures_script(const fs::path& dir, double budget_s) {
   return dir / ("pictures_" + budget_name(budget_s) + "s.gp");
@@ -24,10 +48,11 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
     std::map<int, std::vector<const Visit*>> by_agent;
     for (const Visit& v : r->visits) by_agent[v.agent].push_back(&v);
     for (const auto& u : s.agents) {
-      paths << u.start.x << " " << u.start.y << " " << u.id << "\n";
+      const uint32_t colour = uav_colour(u.id);
+      paths << u.start.x << " " << u.start.y << " " << u.id << " " << colour << "\n";
       for (const Visit* v : by_agent[u.id])
         paths << s.tasks[v->task].position.x << " " << s.tasks[v->task].position.y << " " << u.id
-              << "\n";
+              << " " << colour << "\n";
       paths << "\n\n";
     }
     // status: 0 served in time (or no deadline), 1 late, 2 unassigned, 3 conflict point
@@ -41,12 +66,22 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
         status = 1;
       tasks << t.position.x << " " << t.position.y << " " << t.id << " " << status << "\n";
     }
+    // agent, arrive, leave, task, deadline (-1: none), conflict, colour (the UAV's; red: conflict)
     for (const Visit& v : r->visits) {
       const auto& d = s.tasks[v.task].deadline_s;
+      const bool conflict = r->holders[v.task] > 1;
       sched << v.agent << " " << v.arrive_s << " " << v.leave_s << " " << v.task << " "
-            << (d ? *d : -1.0) << " " << (r->holders[v.task] > 1 ? 1 : 0) << "\n";
+            << (d ? *d : -1.0) << " " << (conflict ? 1 : 0) << " "
+            << (conflict ? 0xd00000u : uav_colour(v.agent)) << "\n";
     }
   }
+  std::ofstream starts(out / "uavs.dat");
+  for (const auto& u : s.agents)
+    starts << u.start.x << " " << u.start.y << " UAV" << u.id << " " << uav_colour(u.id) << "\n";
+  std::ofstream zones(out / "zones.dat");
+  for (const auto& z : s.interference_zones)
+    zones << z.center.x << " " << z.center.y << " " << z.radius_m << " " << z.noise_rise_db << "\n";
+  if (s.interference_zones.empty()) zones << "-1e9 -1e9 1 0\n";  // gnuplot refuses an empty file
   std::ofstream obs(out / "obstacles.dat");
   for (const auto& poly : s.obstacles) {
     for (const auto& p : poly) obs << p.x << " " << p.y << "\n";
@@ -59,16 +94,23 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
      << "set multiplot layout 1," << runs.size() << " title '" << s.name << ": UAV paths, budget "
      << b << " s'\n"
      << "set size ratio -1\nset xrange [0:" << s.side_m << "]\nset yrange [0:" << s.side_m
-     << "]\nset key outside bottom center horizontal\n";
+     << "]\nset xlabel 'x (m)'\nset ylabel 'y (m)'\nset key outside bottom center horizontal\n";
+  char overhead[64];
   for (const SarOutcome* r : runs) {
     const std::string base = (out / (r->gate + "_" + b + "s")).string();
+    std::snprintf(overhead, sizeof overhead, "%.0f B/frame", r->overhead);
     gp << "set title '" << r->gate << (r->conflict_free ? ": conflict-free" : ": conflicts") << ", "
        << r->unassigned << " unassigned, " << r->served_by_deadline << "/" << r->with_deadline
-       << " by deadline'\n"
-       << "plot '" << (out / "obstacles.dat").string()
+       << " by deadline, " << overhead << "'\n"
+       << "plot '" << (out / "zones.dat").string()
+       << "' using 1:2:3 with circles fs transparent solid 0.12 noborder lc rgb '#8040c0' "
+       << "title 'interference zone', \\\n"
+       << "  '" << (out / "obstacles.dat").string()
        << "' with filledcurves closed lc rgb '#cccccc' title 'obstacle', \\\n"
-       << "  '" << base << "/paths.dat' using 1:2:3 with linespoints lc variable pt 7 ps 0.4 "
+       << "  '" << base << "/paths.dat' using 1:2:4 with linespoints lc rgb variable pt 7 ps 0.4 "
        << "notitle, \\\n"
+       << "  '" << (out / "uavs.dat").string()
+       << "' using 1:2:3:4 with labels tc rgb variable offset 0,-0.9 font 'sans,8' notitle, \\\n"
        << "  '" << base << "/tasks.dat' using 1:($4==0?$2:1/0) with points pt 5 ps 1.2 lc rgb "
        << "'#2a9d2a' title 'served in time', \\\n"
        << "  '' using 1:($4==1?$2:1/0) with points pt 5 ps 1.2 lc rgb '#e09000' title 'late', \\\n"
@@ -83,17 +125,22 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
      << "set output '" << (out / ("schedule_" + b + "s.png")).string() << "'\n"
      << "set multiplot layout 1," << runs.size() << " title '" << s.name
      << ": task time schedule, budget " << b << " s'\n"
-     << "set xlabel 'time (s)'\nset ylabel 'UAV'\nset yrange [-1:" << s.num_agents()
+     << "set xlabel 'time since the start of the mission (s)'\nset ylabel 'UAV'\nset yrange [-1:"
+     << s.num_agents()
      << "]\nset ytics 1\nset key outside bottom center horizontal\nset style fill solid 0.6\n";
   for (const SarOutcome* r : runs) {
     const std::string base = (out / (r->gate + "_" + b + "s")).string();
     gp << "set title '" << r->gate << "'\n"
-       << "plot '" << base
-       << "/schedule.dat' using (($2+$3)/2):1:(($3-$2)/2):(0.3):($6==1?0xd00000:0x3070c0) "
-       << "with boxxyerror lc rgb variable title 'service (red: conflict)', \\\n"
-       << "  '' using ($5>=0?$5:1/0):1 with points pt 2 ps 1.2 lc rgb 'black' title 'deadline', "
+       << "plot '" << base << "/schedule.dat' using (($2+$3)/2):1:(($3-$2)/2):(0.3):7 "
+       << "with boxxyerror lc rgb variable title 'service, in the UAV colour (red: conflict)', "
           "\\\n"
-       << "  '' using (($2+$3)/2):1:4 with labels font 'sans,7' notitle\n";
+       << "  '' using ($5>=0?$3:1/0):1:($5-$3):(0) with vectors nohead dt 3 lc rgb "
+          "'#555555' notitle, \\\n"
+       << "  '' using ($5>=0?$5:1/0):1 with points pt 2 ps 1.2 lc rgb 'black' "
+          "title 'its deadline', \\\n"
+       << "  '' using (($2+$3)/2):1:4 with labels font 'sans,7' notitle, \\\n"
+       << "  '' using ($5>=0?$5:1/0):($1+0.35):(sprintf('d%d', int($4))) with labels font 'sans,6' "
+          "notitle\n";
   }
   gp << "unset multiplot\n";
 }

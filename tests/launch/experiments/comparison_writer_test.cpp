@@ -9,6 +9,8 @@
 #include <limits>
 #include <sstream>
 
+#include "launch/process/process_runner.hpp"
+
 namespace tacc::launch {
 namespace {
 
@@ -133,12 +135,42 @@ TEST_F(ComparisonWriter, CurvesScriptPlotsEveryMethodsTrainingCsv) {
   EXPECT_NE(gp.find("set title 'episode reward = -(conflicts summed over frames)'"),
             std::string::npos);
   EXPECT_NE(gp.find("'" + (dir_ / "train" / "a2po" / "training.csv").string() +
-                    "' using 1:7 with lines title 'a2po'"),
+                    "' every ::1 using 1:($7) with lines lt 2 title 'a2po'"),
             std::string::npos)
       << gp;
+  EXPECT_EQ(gp.find("c_sup (cost limit)"), std::string::npos) << "no limit given, none drawn";
   setup_.reward = "eq3";
   write_curves_script(dir_, setup_, {all_methods()[0]});
   EXPECT_NE(read(dir_ / "curves.gp").find("'episode reward (eq. 3)'"), std::string::npos);
+}
+
+TEST_F(ComparisonWriter, CurvesDrawOneLegendTheLimitAndKeepOutliersFromFlatteningAPanel) {
+  // Two methods' training.csv, one with a single iteration 100 times worse than the rest.
+  const std::vector<Method> methods = {all_methods()[0], all_methods()[3]};
+  for (const Method& m : methods) {
+    fs::create_directories(dir_ / "train" / m.name);
+    std::ofstream csv(dir_ / "train" / m.name / "training.csv");
+    csv << "iteration,episodes,samples,episode_reward,conflict_ratio,bytes_per_frame,"
+           "convergence_frame,converged_share,lambda,mean_cost_kb\n";
+    for (int i = 1; i <= 40; ++i)
+      csv << i << ",4,100," << (i == 20 && m.name == "a2po" ? -8000 : -80 + i % 5) << ",0,"
+          << 400 + i << "," << 40 + i % 3 << ",1,0.1," << 0.03 + 0.001 * (i % 4) << "\n";
+  }
+  setup_.cost_limit_bytes = 40;
+  write_curves_script(dir_, setup_, methods);
+  const std::string gp = read(dir_ / "curves.gp");
+  EXPECT_NE(gp.find("limit = 40"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("title 'c_sup (cost limit)'"), std::string::npos);
+  size_t keys = 0;
+  for (size_t at = gp.find("set key at"); at != std::string::npos;
+       at = gp.find("set key at", at + 1))
+    ++keys;
+  EXPECT_EQ(keys, 1u) << "one legend for the four panels";
+  auto r = run_process({"gnuplot", (dir_ / "curves.gp").string()});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->exit_code(), 0) << r->err;
+  EXPECT_EQ(r->err, "") << "gnuplot warned";
+  EXPECT_GT(fs::file_size(dir_ / "curves.png"), 10000u);
 }
 
 TEST(FormatFixed, NanIsEmpty) {
