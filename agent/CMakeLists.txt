@@ -1,14 +1,28 @@
 # The UAV. One library target per concern; each names only what it needs, so the build keeps the
 # layering: common <- scenario <- allocation <- gate <- node <- dds. Only agent/dds knows DDS.
 
-# Shared utilities of the whole project: errors, flags, JSON output, logging, random streams.
+# Shared utilities of the whole project: errors, flags, JSON output, logging, random streams, the
+# tools' version and provenance.
 tacc_library(tacc_common
   common/cli_flags.cpp
   common/json_output.cpp
   common/log.cpp
   common/paths.cpp
-  common/status.cpp)
+  common/status.cpp
+  common/version.cpp)
 target_link_libraries(tacc_common PUBLIC tacc_idl Threads::Threads)
+# The version is taken at every build (git describe, or the project version without git), into a
+# generated header only common/version.cpp includes; the header changes only when the version does.
+set(TACC_VERSION_DIR ${PROJECT_BINARY_DIR}/generated)
+add_custom_target(tacc_build_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUTPUT=${TACC_VERSION_DIR}/tacc_build_version.hpp
+          -DPROJECT_VERSION=${PROJECT_VERSION}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/common/write_build_version.cmake
+  BYPRODUCTS ${TACC_VERSION_DIR}/tacc_build_version.hpp
+  VERBATIM)
+add_dependencies(tacc_common tacc_build_version)
+set_source_files_properties(common/version.cpp PROPERTIES INCLUDE_DIRECTORIES ${TACC_VERSION_DIR})
 
 # The scenario model (section V, Table I): files, validation, resolution per seed, generator.
 tacc_library(tacc_scenario scenario/parameters.cpp scenario/scenario.cpp scenario/scenario_generator.cpp)

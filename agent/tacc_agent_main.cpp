@@ -11,6 +11,7 @@
 #include <csignal>
 #include <iostream>
 
+#include "agent/common/version.hpp"
 #include "agent/dds/agent_client.hpp"
 #include "agent/dds/agent_flags.hpp"
 
@@ -29,6 +30,10 @@ int fail(const tacc::Error& e) {
 int main(int argc, char** argv) {
   auto options = tacc::agent::parse_agent_flags(argc, argv);
   if (!options) return fail(options.error());
+  if (options->version) {
+    std::cout << tacc::version_line("tacc_agent");
+    return 0;
+  }
   if (options->help) {
     std::cout << tacc::agent::kAgentUsage;
     return 0;

@@ -13,7 +13,8 @@ tacc_library(tacc_metrics
   metrics/allocation_metrics.cpp
   metrics/episode_metrics.cpp
   metrics/ground_truth.cpp
-  metrics/run_accumulator.cpp)
+  metrics/run_accumulator.cpp
+  metrics/run_verdict.cpp)
 target_link_libraries(tacc_metrics PUBLIC tacc_node)
 
 # The files a run leaves: frames.csv, summary.json, record.pb; tacc_allocate's summary; the

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "agent/common/version.hpp"
 #include "channel_emulator/engine/allocate_flags.hpp"
 #include "channel_emulator/engine/allocation_run.hpp"
 
@@ -19,6 +20,10 @@ int fail(const tacc::Error& e) {
 int main(int argc, char** argv) {
   auto options = tacc::channel::parse_allocate_flags(argc, argv);
   if (!options) return fail(options.error());
+  if (options->version) {
+    std::cout << tacc::version_line("tacc_allocate");
+    return 0;
+  }
   if (options->help) {
     std::cout << tacc::channel::kAllocateUsage;
     return 0;

@@ -1,13 +1,18 @@
 // tacc_channel: the TDMA channel emulator and environment of one swarm. Hosts the virtual
 // nodes, relays the process and remote nodes' bids over DDS, and writes the run directory.
-// Exit codes: 0 done, 2 bad flags or scenario, 1 runtime failure, 130 interrupted.
+// Exit codes: 0 done, 2 bad flags or scenario, 1 runtime failure or a run that could not do its
+// job (summary.json's `failed`: no node connected, every node lost, the realtime clock fell
+// behind; the summary is written all the same), 130 interrupted. An invalid run's reasons are
+// printed on stderr.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 
+#include "agent/common/version.hpp"
 #include "channel_emulator/dds/channel_flags.hpp"
 #include "channel_emulator/dds/channel_run.hpp"
+#include "channel_emulator/metrics/run_verdict.hpp"
 
 namespace {
 
@@ -24,6 +29,10 @@ int fail(const tacc::Error& e) {
 int main(int argc, char** argv) {
   auto options = tacc::channel::parse_channel_flags(argc, argv);
   if (!options) return fail(options.error());
+  if (options->version) {
+    std::cout << tacc::version_line("tacc_channel");
+    return 0;
+  }
   if (options->help) {
     std::cout << tacc::channel::kChannelUsage;
     return 0;
@@ -34,10 +43,13 @@ int main(int argc, char** argv) {
   if (!summary) return fail(summary.error());
   std::printf(
       "tacc_channel: %s: %d frames, converged=%s t*=%d conflicts=%.3f reward=%.4f "
-      "overhead=%.1f B/frame lost_nodes=%d -> %s/summary.json\n",
+      "overhead=%.1f B/frame lost_nodes=%d valid=%s -> %s/summary.json\n",
       summary->scenario().c_str(), summary->steps_run(), summary->converged() ? "yes" : "no",
       summary->convergence_step(), summary->metrics().conflict_ratio(),
       summary->metrics().total_reward(), summary->metrics().overhead_bytes_per_step(),
-      summary->lost_nodes_size(), options->out.c_str());
-  return g_stop ? 130 : 0;  // stopped early: the summary of the frames run, and 130
+      summary->lost_nodes_size(), summary->valid() ? "yes" : "no", options->out.c_str());
+  std::fflush(stdout);
+  std::cerr << tacc::channel::verdict_lines(*summary, "tacc_channel: ");
+  if (g_stop) return 130;  // stopped early: the summary of the frames run, and 130
+  return summary->failed() ? 1 : 0;
 }

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "agent/common/version.hpp"
+#include "channel_emulator/metrics/run_verdict.hpp"
 #include "channel_emulator/record/replay_flags.hpp"
 #include "channel_emulator/record/run_output.hpp"
 
@@ -19,10 +21,16 @@ int fail(const tacc::Error& e) {
 int main(int argc, char** argv) {
   auto options = tacc::channel::parse_replay_flags(argc, argv);
   if (!options) return fail(options.error());
+  if (options->version) {
+    std::cout << tacc::version_line("tacc_replay");
+    return 0;
+  }
   auto s = tacc::channel::replay_record(options->record, options->out);
   if (!s) return fail(s.error());
-  std::printf("replayed %d frames: converged=%s t*=%d conflicts=%.3f -> %s/summary.json\n",
+  std::printf("replayed %d frames: converged=%s t*=%d conflicts=%.3f valid=%s -> %s/summary.json\n",
               s->steps_run(), s->converged() ? "yes" : "no", s->convergence_step(),
-              s->metrics().conflict_ratio(), options->out.c_str());
-  return 0;
+              s->metrics().conflict_ratio(), s->valid() ? "yes" : "no", options->out.c_str());
+  std::fflush(stdout);
+  std::cerr << tacc::channel::verdict_lines(*s, "tacc_replay: ");
+  return 0;  // the replay did its job; the run's verdict is in the summary
 }

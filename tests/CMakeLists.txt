@@ -17,7 +17,9 @@ endfunction()
 
 # Unit tests mirror the tree: tests/<component>/<folder>/<file>_test.cpp tests <component>/<folder>/<file>.
 tacc_test(agent_common_tests LIBS tacc_common SOURCES
-  agent/common/json_output_test.cpp)
+  agent/common/cli_flags_test.cpp
+  agent/common/json_output_test.cpp
+  agent/common/version_test.cpp)
 tacc_test(agent_scenario_tests LIBS tacc_scenario SOURCES
   agent/scenario/parameters_test.cpp
   agent/scenario/scenario_test.cpp)
@@ -50,7 +52,8 @@ tacc_test(channel_medium_tests LIBS tacc_medium SOURCES
 tacc_test(channel_metrics_tests LIBS tacc_metrics SOURCES
   channel_emulator/metrics/allocation_metrics_test.cpp
   channel_emulator/metrics/episode_metrics_test.cpp
-  channel_emulator/metrics/ground_truth_test.cpp)
+  channel_emulator/metrics/ground_truth_test.cpp
+  channel_emulator/metrics/run_verdict_test.cpp)
 tacc_test(channel_record_tests LIBS tacc_record SOURCES
   channel_emulator/record/allocation_summary_test.cpp
   channel_emulator/record/replay_flags_test.cpp)
@@ -58,6 +61,7 @@ tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
   channel_emulator/engine/allocate_flags_test.cpp
   channel_emulator/engine/allocation_oracle_test.cpp
   channel_emulator/engine/allocation_run_test.cpp
+  channel_emulator/engine/emulation_verdict_test.cpp
   channel_emulator/engine/frame_engine_test.cpp
   channel_emulator/engine/run_scenario_test.cpp)
 # Virtual nodes only, and refusals before DDS: no DDS traffic.

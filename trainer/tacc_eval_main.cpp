@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "agent/common/cli_flags.hpp"
+#include "agent/common/version.hpp"
 #include "agent/node/agent_node.hpp"
 #include "trainer/eval/evaluation.hpp"
 
@@ -36,6 +37,10 @@ int main(int argc, char** argv) {
   auto flags =
       Flags::parse(argc, argv, {"scenario", "gate", "seeds", "out", "threads"}, {"greedy"});
   if (!flags) return usage_error(flags.error().message);
+  if (flags->version_requested()) {
+    std::cout << version_line("tacc_eval");
+    return 0;
+  }
   for (const char* f : {"scenario", "gate", "seeds", "out"})
     if (!flags->has(f)) return usage_error(std::string("--") + f + " is required");
   trainer::EvaluationOptions options;

@@ -21,6 +21,7 @@
 #include <iostream>
 #include <memory>
 
+#include "agent/common/version.hpp"
 #include "trainer/dds/dds_actors.hpp"
 #include "trainer/training/training_flags.hpp"
 #include "trainer/training/training_run.hpp"
@@ -54,9 +55,14 @@ int finish(const Status& st) {
 int main(int argc, char** argv) {
   auto command = trainer::parse_trainer_flags(argc, argv);
   if (!command) return usage_error(command.error().message);
+  if (command->version) {
+    std::cout << version_line("tacc_trainer");
+    return 0;
+  }
   trainer::TrainingOptions& o = command->training;
   o.trained_by = "tacc_trainer";  // the command line, recorded in the policies it writes
   for (int i = 1; i < argc; ++i) o.trained_by += std::string(" ") + argv[i];
+  o.command_line = command_line(argc, argv);
   trainer::TrainingOutput output;
   output.note = [](const std::string& s) { std::fprintf(stderr, "tacc_trainer: %s\n", s.c_str()); };
   if (!command->quiet)

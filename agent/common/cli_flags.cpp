@@ -21,9 +21,9 @@ Result<Flags> Flags::parse(int argc, char** argv, const std::set<std::string>& k
       value = name.substr(eq + 1);
       name = name.substr(0, eq);
     }
-    if (!known.count(name) && !switches.count(name))
-      return Error::invalid_argument("unknown flag --" + name);
-    if (switches.count(name)) {
+    const bool is_switch = switches.count(name) || (name == kVersionFlag && !known.count(name));
+    if (!known.count(name) && !is_switch) return Error::invalid_argument("unknown flag --" + name);
+    if (is_switch) {
       if (inline_value) return Error::invalid_argument("--" + name + " takes no value");
       value = "1";
     } else if (!inline_value) {

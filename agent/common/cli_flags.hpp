@@ -1,5 +1,8 @@
 // Strict command-line flags for every tacc_* executable: "--name value" or "--name=value".
-// Unknown flags, missing values and unparsable numbers are errors that name the flag.
+// Unknown flags, missing values and unparsable numbers are errors that name the flag. Every tool
+// also accepts the switch --version (kVersionFlag; its own flags need not list it): a tool that
+// finds it set prints version_line() (agent/common/version.hpp) and exits 0 before it checks
+// anything else.
 #pragma once
 
 #include <cstdint>
@@ -16,11 +19,16 @@ namespace tacc {
 
 class Flags {
  public:
+  static constexpr const char* kVersionFlag = "version";
+
   // `known` lists the accepted flag names without dashes; `switches` those that take no value.
+  // kVersionFlag is a switch of every tool, listed or not.
   static Result<Flags> parse(int argc, char** argv, const std::set<std::string>& known,
                              const std::set<std::string>& switches = {});
 
   bool has(const std::string& name) const { return values_.count(name) > 0; }
+  // --version was given.
+  bool version_requested() const { return has(kVersionFlag); }
   std::optional<std::string> get(const std::string& name) const;
   std::string get_or(const std::string& name, const std::string& fallback) const;
   Result<int64_t> get_int(const std::string& name, int64_t fallback, int64_t min,

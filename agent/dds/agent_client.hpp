@@ -41,6 +41,7 @@ struct AgentClientOptions {
   bool greedy = false;        // the policy's more likely action (policy gates only)
   bool quiet = false;         // no progress lines (weights taken, episodes started and done)
   bool help = false;          // --help: nothing to run
+  bool version = false;       // --version: nothing to run
 };
 
 // The combinations a run refuses: experience or greedy without a policy gate.

@@ -25,8 +25,9 @@ Result<AgentClientOptions> parse_agent_flags(int argc, char** argv) {
       {"quiet", "help", "experience", "greedy"});
   if (!flags) return usage_error(flags.error().message);
   AgentClientOptions o;
-  if (flags->has("help")) {
-    o.help = true;
+  if (flags->has("help") || flags->version_requested()) {
+    o.help = flags->has("help");
+    o.version = flags->version_requested();
     return o;
   }
   if (!flags->has("node") || !flags->has("scenario"))

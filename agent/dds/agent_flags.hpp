@@ -12,8 +12,8 @@ extern const char* const kAgentUsage;
 // Parses argv (argv[0] is the program). Every error is the message for the user, naming the flag:
 // kInvalidArgument for the flags (with the usage when the command line is malformed or misses
 // --node or --scenario), and --gate's errors as parse_gate() gives them (a policy file that is
-// not there or is refused: kNotFound, kCorruption). --help sets `help` and checks nothing else.
-// The scenario file is read by AgentClient::run().
+// not there or is refused: kNotFound, kCorruption). --help sets `help`, --version `version`, and
+// neither checks anything else. The scenario file is read by AgentClient::run().
 Result<AgentClientOptions> parse_agent_flags(int argc, char** argv);
 
 }  // namespace tacc::agent

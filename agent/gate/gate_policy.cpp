@@ -42,6 +42,7 @@ Status GatePolicy::set_normalization(const Observation& mean, const Observation&
   variance_ = variance;
   inv_std_ = variance.array().rsqrt();
   count_ = count;
+  checksum_.clear();
   return {};
 }
 
@@ -84,6 +85,8 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
     var(i) = n.variance(i);
   }
   if (auto st = g.set_normalization(mean, var, n.count()); !st) return fail(st.message());
+  g.checksum_ = p.checksum();
+  g.provenance_ = p.provenance();
   return g;
 }
 
@@ -117,6 +120,7 @@ idl::Policy GatePolicy::to_proto(uint64_t version, const std::string& trained_by
   for (int i = 0; i < actor_.parameters().size(); ++i) a->add_parameters(actor_.parameters()(i));
   p.set_version(version);
   p.set_trained_by(trained_by);
+  *p.mutable_provenance() = provenance_;
   p.set_checksum(policy_checksum(p));
   return p;
 }

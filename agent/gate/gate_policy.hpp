@@ -61,8 +61,15 @@ class GatePolicy {
   // the weights; call again after every change made through an earlier reference.
   Mlp& mutable_actor() {
     revision_ = next_revision();
+    checksum_.clear();
     return actor_;
   }
+  // The checksum of the Policy message the policy was read from (from_proto, load); empty for a
+  // policy made in memory or changed since (mutable_actor, set_normalization).
+  const std::string& checksum() const { return checksum_; }
+  // What made the policy: read from its file, written by to_proto and save (empty unless set).
+  const idl::Provenance& provenance() const { return provenance_; }
+  void set_provenance(const idl::Provenance& p) { provenance_ = p; }
   const Observation& mean() const { return mean_; }
   const Observation& inv_std() const { return inv_std_; }
   // Sets the normalisation (variance > 0 everywhere).
@@ -85,6 +92,8 @@ class GatePolicy {
   Observation inv_std_ = Observation::Ones();
   double count_ = 0.0;
   uint64_t revision_ = next_revision();
+  std::string checksum_;
+  idl::Provenance provenance_;
 };
 
 // FNV-1a 64 of bytes, as 16 hex digits.

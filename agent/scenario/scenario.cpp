@@ -234,8 +234,13 @@ Status validate_scenario(const idl::Scenario& s) {
       c.fail(f + ".id", "must be " + std::to_string(i) + " (ids are dense, in file order), got " +
                             std::to_string(t.id()));
     if (side_ok) c.placement(f + ".position", t.position(), side);
-    if (t.reward().has_base_reward())
-      c.positive(f + ".reward.base_reward", t.reward().base_reward());
+    if (t.reward().has_base_reward()) {
+      const double r = t.reward().base_reward();
+      c.positive(f + ".reward.base_reward", r);
+      if (std::isfinite(r) && r > kMaxBaseReward)
+        c.fail(f + ".reward.base_reward", "must be at most " + num(kMaxBaseReward) +
+                                              " (bids travel as 32-bit floats), got " + num(r));
+    }
     if (t.reward().has_distance_scale_m())
       c.positive(f + ".reward.distance_scale_m", t.reward().distance_scale_m());
     c.non_negative(f + ".service_time_s", t.service_time_s());

@@ -97,6 +97,10 @@ struct Scenario {
 // Largest supported agent and task counts (ids travel as 16-bit values, 0xFFFF = none).
 inline constexpr int kMaxAgents = 4096;
 inline constexpr int kMaxTasks = 4096;
+// Largest base_reward: a bid (at most the task's base_reward) travels as a 32-bit float (at most
+// 3.4e38); above it every bid overflows to infinity and every node's uplinks are refused
+// ("non-finite bid"). Runs were checked up to 1e38; the bound keeps a margin.
+inline constexpr double kMaxBaseReward = 1e30;
 
 // Reads a JSON scenario file into the schema message. Errors name the file and the JSON problem.
 Result<idl::Scenario> load_scenario_file(const std::string& path);

@@ -175,6 +175,12 @@ class DdsHost::Impl {
   }
 
   bool live(int node) const { return node >= 0 && node < n_ && live_[node]; }
+  std::vector<int> absent() const {
+    std::vector<int> out;
+    for (int id : ids_)
+      if (!live_[id]) out.push_back(id);
+    return out;
+  }
   agent::DdsParticipant& participant() { return *participant_; }
 
   const std::vector<int>& nodes() const { return ids_; }
@@ -235,6 +241,7 @@ class DdsHost::Impl {
           log::warning("channel_dds", "frame %d: dropped uplink claiming node %d: %s", frame, id,
                        st.message().c_str());
           ++result.invalid;
+          result.rejected.emplace_back(id, st.message());
           continue;
         }
         if (writer_of_[id] == InstanceHandle_t()) writer_of_[id] = info.publication_handle;
@@ -311,6 +318,7 @@ void DdsHost::send(int frame, const std::vector<Downlink>& d) { impl_->send(fram
 void DdsHost::collect(int frame, CollectResult& r) { impl_->collect(frame, r); }
 void DdsHost::mark_down(int node) { impl_->mark_down(node); }
 void DdsHost::set_deadline(Clock::time_point t) { impl_->set_deadline(t); }
+std::vector<int> DdsHost::absent() const { return impl_->absent(); }
 
 Result<std::unique_ptr<NodeHost>> make_dds_host(const agent::Scenario& s,
                                                 const std::vector<int>& nodes,

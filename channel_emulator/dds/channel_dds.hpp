@@ -62,6 +62,8 @@ class DdsHost : public NodeHost {
   void collect(int frame, CollectResult& result) override;
   void mark_down(int node) override;
   void set_deadline(std::chrono::steady_clock::time_point deadline) override;
+  // The nodes not live now: before the first frame, those that never connected or were not ready.
+  std::vector<int> absent() const override;
 
   class Impl;
 

@@ -1,6 +1,7 @@
 #include "channel_emulator/dds/channel_flags.hpp"
 
 #include "agent/common/cli_flags.hpp"
+#include "agent/common/version.hpp"
 
 namespace tacc::channel {
 
@@ -25,10 +26,12 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
                    {"quiet", "help"});
   if (!flags) return channel_usage_error(flags.error().message);
   ChannelRunOptions o;
-  if (flags->has("help")) {
-    o.help = true;
+  if (flags->has("help") || flags->version_requested()) {
+    o.help = flags->has("help");
+    o.version = flags->version_requested();
     return o;
   }
+  o.command_line = command_line(argc, argv);
   if (!flags->has("scenario") || !flags->has("out"))
     return channel_usage_error("--scenario and --out are required");
   auto seed = flags->get_uint64("seed", 0);
@@ -59,6 +62,7 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   o.discovery_timeout_s = *discovery;
   o.run_id = *run_id;
   o.gate = std::move(*gate);
+  o.gate_spec = flags->get_or("gate", "always");
   o.quiet = flags->has("quiet");
   return o;
 }

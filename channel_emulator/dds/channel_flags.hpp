@@ -15,7 +15,8 @@ extern const char* const kChannelUsage;
 Error channel_usage_error(const std::string& what);
 
 // Parses argv (argv[0] is the program). Every error is kInvalidArgument with the usage after the
-// message, which names the flag. --help sets `help` and checks nothing else. Reads no file but a
+// message, which names the flag. --help sets `help`, --version `version`, and neither checks
+// anything else. Reads no file but a
 // --gate policy:FILE; the scenario (and --nodes, which depends on it) is ChannelRun's.
 Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv);
 

@@ -1,9 +1,11 @@
 #include "channel_emulator/dds/channel_run.hpp"
 
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
+#include "agent/common/version.hpp"
 #include "channel_emulator/dds/channel_dds.hpp"
 #include "channel_emulator/dds/channel_flags.hpp"
 #include "channel_emulator/engine/node_host.hpp"
@@ -29,6 +31,14 @@ Result<idl::RunSummary> ChannelRun::run() {
   eo.clock = options_.clock;
   eo.realtime_scale = options_.realtime_scale;
   eo.quiet = options_.quiet;
+  eo.provenance = tool_provenance("tacc_channel", options_.command_line);
+  std::error_code ec;
+  eo.provenance.set_scenario_file(std::filesystem::absolute(options_.scenario_path, ec).string());
+  std::string gate = options_.gate_spec;
+  if (gate.rfind("policy:", 0) == 0 && gate != "policy:topic")
+    gate = "policy:" + std::filesystem::absolute(gate.substr(7), ec).string();
+  eo.provenance.set_gate(gate);
+  if (options_.gate.policy) eo.provenance.set_policy_checksum(options_.gate.policy->checksum());
   std::vector<int> virtual_nodes, dds_nodes;
   for (int a = 0; a < s.num_agents(); ++a)
     ((*kinds)[a] == agent::NodeKind::kVirtual ? virtual_nodes : dds_nodes).push_back(a);

@@ -30,8 +30,11 @@ struct ChannelRunOptions {
   double discovery_timeout_s = 20.0;  // for the DDS nodes' hello and their episode set-up
   uint64_t run_id = 0;                // 0: accept any (agents started by hand)
   agent::GateOptions gate;            // of the virtual nodes
+  std::string gate_spec = "always";   // --gate as given (recorded in the provenance)
   bool quiet = false;                 // no progress line
   bool help = false;                  // --help: nothing to run
+  bool version = false;               // --version: nothing to run
+  std::string command_line;           // argv, for the provenance of what the run writes
 };
 
 class ChannelRun {

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "agent/common/cli_flags.hpp"
+#include "agent/common/version.hpp"
 
 namespace tacc::channel {
 
@@ -29,10 +30,12 @@ Result<AllocationRunOptions> parse_allocate_flags(int argc, char** argv) {
                             {"no-early-stop", "help"});
   if (!flags) return usage_error(flags.error().message);
   AllocationRunOptions o;
-  if (flags->has("help")) {
-    o.help = true;
+  if (flags->has("help") || flags->version_requested()) {
+    o.help = flags->has("help");
+    o.version = flags->version_requested();
     return o;
   }
+  o.command_line = command_line(argc, argv);
   if (!flags->has("scenario")) return usage_error("--scenario is required");
   if (!flags->has("out")) return usage_error("--out is required");
   auto algorithm = parse_allocation_algorithm(flags->get_or("algorithm", "acbba"));

@@ -10,8 +10,8 @@ namespace tacc::channel {
 extern const char* const kAllocateUsage;
 
 // Parses argv (argv[0] is the program). Every error is kInvalidArgument with the usage after the
-// message, which names the flag. --help sets `help` and checks nothing else. Reads no file: the
-// scenario is AllocationRun's.
+// message, which names the flag. --help sets `help`, --version `version`, and neither checks
+// anything else. Reads no file: the scenario is AllocationRun's.
 Result<AllocationRunOptions> parse_allocate_flags(int argc, char** argv);
 
 }  // namespace tacc::channel

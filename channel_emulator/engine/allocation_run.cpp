@@ -1,9 +1,12 @@
 #include "channel_emulator/engine/allocation_run.hpp"
 
 #include <chrono>
+#include <filesystem>
 #include <memory>
 
 #include "agent/allocation/scoring.hpp"
+#include "agent/common/version.hpp"
+#include "agent/gate/gate_policy.hpp"
 #include "channel_emulator/engine/run_scenario.hpp"
 #include "channel_emulator/record/allocation_summary.hpp"
 
@@ -24,6 +27,8 @@ idl::RunSummary make_allocation_summary(const agent::Scenario& s, const RunOptio
   summary.set_steps_run(r.steps_run);
   summary.set_episode_steps(r.episode_steps);
   summary.set_wall_time_s(wall_time_s);
+  // No channel and no processes: nothing can be lost, late or out of time.
+  summary.set_valid(true);
   auto* m = summary.mutable_metrics();
   m->set_conflict_ratio(r.quality.conflict_ratio);
   m->set_total_reward(r.quality.total_reward);
@@ -74,6 +79,12 @@ Result<idl::RunSummary> AllocationRun::run() {
   const RunResult r = run_allocation(s, *medium, options_.run);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   idl::RunSummary summary = make_allocation_summary(s, options_.run, medium->name(), seed, r, wall);
+  idl::Provenance& p = *summary.mutable_provenance();
+  p = tool_provenance("tacc_allocate", options_.command_line);
+  std::error_code ec;
+  p.set_scenario_file(std::filesystem::absolute(options_.scenario_path, ec).string());
+  p.set_scenario_digest(agent::fnv1a_hex(agent::to_proto(s).SerializeAsString()));
+  p.set_seed(seed);
   if (auto st = write_allocation_summary(options_.out, s, summary); !st) return st.error();
   return summary;
 }

@@ -26,10 +26,13 @@ struct AllocationRunOptions {
   int max_delay_steps = 3;              // lossy: [1, 1000]
   std::optional<uint64_t> medium_seed;  // lossy; unset: the seed
   bool help = false;                    // --help: nothing to run
+  bool version = false;                 // --version: nothing to run
+  std::string command_line;             // argv, for the summary's provenance
 };
 
 // The summary of a run: what it ran (the medium: "none (centralised)" for SGA), its result, each
-// agent's path with arrival times and score, and `wall_time_s`.
+// agent's path with arrival times and score, and `wall_time_s`; valid (an allocation alone has
+// nothing to lose). The provenance is AllocationRun's.
 idl::RunSummary make_allocation_summary(const agent::Scenario& scenario, const RunOptions& run,
                                         const std::string& medium, uint64_t seed,
                                         const RunResult& result, double wall_time_s);
@@ -38,7 +41,8 @@ class AllocationRun {
  public:
   explicit AllocationRun(const AllocationRunOptions& options);
 
-  // Resolves the scenario, runs it and writes the run directory (write_allocation_summary).
+  // Resolves the scenario, runs it and writes the run directory (write_allocation_summary), the
+  // summary with its provenance (command line, version, scenario file and digest, seed).
   // The summary written. Errors: kNotFound / kInvalidArgument for a scenario that does not load
   // or resolve; kIoError for the directory.
   Result<idl::RunSummary> run();

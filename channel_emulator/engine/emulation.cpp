@@ -2,12 +2,15 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <thread>
 
 #include "agent/common/log.hpp"
+#include "agent/gate/gate_policy.hpp"
 #include "channel_emulator/engine/frame_engine.hpp"
+#include "channel_emulator/metrics/run_verdict.hpp"
 #include "channel_emulator/record/run_output.hpp"
 
 namespace tacc::channel {
@@ -68,6 +71,18 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
     ni->set_node(a);
     ni->set_kind(agent::to_string(kinds[a]));
   }
+  std::vector<int> absent;
+  for (NodeHost* h : raw)
+    for (int node : h->absent()) absent.push_back(node);
+  std::sort(absent.begin(), absent.end());
+  for (int node : absent) header.add_never_connected(node);
+  *header.mutable_verdict_bounds() = default_verdict_bounds(
+      s.channel.frame_duration_s(), o.clock == ClockMode::kRealtime, o.realtime_scale);
+  idl::Provenance& provenance = *header.mutable_provenance();
+  provenance = o.provenance;
+  // The digest every agent checks its scenario file against (agent::scenario_digest).
+  provenance.set_scenario_digest(agent::fnv1a_hex(header.scenario().SerializeAsString()));
+  provenance.set_seed(o.seed);
   auto out = RunOutput::open(o.out, s, header);
   if (!out) return out.error();
 
@@ -87,6 +102,11 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
       for (NodeHost* h : raw) h->set_deadline(deadline);
     }
     const idl::FrameRecord rec = engine.step();
+    if (stop && stop->load()) {  // interrupted during the frame: not recorded
+      log::info("emulation", "interrupted during frame %d: the summary is of frames 1-%d", f,
+                f - 1);
+      break;
+    }
     if (auto st = (*out)->write_frame(rec); !st) return st.error();
     if (!o.quiet && isatty(2) && (f % 50 == 0 || engine.done()))
       std::fprintf(stderr, "\r%s: frame %d/%d", log::program_name().c_str(), f, engine.frames());

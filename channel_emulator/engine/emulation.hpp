@@ -10,6 +10,7 @@
 #include "agent/common/status.hpp"
 #include "agent/scenario/scenario.hpp"
 #include "channel_emulator/engine/node_host.hpp"
+#include "idl/provenance.pb.h"
 #include "idl/run_summary.pb.h"
 
 namespace tacc::channel {
@@ -23,6 +24,9 @@ struct EmulationOptions {
   double realtime_scale = 1.0;  // emulated seconds per wall-clock second (realtime clock)
   int frames = 0;               // 0: the scenario's episode_frames
   bool quiet = false;           // no progress line on stderr
+  // What made the run (tool, version, command line, gate, policy, scenario file); the run adds
+  // the scenario digest and the seed and records it in record.pb's header and summary.json.
+  idl::Provenance provenance;
 };
 
 // --nodes: "process" (every agent a tacc_agent), "virtual" (all inside the channel),
@@ -30,8 +34,11 @@ struct EmulationOptions {
 Result<std::vector<agent::NodeKind>> parse_node_kinds(const std::string& spec,
                                                       const agent::Scenario& s);
 
-// Runs the episode over `hosts` (which together serve every node). Stops early, after finishing
-// the current frame, when `stop` becomes true.
+// Runs the episode over `hosts` (which together serve every node). Stops early when `stop`
+// becomes true: the frame under way when it did is not recorded (its nodes may have been stopped
+// by the same signal; counting their silence would mark healthy nodes lost), so the summary is of
+// the frames completed before, and says it was interrupted. The summary's verdict judges the run
+// against default_verdict_bounds() (channel_emulator/metrics/run_verdict.hpp).
 Result<idl::RunSummary> run_emulation(const agent::Scenario& scenario,
                                       const EmulationOptions& options,
                                       const std::vector<agent::NodeKind>& kinds,

@@ -35,6 +35,12 @@ idl::FrameRecord FrameEngine::step() {
   for (auto& h : hosts_) h->collect(frame_, got);
   for (int node : got.late) rec.add_late(node);
   int invalid = got.invalid;
+  auto reject = [&rec](int node, const std::string& reason) {
+    auto* r = rec.add_rejected();
+    r->set_node(node);
+    r->set_reason(reason);
+  };
+  for (const auto& [node, reason] : got.rejected) reject(node, reason);
 
   // Uplinks in node order: the run does not depend on the order in which nodes answered.
   for (int node = 0; node < n; ++node) {
@@ -44,6 +50,7 @@ idl::FrameRecord FrameEngine::step() {
       log::warning("frame_engine", "frame %d: dropped uplink of node %d: %s", frame_, node,
                    st.message().c_str());
       ++invalid;
+      reject(node, st.message());
       slot.reset();
     }
     if (!slot) {

@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/node/agent_node.hpp"
@@ -27,6 +28,9 @@ struct CollectResult {
   std::vector<std::optional<agent::NodeFrameOutput>> uplinks;
   std::vector<int> late;  // realtime: answers for this frame that came after its deadline
   int invalid = 0;        // uplinks the host dropped (unknown node, wrong frame or episode, ...)
+  // Of those, the uplinks of a node's own that validate_uplink refused: (node, reason). A host
+  // that waits on after refusing one (a DDS host) lists it too, whether or not a valid one came.
+  std::vector<std::pair<int, std::string>> rejected;
 };
 
 // Checks an uplink before it may touch the environment: it answers `frame` for `node`, its
@@ -47,6 +51,9 @@ class NodeHost {
   virtual void mark_down(int /*node*/) {}
   // Realtime clock: collect() must return by this time; answers after it are late.
   virtual void set_deadline(std::chrono::steady_clock::time_point /*deadline*/) {}
+  // Before the first frame: the host's nodes that never joined the episode (a DDS node that did
+  // not connect or was not ready in time). The engine marks them down at frame 1.
+  virtual std::vector<int> absent() const { return {}; }
 };
 
 // A NodeHost that forwards to one that lives longer (a DdsHost serving many episodes, each
@@ -59,6 +66,7 @@ class BorrowedHost : public NodeHost {
   void collect(int frame, CollectResult& r) override { host_.collect(frame, r); }
   void mark_down(int node) override { host_.mark_down(node); }
   void set_deadline(std::chrono::steady_clock::time_point t) override { host_.set_deadline(t); }
+  std::vector<int> absent() const override { return host_.absent(); }
 
  private:
   NodeHost& host_;

@@ -5,6 +5,7 @@
 
 #include "agent/allocation/scoring.hpp"
 #include "agent/node/agent_node.hpp"
+#include "channel_emulator/metrics/run_verdict.hpp"
 
 namespace tacc::channel {
 
@@ -15,7 +16,20 @@ RunAccumulator::RunAccumulator(const agent::Scenario& s, const idl::RecordHeader
       down_at_(s.num_agents(), 0),
       rounds_(s.num_agents(), 0),
       transmissions_(s.num_agents(), 0),
-      last_bundle_(s.num_agents()) {}
+      last_bundle_(s.num_agents()),
+      never_connected_(s.num_agents(), false),
+      rejected_(s.num_agents(), 0),
+      down_reason_(s.num_agents()),
+      non_finite_(s.num_agents(), false) {
+  for (uint32_t node : header.never_connected())
+    if (node < static_cast<uint32_t>(s.num_agents())) never_connected_[node] = true;
+}
+
+std::string RunAccumulator::algorithm_of_gate(const std::string& gate) {
+  if (gate.empty() || gate == "always") return "acbba";
+  if (gate.rfind("policy:", 0) == 0) return "tacc";
+  return "acbba+" + gate;
+}
 
 std::string RunAccumulator::csv_header() {
   return "frame,conflicted_tasks,conflict_ratio,reward,bytes,senders,slots_used,queued,deliveries,"
@@ -34,9 +48,24 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
     if (u.status() == static_cast<uint32_t>(agent::NodeStatus::kBusy)) ++busy;
     channel_.set_rejected_by_nodes(channel_.rejected_by_nodes() + u.rejected_messages());
   }
+  // A refused uplink that left its node without one for this frame explains the miss.
+  std::vector<std::string> refused(n);
+  for (const auto& r : f.rejected()) {
+    if (r.node() >= static_cast<uint32_t>(n)) continue;
+    ++rejected_[r.node()];
+    refused[r.node()] = r.reason();
+  }
+  for (uint32_t node : f.missing())
+    if (node < static_cast<uint32_t>(n) && !refused[node].empty() &&
+        is_non_finite_bid(refused[node]))
+      non_finite_[node] = true;
   for (uint32_t node : f.went_down())
-    if (node < static_cast<uint32_t>(n) && !metrics_.down(static_cast<int>(node)))
+    if (node < static_cast<uint32_t>(n) && !metrics_.down(static_cast<int>(node))) {
       down_at_[node] = static_cast<int>(f.frame());
+      down_reason_[node] = never_connected_[node]   ? "never connected"
+                           : !refused[node].empty() ? "uplinks refused: " + refused[node]
+                                                    : "no uplink";
+    }
   const FrameMetrics& m = metrics_.add(f);
   const FrameTruth& t = m.truth;
   const int64_t bytes = m.bytes;
@@ -63,6 +92,8 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
   channel_.set_invalid_uplinks(channel_.invalid_uplinks() + f.invalid_uplinks());
   channel_.set_missing_uplinks(channel_.missing_uplinks() + f.missing_size());
   channel_.set_late_uplinks(channel_.late_uplinks() + f.late_size());
+  channel_.set_expected_uplinks(channel_.expected_uplinks() + f.uplinks_size() + f.missing_size());
+  channel_.set_rejected_uplinks(channel_.rejected_uplinks() + f.rejected_size());
   max_lag_s_ = std::max(max_lag_s_, f.lag_s());
   final_lag_s_ = f.lag_s();
   int live = 0;
@@ -77,7 +108,7 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
 
 idl::RunSummary RunAccumulator::summary() const {
   idl::RunSummary s;
-  s.set_algorithm("acbba");
+  s.set_algorithm(algorithm_of_gate(header_.provenance().gate()));
   s.set_medium("tdma");
   s.set_scenario(scenario_.name);
   s.set_seed(header_.seed());
@@ -135,9 +166,21 @@ idl::RunSummary RunAccumulator::summary() const {
     ns->set_rounds(rounds_[a]);
     ns->set_transmissions(transmissions_[a]);
     for (int t : last_bundle_[a]) ns->add_last_bundle(t);
+    ns->set_connected(!never_connected_[a]);
+    ns->set_down_reason(metrics_.down(a) ? down_reason_[a] : "");
+    ns->set_rejected_uplinks(rejected_[a]);
+    if (never_connected_[a]) s.add_never_connected(a);
   }
   s.mutable_realtime()->set_max_lag_s(max_lag_s_);
   s.mutable_realtime()->set_final_lag_s(final_lag_s_);
+  s.mutable_realtime()->set_max_lag_bound_s(header_.verdict_bounds().max_lag_s());
+  s.set_interrupted(frames_ < static_cast<int>(header_.frames()));
+  *s.mutable_verdict_bounds() = header_.verdict_bounds();
+  *s.mutable_provenance() = header_.provenance();
+  RunFacts facts;
+  for (int a = 0; a < scenario_.num_agents(); ++a)
+    if (non_finite_[a]) facts.non_finite_bids.push_back(a);
+  judge_run(facts, &s);
   return s;
 }
 

@@ -13,6 +13,8 @@ Result<ReplayOptions> parse_replay_flags(int argc, char** argv) {
   std::string what;
   if (!flags)
     what = flags.error().message;
+  else if (flags->version_requested())
+    return ReplayOptions{{}, {}, true};
   else if (!flags->has("record") || !flags->has("out"))
     what = "--record and --out are required";
   if (!what.empty()) {

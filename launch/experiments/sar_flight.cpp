@@ -39,6 +39,9 @@ SarOutcome fly_allocation(const agent::Scenario& s, const idl::RunSummary& sum, 
   o.conflict_free = o.conflict_points == 0;
   o.lost_nodes = sum.lost_nodes_size();
   o.overhead = sum.metrics().overhead_bytes_per_step();
+  o.valid = sum.valid();
+  o.failed = sum.failed();
+  o.invalid_reasons.assign(sum.invalid_reasons().begin(), sum.invalid_reasons().end());
   return o;
 }
 

@@ -34,14 +34,18 @@ struct SarOutcome {
   int served = 0;           // survivors some UAV reaches
   double makespan_s = 0.0;  // when the last survivor is served
   int lost_nodes = 0;
-  double overhead = 0.0;              // bytes per frame during the budget
+  double overhead = 0.0;  // bytes per frame during the budget
+  // The run's verdict (summary.json): a failed run is not a result, whatever its figures say.
+  bool valid = true, failed = false;
+  std::vector<std::string> invalid_reasons;
   std::vector<Visit> visits;          // every UAV's, in path order
   std::vector<int> holders;           // per task: how many paths hold it
   std::vector<double> first_arrival;  // per task; infinity if no path holds it
 };
 
 // Flies `summary`'s assignments over `s`, leaving at `start_s` (the budget spent on communication
-// and scheduling). Assignments of unknown agents and path entries of unknown tasks are skipped.
+// and scheduling), and carries the summary's verdict. Assignments of unknown agents and path
+// entries of unknown tasks are skipped.
 // gate, budget_s and frames are left for the caller.
 SarOutcome fly_allocation(const agent::Scenario& s, const idl::RunSummary& summary, double start_s);
 

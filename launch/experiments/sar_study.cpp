@@ -2,6 +2,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include "agent/common/json_output.hpp"
 #include "agent/common/log.hpp"
 #include "agent/common/paths.hpp"
+#include "agent/common/version.hpp"
 #include "agent/node/agent_node.hpp"
 #include "idl/run_summary.pb.h"
 #include "launch/experiments/sar_pictures.hpp"
@@ -85,6 +87,11 @@ Result<std::unique_ptr<SarStudy>> SarStudy::create(const SarOptions& options) {
   return study;
 }
 
+std::string SarStudy::provenance_line() const {
+  return "tacc_sar " + tool_version() +
+         (options_.command_line.empty() ? "" : ": `" + options_.command_line + "`");
+}
+
 void SarStudy::report(const std::string& line) const {
   if (options_.report)
     options_.report(line);
@@ -98,6 +105,7 @@ Status SarStudy::run(const std::atomic<int>* interrupted) {
   const fs::path bin = options_.bin_dir.empty() ? tacc::self_dir() : options_.bin_dir;
   const std::vector<std::pair<std::string, std::string>> gates{
       {"acbba", "full"}, {"tacc", "policy:" + policy_.string()}};
+  if (!options_.command_line.empty()) announce_launcher(options_.command_line);
 
   for (double b : options_.budgets)
     for (const auto& [name, gate] : gates) {
@@ -120,14 +128,18 @@ Status SarStudy::run(const std::atomic<int>* interrupted) {
           out_ / (run_name + ".log"), interrupted);
       if (status < 0) return Error::unavailable("cannot start tacc_launch");  // spawn said why
       if (signalled()) return Error::interrupted("interrupted");
-      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      idl::RunSummary sum;
+      // Exit code 1 with a summary that says `failed`: the run could not do its job (every node
+      // lost, the realtime clock fell behind); it is reported as such and the study goes on.
+      const bool judged = WIFEXITED(status) && WEXITSTATUS(status) == 1 &&
+                          read_json_file((dir / "summary.json").string(), &sum) && sum.failed();
+      if (!judged && (!WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
         const std::string what = "the " + name + " run for " + budget_name(b) + " s failed (" +
                                  describe_status(status) + "); see " + quoted(dir);
         report(what);
         return Error::unavailable(what);
       }
-      idl::RunSummary sum;
-      if (!read_json_file((dir / "summary.json").string(), &sum)) {
+      if (!judged && !read_json_file((dir / "summary.json").string(), &sum)) {
         const std::string what = quoted(dir / "summary.json") + " unreadable";
         report(what);
         return Error::unavailable(what);
@@ -136,11 +148,18 @@ Status SarStudy::run(const std::atomic<int>* interrupted) {
       o.gate = name;
       o.budget_s = b;
       o.frames = frames;
+      if (!o.valid) {
+        report("the " + name + " run for " + budget_name(b) + " s is " +
+               (o.failed ? "not a result (failed)" : "invalid") + ":");
+        for (const auto& r : o.invalid_reasons) report("  " + r);
+      }
       outcomes_.push_back(std::move(o));
     }
 
-  markdown_ = write_sar_tables(out_, scenario_, seed_, outcomes_);
+  markdown_ = write_sar_tables(out_, scenario_, seed_, outcomes_, provenance_line());
   pictures_ = true;
+  const int failed = static_cast<int>(std::count_if(outcomes_.begin(), outcomes_.end(),
+                                                    [](const SarOutcome& o) { return o.failed; }));
   for (double b : options_.budgets) {
     std::vector<const SarOutcome*> runs;
     for (const SarOutcome& o : outcomes_)
@@ -150,6 +169,12 @@ Status SarStudy::run(const std::atomic<int>* interrupted) {
     const int st = run_to_completion({"/usr/bin/gnuplot", pictures_script(out_, b).string()},
                                      out_ / "pictures.log");
     pictures_ &= st >= 0 && WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  }
+  if (failed > 0) {
+    const std::string what = std::to_string(failed) + " of " + std::to_string(outcomes_.size()) +
+                             " runs failed and are not results (see sar.md)";
+    report(what);
+    return Error::unavailable(what);
   }
   return {};
 }

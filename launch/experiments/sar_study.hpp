@@ -36,6 +36,8 @@ struct SarOptions {
   std::filesystem::path bin_dir;
   // Progress and problems, one line each; empty: log::info("sar", ...).
   std::function<void(const std::string&)> report;
+  // tacc_sar's command line: recorded in sar.md and told to the runs (TACC_LAUNCHED_BY).
+  std::string command_line;
 };
 
 // "0.5,1": each budget a number of seconds in (0, 3600]. Errors name --budgets.
@@ -52,8 +54,11 @@ class SarStudy {
   static Result<std::unique_ptr<SarStudy>> create(const SarOptions& options);
 
   // Every run, then the tables and pictures. `interrupted` becoming non-zero stops it (the run
-  // under way gets SIGINT). Problems have been reported (options.report) when it returns:
-  // interrupted, or unavailable (a run failed or its summary is unreadable). Call once.
+  // under way gets SIGINT). A run that could not do its job (its summary's `failed`: every node
+  // lost, the realtime clock fell behind) is reported, shown as not a result in the tables, and
+  // the study goes on; an invalid run is reported with its reasons. Problems have been reported
+  // (options.report) when it returns: interrupted; unavailable (a run failed otherwise or its
+  // summary is unreadable: the study stops; or, after the tables, some runs failed). Call once.
   Status run(const std::atomic<int>* interrupted);
 
   const std::string& markdown() const { return markdown_; }  // sar.md's text, after run()
@@ -64,6 +69,7 @@ class SarStudy {
  private:
   SarStudy() = default;
   void report(const std::string& line) const;
+  std::string provenance_line() const;  // "tacc_sar VERSION: `command`", for sar.md
 
   SarOptions options_;
   std::filesystem::path scenario_path_, policy_, out_;

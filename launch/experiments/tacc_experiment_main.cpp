@@ -13,6 +13,7 @@
 #include <iostream>
 
 #include "agent/common/cli_flags.hpp"
+#include "agent/common/version.hpp"
 #include "launch/experiments/experiment_run.hpp"
 #include "launch/process/processes.hpp"
 
@@ -36,6 +37,10 @@ int main(int argc, char** argv) {
                              "eval-seeds", "methods", "reward", "cost-limit-bytes"},
                             {"smoke"});
   if (!flags) return usage_error(flags.error().message);
+  if (flags->version_requested()) {
+    std::cout << version_line("tacc_experiment");
+    return 0;
+  }
   auto o = launch::experiment_options(*flags);
   if (!o) return usage_error(o.error().message);
   o->report = [](const std::string& l) {

@@ -2,13 +2,15 @@
 // as agent processes on the realtime clock, the allocation at the cut flown, the table and the
 // pictures (launch/experiments/sar_study.hpp).
 //   tacc_sar --scenario FILE --policy FILE --out DIR [--budgets 0.5,1] [--seed S] [--quiet]
-// Exit codes: 0 done, 2 bad input, 1 a run failed, 130 interrupted.
+// Exit codes: 0 done, 2 bad input, 1 a run failed (also a run that could not do its job: every
+// node lost, the realtime clock fell behind; the tables are written and say so), 130 interrupted.
 #include <signal.h>
 
 #include <cstdio>
 #include <iostream>
 
 #include "agent/common/cli_flags.hpp"
+#include "agent/common/version.hpp"
 #include "launch/experiments/sar_study.hpp"
 #include "launch/process/processes.hpp"
 
@@ -28,9 +30,14 @@ int main(int argc, char** argv) {
   auto flags =
       Flags::parse(argc, argv, {"scenario", "policy", "out", "budgets", "seed"}, {"quiet"});
   if (!flags) return usage_error(flags.error().message);
+  if (flags->version_requested()) {
+    std::cout << version_line("tacc_sar");
+    return 0;
+  }
   auto o = launch::sar_options(*flags);
   if (!o) return usage_error(o.error().message);
   o->report = [](const std::string& l) { std::fprintf(stderr, "tacc_sar: %s\n", l.c_str()); };
+  o->command_line = command_line(argc, argv);
 
   auto study = launch::SarStudy::create(*o);
   if (!study) {
@@ -40,11 +47,13 @@ int main(int argc, char** argv) {
     return exit_code(e);
   }
   const auto& interrupted = launch::catch_signals({SIGINT, SIGTERM});
-  if (auto st = (*study)->run(&interrupted); !st) return exit_code(st.error());  // reported
+  const Status st = (*study)->run(&interrupted);  // problems reported
+  // The tables also when some runs failed: they say which and why.
+  if (!st && (*study)->markdown().empty()) return exit_code(st.error());
   std::cout << (*study)->markdown();
   std::fprintf(stderr, "tacc_sar: %s/sar.{csv,md}%s\n", (*study)->out_dir().c_str(),
                (*study)->pictures_drawn()
                    ? ", paths_*.png, schedule_*.png"
                    : " (pictures not drawn: gnuplot missing or failed, see pictures.log)");
-  return 0;
+  return st ? 0 : exit_code(st.error());
 }

@@ -8,10 +8,13 @@
 #include <sstream>
 #include <thread>
 
+#include "agent/common/json_output.hpp"
 #include "agent/common/log.hpp"
 #include "agent/common/paths.hpp"
+#include "agent/common/version.hpp"
 #include "agent/node/agent_node.hpp"
 #include "channel_emulator/engine/emulation.hpp"
+#include "idl/run_summary.pb.h"
 #include "launch/process/supervisor.hpp"
 
 namespace tacc::launch {
@@ -132,7 +135,11 @@ void LaunchRun::report(const std::string& line) const {
 Status LaunchRun::run(const std::atomic<int>* interrupted) {
   auto signalled = [&] { return interrupted && interrupted->load() != 0; };
   const auto shm_before = shm_entries();
+  // A summary left by an earlier run in this directory must not pass for this run's.
+  std::error_code ec;
+  fs::remove(summary_path(), ec);
   Supervisor children;
+  if (!options_.command_line.empty()) announce_launcher(options_.command_line);
   const pid_t channel = children.start("channel", channel_args_, {});
   if (channel < 0) return Error::unavailable("cannot start " + channel_args_[0]);
   int process_nodes = 0;
@@ -165,7 +172,10 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
     for (const ChildExit& e : children.poll()) {
       if (e.pid == channel) {
         channel_status = e.status;
-        if (!e.clean() && !signalled())
+        // Exit code 1 with a summary is a run that failed; reported below with its reasons.
+        const bool judged =
+            WIFEXITED(e.status) && WEXITSTATUS(e.status) == 1 && fs::exists(summary_path());
+        if (!e.clean() && !signalled() && !judged)
           report("the channel " + describe_status(e.status) + "; stopping the agents");
         // The agents stop on the channel's stop command; give them a moment.
         children.tear_down(seconds(3), seconds(3));
@@ -189,6 +199,15 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
       report("/dev/shm/" + e + " appeared during the run (a DDS profile with shared memory?)");
 
   if (signalled()) return Error::interrupted("interrupted");
+  // A run that could not do its job: the channel wrote the summary and exited 1.
+  idl::RunSummary summary;
+  if (WIFEXITED(channel_status) && WEXITSTATUS(channel_status) == 1 &&
+      read_json_file(summary_path().string(), &summary) && summary.failed()) {
+    std::string why;
+    for (const auto& r : summary.invalid_reasons()) why += (why.empty() ? "" : "; ") + r;
+    report("the run failed (not a result): " + why);
+    return Error::unavailable("the run failed: " + why);
+  }
   if (!(WIFEXITED(channel_status) && WEXITSTATUS(channel_status) == 0)) {
     const std::string what = "the channel " + describe_status(channel_status);
     if (WIFEXITED(channel_status) && WEXITSTATUS(channel_status) == 2)

@@ -43,6 +43,9 @@ struct LaunchOptions {
   std::filesystem::path bin_dir;
   // Progress and problems, one line each as they happen; empty: log::info("launch", ...).
   std::function<void(const std::string&)> report;
+  // The launcher's own command line: the channel and the agents are told it (TACC_LAUNCHED_BY,
+  // agent/common/version.hpp), and the run's provenance records it. Empty: not recorded.
+  std::string command_line;
 };
 
 // tacc_launch's flags (scenario, out, clock, nodes, seed, frames, scale, profile,
@@ -60,7 +63,8 @@ class LaunchRun {
   // Starts the processes and supervises them until every one is gone (`interrupted` becoming
   // non-zero is the interruption). Every problem has been reported (options.report) by the time
   // it returns: interrupted; invalid argument (the channel exited with code 2); unavailable (the
-  // channel failed otherwise, or could not be started). Call once.
+  // channel failed otherwise, or could not be started, or the run could not do its job:
+  // summary.json's `failed`, whose reasons are the error's message). Call once.
   Status run(const std::atomic<int>* interrupted);
 
   std::filesystem::path summary_path() const { return out_ / "summary.json"; }

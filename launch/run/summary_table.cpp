@@ -12,6 +12,12 @@ void print_summary_table(const std::filesystem::path& summary_path, std::FILE* o
   if (!read_json_file(summary_path.string(), &s)) return;
   std::fprintf(out, "\n%-28s %s\n", "scenario", s.scenario().c_str());
   std::fprintf(out, "%-28s %s\n", "clock", s.clock().c_str());
+  std::fprintf(out, "%-28s %s\n", "valid",
+               s.valid()    ? "yes"
+               : s.failed() ? "NO: the run failed, not a result"
+                            : "NO");
+  for (const auto& r : s.invalid_reasons()) std::fprintf(out, "%-28s %s\n", "", r.c_str());
+  std::fprintf(out, "%-28s %s\n", "algorithm", s.algorithm().c_str());
   std::fprintf(out, "%-28s %s (t* = %d of %d frames%s)\n", "conflict-free",
                s.converged() ? "yes" : "no", s.convergence_step(), s.episode_steps(),
                s.censored() ? ", censored" : "");
@@ -39,9 +45,11 @@ void print_summary_table(const std::filesystem::path& summary_path, std::FILE* o
     for (const auto& a : s.assignments())
       if (a.agent() == n.node())
         for (int t : a.path()) path += std::to_string(t) + " ";
+    const std::string lost =
+        "(lost" + (n.down_reason().empty() ? "" : ": " + n.down_reason()) + ")";
     std::fprintf(out, "%-6d %-8s %-6s %-7d %-6d %s\n", n.node(), n.kind().c_str(),
                  n.status().c_str(), n.rounds(), n.transmissions(),
-                 n.status() == "down" ? "(lost)" : path.c_str());
+                 n.status() == "down" ? lost.c_str() : path.c_str());
   }
 }
 

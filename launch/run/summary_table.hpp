@@ -1,5 +1,5 @@
-// The table tacc_launch prints after a run: the headline figures of DIR/summary.json and one row
-// per node.
+// The table tacc_launch prints after a run: whether the run is valid (and why not), the headline
+// figures of DIR/summary.json and one row per node (a lost node with why it was lost).
 #pragma once
 
 #include <cstdio>

@@ -247,7 +247,7 @@ TEST_F(DdsTraining, TrainerDdsModeWritesItsCurveAndReportsNoGaps) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("0 gaps, 0 missing, 0 repeats, 0 invalid"), std::string::npos)
       << r.output;
-  std::stringstream csv(read_file(dir / "training.csv"));
+  std::stringstream csv(tacc::testing::without_comments(read_file(dir / "training.csv")));
   std::string header, line;
   std::getline(csv, header);
   EXPECT_NE(header.find("experience_gaps,experience_missing,experience_invalid"),
@@ -308,8 +308,8 @@ TEST_F(DdsTraining, CtrlCCheckpointsAndShutsTheAgentsDown) {
   int rows = 0;
   for (int i = 0; i < 600 && rows < 3; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const std::string csv = read_file(dir / "training.csv");
-    rows = static_cast<int>(std::count(csv.begin(), csv.end(), '\n'));
+    // The header and the rows (the provenance lines at the top are comments).
+    rows = static_cast<int>(tacc::testing::csv_lines(read_file(dir / "training.csv")).size());
   }
   ASSERT_GE(rows, 3) << read_file(log);
   kill(trainer->pid(), SIGINT);

@@ -264,7 +264,14 @@ TEST_F(Emulation, TrainerResumesFromItsCheckpointAndContinuesTheCurve) {
   auto b = run_command(with(base, {"--iterations", "2", "--resume"}));
   ASSERT_EQ(b.exit_code, 0) << b.output;
   EXPECT_NE(b.output.find("resumed after iteration 3"), std::string::npos) << b.output;
-  std::stringstream csv(read_file(dir / "training.csv"));
+  const std::string text = read_file(dir / "training.csv");
+  // What made it, before the header.
+  EXPECT_EQ(text.rfind("# tool: tacc_trainer\n# tool_version: ", 0), 0u) << text;
+  EXPECT_NE(text.find("\n# command_line: " + kBin + "/tacc_trainer --quiet --scenario "),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("\n# scenario_digest: "), std::string::npos) << text;
+  std::stringstream csv(tacc::testing::without_comments(text));
   std::string line;
   std::getline(csv, line);  // header
   int expected = 1;

@@ -40,6 +40,22 @@ inline std::string read_file(const std::filesystem::path& p) {
   return s.str();
 }
 
+// A CSV file's text without its comment lines (those starting with '#': training.csv's
+// provenance), and its remaining lines.
+inline std::string without_comments(const std::string& text) {
+  std::stringstream in(text);
+  std::string out;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind('#', 0) != 0) out += line + "\n";
+  return out;
+}
+inline std::vector<std::string> csv_lines(const std::string& text) {
+  std::stringstream in(without_comments(text));
+  std::vector<std::string> out;
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
 // Runs `argv` (no shell: argv[0] a path or a name in PATH) to completion, stdout and stderr into
 // one stream in the order written (as 2>&1), captured, or written to `log` and then read back.
 inline ProcessRun run_command(const std::vector<std::string>& argv,

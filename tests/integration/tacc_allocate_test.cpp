@@ -89,7 +89,14 @@ TEST_F(TaccAllocate, LossyMediumIsReproducibleForOneSeed) {
       google::protobuf::util::JsonStringToMessage(read(dir_ / "b" / "summary.json"), &b).ok());
   a.clear_wall_time_s();
   b.clear_wall_time_s();
+  // Their provenance differs in --out alone.
+  EXPECT_NE(a.provenance().command_line(), b.provenance().command_line());
+  a.mutable_provenance()->clear_command_line();
+  b.mutable_provenance()->clear_command_line();
   EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
+  EXPECT_TRUE(a.valid());
+  EXPECT_EQ(a.provenance().tool(), "tacc_allocate");
+  EXPECT_EQ(a.provenance().seed(), 5u);
   EXPECT_NE(a.medium().find("lossy"), std::string::npos);
 }
 

@@ -12,6 +12,11 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
        "dds-timeout-s", "algorithm", "select-every", "select-seeds"},
       {"resume", "unconstrained", "quiet"});
   if (!flags) return flags.error();
+  if (flags->version_requested()) {
+    TrainerCommand c;
+    c.version = true;
+    return c;
+  }
   if (!flags->has("scenario") || !flags->has("out"))
     return Error::invalid_argument("--scenario and --out are required");
   const std::string mode = flags->get_or("mode", "inprocess");

@@ -16,10 +16,12 @@ struct TrainerCommand {
   int domain = -1;            // --domain (-1: a free one)
   double dds_timeout_s = 60;  // --dds-timeout-s
   bool quiet = false;         // --quiet: no progress lines
+  bool version = false;       // --version: nothing to run
 };
 
 // Errors: invalid argument, the message naming the flag ("--mode: must be inprocess or dds, got
 // 'x'"); the first one in the order of the flags' checks. training.trained_by is left empty.
+// --version sets `version` and checks nothing else.
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv);
 
 }  // namespace tacc::trainer

@@ -9,6 +9,25 @@ const char* const kTrainingCsvHeader =
     "converged_share,lambda,mean_cost_kb,approx_kl,entropy,transmit_share,wall_s,decisions_per_s,"
     "experience_gaps,experience_missing,experience_invalid\n";
 
+std::string training_csv_preamble(const idl::Provenance& p) {
+  std::string out;
+  auto line = [&out](const char* name, const std::string& value) {
+    if (value.empty()) return;
+    std::string v = value;
+    for (char& c : v)
+      if (c == '\n' || c == '\r') c = ' ';
+    out += std::string("# ") + name + ": " + v + "\n";
+  };
+  line("tool", p.tool());
+  line("tool_version", p.tool_version());
+  line("command_line", p.command_line());
+  for (const auto& l : p.launched_by()) line("launched_by", l);
+  line("scenario_file", p.scenario_file());
+  line("scenario_digest", p.scenario_digest());
+  if (!p.tool().empty()) line("seed", std::to_string(p.seed()));
+  return out;
+}
+
 std::string training_csv_row(const IterationRecord& r) {
   char row[640];
   std::snprintf(

@@ -3,12 +3,20 @@
 
 #include <string>
 
+#include "idl/provenance.pb.h"
 #include "trainer/training/episode_source.hpp"
 
 namespace tacc::trainer {
 
 // The header line of training.csv (with its newline).
 extern const char* const kTrainingCsvHeader;
+
+// What a fresh training.csv starts with, before its header: the provenance of the run that
+// started it, one "# name: value" line per field that is set (tool_version, command_line,
+// launched_by, scenario_file, scenario_digest, seed), each with its newline. Readers skip lines
+// that start with '#' (gnuplot does; pandas with comment='#'). A resumed run appends rows only;
+// its provenance is in the policies it writes.
+std::string training_csv_preamble(const idl::Provenance& provenance);
 
 // One iteration: means over its episodes, the update's figures and the run's clock.
 struct IterationRecord {

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <optional>
 
+#include "agent/common/version.hpp"
 #include "trainer/training/checkpoint.hpp"
 #include "trainer/training/cost_limit.hpp"
 #include "trainer/training/selection.hpp"
@@ -71,6 +72,11 @@ Result<std::unique_ptr<TrainingRun>> TrainingRun::open(const TrainingOptions& op
 }
 
 Status TrainingRun::prepare() {
+  provenance_ = tool_provenance("tacc_trainer", o_.command_line);
+  std::error_code ec;
+  provenance_.set_scenario_file(fs::absolute(o_.scenario_path, ec).string());
+  provenance_.set_scenario_digest(agent::fnv1a_hex(file_.SerializeAsString()));
+  provenance_.set_seed(o_.seed);
   double limit_kb = o_.cost_limit_bytes >= 0 ? o_.cost_limit_bytes / 1000.0 : -1.0;
   if (o_.resume) {
     auto checkpoint = Checkpoint::load(o_.out_dir / "checkpoint.pb");
@@ -87,6 +93,8 @@ Status TrainingRun::prepare() {
   note(limit.derivation);
   cost_limit_kb_ = limit.kb_per_decision;
   mocpo_.set_cost_limit(cost_limit_kb_);
+  // After a restore: the policies this run writes are this run's.
+  mocpo_.policy().set_provenance(provenance_);
   return {};
 }
 
@@ -95,7 +103,7 @@ Status TrainingRun::run(EpisodeSource& source) {
   std::error_code ec;
   const bool fresh = start_ == 0 || !fs::exists(out / "training.csv", ec);
   std::ofstream csv(out / "training.csv", fresh ? std::ios::trunc : std::ios::app);
-  if (fresh) csv << kTrainingCsvHeader;
+  if (fresh) csv << training_csv_preamble(provenance_) << kTrainingCsvHeader;
   std::optional<CheckpointSelection> selection;
   if (o_.select_every > 0)
     selection.emplace(out, file_,

@@ -2,7 +2,9 @@
 // a fresh start or resumed from DIR/checkpoint.pb, iterations of episodes from an EpisodeSource,
 // writing into DIR: training.csv (one row per iteration), policy.pb and checkpoint.pb (every K
 // iterations, at the end, on a stop request and when the episodes fail), and with checkpoint
-// selection best_policy.pb and selection.csv (trainer/training/selection.hpp).
+// selection best_policy.pb and selection.csv (trainer/training/selection.hpp). Every policy it
+// writes carries its provenance (tool, version, command line, scenario file and digest, seed),
+// and a fresh training.csv starts with the same as "# " lines (training_csv_preamble).
 #pragma once
 
 #include <atomic>
@@ -46,6 +48,9 @@ struct TrainingOptions {
   uint64_t select_first_seed = 900001;  // the selection seeds, both included
   uint64_t select_last_seed = 900010;
   std::string trained_by;  // the command line, recorded in the policies written
+  // The command line quoted for a shell (agent/common/version.hpp's command_line): the
+  // provenance of the policies written and of training.csv.
+  std::string command_line;
 };
 
 // Where the run's user-facing lines go (without a newline); the program decides how they look.
@@ -75,6 +80,8 @@ class TrainingRun {
   int start_iteration() const { return start_; }  // iterations done before this run
   double cost_limit_kb() const { return cost_limit_kb_; }
   const Mocpo& learner() const { return mocpo_; }
+  // What made this run's outputs (the scenario digest is of the file's message).
+  const idl::Provenance& provenance() const { return provenance_; }
 
  private:
   TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,
@@ -96,6 +103,7 @@ class TrainingRun {
   Mocpo mocpo_;
   int start_ = 0;
   double cost_limit_kb_ = 0.0;
+  idl::Provenance provenance_;
 };
 
 }  // namespace tacc::trainer

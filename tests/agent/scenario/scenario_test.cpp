@@ -122,6 +122,20 @@ TEST(Scenario, ErrorsNameTheFieldAndTheValue) {
             std::string::npos);
 }
 
+// Issue 11: a base_reward of 1e308 passed validation; every bid then overflowed the wire's 32-bit
+// floats and every node was dropped for a non-finite bid.
+TEST(Scenario, BaseRewardIsBoundedByWhatABidCanCarry) {
+  const std::string reward = "\"service_time_s\": 3, \"deadline_s\": 100";
+  auto with_reward = [&](const std::string& r) {
+    return with(reward, reward + ", \"reward\": {\"base_reward\": " + r + "}");
+  };
+  EXPECT_EQ(errors_of(with_reward("1e308")),
+            "tasks[0].reward.base_reward: must be at most 1e+30 (bids travel as 32-bit floats), "
+            "got 1e+308");
+  EXPECT_EQ(errors_of(with_reward("1e30")), "");
+  EXPECT_EQ(errors_of(with_reward("0")), "tasks[0].reward.base_reward: must be > 0, got 0");
+}
+
 TEST(Scenario, MissingFileIsNamed) {
   auto r = load_scenario_file("/nonexistent/x.json");
   ASSERT_FALSE(r.ok());

@@ -1,9 +1,13 @@
 #include "launch/experiments/sar_flight.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <string>
 
 #include "launch/experiments/sar_report.hpp"
 
@@ -110,18 +114,72 @@ TEST(SarFlight, UnknownAgentsAndTasksAreSkippedAndTheRunsFiguresKept) {
 }
 
 TEST(SarReport, TheTableHasOneRowPerRunInTheGivenOrder) {
-  auto o = fly_allocation(two_uavs(), allocation({{0, {0, 1}}, {1, {2, 0}}}), 1.0);
+  auto sum = allocation({{0, {0, 1}}, {1, {2, 0}}});
+  sum.set_valid(true);
+  auto o = fly_allocation(two_uavs(), sum, 1.0);
   o.gate = "acbba";
   o.budget_s = 0.5;
   o.frames = 22;
   o.overhead = 812.4;
-  const std::string md = sar_markdown(two_uavs(), 3, {o});
+  const std::string md = sar_markdown(two_uavs(), 3, {o}, "tacc_sar 0.1.0: `tacc_sar --seed 3`");
   EXPECT_EQ(md.substr(0, md.find('\n')),
             "# hand (seed 3): 2 UAVs, 4 survivors, agent processes on the realtime clock");
-  EXPECT_NE(md.find("| 0.5 s | acbba | 22 | no | 1 | 1 | 1/3 | 27 s | 812 |\n"), std::string::npos)
+  EXPECT_NE(md.find("| 0.5 s | acbba | 22 | no | 1 | 1 | 1/3 | 27 s | 812 | yes |\n"),
+            std::string::npos)
       << md;
+  EXPECT_NE(md.find("\nMade by tacc_sar 0.1.0: `tacc_sar --seed 3`.\n"), std::string::npos) << md;
   EXPECT_EQ(budget_name(1), "1");
   EXPECT_EQ(budget_name(0.25), "0.25");
+}
+
+// Issue 11: "tacc_sar --seed 2 --budgets 0.5 once showed TACC 'not conflict-free, 7 unassigned':
+// the run lagged 1.3 s behind a 0.5 s budget with 194 missing uplinks; sar.md shows none of it."
+TEST(SarReport, ARunThatIsNotAResultSaysSoInsteadOfItsFigures) {
+  auto sum = allocation({{0, {0, 1}}, {1, {2}}});
+  sum.set_valid(false);
+  sum.set_failed(true);
+  sum.add_invalid_reasons("the realtime clock fell 1.300 s behind the wall clock (bound 0.110 s)");
+  sum.add_invalid_reasons("194 of 220 uplinks (88.2%) missed their frame; bound 5%");
+  auto failed = fly_allocation(two_uavs(), sum, 0.5);
+  failed.gate = "tacc";
+  failed.budget_s = 0.5;
+  failed.frames = 22;
+  EXPECT_FALSE(failed.valid);
+  EXPECT_TRUE(failed.failed);
+  ASSERT_EQ(failed.invalid_reasons.size(), 2u);
+  sum.set_failed(false);
+  sum.clear_invalid_reasons();
+  sum.add_invalid_reasons("1 of 2 node lost during the run: 1 at frame 9 (no uplink)");
+  auto invalid = fly_allocation(two_uavs(), sum, 0.5);
+  invalid.gate = "acbba";
+  invalid.budget_s = 0.5;
+  invalid.frames = 22;
+  const std::string md = sar_markdown(two_uavs(), 3, {invalid, failed});
+  EXPECT_NE(
+      md.find("| 0.5 s | tacc | 22 | - | - | - | - | - | - | NOT A RESULT: the realtime clock "
+              "fell 1.300 s behind the wall clock (bound 0.110 s); 194 of 220 uplinks (88.2%) "
+              "missed their frame; bound 5% |\n"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| no: 1 of 2 node lost during the run: 1 at frame 9 (no uplink) |\n"),
+            std::string::npos)
+      << md;
+
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("tacc_sar_report_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  write_sar_tables(dir, two_uavs(), 3, {invalid, failed});
+  std::ifstream in(dir / "sar.csv");
+  std::string header, first, second;
+  std::getline(in, header);
+  std::getline(in, first);
+  std::getline(in, second);
+  EXPECT_NE(header.find(",lost_nodes,valid,failed,invalid_reasons"), std::string::npos) << header;
+  EXPECT_NE(first.find(",0,0,\"1 of 2 node lost during the run: 1 at frame 9 (no uplink)\""),
+            std::string::npos)
+      << first;
+  EXPECT_NE(second.find(",0,1,\"the realtime clock fell"), std::string::npos) << second;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

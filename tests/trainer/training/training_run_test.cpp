@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -84,6 +85,12 @@ TEST_F(TrainingRunTest, ResumeRestoresLambdaAndItsIntegralAndContinuesTheCurve) 
   ASSERT_TRUE((*second)->run(again).ok());
   std::stringstream csv(read_file(dir_ / "training.csv"));
   std::string line;
+  // The provenance of the run that started the file, then the header.
+  const std::string preamble = training_csv_preamble((*first)->provenance());
+  for (size_t lines = std::count(preamble.begin(), preamble.end(), '\n'); lines > 0; --lines) {
+    ASSERT_TRUE(std::getline(csv, line));
+    EXPECT_EQ(line.rfind("# ", 0), 0u) << line;
+  }
   std::getline(csv, line);
   EXPECT_EQ(line + "\n", kTrainingCsvHeader);
   for (int expected = 1; expected <= 4; ++expected) {
@@ -94,6 +101,35 @@ TEST_F(TrainingRunTest, ResumeRestoresLambdaAndItsIntegralAndContinuesTheCurve) 
   EXPECT_NE(notes_.find("4 iterations; policy in "), std::string::npos) << notes_;
   auto policy = agent::GatePolicy::load((dir_ / "policy.pb").string());
   EXPECT_TRUE(policy.ok());
+}
+
+TEST_F(TrainingRunTest, ThePoliciesAndTheCurveSayWhatMadeThem) {
+  o_.command_line = "tacc_trainer --scenario 'my sar.json' --seed 1";
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  InProcessEpisodes source((*run)->scenario(), o_.seed, o_.threads, o_.reward);
+  ASSERT_TRUE((*run)->run(source).ok());
+  auto policy = agent::GatePolicy::load((dir_ / "policy.pb").string());
+  ASSERT_TRUE(policy.ok()) << policy.error().message;
+  const idl::Provenance& p = policy->provenance();
+  EXPECT_EQ(p.tool(), "tacc_trainer");
+  EXPECT_FALSE(p.tool_version().empty());
+  EXPECT_EQ(p.command_line(), o_.command_line);
+  EXPECT_EQ(p.scenario_file(), o_.scenario_path);
+  EXPECT_EQ(p.scenario_digest(), agent::fnv1a_hex((*run)->scenario().SerializeAsString()));
+  EXPECT_EQ(p.seed(), o_.seed);
+  EXPECT_EQ(policy->checksum().size(), 16u);
+  auto checkpoint = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(checkpoint.ok());
+  EXPECT_EQ(checkpoint->proto().policy().provenance().command_line(), o_.command_line);
+  const std::string csv = read_file(dir_ / "training.csv");
+  EXPECT_EQ(csv.rfind("# tool: tacc_trainer\n# tool_version: " + p.tool_version() +
+                          "\n# command_line: " + o_.command_line + "\n# scenario_file: " +
+                          o_.scenario_path + "\n# scenario_digest: " + p.scenario_digest() +
+                          "\n# seed: 1\n" + kTrainingCsvHeader,
+                      0),
+            0u)
+      << csv;
 }
 
 TEST_F(TrainingRunTest, AResumeWithoutACheckpointIsRefusedAsBadInput) {
