@@ -1,10 +1,13 @@
 // tacc_sar end to end: agent processes on the realtime clock per budget, the table and pictures.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "process_util.hpp"
 
@@ -60,6 +63,75 @@ TEST(SarStudy, EachBudgetAndGateIsRunAndReportedWithItsPictures) {
                    (dir / "policy" / "policy.pb").string(), "--out", (dir / "bad").string()});
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("got '-1'"), std::string::npos) << bad.output;
+  fs::remove_all(dir);
+}
+
+// Waits until every agent of the tacc_launch run in `dir` has started; its pids (channel, agents).
+std::vector<pid_t> wait_for_run(const fs::path& dir) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int started = 0;
+    for (int a = 0; a < 10; ++a)
+      started +=
+          read_file(dir / "logs" / ("agent_" + std::to_string(a) + ".log")).find("started") !=
+          std::string::npos;
+    const auto pids = tacc::testing::launched_pids(dir);
+    if (started == 10 && pids.size() == 11) return pids;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return {};
+}
+
+// Issue 11: "tacc_sar --seed 2 --budgets 0.5 once showed TACC 'not conflict-free, 7 unassigned':
+// the run lagged 1.3 s behind a 0.5 s budget with 194 missing uplinks; sar.md shows none of it",
+// and "tacc_sar --budgets 100: every agent died, row says 'conflict-free: yes'". Here the ACBBA
+// run's channel is starved of the CPU for 0.6 s and every agent of the TACC run is killed.
+TEST(SarStudy, RunsThatAreNotResultsSaySoInTheTablesAndTheStudyExits1) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("tacc_sar_failed_test_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string bin = tacc::testing::kBin;
+  const std::string policy = std::string(TACC_SOURCE_DIR) + "/launch/policies/sar_10uav_20tasks.pb";
+  std::thread saboteur([&] {
+    const auto acbba = wait_for_run(dir / "sar" / "acbba_3s");
+    if (acbba.empty()) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    kill(acbba[0], SIGSTOP);  // the channel: a machine too loaded to run it
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    kill(acbba[0], SIGCONT);
+    const auto tacc = wait_for_run(dir / "sar" / "tacc_3s");
+    if (tacc.empty()) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    for (size_t i = 1; i < tacc.size(); ++i) kill(tacc[i], SIGKILL);  // every agent dies
+  });
+  auto r = run_command({bin + "/tacc_sar", "--budgets", "3", "--scenario", tacc::testing::kSar,
+                        "--policy", policy, "--out", (dir / "sar").string()});
+  saboteur.join();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("2 of 2 runs failed and are not results (see sar.md)"), std::string::npos)
+      << r.output;
+  const std::string md = read_file(dir / "sar" / "sar.md");
+  EXPECT_NE(md.find("| 3 s | acbba | 135 | - | - | - | - | - | - | NOT A RESULT: the realtime "
+                    "clock fell "),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 3 s | tacc | 135 | - | - | - | - | - | - | NOT A RESULT: every node was "
+                    "lost (10 of 10)"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("\nMade by tacc_sar "), std::string::npos) << md;
+  EXPECT_NE(r.output.find(md), std::string::npos) << r.output;  // printed as well
+  const std::string csv = read_file(dir / "sar" / "sar.csv");
+  EXPECT_NE(csv.find(",lost_nodes,valid,failed,invalid_reasons\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",0,1,\"the realtime clock fell "), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",10,0,1,\"every node was lost (10 of 10)"), std::string::npos) << csv;
+  // Each run's summary says who launched it.
+  EXPECT_NE(read_file(dir / "sar" / "tacc_3s" / "summary.json").find("\"launched_by\": [\n"),
+            std::string::npos);
+  for (pid_t pid : tacc::testing::launched_pids(dir / "sar" / "acbba_3s"))
+    EXPECT_FALSE(tacc::testing::alive(pid)) << pid;
+  for (pid_t pid : tacc::testing::launched_pids(dir / "sar" / "tacc_3s"))
+    EXPECT_FALSE(tacc::testing::alive(pid)) << pid;
   fs::remove_all(dir);
 }
 
