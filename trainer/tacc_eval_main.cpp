@@ -5,6 +5,7 @@
 //   tacc_eval --scenario FILE --gate acbba|always|event|random:P|policy:FILE --seeds A-B --out DIR
 // ("acbba" is always-transmit, the gate `full`.) Exit codes: 0 done, 2 bad input, 1 I/O failure.
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <tuple>
@@ -63,6 +64,17 @@ int main(int argc, char** argv) {
   });
   if (!summary) return fail(summary.error());
   std::fprintf(stderr, "\n");
+  idl::Provenance& p = *summary->mutable_provenance();
+  p = tool_provenance("tacc_eval", command_line(argc, argv));
+  std::error_code ec;
+  std::string spec = options.gate_name;
+  if (spec.rfind("policy:", 0) == 0)
+    spec = "policy:" + std::filesystem::absolute(spec.substr(7), ec).string();
+  p.set_gate(spec);
+  if (options.gate.policy) p.set_policy_checksum(options.gate.policy->checksum());
+  p.set_scenario_file(std::filesystem::absolute(options.scenario_path, ec).string());
+  if (auto file = agent::load_scenario_file(options.scenario_path))
+    p.set_scenario_digest(agent::fnv1a_hex(file->SerializeAsString()));
   if (auto st = trainer::write_summary(*flags->get("out"), *summary); !st) return fail(st.error());
   std::fputs(trainer::summary_table(*summary).c_str(), stdout);
   return 0;

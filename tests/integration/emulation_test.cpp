@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "idl/eval_summary.pb.h"
 #include "idl/run_summary.pb.h"
 #include "tests/integration/process_util.hpp"
 
@@ -294,7 +295,19 @@ TEST_F(Emulation, EvalReportsMeansWithConfidenceIntervalsAgainstAcbba) {
   auto two = run_command(with(base, {(root_ / "eval2").string(), "--threads", "2"}));
   ASSERT_EQ(two.exit_code, 0) << two.output;
   const std::string json = read_file(root_ / "eval1" / "summary.json");
-  EXPECT_EQ(json, read_file(root_ / "eval2" / "summary.json"));  // threads do not change results
+  tacc::idl::EvalSummary a, b;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &a).ok());
+  ASSERT_TRUE(
+      google::protobuf::util::JsonStringToMessage(read_file(root_ / "eval2" / "summary.json"), &b)
+          .ok());
+  // Threads do not change results; the command lines differ (--out, --threads).
+  EXPECT_EQ(a.provenance().tool(), "tacc_eval");
+  EXPECT_EQ(a.provenance().gate(), "event");
+  EXPECT_EQ(a.provenance().scenario_file(), kSar);
+  EXPECT_EQ(a.provenance().scenario_digest().size(), 16u);
+  a.mutable_provenance()->clear_command_line();
+  b.mutable_provenance()->clear_command_line();
+  EXPECT_EQ(a.SerializeAsString(), b.SerializeAsString());
   for (const char* field : {"\"overhead_bytes_per_frame\"", "\"convergence_ms\"", "\"ci95\"",
                             "\"change_vs_acbba_pct\"", "\"episodes\": 4"})
     EXPECT_NE(json.find(field), std::string::npos) << field;
