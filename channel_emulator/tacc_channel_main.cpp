@@ -41,13 +41,17 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   auto summary = tacc::channel::ChannelRun(*options, &g_stop).run();
   if (!summary) return fail(summary.error());
-  std::printf(
-      "tacc_channel: %s: %d frames, converged=%s t*=%d conflicts=%.3f reward=%.4f "
-      "overhead=%.1f B/frame lost_nodes=%d valid=%s -> %s/summary.json\n",
-      summary->scenario().c_str(), summary->steps_run(), summary->converged() ? "yes" : "no",
-      summary->convergence_step(), summary->metrics().conflict_ratio(),
-      summary->metrics().total_reward(), summary->metrics().overhead_bytes_per_step(),
-      summary->lost_nodes_size(), summary->valid() ? "yes" : "no", options->out.c_str());
+  if (summary->failed())  // not a result: no figures
+    std::printf("tacc_channel: %s: %d frames, NOT A RESULT (the run failed) -> %s/summary.json\n",
+                summary->scenario().c_str(), summary->steps_run(), options->out.c_str());
+  else
+    std::printf(
+        "tacc_channel: %s: %d frames, converged=%s t*=%d conflicts=%.3f reward=%.4f "
+        "overhead=%.1f B/frame lost_nodes=%d valid=%s -> %s/summary.json\n",
+        summary->scenario().c_str(), summary->steps_run(), summary->converged() ? "yes" : "no",
+        summary->convergence_step(), summary->metrics().conflict_ratio(),
+        summary->metrics().total_reward(), summary->metrics().overhead_bytes_per_step(),
+        summary->lost_nodes_size(), summary->valid() ? "yes" : "no", options->out.c_str());
   std::fflush(stdout);
   std::cerr << tacc::channel::verdict_lines(*summary, "tacc_channel: ");
   if (g_stop) return 130;  // stopped early: the summary of the frames run, and 130

@@ -18,14 +18,19 @@ void print_summary_table(const std::filesystem::path& summary_path, std::FILE* o
                             : "NO");
   for (const auto& r : s.invalid_reasons()) std::fprintf(out, "%-28s %s\n", "", r.c_str());
   std::fprintf(out, "%-28s %s\n", "algorithm", s.algorithm().c_str());
-  std::fprintf(out, "%-28s %s (t* = %d of %d frames%s)\n", "conflict-free",
-               s.converged() ? "yes" : "no", s.convergence_step(), s.episode_steps(),
-               s.censored() ? ", censored" : "");
-  std::fprintf(out, "%-28s %.4f\n", "conflict ratio (eq. 19)", s.metrics().conflict_ratio());
-  std::fprintf(out, "%-28s %.1f B/frame\n", "overhead (eq. 20)",
-               s.metrics().overhead_bytes_per_step());
-  std::fprintf(out, "%-28s %.4f\n", "total reward J (eq. 1)", s.metrics().total_reward());
-  std::fprintf(out, "%-28s %d\n", "unassigned tasks", s.metrics().unassigned_tasks());
+  if (s.failed()) {
+    // Not a result: its figures are the machine's or the failure's, not the scenario's.
+    std::fprintf(out, "%-28s %s\n", "results", "not reported (the run failed; see summary.json)");
+  } else {
+    std::fprintf(out, "%-28s %s (t* = %d of %d frames%s)\n", "conflict-free",
+                 s.converged() ? "yes" : "no", s.convergence_step(), s.episode_steps(),
+                 s.censored() ? ", censored" : "");
+    std::fprintf(out, "%-28s %.4f\n", "conflict ratio (eq. 19)", s.metrics().conflict_ratio());
+    std::fprintf(out, "%-28s %.1f B/frame\n", "overhead (eq. 20)",
+                 s.metrics().overhead_bytes_per_step());
+    std::fprintf(out, "%-28s %.4f\n", "total reward J (eq. 1)", s.metrics().total_reward());
+    std::fprintf(out, "%-28s %d\n", "unassigned tasks", s.metrics().unassigned_tasks());
+  }
   std::fprintf(out, "%-28s %lld used (%.1f%% occupancy), %lld queue drops\n", "TDMA slots",
                static_cast<long long>(s.channel().slots_used()),
                100 * s.channel().mean_slot_occupancy(),

@@ -1,5 +1,6 @@
 // The table tacc_launch prints after a run: whether the run is valid (and why not), the headline
-// figures of DIR/summary.json and one row per node (a lost node with why it was lost).
+// figures of DIR/summary.json (not for a run that failed: they are not a result) and one row per
+// node (a lost node with why it was lost).
 #pragma once
 
 #include <cstdio>

@@ -133,8 +133,12 @@ TEST_F(ProcessRunVerdict, ARealtimeRunOnAMachineTooLoadedToKeepUpIsRefusedAsARes
   EXPECT_NE(output.find("tacc_launch: the run failed (not a result): the realtime clock fell "),
             std::string::npos)
       << output;
-  // The table says it is not a result.
+  // The table says it is not a result, and shows none of its figures.
   EXPECT_NE(output.find("NO: the run failed, not a result"), std::string::npos) << output;
+  EXPECT_NE(output.find("not reported (the run failed; see summary.json)"), std::string::npos)
+      << output;
+  EXPECT_EQ(output.find("conflict ratio (eq. 19)"), std::string::npos) << output;
+  EXPECT_NE(output.find("NOT A RESULT (the run failed)"), std::string::npos) << output;
 }
 
 // Issue 11: "After SIGTERM/SIGINT to tacc_launch, summary.json lists healthy agents as lost (1, 7,
