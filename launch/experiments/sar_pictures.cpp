@@ -62,10 +62,14 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
      << "]\nset key outside bottom center horizontal\n";
   for (const SarOutcome* r : runs) {
     const std::string base = (out / (r->gate + "_" + b + "s")).string();
-    gp << "set title '" << r->gate << (r->conflict_free ? ": conflict-free" : ": conflicts") << ", "
-       << r->unassigned << " unassigned, " << r->served_by_deadline << "/" << r->with_deadline
-       << " by deadline'\n"
-       << "plot '" << (out / "obstacles.dat").string()
+    if (r->failed)  // its allocation is drawn for the diagnosis, not as a result
+      gp << "set title '" << r->gate << ": NOT A RESULT (the run failed, see sar.md)'\n";
+    else
+      gp << "set title '" << r->gate << (r->conflict_free ? ": conflict-free" : ": conflicts")
+         << ", " << r->unassigned << " unassigned, " << r->served_by_deadline << "/"
+         << r->with_deadline << " by deadline" << (r->valid ? "" : " (invalid run, see sar.md)")
+         << "'\n";
+    gp << "plot '" << (out / "obstacles.dat").string()
        << "' with filledcurves closed lc rgb '#cccccc' title 'obstacle', \\\n"
        << "  '" << base << "/paths.dat' using 1:2:3 with linespoints lc variable pt 7 ps 0.4 "
        << "notitle, \\\n"
@@ -87,7 +91,11 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
      << "]\nset ytics 1\nset key outside bottom center horizontal\nset style fill solid 0.6\n";
   for (const SarOutcome* r : runs) {
     const std::string base = (out / (r->gate + "_" + b + "s")).string();
-    gp << "set title '" << r->gate << "'\n"
+    gp << "set title '" << r->gate
+       << (r->failed  ? ": NOT A RESULT"
+           : r->valid ? ""
+                      : " (invalid run)")
+       << "'\n"
        << "plot '" << base
        << "/schedule.dat' using (($2+$3)/2):1:(($3-$2)/2):(0.3):($6==1?0xd00000:0x3070c0) "
        << "with boxxyerror lc rgb variable title 'service (red: conflict)', \\\n"
