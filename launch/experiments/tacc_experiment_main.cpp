@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   }
   auto o = launch::experiment_options(*flags);
   if (!o) return usage_error(o.error().message);
+  // The trainers and evaluations it starts record it in their provenance (TACC_LAUNCHED_BY).
+  announce_launcher(command_line(argc, argv));
   o->report = [](const std::string& l) {
     std::fprintf(stderr, "tacc_experiment: %s\n", l.c_str());
   };

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "agent/gate/gate_policy.hpp"
 #include "process_util.hpp"
 
 namespace {
@@ -36,6 +37,13 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
   EXPECT_NE(md.find("-28.1% / -81.4% / -84.6%"), std::string::npos) << md;  // the paper's MOCPO
   EXPECT_NE(read_file(dir / "comparison.json").find("\"method\": \"a2po\""), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "train" / "a2po" / "policy.pb"));
+  // Each policy says what made it, the experiment included.
+  auto policy = tacc::agent::GatePolicy::load((dir / "train" / "a2po" / "policy.pb").string());
+  ASSERT_TRUE(policy.ok()) << policy.error().message;
+  EXPECT_EQ(policy->provenance().tool(), "tacc_trainer");
+  ASSERT_EQ(policy->provenance().launched_by_size(), 1);
+  EXPECT_NE(policy->provenance().launched_by(0).find("/tacc_experiment --smoke "),
+            std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "eval" / "event" / "summary.json"));
   EXPECT_TRUE(fs::exists(dir / "curves.gp"));
   {  // gnuplot-nox is a bootstrap package: the pictures must be there
