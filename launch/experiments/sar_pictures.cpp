@@ -99,10 +99,14 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
   for (const SarOutcome* r : runs) {
     const std::string base = (out / (r->gate + "_" + b + "s")).string();
     std::snprintf(overhead, sizeof overhead, "%.0f B/frame", r->overhead);
-    gp << "set title '" << r->gate << (r->conflict_free ? ": conflict-free" : ": conflicts") << ", "
-       << r->unassigned << " unassigned, " << r->served_by_deadline << "/" << r->with_deadline
-       << " by deadline, " << overhead << "'\n"
-       << "plot '" << (out / "zones.dat").string()
+    if (r->failed)  // its allocation is drawn for the diagnosis, not as a result
+      gp << "set title '" << r->gate << ": NOT A RESULT (the run failed, see sar.md)'\n";
+    else
+      gp << "set title '" << r->gate << (r->conflict_free ? ": conflict-free" : ": conflicts")
+         << ", " << r->unassigned << " unassigned, " << r->served_by_deadline << "/"
+         << r->with_deadline << " by deadline, " << overhead
+         << (r->valid ? "" : " (invalid run, see sar.md)") << "'\n";
+    gp << "plot '" << (out / "zones.dat").string()
        << "' using 1:2:3 with circles fs transparent solid 0.12 noborder lc rgb '#8040c0' "
        << "title 'interference zone', \\\n"
        << "  '" << (out / "obstacles.dat").string()
@@ -130,7 +134,11 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
      << "]\nset ytics 1\nset key outside bottom center horizontal\nset style fill solid 0.6\n";
   for (const SarOutcome* r : runs) {
     const std::string base = (out / (r->gate + "_" + b + "s")).string();
-    gp << "set title '" << r->gate << "'\n"
+    gp << "set title '" << r->gate
+       << (r->failed  ? ": NOT A RESULT"
+           : r->valid ? ""
+                      : " (invalid run)")
+       << "'\n"
        << "plot '" << base << "/schedule.dat' using (($2+$3)/2):1:(($3-$2)/2):(0.3):7 "
        << "with boxxyerror lc rgb variable title 'service, in the UAV colour (red: conflict)', "
           "\\\n"
