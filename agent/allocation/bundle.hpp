@@ -13,7 +13,7 @@ namespace tacc::agent {
 struct Bundle {
   std::vector<int> tasks;  // b
   std::vector<int> path;   // p, a permutation of b
-  std::vector<Bid> bids;   // the agent's bid for tasks[n] when it added it
+  std::vector<Bid> bids;   // the bid announced for tasks[n] when it was added (warped, see below)
   bool contains(int task) const;
 };
 
@@ -23,8 +23,13 @@ bool can_win(Bid gain, int agent, const TaskBelief& b);
 
 // Greedy growth to capacity: repeatedly adds the task of largest marginal gain (best-position
 // insertion, quantised) among those the agent can win, ties to the lower task id; sets the
-// belief of each added task to (agent, gain) and calls on_bid(task) for it. A task with no
+// belief of each added task to (agent, bid) and calls on_bid(task) for it. A task with no
 // deadline-feasible position or a gain <= 0 is never bid on.
+//   The bid: with the path reading (Scorer::warps_bids()), the warped bid of Johnson, Choi,
+// Ponda, How (CDC 2012), min(marginal gain, every bid before it in the bundle), used both in
+// the can-win test and as the announced bid, so that bids never increase along a bundle (why:
+// agent/allocation/scoring.hpp). With the start reading, the marginal gain itself (DMG makes
+// warping unnecessary there, and the bids stay those of before issue 10).
 template <typename OnBid>
 void build_bundle(const Scorer& scorer, Bundle& bundle, std::vector<TaskBelief>& beliefs,
                   OnBid&& on_bid);

@@ -18,26 +18,33 @@ void build_bundle(const Scorer& scorer, Bundle& bundle, std::vector<TaskBelief>&
                   OnBid&& on_bid) {
   const int agent = scorer.agent();
   while (static_cast<int>(bundle.tasks.size()) < scorer.capacity()) {
+    // Warping: no announced bid exceeds a bid before it in the bundle.
+    const bool warp = scorer.warps_bids() && !bundle.bids.empty();
+    const Bid cap = warp ? *std::min_element(bundle.bids.begin(), bundle.bids.end()) : 0.0f;
     int best_task = -1, best_pos = -1;
-    Bid best_gain = 0.0f;
+    Bid best_gain = 0.0f, best_bid = 0.0f;
     for (int k = 0; k < scorer.num_tasks(); ++k) {
       if (bundle.contains(k)) continue;
       const Scorer::Insertion ins = scorer.best_insertion(bundle.path, k);
       if (!ins.feasible()) continue;
       const Bid gain = quantize_bid(ins.gain);
-      if (!can_win(gain, agent, beliefs[k])) continue;
+      const Bid bid = warp ? std::min(gain, cap) : gain;
+      if (!can_win(bid, agent, beliefs[k])) continue;
+      // The largest marginal gain; the warped bid is a non-decreasing function of it, so this is
+      // also the largest bid, its ties broken by the gain.
       if (best_task < 0 || gain > best_gain) {
         best_task = k;
         best_pos = ins.position;
         best_gain = gain;
+        best_bid = bid;
       }
     }
     if (best_task < 0) return;
     bundle.tasks.push_back(best_task);
-    bundle.bids.push_back(best_gain);
+    bundle.bids.push_back(best_bid);
     bundle.path.insert(bundle.path.begin() + best_pos, best_task);
     beliefs[best_task].winner = agent;
-    beliefs[best_task].bid = best_gain;
+    beliefs[best_task].bid = best_bid;
     on_bid(best_task);
   }
 }

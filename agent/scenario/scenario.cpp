@@ -26,6 +26,14 @@ const char* to_string(NodeKind k) {
   return "?";
 }
 
+const char* to_string(DistanceReading d) {
+  switch (d) {
+    case DistanceReading::kPath: return "path";
+    case DistanceReading::kStart: return "start";
+  }
+  return "?";
+}
+
 namespace {
 
 std::string num(double v) {
@@ -244,6 +252,8 @@ Status validate_scenario(const idl::Scenario& s) {
 
   if (!std::isfinite(s.discount()) || s.discount() <= 0 || s.discount() > 1)
     c.fail("discount", "must be in (0, 1], got " + num(s.discount()));
+  if (const std::string& d = s.reward().distance(); !d.empty() && d != "path" && d != "start")
+    c.fail("reward.distance", "must be path or start, got '" + d + "'");
   const auto& np = s.nodes();
   for (const ParameterSpec& p : kParameters) {
     if (p.id == Param::kComputeFramesMax) {  // the one rule that reads another field
@@ -304,6 +314,8 @@ Result<Scenario> resolve_scenario(const idl::Scenario& s, uint64_t seed) {
     r.tasks.push_back(spec);
   }
   r.discount = s.discount();
+  r.distance_reading =
+      s.reward().distance() == "start" ? DistanceReading::kStart : DistanceReading::kPath;
   for (const ParameterSpec& p : kParameters)
     if (auto v = read_parameter(s, p.path)) write_field(r, p.id, *v);
   r.episode_frames = static_cast<int>(s.episode_frames());
@@ -343,6 +355,7 @@ idl::Scenario to_proto(const Scenario& r) {
     if (t.deadline_s) p->set_deadline_s(*t.deadline_s);
   }
   s.set_discount(r.discount);
+  s.mutable_reward()->set_distance(to_string(r.distance_reading));
   for (const ParameterSpec& p : kParameters) write_parameter(&s, p.path, read_field(r, p.id));
   s.set_episode_frames(r.episode_frames);
   s.set_seed(r.seed);

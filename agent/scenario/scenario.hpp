@@ -77,6 +77,13 @@ struct NodeParams {
   int refresh_rounds = default_int(Param::kRefreshRounds);
 };
 
+// How d_k of eq. 23-24 is read (idl/scenario.proto ScoringRule, agent/allocation/scoring.hpp).
+enum class DistanceReading {
+  kPath,   // the flown tour from the start through the earlier tasks of the path (default)
+  kStart,  // the straight line from the start (the reading before issue 10)
+};
+const char* to_string(DistanceReading d);  // "path" | "start"
+
 struct Scenario {
   std::string name;
   double side_m = 1000.0;
@@ -84,7 +91,8 @@ struct Scenario {
   std::vector<InterferenceZone> interference_zones;
   std::vector<AgentSpec> agents;
   std::vector<TaskSpec> tasks;
-  double discount = 1.0;  // phi per second, (0, 1]
+  double discount = 1.0;                                      // phi per second, (0, 1]
+  DistanceReading distance_reading = DistanceReading::kPath;  // reward.distance
   ChannelParams channel;
   NodeParams nodes;
   int episode_frames = 100;

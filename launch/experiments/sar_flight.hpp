@@ -2,10 +2,12 @@
 // when the budget is spent is flown. Each UAV leaves its start at `start_s`, flies its path in
 // order at its speed in straight lines and serves each survivor for the survivor's service time; a
 // survivor on several paths (a path conflict point) counts as served by the first to arrive, and
-// is served by its deadline if that first arrival is no later than the deadline. (The allocator's
-// deadline check reads eq. 22-24 with direct distances from the start, agent/allocation/scoring;
-// the flown tour is longer, so a survivor can be late here although its allocation was
-// deadline-feasible.)
+// is served by its deadline if that first arrival is no later than the deadline. With the path
+// reading of eq. 22-24 (agent/allocation/scoring.hpp, the default) the allocator plans on this
+// very flight from time 0, so a conflict-free allocation flown from start_s = 0 has no late
+// survivor; flown from start_s = B, a survivor planned with less than B of slack is late. With
+// the start reading the allocator's deadline check uses direct distances from the start, the
+// flown tour is longer, and a survivor can be late although its allocation was feasible.
 #pragma once
 
 #include <string>

@@ -32,7 +32,7 @@ TEST(Bundle, GreedyGrowthToCapacityTakesTheLargestGainsFirst) {
   EXPECT_EQ(b.path, (std::vector<int>{0, 1}));
   EXPECT_EQ(bids, (std::vector<int>{0, 1}));
   EXPECT_EQ(beliefs[0].winner, 0);
-  EXPECT_GE(b.bids[0], b.bids[1]);  // DMG: bids along a bundle never increase
+  EXPECT_GE(b.bids[0], b.bids[1]);  // warped: bids along a bundle never increase
 }
 
 TEST(Bundle, SkipsTasksItCannotWinAndBreaksTiesByAgentId) {
@@ -50,6 +50,50 @@ TEST(Bundle, SkipsTasksItCannotWinAndBreaksTiesByAgentId) {
   EXPECT_TRUE(can_win(gain, 0, {1, gain, 1}));   // equal bid, lower id wins
   EXPECT_FALSE(can_win(gain, 1, {0, gain, 1}));  // equal bid, higher id loses
   EXPECT_FALSE(can_win(0.0f, 0, {}));            // nothing is bid at zero gain
+}
+
+// The three tasks of Scoring.PathReadingDoesNotHaveDiminishingMarginalGain: a at (2000,0), k at
+// (1000,1000), c at (1000,900). The agent first can win only a; then c, then k are freed, and
+// each would gain more than a's bid (c in front of a, k between c and a).
+TEST(Bundle, PathReadingWarpsBidsSoTheyNeverIncreaseAlongTheBundle) {
+  for (auto reading : {DistanceReading::kPath, DistanceReading::kStart}) {
+    Scenario s;
+    s.side_m = 3000;
+    s.discount = 1.0;
+    s.distance_reading = reading;
+    s.agents.push_back({0, {0, 0}, 10.0, 3});
+    s.agents.push_back({1, {3000, 3000}, 10.0, 3});
+    for (Vec2 p : {Vec2{2000, 0}, Vec2{1000, 1000}, Vec2{1000, 900}}) {
+      TaskSpec t;
+      t.id = static_cast<int>(s.tasks.size());
+      t.position = p;
+      s.tasks.push_back(t);
+    }
+    const Scorer sc(s, 0);
+    Bundle b;
+    std::vector<TaskBelief> beliefs(3);
+    beliefs[1] = beliefs[2] = {1, 10.0f, 1};  // held by agent 1, out of reach
+    build_bundle(sc, b, beliefs, [](int) {});
+    ASSERT_EQ(b.tasks, (std::vector<int>{0}));
+    const Bid first = b.bids[0];
+    EXPECT_EQ(first, quantize_bid(sc.best_insertion(std::vector<int>{}, 0).gain));
+    beliefs[2] = {};  // c freed
+    build_bundle(sc, b, beliefs, [](int) {});
+    ASSERT_EQ(b.tasks, (std::vector<int>{0, 2})) << to_string(reading);
+    const Bid c_gain = quantize_bid(sc.best_insertion(std::vector<int>{0}, 2).gain);
+    if (reading == DistanceReading::kPath) {
+      EXPECT_GT(c_gain, first);     // c in front of a gains more than a's bid...
+      EXPECT_EQ(b.bids[1], first);  // ...and is announced at a's bid
+      EXPECT_EQ(beliefs[2].bid, first);
+      beliefs[1] = {};  // k freed: between c and a it gains more still, and is capped too
+      build_bundle(sc, b, beliefs, [](int) {});
+      ASSERT_EQ(b.tasks, (std::vector<int>{0, 2, 1}));
+      EXPECT_EQ(b.path, (std::vector<int>{2, 1, 0}));
+      EXPECT_EQ(b.bids[2], first);
+    } else {
+      EXPECT_EQ(b.bids[1], c_gain);  // the start reading announces the plain gain
+    }
+  }
 }
 
 TEST(Bundle, ReleaseDropsTheFirstOutbidTaskAndResetsEverythingAfterIt) {

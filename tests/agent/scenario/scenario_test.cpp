@@ -80,6 +80,20 @@ TEST(Scenario, ResolvedScenarioRoundTripsThroughJson) {
   EXPECT_EQ(b.seed, 99u);
 }
 
+TEST(Scenario, RewardDistanceIsPathByDefaultStartOnRequestAndRoundTrips) {
+  auto dflt = *resolve_scenario(*parse_scenario_json(kMinimal), 3);
+  EXPECT_EQ(dflt.distance_reading, DistanceReading::kPath);
+  EXPECT_EQ(to_proto(dflt).reward().distance(), "path");
+  std::string json = kMinimal;
+  json.replace(json.find("\"discount\""), 0, "\"reward\": {\"distance\": \"start\"}, ");
+  auto start = resolve_scenario(*parse_scenario_json(json), 3);
+  ASSERT_TRUE(start.ok()) << start.error().message;
+  EXPECT_EQ(start->distance_reading, DistanceReading::kStart);
+  auto again = resolve_scenario(*parse_scenario_json(to_json(to_proto(*start))), 3);
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ(again->distance_reading, DistanceReading::kStart);
+}
+
 std::string errors_of(const std::string& json) {
   auto parsed = parse_scenario_json(json);
   if (!parsed) return parsed.error().message;
@@ -103,6 +117,9 @@ TEST(Scenario, ErrorsNameTheFieldAndTheValue) {
             "tasks[0].position.fixed.x: must be within the map [0, 1000], got 1500");
   EXPECT_EQ(errors_of(with("\"discount\": 0.99", "\"discount\": 1.5")),
             "discount: must be in (0, 1], got 1.5");
+  EXPECT_EQ(errors_of(with("\"discount\": 0.99",
+                           "\"reward\": {\"distance\": \"tour\"}, \"discount\": 0.99")),
+            "reward.distance: must be path or start, got 'tour'");
   EXPECT_EQ(errors_of(with("\"deadline_s\": 100", "\"deadline_s\": 0")),
             "tasks[0].deadline_s: must be > 0, got 0");
   EXPECT_EQ(errors_of(with("\"episode_frames\": 50", "\"episode_frames\": 0")),
