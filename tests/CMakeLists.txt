@@ -91,7 +91,7 @@ tacc_test(launch_process_tests LIBS tacc_process SOURCES
   launch/process/supervisor_test.cpp)
 tacc_test(launch_run_tests LIBS tacc_launch_run SOURCES
   launch/run/launch_run_test.cpp)
-tacc_test(launch_experiments_tests LIBS tacc_experiments SOURCES
+tacc_test(launch_experiments_tests LIBS tacc_experiments tacc_engine SOURCES
   launch/experiments/comparison_writer_test.cpp
   launch/experiments/experiment_options_test.cpp
   launch/experiments/sar_flight_test.cpp)

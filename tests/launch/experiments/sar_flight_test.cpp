@@ -5,7 +5,12 @@
 #include <cmath>
 #include <limits>
 
+#include "channel_emulator/engine/emulation.hpp"
 #include "launch/experiments/sar_report.hpp"
+
+#ifndef TACC_SOURCE_DIR
+#error "TACC_SOURCE_DIR must point at the repository root"
+#endif
 
 namespace tacc::launch {
 namespace {
@@ -122,6 +127,49 @@ TEST(SarReport, TheTableHasOneRowPerRunInTheGivenOrder) {
       << md;
   EXPECT_EQ(budget_name(1), "1");
   EXPECT_EQ(budget_name(0.25), "0.25");
+}
+
+// The emulator's allocation of the shipped SAR scenario (virtual nodes, the path reading), flown
+// from time 0 by the study's flight model: every survivor on a path is reached by its deadline,
+// at the summary's arrival_s, and summary.json says late_tasks 0. Seeds 1-5.
+TEST(SarFlight, TheEmulatorsPlanFlownFromTimeZeroIsOnTimeAtItsArrivalTimes) {
+  namespace fs = std::filesystem;
+  auto file = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
+                                        "/launch/scenarios/sar_10uav_20tasks.json");
+  ASSERT_TRUE(file.ok());
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    const auto s = *agent::resolve_scenario(*file, seed);
+    ASSERT_EQ(s.distance_reading, agent::DistanceReading::kPath);
+    const fs::path dir =
+        fs::temp_directory_path() / ("tacc_sar_flight_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    channel::EmulationOptions o;
+    o.out = dir;
+    o.seed = seed;
+    o.quiet = true;
+    std::vector<int> ids(s.num_agents());
+    for (int i = 0; i < s.num_agents(); ++i) ids[i] = i;
+    std::vector<std::unique_ptr<channel::NodeHost>> hosts;
+    hosts.push_back(std::make_unique<channel::VirtualHost>(s, ids, seed));
+    auto sum = channel::run_emulation(
+        s, o, std::vector<agent::NodeKind>(s.num_agents(), agent::NodeKind::kVirtual),
+        std::move(hosts));
+    fs::remove_all(dir);
+    ASSERT_TRUE(sum.ok()) << sum.error().message;
+    ASSERT_TRUE(sum->converged()) << "seed " << seed;
+    EXPECT_EQ(sum->metrics().late_tasks(), 0) << "seed " << seed;
+    const SarOutcome flown = fly_allocation(s, *sum, 0.0);
+    int with_deadline_on_paths = 0;
+    for (int k = 0; k < s.num_tasks(); ++k)
+      with_deadline_on_paths += s.tasks[k].deadline_s && flown.holders[k] > 0;
+    EXPECT_EQ(flown.served_by_deadline, with_deadline_on_paths) << "seed " << seed;
+    size_t v = 0;
+    for (const auto& as : sum->assignments())
+      for (int i = 0; i < as.path_size(); ++i, ++v) {
+        ASSERT_LT(v, flown.visits.size());
+        EXPECT_NEAR(flown.visits[v].arrive_s, as.arrival_s(i), 1e-9) << "seed " << seed;
+      }
+  }
 }
 
 }  // namespace
