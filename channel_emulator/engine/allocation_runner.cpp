@@ -111,6 +111,10 @@ RunResult run_allocation(const agent::Scenario& s, Medium& medium, const RunOpti
   r.bundles = bundles;
   r.quality = evaluate_allocation(s, r.bundles);
   r.steps_run = tracker.steps();
+  // Stopped early: every skipped step would repeat the last (ACBBA silent, CBBA resending the
+  // same full state), and eq. 20 is over the whole episode.
+  if (r.steps_run < r.episode_steps && !r.steps.empty())
+    tracker.repeat_last_step(r.episode_steps, r.steps.back().bytes);
   r.converged = tracker.converged();
   r.censored = tracker.censored();
   r.convergence_step = tracker.convergence_step();

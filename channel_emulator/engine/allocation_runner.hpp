@@ -24,8 +24,9 @@ struct RunOptions {
   int max_steps = 0;                   // 0: the scenario's episode_frames
   // Stop before max_steps once nothing can change any more: no belief or bundle changed for
   // max_delay + 1 steps, nothing is in flight (ACBBA) or every agent agrees (CBBA), and no agent
-  // has anything pending to send. Later steps would be identical, with no traffic for ACBBA.
-  // ACBBA with a refresh period never stops early (it keeps refreshing).
+  // has anything pending to send. Later steps would be identical, with no traffic for ACBBA;
+  // the metrics count them as such (eq. 20 and t* are those of the whole episode, early stop or
+  // not). ACBBA with a refresh period never stops early (it keeps refreshing).
   bool stop_when_settled = true;
 };
 
@@ -43,15 +44,15 @@ struct RunResult {
   AllocationQuality quality;
   std::vector<StepRecord> steps;
   int episode_steps = 0;
-  int steps_run = 0;
+  int steps_run = 0;  // steps simulated (< episode_steps when stopped early)
   bool converged = true;
   bool censored = false;
   int convergence_step = 0;
   int settled_step = 0;
-  int64_t total_bytes = 0;
-  double overhead_bytes_per_step = 0.0;
-  int messages_sent = 0;
-  int deliveries = 0;
+  int64_t total_bytes = 0;               // sum of B_t over the episode (eq. 20's numerator)
+  double overhead_bytes_per_step = 0.0;  // eq. 20 over the episode: total_bytes / episode_steps
+  int messages_sent = 0;                 // in the steps run
+  int deliveries = 0;                    // in the steps run
   int rejected_messages = 0;
   int max_conflicted_tasks = 0;
   int peak_slots_per_step = 0;  // compare with the frame's slots_per_frame

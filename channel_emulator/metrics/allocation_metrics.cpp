@@ -6,6 +6,10 @@
 
 namespace tacc::channel {
 
+double overhead_bytes_per_step(int64_t total_bytes, int t_max) {
+  return t_max > 0 ? static_cast<double>(total_bytes) / t_max : 0.0;
+}
+
 int count_conflicted_tasks(int num_tasks, const std::vector<agent::Bundle>& bundles) {
   std::vector<int> holders(num_tasks, 0);
   for (const auto& b : bundles)
@@ -59,8 +63,13 @@ int ConvergenceTracker::convergence_step() const {
   return last_conflict_step_ + 1 > last_step_ ? last_step_ : last_conflict_step_ + 1;
 }
 
+void ConvergenceTracker::repeat_last_step(int through_step, int64_t bytes) {
+  for (int step = last_step_ + 1; step <= through_step; ++step)
+    record(step, last_conflicted_, bytes);
+}
+
 double ConvergenceTracker::overhead_bytes_per_step() const {
-  return last_step_ > 0 ? static_cast<double>(total_bytes_) / last_step_ : 0.0;
+  return channel::overhead_bytes_per_step(total_bytes_, last_step_);
 }
 
 }  // namespace tacc::channel

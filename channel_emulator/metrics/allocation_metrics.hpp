@@ -2,7 +2,12 @@
 //   eq. 1  global reward J: sum over agents of S_j(p_j) (eq. 22); a task claimed by several
 //          agents is credited once, to the claimant that scores it highest
 //   eq. 19 conflict ratio: |{k : more than one agent holds k}| / m
-//   eq. 20 overhead: bytes sent by all agents, divided by the number of steps t_max
+//   eq. 20 overhead: B_overhead = (1 / t_max) sum_{t=1..t_max} B_t, B_t the bytes all agents
+//          send in step t and t_max the episode's steps: overhead_bytes_per_step() below, the
+//          one definition the emulator (per TDMA frame), the trainer's cost, tacc_eval and
+//          tacc_allocate all use. A run stopped before its episode ends, once nothing can change
+//          (tacc_allocate's early stop), records the steps it skipped as what they would have
+//          been (ConvergenceTracker::repeat_last_step), so stopping early never changes it
 //   eq. 21 convergence step t*: the first step t such that the allocation is conflict-free after
 //          t and after every later step of the run; if the last step still has a conflict, t* is
 //          censored at the episode length (converged = false)
@@ -24,6 +29,9 @@ struct AllocationQuality {
   int late_tasks = 0;
 };
 
+// eq. 20 for `total_bytes` sent over an episode of `t_max` steps; 0 for t_max <= 0. B/step.
+double overhead_bytes_per_step(int64_t total_bytes, int t_max);
+
 // `bundles[a]` is agent a's bundle and path.
 int count_conflicted_tasks(int num_tasks, const std::vector<agent::Bundle>& bundles);
 AllocationQuality evaluate_allocation(const agent::Scenario& scenario,
@@ -35,12 +43,17 @@ class ConvergenceTracker {
   explicit ConvergenceTracker(int episode_steps) : episode_steps_(episode_steps) {}
   // Report the state after step `step` (1-based, increasing).
   void record(int step, int conflicted_tasks, int64_t bytes);
+  // Records steps() + 1 .. `through_step` as exact repeats of the last one recorded (its
+  // conflicts and `bytes` each): for a run stopped early because every later step would be
+  // identical (tacc_allocate: ACBBA silent, CBBA resending the same full state).
+  void repeat_last_step(int through_step, int64_t bytes);
   int convergence_step() const;  // t*
   bool converged() const { return last_step_ == 0 || last_conflicted_ == 0; }
   bool censored() const { return !converged(); }
   int max_conflicted() const { return max_conflicted_; }
   int64_t total_bytes() const { return total_bytes_; }
   int steps() const { return last_step_; }
+  // eq. 20 over the steps recorded (an episode's t_max once it is complete).
   double overhead_bytes_per_step() const;
 
  private:

@@ -52,6 +52,7 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
     }
   }
   channel_.set_slots_used(channel_.slots_used() + slots);
+  peak_slots_ = std::max(peak_slots_, slots);
   int offered = 0;
   for (const auto& u : f.uplinks()) offered += u.transmit() ? 1 : 0;
   channel_.set_messages_offered(channel_.messages_offered() + offered);
@@ -102,6 +103,7 @@ idl::RunSummary RunAccumulator::summary() const {
   m->set_deliveries(static_cast<int32_t>(channel_.deliveries()));
   m->set_rejected_messages(static_cast<int32_t>(channel_.rejected_by_nodes()));
   m->set_max_conflicted_tasks(tracker.max_conflicted());
+  m->set_peak_slots_per_step(peak_slots_);
   m->set_slots_per_frame(scenario_.channel.slots_per_frame);
 
   *s.mutable_channel() = channel_;

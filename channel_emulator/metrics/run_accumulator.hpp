@@ -33,6 +33,7 @@ class RunAccumulator {
   std::vector<std::vector<int>> last_bundle_;
   idl::ChannelFigures channel_;
   int64_t queue_delay_sum_ = 0;
+  int peak_slots_ = 0;  // most TDMA slots granted in one frame
   int frames_ = 0;
   double max_lag_s_ = 0.0, final_lag_s_ = 0.0;
 };

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "agent/common/json_output.hpp"
+#include "agent/scenario/scenario_generator.hpp"
 
 #ifndef TACC_SOURCE_DIR
 #error "TACC_SOURCE_DIR must point at the repository root"
@@ -77,6 +78,46 @@ TEST_F(AllocationRunTest, AScenarioThatIsNotThereIsBadInputAndWritesNothing) {
   EXPECT_EQ(s.error().code, Code::kNotFound);
   EXPECT_EQ(exit_code(s.error()), 2);
   EXPECT_FALSE(fs::exists(o.out));
+}
+
+// eq. 20 is over the episode (allocation_metrics.hpp): stopping early once nothing can change
+// gives the overhead, total bytes and t* of the run that goes on to the end. CBBA (which resends
+// its state every step) and ACBBA (silent once settled), ideal and lossy media, 20 random
+// scenarios (seeds 1-20).
+TEST(AllocationRunner, TheEarlyStopChangesNoneOfTheEpisodesMetrics) {
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    agent::GeneratorOptions g;
+    g.num_agents = 6;
+    g.num_tasks = 12;
+    g.seed = seed;
+    g.deadline_fraction = 0.5;
+    g.episode_frames = 120;
+    const auto s = *agent::resolve_scenario(agent::generate_scenario(g), seed);
+    for (auto algorithm : {AllocationAlgorithm::kCbba, AllocationAlgorithm::kAcbba}) {
+      for (bool lossy : {false, true}) {
+        RunResult r[2];
+        for (bool stop : {true, false}) {
+          RunOptions o;
+          o.algorithm = algorithm;
+          o.stop_when_settled = stop;
+          LossyMediumOptions lo;
+          lo.seed = seed;
+          LossyMedium lossy_medium(s.num_agents(), lo);
+          IdealMedium ideal(s.num_agents());
+          r[stop] = lossy ? run_allocation(s, lossy_medium, o) : run_allocation(s, ideal, o);
+        }
+        const std::string what = "seed " + std::to_string(seed) + " " + to_string(algorithm) +
+                                 (lossy ? " lossy" : " ideal");
+        ASSERT_LT(r[1].steps_run, r[0].steps_run) << what << ": never stopped early";
+        EXPECT_EQ(r[0].steps_run, 120) << what;
+        EXPECT_EQ(r[1].total_bytes, r[0].total_bytes) << what;
+        EXPECT_DOUBLE_EQ(r[1].overhead_bytes_per_step, r[0].overhead_bytes_per_step) << what;
+        EXPECT_DOUBLE_EQ(r[1].overhead_bytes_per_step, r[0].total_bytes / 120.0) << what;
+        EXPECT_EQ(r[1].convergence_step, r[0].convergence_step) << what;
+        EXPECT_EQ(r[1].converged, r[0].converged) << what;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "agent/scenario/scenario.hpp"
 #include "channel_emulator/engine/emulation.hpp"
@@ -157,6 +158,25 @@ TEST(Emulation, VirtualRunOnSarConvergesAndReplayReproducesIt) {
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
   EXPECT_EQ(read(dir / "run" / "frames.csv"), read(dir / "replay" / "frames.csv"));
+
+  // The summary's peak slots and eq. 20 are those of frames.csv: the most slots in one frame
+  // (column 7), and the bytes (column 5) over the episode's frames.
+  int peak = 0;
+  int64_t bytes = 0;
+  std::istringstream csv(read(dir / "run" / "frames.csv"));
+  std::string line;
+  std::getline(csv, line);  // header
+  while (std::getline(csv, line)) {
+    std::vector<std::string> col;
+    std::istringstream row(line);
+    for (std::string c; std::getline(row, c, ',');) col.push_back(c);
+    bytes += std::stoll(col[4]);
+    peak = std::max(peak, std::stoi(col[6]));
+  }
+  EXPECT_GT(peak, 0);
+  EXPECT_EQ(summary->metrics().peak_slots_per_step(), peak);
+  EXPECT_EQ(summary->metrics().total_bytes(), bytes);
+  EXPECT_DOUBLE_EQ(summary->metrics().overhead_bytes_per_step(), bytes / 136.0);
 
   // A corrupt record is refused with the reason, and nothing is written over good files.
   std::string rec = read(dir / "run" / "record.pb");

@@ -59,6 +59,28 @@ TEST(ConvergenceTracker, ConvergenceIsTheStepAfterTheLastConflict) {
   EXPECT_DOUBLE_EQ(t.overhead_bytes_per_step(), 50.0);
 }
 
+// eq. 20 over the episode: a run stopped after step 3 of 8 that repeats its last step (30
+// bytes) gives the overhead of the 8 steps, (100 + 50 + 30 + 5 x 30) / 8.
+TEST(ConvergenceTracker, RepeatingTheLastStepCountsTheSkippedStepsInEq20) {
+  EXPECT_DOUBLE_EQ(overhead_bytes_per_step(330, 8), 41.25);
+  EXPECT_DOUBLE_EQ(overhead_bytes_per_step(330, 0), 0.0);
+  ConvergenceTracker t(8);
+  t.record(1, 2, 100);
+  t.record(2, 0, 50);
+  t.record(3, 0, 30);
+  t.repeat_last_step(8, 30);
+  EXPECT_EQ(t.steps(), 8);
+  EXPECT_EQ(t.total_bytes(), 330);
+  EXPECT_DOUBLE_EQ(t.overhead_bytes_per_step(), 41.25);
+  EXPECT_EQ(t.convergence_step(), 2);
+  EXPECT_TRUE(t.converged());
+  ConvergenceTracker stuck(5);  // a conflict that nothing will resolve stays to the end
+  stuck.record(1, 1, 0);
+  stuck.repeat_last_step(5, 0);
+  EXPECT_TRUE(stuck.censored());
+  EXPECT_EQ(stuck.convergence_step(), 5);
+}
+
 TEST(ConvergenceTracker, ConflictAtTheEndIsCensoredAtTheEpisodeLength) {
   ConvergenceTracker t(6);
   t.record(1, 0, 0);
