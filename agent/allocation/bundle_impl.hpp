@@ -21,11 +21,13 @@ void build_bundle(const Scorer& scorer, Bundle& bundle, std::vector<TaskBelief>&
     // Warping: no announced bid exceeds a bid before it in the bundle.
     const bool warp = scorer.warps_bids() && !bundle.bids.empty();
     const Bid cap = warp ? *std::min_element(bundle.bids.begin(), bundle.bids.end()) : 0.0f;
+    thread_local Scorer::PreparedPath prepared;
+    scorer.prepare(bundle.path, &prepared);
     int best_task = -1, best_pos = -1;
     Bid best_gain = 0.0f, best_bid = 0.0f;
     for (int k = 0; k < scorer.num_tasks(); ++k) {
       if (bundle.contains(k)) continue;
-      const Scorer::Insertion ins = scorer.best_insertion(bundle.path, k);
+      const Scorer::Insertion ins = scorer.best_insertion(prepared, k);
       if (!ins.feasible()) continue;
       const Bid gain = quantize_bid(ins.gain);
       const Bid bid = warp ? std::min(gain, cap) : gain;

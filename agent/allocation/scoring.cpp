@@ -23,6 +23,7 @@ Scorer::Scorer(const Scenario& s, int agent)
       capacity_(s.agents[agent].capacity),
       reading_(s.distance_reading),
       discount_(s.discount),
+      log_discount_(std::log(s.discount)),
       speed_mps_(s.agents[agent].speed_mps),
       start_(s.agents[agent].start) {
   const AgentSpec& a = s.agents[agent];
@@ -58,7 +59,7 @@ double Scorer::leg_m(int from, int to) const {
 
 double Scorer::term(int k, double d_m, double tau_s) const {
   if (tau_s > deadline_s_[k]) return 0.0;
-  return base_reward_[k] * std::exp(-d_m / distance_scale_m_[k]) * std::pow(discount_, tau_s);
+  return base_reward_[k] * std::exp(tau_s * log_discount_ - d_m / distance_scale_m_[k]);
 }
 
 double Scorer::path_score(std::span<const int> path) const {
@@ -113,8 +114,39 @@ double Scorer::tour_length_m(std::span<const int> path) const {
 }
 
 Scorer::Insertion Scorer::best_insertion(std::span<const int> path, int task) const {
-  return reading_ == DistanceReading::kStart ? best_insertion_start(path, task)
-                                             : best_insertion_path(path, task);
+  if (reading_ == DistanceReading::kStart) return best_insertion_start(path, task);
+  thread_local PreparedPath prepared;
+  prepare(path, &prepared);
+  return best_insertion_path(prepared, task);
+}
+
+Scorer::Insertion Scorer::best_insertion(const PreparedPath& prepared, int task) const {
+  return reading_ == DistanceReading::kStart ? best_insertion_start(prepared.path, task)
+                                             : best_insertion_path(prepared, task);
+}
+
+void Scorer::prepare(std::span<const int> path, PreparedPath* out) const {
+  const int n = static_cast<int>(path.size());
+  out->path.assign(path.begin(), path.end());
+  if (reading_ == DistanceReading::kStart) return;
+  out->leg_m.resize(n);
+  out->d_m.resize(n);
+  out->t_s.resize(n);
+  out->value.resize(n);
+  out->tail.assign(n + 1, 0.0);
+  // Flown exactly as path_score() flies it.
+  double d_m = 0.0, t_s = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double leg = leg_m(i == 0 ? -1 : path[i - 1], path[i]);
+    d_m += leg;
+    t_s += leg / speed_mps_;
+    out->leg_m[i] = leg;
+    out->d_m[i] = d_m;
+    out->t_s[i] = t_s;
+    out->value[i] = term(path[i], d_m, t_s);
+    t_s += service_s_[path[i]];
+  }
+  for (int i = n - 1; i >= 0; --i) out->tail[i] = out->tail[i + 1] + out->value[i];
 }
 
 Scorer::Insertion Scorer::best_insertion_start(std::span<const int> path, int task) const {
@@ -142,56 +174,49 @@ Scorer::Insertion Scorer::best_insertion_start(std::span<const int> path, int ta
   return best;
 }
 
-Scorer::Insertion Scorer::best_insertion_path(std::span<const int> path, int task) const {
+Scorer::Insertion Scorer::best_insertion_path(const PreparedPath& p, int task) const {
+  const std::vector<int>& path = p.path;
   const int n = static_cast<int>(path.size());
-  // The path as flown now: for each i, the tour length and time on arrival at path[i], its term,
-  // and the time it leaves. The candidates below are flown with the same arithmetic as
-  // path_score(), so a position judged feasible here is on time when the path is flown.
-  thread_local std::vector<double> d, t, value;
-  d.resize(n);
-  t.resize(n);
-  value.resize(n);
-  double d_m = 0.0, t_s = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const double leg = leg_m(i == 0 ? -1 : path[i - 1], path[i]);
-    d_m += leg;
-    t_s += leg / speed_mps_;
-    d[i] = d_m;
-    t[i] = t_s;
-    value[i] = term(path[i], d_m, t_s);
-    t_s += service_s_[path[i]];
-  }
-  thread_local std::vector<double> tail;  // tail[l] = sum of value[l..n)
-  tail.assign(n + 1, 0.0);
-  for (int i = n - 1; i >= 0; --i) tail[i] = tail[i + 1] + value[i];
-
   Insertion best;
   double best_tour_m = 0.0;
   for (int l = 0; l <= n; ++l) {
     const int prev = l == 0 ? -1 : path[l - 1];
-    // Leave prev (or the start) when the current path does, fly to the task, then on.
-    double cd = l == 0 ? 0.0 : d[l - 1];
-    double ct = l == 0 ? 0.0 : t[l - 1] + service_s_[prev];
+    // Leave prev (or the start) when the current path does, fly to the task, then on, with the
+    // additions path_score() makes for the new path: a position judged feasible here is on time
+    // when the new path is flown.
+    double cd = l == 0 ? 0.0 : p.d_m[l - 1];
+    double ct = l == 0 ? 0.0 : p.t_s[l - 1] + service_s_[prev];
     const double leg = leg_m(prev, task);
     cd += leg;
     ct += leg / speed_mps_;
     if (ct > deadline_s_[task]) continue;
     double new_value = term(task, cd, ct);
     ct += service_s_[task];
-    int at = task;
     bool feasible = true;
-    for (int i = l; i < n && feasible; ++i) {
-      const int k = path[i];
-      const double lk = leg_m(at, k);
-      cd += lk;
-      ct += lk / speed_mps_;
-      feasible = ct <= deadline_s_[k];
-      new_value += term(k, cd, ct);
-      ct += service_s_[k];
-      at = k;
+    if (l < n) {
+      // Every later task is reached after the same extra distance and time; its term is scaled
+      // by exp(-extra_d / scale) * phi^extra_t (one exp per distance scale).
+      double extra_d = 0.0, extra_t = 0.0, scale = 0.0, factor = 1.0;
+      for (int i = l; i < n && feasible; ++i) {
+        const int k = path[i];
+        const double lk = i == l ? distance(position_[task], position_[k]) : p.leg_m[i];
+        cd += lk;
+        ct += lk / speed_mps_;
+        feasible = ct <= deadline_s_[k];
+        if (i == l) {
+          extra_d = cd - p.d_m[l];
+          extra_t = ct - p.t_s[l];
+        }
+        if (distance_scale_m_[k] != scale) {
+          scale = distance_scale_m_[k];
+          factor = std::exp(extra_t * log_discount_ - extra_d / scale);
+        }
+        new_value += p.value[i] * factor;
+        ct += service_s_[k];
+      }
     }
     if (!feasible) continue;
-    const double gain = new_value - tail[l];
+    const double gain = new_value - p.tail[l];
     // cd is now the new path's tour length.
     bool take = !best.feasible() || gain > best.gain;
     if (best.feasible() && same_gain(gain, best.gain))

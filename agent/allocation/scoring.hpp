@@ -99,10 +99,25 @@ class Scorer {
   // earliest position).
   Insertion best_insertion(std::span<const int> path, int task) const;
 
+  // A path flown once, for many best_insertion() calls on it (bundle construction tries every
+  // task on the same path). Filled by prepare(); valid for this Scorer only.
+  struct PreparedPath {
+    std::vector<int> path;
+    std::vector<double> leg_m;  // leg_m[i]: from path[i-1] (or the start) to path[i]
+    std::vector<double> d_m;    // tour length on arrival at path[i]
+    std::vector<double> t_s;    // arrival time at path[i]
+    std::vector<double> value;  // path[i]'s term of S_j (0 if late)
+    std::vector<double> tail;   // tail[i] = sum of value[i..n)
+  };
+  void prepare(std::span<const int> path, PreparedPath* out) const;
+  // The same as best_insertion(prepared.path, task), bit for bit.
+  Insertion best_insertion(const PreparedPath& prepared, int task) const;
+
  private:
   Insertion best_insertion_start(std::span<const int> path, int task) const;
-  Insertion best_insertion_path(std::span<const int> path, int task) const;
-  // The path reading's term of task k reached after flying d_m at time tau_s (0 if late).
+  Insertion best_insertion_path(const PreparedPath& p, int task) const;
+  // The path reading's term of task k reached after flying d_m at time tau_s (0 if late):
+  // base_reward * exp(-d_m / distance_scale_m) * phi^tau_s.
   double term(int k, double d_m, double tau_s) const;
   double leg_m(int from, int to) const;  // from = -1: the start
 
@@ -110,6 +125,7 @@ class Scorer {
   int capacity_;
   DistanceReading reading_;
   double discount_;
+  double log_discount_;  // ln phi
   double speed_mps_;
   Vec2 start_;
   std::vector<Vec2> position_;            // task positions

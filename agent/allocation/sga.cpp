@@ -23,10 +23,12 @@ std::vector<Bundle> sequential_greedy(const Scenario& scenario) {
     const Bundle& b = bundles[a];
     const bool warp = scorers[a].warps_bids() && !b.bids.empty();
     const Bid cap = warp ? *std::min_element(b.bids.begin(), b.bids.end()) : 0.0f;
+    Scorer::PreparedPath prepared;
+    scorers[a].prepare(b.path, &prepared);
     for (int k = 0; k < m; ++k) {
       position[a][k] = -1;
       if (assigned[k] || static_cast<int>(b.tasks.size()) >= scorers[a].capacity()) continue;
-      const auto ins = scorers[a].best_insertion(b.path, k);
+      const auto ins = scorers[a].best_insertion(prepared, k);
       if (!ins.feasible()) continue;
       gain[a][k] = quantize_bid(ins.gain);
       bid[a][k] = warp ? std::min(gain[a][k], cap) : gain[a][k];

@@ -423,9 +423,9 @@ TEST(AllocationOracle, StartReadingPlansFlownAreLateAndEarnLessThanReported) {
   const FlownTally t = fly_all(agent::DistanceReading::kStart);
   std::printf(
       "start reading: %d allocations, %d assigned tasks, %d flown late in %d allocations; "
-      "planned reward %.1f%% above flown; %d decreasing arrival_s\n",
-      t.runs, t.assigned, t.late, t.scenarios_late, 100.0 * (t.planned / t.flown - 1.0),
-      t.arrival_decreases);
+      "planned %.4f, flown %.4f (planned %.1f%% above flown); %d decreasing arrival_s\n",
+      t.runs, t.assigned, t.late, t.scenarios_late, t.planned, t.flown,
+      100.0 * (t.planned / t.flown - 1.0), t.arrival_decreases);
   EXPECT_GT(t.late, 0);
   EXPECT_GT(t.planned, 1.2 * t.flown);
   EXPECT_GT(t.arrival_decreases, 0);
