@@ -431,5 +431,41 @@ TEST(AllocationOracle, StartReadingPlansFlownAreLateAndEarnLessThanReported) {
   EXPECT_GT(t.arrival_decreases, 0);
 }
 
+// A limit found with the path reading, not repaired here (the tables are the papers'): over the
+// ideal medium, ACBBA with 30 agents reaches a conflict-free allocation on every seed, but on a
+// few it never falls silent. An agent claims a task, loses an earlier task of its bundle in the
+// next step and releases the claim without making it again (with the path reading the task was
+// worth its bid only next to the task it lost; under DMG a released task is worth as much or
+// more, and is usually claimed again at once, which hides this). Its reset ("none", stamped now)
+// and the other agents' relays of its old claim reach each receiver in the same step; row 28
+// (sender: a third agent wins, receiver: none) updates whatever the timestamps, so whoever hears
+// a relay after the reset takes the dead claim back and relays it again, and the claimant
+// answers each relay with a fresh reset (row 16). Nobody holds the task in a conflict: t* is
+// unaffected, but every agent sends one entry per step for the rest of the episode. Seeds
+// 1-50: 4 never settle (23, 33, 43, 47); with the start reading, none.
+TEST(AllocationOracle, AcbbaWith30AgentsIsConflictFreeOnAllButNeverFallsSilentOnAFew) {
+  std::string silent_never;
+  int settled = 0;
+  for (uint64_t seed = 1; seed <= 50; ++seed) {
+    agent::GeneratorOptions g;
+    g.num_agents = 30;
+    g.num_tasks = 60;
+    g.side_m = 4000.0 * std::sqrt(3.0);
+    g.seed = seed;
+    g.episode_frames = 200;
+    const auto s = *agent::resolve_scenario(agent::generate_scenario(g), seed);
+    const RunResult r = run_ideal(s, AllocationAlgorithm::kAcbba);
+    EXPECT_TRUE(r.converged) << "seed " << seed;
+    EXPECT_LT(r.convergence_step, 20) << "seed " << seed;
+    if (r.steps_run < r.episode_steps)
+      ++settled;
+    else
+      silent_never += " " + std::to_string(seed);
+  }
+  std::printf("ACBBA ideal, 30 agents: %d/50 fall silent; never:%s\n", settled,
+              silent_never.c_str());
+  EXPECT_GE(settled, 45) << "never silent:" << silent_never;
+}
+
 }  // namespace
 }  // namespace tacc::channel
