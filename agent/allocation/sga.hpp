@@ -1,7 +1,8 @@
 // Centralised sequential greedy allocation (SGA), the reference CBBA is checked against: under
 // DMG scoring, CBBA over a connected, reliable network converges to exactly this allocation
 // (Choi, Brunet, How 2009, Section IV-C). With the path reading the bids are warped as in
-// build_bundle (bundle.hpp), and this is the sequential greedy on those warped bids.
+// build_bundle (bundle.hpp), and this is the sequential greedy on those warped bids; CBBA returns
+// it on 199 of the 200 oracle scenarios (allocation_oracle_test.cpp says why not always).
 #pragma once
 
 #include <vector>
