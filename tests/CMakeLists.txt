@@ -63,7 +63,8 @@ tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
   channel_emulator/engine/allocation_run_test.cpp
   channel_emulator/engine/emulation_verdict_test.cpp
   channel_emulator/engine/frame_engine_test.cpp
-  channel_emulator/engine/run_scenario_test.cpp)
+  channel_emulator/engine/run_scenario_test.cpp
+  channel_emulator/engine/start_reading_test.cpp)
 # Virtual nodes only, and refusals before DDS: no DDS traffic.
 tacc_test(channel_dds_tests LIBS tacc_channel_dds SOURCES
   channel_emulator/dds/channel_flags_test.cpp
@@ -94,7 +95,7 @@ tacc_test(launch_process_tests LIBS tacc_process SOURCES
   launch/process/supervisor_test.cpp)
 tacc_test(launch_run_tests LIBS tacc_launch_run SOURCES
   launch/run/launch_run_test.cpp)
-tacc_test(launch_experiments_tests LIBS tacc_experiments SOURCES
+tacc_test(launch_experiments_tests LIBS tacc_experiments tacc_engine SOURCES
   launch/experiments/comparison_writer_test.cpp
   launch/experiments/experiment_options_test.cpp
   launch/experiments/sar_flight_test.cpp)

@@ -45,6 +45,7 @@ class RunAccumulator {
   std::vector<bool> non_finite_;          // per node: a non-finite bid made it miss a frame
   idl::ChannelFigures channel_;
   int64_t queue_delay_sum_ = 0;
+  int peak_slots_ = 0;  // most TDMA slots granted in one frame
   int frames_ = 0;
   double max_lag_s_ = 0.0, final_lag_s_ = 0.0;
 };
