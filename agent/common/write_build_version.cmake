@@ -14,7 +14,7 @@ if(EXISTS "${SOURCE_DIR}/.git")
   if(GIT_FOUND)
     # A tag reachable from HEAD: "v1.2.0", "v1.2.0-3-g1a2b3c4-dirty"; else the commit alone.
     execute_process(
-      COMMAND "${GIT_EXECUTABLE}" -C "${SOURCE_DIR}" describe --tags --dirty
+      COMMAND "${GIT_EXECUTABLE}" -C "${SOURCE_DIR}" describe --tags --match "v[0-9]*" --dirty
       OUTPUT_VARIABLE described
       RESULT_VARIABLE rc
       OUTPUT_STRIP_TRAILING_WHITESPACE
