@@ -115,16 +115,20 @@ TEST(SarStudy, RunsThatAreNotResultsSaySoInTheTablesAndTheStudyExits1) {
                     "clock fell "),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| 3 s | tacc | 135 | - | - | - | - | - | - | NOT A RESULT: every node was "
-                    "lost (10 of 10)"),
-            std::string::npos)
+  // Killed agents are lost if they had connected, never connected if the kill came first (a loaded
+  // machine starts them late): either way the row says so and names all ten.
+  const std::string tacc_row = "| 3 s | tacc | 135 | - | - | - | - | - | - | NOT A RESULT: ";
+  EXPECT_TRUE(md.find(tacc_row + "every node was lost (10 of 10)") != std::string::npos ||
+              md.find(tacc_row + "no node ever connected (10 of 10)") != std::string::npos)
       << md;
   EXPECT_NE(md.find("\nMade by tacc_sar "), std::string::npos) << md;
   EXPECT_NE(r.output.find(md), std::string::npos) << r.output;  // printed as well
   const std::string csv = read_file(dir / "sar" / "sar.csv");
   EXPECT_NE(csv.find(",lost_nodes,valid,failed,invalid_reasons\n"), std::string::npos) << csv;
   EXPECT_NE(csv.find(",0,1,\"the realtime clock fell "), std::string::npos) << csv;
-  EXPECT_NE(csv.find(",10,0,1,\"every node was lost (10 of 10)"), std::string::npos) << csv;
+  EXPECT_TRUE(csv.find(",10,0,1,\"every node was lost (10 of 10)") != std::string::npos ||
+              csv.find(",10,0,1,\"no node ever connected (10 of 10)") != std::string::npos)
+      << csv;
   // Each run's summary says who launched it.
   EXPECT_NE(read_file(dir / "sar" / "tacc_3s" / "summary.json").find("\"launched_by\": [\n"),
             std::string::npos);
