@@ -67,13 +67,8 @@ void judge_run(const RunFacts& facts, idl::RunSummary* s) {
                      " at frame " + std::to_string(node.down_at_frame()) +
                      (node.down_reason().empty() ? "" : " (" + node.down_reason() + ")");
   }
-  if (n > 0 && static_cast<int>(never_connected.size()) == n) {
-    failures.push_back("no node ever connected (" + std::to_string(n) + " of " + std::to_string(n) +
-                       "): nothing ran");
-  } else if (n > 0 && down == n) {
-    failures.push_back("every node was lost (" + std::to_string(n) + " of " + std::to_string(n) +
-                       "): no allocation is left");
-  }
+  // The lag first: on a machine too loaded to keep up, lost nodes and missed uplinks follow from
+  // it, so it is the reason to read first.
   const auto& rt = s->realtime();
   const auto& bounds = s->verdict_bounds();
   if (s->clock() == "realtime" && bounds.max_lag_s() > 0 && rt.max_lag_s() > bounds.max_lag_s())
@@ -82,6 +77,13 @@ void judge_run(const RunFacts& facts, idl::RunSummary* s) {
                "the run's timing is the machine's load; not a result",
                rt.max_lag_s(), bounds.max_lag_s()));
 
+  if (n > 0 && static_cast<int>(never_connected.size()) == n) {
+    failures.push_back("no node ever connected (" + std::to_string(n) + " of " + std::to_string(n) +
+                       "): nothing ran");
+  } else if (n > 0 && down == n) {
+    failures.push_back("every node was lost (" + std::to_string(n) + " of " + std::to_string(n) +
+                       "): no allocation is left");
+  }
   if (!never_connected.empty() && static_cast<int>(never_connected.size()) < n)
     reasons.push_back(nodes_phrase(never_connected) + " never connected (" +
                       std::to_string(never_connected.size()) + " of " + std::to_string(n) + ")");

@@ -156,21 +156,39 @@ TEST_F(Emulation, KilledAgentIsNamedInTheSummaryAndTheOthersStillConverge) {
   }
 }
 
+// On the realtime clock the machine's load decides the lag, so the test cannot pick the outcome:
+// it checks that the verdict follows the measured lag. Within the bound the run is a result (exit 0,
+// converged on frame 136 as on the virtual clock); beyond it the run is refused (exit 1, failed,
+// the reason quoting the lag), never reported as a success.
 TEST_F(Emulation, RealtimeRunCompletesAndReportsItsLag) {
   const auto t0 = std::chrono::steady_clock::now();
   auto r = launch("realtime", {"--clock", "realtime", "--scale", "4"});
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
   const auto s = summary_of(root_ / "realtime");
   EXPECT_EQ(s.clock(), "realtime");
   EXPECT_EQ(s.realtime().scale(), 4.0);
   EXPECT_GE(s.realtime().max_lag_s(), 0.0);
-  EXPECT_GE(s.realtime().wall_time_s(), 136 * 0.02208 / 4 * 0.95);  // paced by the wall clock
+  EXPECT_GE(s.realtime().wall_time_s(), s.steps_run() * 0.02208 / 4 * 0.95);  // paced
   EXPECT_GE(wall, s.realtime().wall_time_s());
-  EXPECT_TRUE(s.converged());
-  EXPECT_EQ(s.steps_run(), 136);
   EXPECT_NE(read_file(root_ / "realtime" / "summary.json").find("\"max_lag_s\""),
             std::string::npos);
+  const double bound = s.verdict_bounds().max_lag_s();
+  EXPECT_NEAR(bound, 5 * 0.02208 / 4, 1e-6);
+  if (s.realtime().max_lag_s() <= bound) {
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_FALSE(s.failed());
+    EXPECT_TRUE(s.converged());
+    EXPECT_EQ(s.steps_run(), 136);
+  } else {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_TRUE(s.failed());
+    EXPECT_FALSE(s.valid());
+    ASSERT_GT(s.invalid_reasons_size(), 0);
+    EXPECT_NE(s.invalid_reasons(0).find("the realtime clock fell"), std::string::npos)
+        << s.invalid_reasons(0);
+    EXPECT_NE(r.output.find("run FAILED (not a result)"), std::string::npos) << r.output;
+  }
 }
 
 TEST_F(Emulation, TwoRunsStartedAtOnceDoNotInterfere) {

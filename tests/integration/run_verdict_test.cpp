@@ -130,6 +130,7 @@ TEST_F(ProcessRunVerdict, ARealtimeRunOnAMachineTooLoadedToKeepUpIsRefusedAsARes
   EXPECT_FALSE(s.valid());
   EXPECT_TRUE(s.failed());
   EXPECT_NE(reasons(s).find("the realtime clock fell "), std::string::npos) << reasons(s);
+  // The lag is the first reason; on a loaded machine other failures (every node lost) may follow.
   EXPECT_NE(output.find("tacc_launch: the run failed (not a result): the realtime clock fell "),
             std::string::npos)
       << output;

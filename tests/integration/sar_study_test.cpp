@@ -116,19 +116,27 @@ TEST(SarStudy, RunsThatAreNotResultsSaySoInTheTablesAndTheStudyExits1) {
             std::string::npos)
       << md;
   // Killed agents are lost if they had connected, never connected if the kill came first (a loaded
-  // machine starts them late): either way the row says so and names all ten.
+  // machine starts them late): either way the row says so and names all ten (after the lag, if the
+  // machine was also too loaded to keep the clock).
   const std::string tacc_row = "| 3 s | tacc | 135 | - | - | - | - | - | - | NOT A RESULT: ";
-  EXPECT_TRUE(md.find(tacc_row + "every node was lost (10 of 10)") != std::string::npos ||
-              md.find(tacc_row + "no node ever connected (10 of 10)") != std::string::npos)
-      << md;
+  const size_t row = md.find(tacc_row);
+  ASSERT_NE(row, std::string::npos) << md;
+  const std::string row_text = md.substr(row, md.find('\n', row) - row);
+  EXPECT_TRUE(row_text.find("every node was lost (10 of 10)") != std::string::npos ||
+              row_text.find("no node ever connected (10 of 10)") != std::string::npos)
+      << row_text;
   EXPECT_NE(md.find("\nMade by tacc_sar "), std::string::npos) << md;
   EXPECT_NE(r.output.find(md), std::string::npos) << r.output;  // printed as well
   const std::string csv = read_file(dir / "sar" / "sar.csv");
   EXPECT_NE(csv.find(",lost_nodes,valid,failed,invalid_reasons\n"), std::string::npos) << csv;
   EXPECT_NE(csv.find(",0,1,\"the realtime clock fell "), std::string::npos) << csv;
-  EXPECT_TRUE(csv.find(",10,0,1,\"every node was lost (10 of 10)") != std::string::npos ||
-              csv.find(",10,0,1,\"no node ever connected (10 of 10)") != std::string::npos)
-      << csv;
+  const size_t csv_row = csv.find("\n3,tacc,135,");
+  ASSERT_NE(csv_row, std::string::npos) << csv;
+  const std::string csv_text = csv.substr(csv_row + 1, csv.find('\n', csv_row + 1) - csv_row - 1);
+  EXPECT_NE(csv_text.find(",10,0,1,\""), std::string::npos) << csv_text;
+  EXPECT_TRUE(csv_text.find("every node was lost (10 of 10)") != std::string::npos ||
+              csv_text.find("no node ever connected (10 of 10)") != std::string::npos)
+      << csv_text;
   // Each run's summary says who launched it.
   EXPECT_NE(read_file(dir / "sar" / "tacc_3s" / "summary.json").find("\"launched_by\": [\n"),
             std::string::npos);
