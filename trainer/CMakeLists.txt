@@ -26,6 +26,8 @@ tacc_library(tacc_training
   training/checkpoint.cpp
   training/cost_limit.cpp
   training/episode_source.cpp
+  training/run_files.cpp
+  training/run_settings.cpp
   training/selection.cpp
   training/training_flags.cpp
   training/training_log.cpp

@@ -1,13 +1,24 @@
 // tacc_trainer: trains the communication gate with MOCPO from spliced asynchronous experience.
 //   tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] [--seed S]
-//                [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E]
-//                [--threads T] [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]
-//                [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]
+//                [--aggregation splice|pad|discard] [--resume | --force]
+//                [--episodes-per-iteration E] [--threads T] [--cost-limit-bytes B]
+//                [--unconstrained] [--checkpoint-every K] [--reward conflicts|eq3]
+//                [--profile XML] [--domain D] [--dds-timeout-s S]
 //                [--algorithm mocpo|a2po|hatrpo|macpo] [--select-every K] [--select-seeds A-B]
+// --iterations N is the run's total: a fresh run trains N iterations, a resumed one until
+// iteration N (default: the checkpoint's total). --resume continues DIR's run from
+// DIR/checkpoint.pb: every setting that shapes the run comes from it (--scenario may be left
+// out), a flag that contradicts it is refused (exit 2), and training.csv and selection.csv are
+// cut back to its iteration (a crash between checkpoints repeats no row). A fresh run refuses a
+// DIR that holds a run; --force removes that run's files first (trainer/training/run_files.hpp).
+// --reward conflicts (the default) charges every frame's conflicts; eq3 is the paper's eq. 3,
+// whose episode sum telescopes to zero.
 // --select-every K: every K iterations the policy is run greedily on the selection seeds (default
 // 900001-900010: neither training nor evaluation seeds) and DIR/best_policy.pb keeps the best so
-// far: among the policies within the cost limit the one with the highest episode reward, else
-// the cheapest (DIR/selection.csv has every candidate). The final iterate is not always the best.
+// far among the candidates that converge on every selection seed: among the policies within the
+// cost limit the one with the highest episode reward, else the cheapest (DIR/selection.csv has
+// every candidate). The final iterate is not always the best. The closing line names the policy
+// to use and warns when it never converged or never transmitted.
 // inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
 // (trainer/dds/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
 // DDS, episodes one after another; the same seeds give the same experience as inprocess.
@@ -62,28 +73,29 @@ int main(int argc, char** argv) {
     output.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
   auto run = trainer::TrainingRun::open(o, output, &g_stop);
   if (!run) return finish(run.error());
+  const trainer::TrainingOptions& settled = (*run)->options();  // the checkpoint's when resuming
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::unique_ptr<trainer::EpisodeSource> source;
   if (command->dds) {
     trainer::DdsActorOptions ao;
-    ao.scenario_path = o.scenario_path;
+    ao.scenario_path = settled.scenario_path;
     ao.log_dir = o.out_dir / "logs";
     ao.profile = command->profile;
     ao.domain = command->domain;
     ao.timeout_s = command->dds_timeout_s;
-    auto actors = trainer::DdsActorLearner::start((*run)->scenario(), o.seed, ao, &g_stop);
+    auto actors = trainer::DdsActorLearner::start((*run)->scenario(), settled.seed, ao, &g_stop);
     if (!actors)  // a deployment that does not come up is a failure of the run, not bad input
       return finish(Error{g_stop ? Code::kInterrupted : Code::kUnavailable,
                           "--mode dds: " + actors.error().message});
     std::fprintf(stderr, "tacc_trainer: %d agent processes on DDS domain %d (logs in %s)\n",
                  (*actors)->num_agents(), (*actors)->domain(), ao.log_dir.c_str());
     source = std::make_unique<trainer::RemoteEpisodes<trainer::DdsActorLearner>>(
-        std::move(*actors), o.seed, o.reward, &g_stop);
+        std::move(*actors), settled.seed, settled.reward, &g_stop);
   } else {
-    source = std::make_unique<trainer::InProcessEpisodes>((*run)->scenario(), o.seed, o.threads,
-                                                          o.reward);
+    source = std::make_unique<trainer::InProcessEpisodes>((*run)->scenario(), settled.seed,
+                                                          settled.threads, settled.reward);
   }
   return finish((*run)->run(*source));
 }

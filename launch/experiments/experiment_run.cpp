@@ -121,6 +121,7 @@ Status ExperimentRun::run(const std::atomic<int>* interrupted) {
                                   options_.reward,
                                   "--cost-limit-bytes",
                                   format_fixed(options_.cost_limit_bytes, 3),
+                                  "--force",  // each method is trained anew in its folder
                                   "--quiet"};
     args.insert(args.end(), m.trainer_flags.begin(), m.trainer_flags.end());
     double per = 0;

@@ -262,7 +262,7 @@ TEST_F(Emulation, TrainerResumesFromItsCheckpointAndContinuesTheCurve) {
       "--episodes-per-iteration", "2",       "--out",      dir.string()};
   auto a = run_command(with(base, {"--iterations", "3"}));
   ASSERT_EQ(a.exit_code, 0) << a.output;
-  auto b = run_command(with(base, {"--iterations", "2", "--resume"}));
+  auto b = run_command(with(base, {"--iterations", "5", "--resume"}));  // the run's total
   ASSERT_EQ(b.exit_code, 0) << b.output;
   EXPECT_NE(b.output.find("resumed after iteration 3"), std::string::npos) << b.output;
   const std::string text = read_file(dir / "training.csv");

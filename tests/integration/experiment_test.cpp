@@ -74,7 +74,8 @@ TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
   std::string line;
   std::getline(csv, line);
   EXPECT_EQ(line,
-            "iteration,episode_reward,convergence_frame,bytes_per_decision,within_limit,best");
+            "iteration,episode_reward,convergence_frame,bytes_per_decision,within_limit,best,"
+            "converged_share,transmit_share,qualifies");
   int rows = 0, best_rows = 0;
   double best_reward = -1e300, best_seen = -1e300;
   while (std::getline(csv, line)) {
@@ -82,9 +83,9 @@ TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
     std::stringstream f(line);
     std::vector<std::string> c;
     for (std::string cell; std::getline(f, cell, ',');) c.push_back(cell);
-    ASSERT_EQ(c.size(), 6u) << line;
+    ASSERT_EQ(c.size(), 9u) << line;
     const double reward = std::stod(c[1]);
-    if (c[4] == "1") best_seen = std::max(best_seen, reward);
+    if (c[4] == "1" && c[8] == "1") best_seen = std::max(best_seen, reward);
     if (c[5] == "1") {
       ++best_rows;
       best_reward = reward;
@@ -92,7 +93,7 @@ TEST(Experiment, TrainerKeepsTheBestPolicyOfItsSelectionRounds) {
   }
   EXPECT_EQ(rows, 4);
   EXPECT_GE(best_rows, 1);
-  EXPECT_EQ(best_reward, best_seen);  // the kept one is the best within the limit
+  EXPECT_EQ(best_reward, best_seen);  // the kept one is the best that qualifies within the limit
   auto e = run_command({tacc::testing::kBin + "/tacc_eval", "--scenario", sar, "--gate",
                         "policy:" + (dir / "best_policy.pb").string(), "--greedy", "--seeds", "1-2",
                         "--out", (dir / "eval").string()});

@@ -1,9 +1,11 @@
 #include "trainer/training/checkpoint.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "agent/gate/gate_policy.hpp"
+#include "trainer/training/run_settings.hpp"
 
 namespace tacc::trainer {
 namespace {
@@ -35,6 +37,62 @@ Status load_weights(const idl::NetworkWeights& w, agent::Mlp& m) {
       Eigen::Map<const Eigen::VectorXd>(w.parameters().data(), w.parameters_size()));
 }
 
+// A network of the shapes the gate's reader accepts whose parameters fill that shape, all finite.
+Status check_weights(const idl::NetworkWeights& w) {
+  if (w.inputs() != static_cast<uint32_t>(agent::kObservationSize) || w.hidden() < 1 ||
+      w.hidden() > 4096 || w.layers() < 1 || w.layers() > 8)
+    return Error::corruption("shape " + std::to_string(w.inputs()) + "x" +
+                             std::to_string(w.hidden()) + "x" + std::to_string(w.layers()) +
+                             " out of bounds");
+  const agent::MlpShape shape{static_cast<int>(w.inputs()), static_cast<int>(w.hidden()),
+                              static_cast<int>(w.layers())};
+  if (w.parameters_size() != shape.num_parameters())
+    return Error::corruption("has " + std::to_string(w.parameters_size()) +
+                             " parameters, its shape needs " +
+                             std::to_string(shape.num_parameters()));
+  for (double p : w.parameters())
+    if (!std::isfinite(p)) return Error::corruption("non-finite parameter");
+  return {};
+}
+
+Status check_selection(const idl::SelectionState& s, uint32_t iteration) {
+  if (!s.has_best()) return {};
+  if (s.best_iteration() < 1 || s.best_iteration() > iteration)
+    return Error::corruption("selection: best_iteration " + std::to_string(s.best_iteration()) +
+                             " not within 1.." + std::to_string(iteration));
+  for (double v :
+       {s.best_reward(), s.best_cost_kb(), s.best_convergence_frame(), s.best_transmit_share()})
+    if (!std::isfinite(v)) return Error::corruption("selection: non-finite score");
+  if (auto p = agent::GatePolicy::from_proto(s.best_policy()); !p)
+    return p.error().with_context("selection: best_policy");
+  return {};
+}
+
+// Every count, index, shape and number of a checksummed checkpoint within its bounds.
+Status check(const idl::TrainerCheckpoint& c) {
+  if (c.iteration() > static_cast<uint32_t>(kMaxIterations))
+    return Error::corruption("iteration " + std::to_string(c.iteration()) + " beyond " +
+                             std::to_string(kMaxIterations));
+  if (auto p = agent::GatePolicy::from_proto(c.policy()); !p) return p.error();
+  if (auto st = check_weights(c.critic()); !st) return st.error().with_context("critic");
+  if (auto st = check_weights(c.penalty()); !st) return st.error().with_context("penalty");
+  if (!std::isfinite(c.lambda()) || c.lambda() < 0)
+    return Error::corruption("lambda " + std::to_string(c.lambda()) + " not finite and >= 0");
+  if (c.has_lambda_integral() && (!std::isfinite(c.lambda_integral()) || c.lambda_integral() < 0))
+    return Error::corruption("lambda_integral not finite and >= 0");
+  if (!std::isfinite(c.cost_limit()) || c.cost_limit() < 0)
+    return Error::corruption("cost_limit not finite and >= 0");
+  if (!parse_aggregation(c.aggregation()))
+    return Error::corruption("aggregation '" + c.aggregation() + "' unknown");
+  if (!c.algorithm().empty() && !parse_algorithm(c.algorithm()))
+    return Error::corruption("algorithm '" + c.algorithm() + "' unknown");
+  if (!c.reward().empty() && c.reward() != "eq3" && c.reward() != "conflicts")
+    return Error::corruption("reward '" + c.reward() + "' unknown");
+  if (c.has_run())
+    if (auto st = check_run_settings(c.run()); !st) return st.error().with_context("run");
+  return check_selection(c.selection(), c.iteration());
+}
+
 }  // namespace
 
 std::string checkpoint_checksum(const idl::TrainerCheckpoint& c) {
@@ -57,18 +115,34 @@ Checkpoint Checkpoint::of(const Mocpo& m, int iteration, const CheckpointRun& ru
   c.set_cost_limit(run.cost_limit_kb);
   c.set_algorithm(to_string(m.options().algorithm));
   c.set_reward(run.reward);
+  *c.mutable_run() = run.settings;
+  *c.mutable_run()->mutable_learning() = learning_settings(m.options());
+  *c.mutable_selection() = run.selection;
   c.set_checksum(checkpoint_checksum(c));
+  return Checkpoint(std::move(c));
+}
+
+Result<Checkpoint> Checkpoint::parse(std::string_view bytes, const std::string& name) {
+  if (bytes.size() > kMaxCheckpointBytes)
+    return Error::corruption(name + ": larger than " + std::to_string(kMaxCheckpointBytes) +
+                             " bytes (not a checkpoint)");
+  idl::TrainerCheckpoint c;
+  if (!c.ParseFromArray(bytes.data(), static_cast<int>(bytes.size())))
+    return Error::corruption(name + " missing or unreadable");
+  if (c.checksum() != checkpoint_checksum(c))
+    return Error::corruption(name + ": checksum mismatch (corrupted)");
+  if (auto st = check(c); !st) return st.error().with_context(name);
   return Checkpoint(std::move(c));
 }
 
 Result<Checkpoint> Checkpoint::load(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error::not_found(quoted(path) + " missing or unreadable");
-  idl::TrainerCheckpoint c;
-  if (!c.ParseFromIstream(&in)) return Error::corruption(quoted(path) + " missing or unreadable");
-  if (c.checksum() != checkpoint_checksum(c))
-    return Error::corruption(quoted(path) + ": checksum mismatch (corrupted)");
-  return Checkpoint(std::move(c));
+  std::string bytes(kMaxCheckpointBytes + 1, '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (in.bad()) return Error::corruption(quoted(path) + " missing or unreadable");
+  bytes.resize(static_cast<size_t>(in.gcount()));
+  return parse(bytes, quoted(path));
 }
 
 Status Checkpoint::save(const fs::path& dir) const {

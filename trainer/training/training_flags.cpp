@@ -7,10 +7,18 @@ namespace tacc::trainer {
 const char* const kTrainerUsage =
     "usage: tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] "
     "[--seed S]\n"
-    "         [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E] "
+    "         [--aggregation splice|pad|discard] [--resume | --force] [--episodes-per-iteration E] "
     "[--threads T]\n"
     "         [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]\n"
-    "         [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]\n";
+    "         [--reward conflicts|eq3] [--algorithm mocpo|a2po|hatrpo|macpo]\n"
+    "         [--select-every K] [--select-seeds A-B] [--profile XML] [--domain D] "
+    "[--dds-timeout-s S] [--quiet]\n"
+    "  --iterations N: the run's total (default 100), also with --resume: train until iteration N\n"
+    "  --resume: continue DIR's run; its settings come from DIR/checkpoint.pb (--scenario too),\n"
+    "            a flag that contradicts them is refused\n"
+    "  --force: a new run into a DIR that holds one: its run files are removed first\n"
+    "  --reward: conflicts (default: -sum of conflicts every frame) or eq3 (the paper's eq. 3,\n"
+    "            whose episode sum telescopes to 0)\n";
 
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto flags = Flags::parse(
@@ -18,15 +26,17 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
       {"scenario", "out", "mode", "iterations", "seed", "aggregation", "episodes-per-iteration",
        "threads", "cost-limit-bytes", "checkpoint-every", "reward", "profile", "domain",
        "dds-timeout-s", "algorithm", "select-every", "select-seeds"},
-      {"resume", "unconstrained", "quiet"});
+      {"resume", "force", "unconstrained", "quiet"});
   if (!flags) return flags.error();
   if (flags->version_requested()) {
     TrainerCommand c;
     c.version = true;
     return c;
   }
-  if (!flags->has("scenario") || !flags->has("out"))
+  if (!flags->has("out") || (!flags->has("scenario") && !flags->has("resume")))
     return Error::invalid_argument("--scenario and --out are required");
+  if (flags->has("resume") && flags->has("force"))
+    return Error::invalid_argument("--resume and --force exclude each other");
   const std::string mode = flags->get_or("mode", "inprocess");
   if (mode != "inprocess" && mode != "dds")
     return Error::invalid_argument("--mode: must be inprocess or dds, got '" + mode + "'");
@@ -50,7 +60,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (!c.dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s")))
     return Error::invalid_argument("--profile, --domain and --dds-timeout-s are for --mode dds");
   TrainingOptions& t = c.training;
-  const std::string reward = flags->get_or("reward", "eq3");
+  const std::string reward = flags->get_or("reward", "conflicts");
   auto reward_kind = parse_reward(reward);
   if (!reward_kind) return reward_kind.error().with_context("--reward");
   t.reward = *reward_kind;
@@ -60,7 +70,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto algorithm = parse_algorithm(flags->get_or("algorithm", "mocpo"));
   if (!algorithm) return algorithm.error().with_context("--algorithm");
   t.algorithm = *algorithm;
-  t.scenario_path = *flags->get("scenario");
+  t.scenario_path = flags->get_or("scenario", "");  // with --resume: the checkpoint's
   t.out_dir = *flags->get("out");
   t.iterations = static_cast<int>(*iterations);
   t.seed = *seed;
@@ -70,6 +80,11 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   t.cost_limit_bytes = *limit_bytes;
   t.constrained = !flags->has("unconstrained");
   t.resume = flags->has("resume");
+  t.force = flags->has("force");
+  for (const char* name :
+       {"scenario", "iterations", "seed", "aggregation", "episodes-per-iteration",
+        "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained"})
+    if (flags->has(name)) t.given_flags.insert(name);
   t.select_every = static_cast<int>(*select_every);
   std::tie(t.select_first_seed, t.select_last_seed) = *select_seeds;
   c.profile = flags->get_or("profile", "");

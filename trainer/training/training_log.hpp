@@ -14,8 +14,9 @@ extern const char* const kTrainingCsvHeader;
 // What a fresh training.csv starts with, before its header: the provenance of the run that
 // started it, one "# name: value" line per field that is set (tool_version, command_line,
 // launched_by, scenario_file, scenario_digest, seed), each with its newline. Readers skip lines
-// that start with '#' (gnuplot does; pandas with comment='#'). A resumed run appends rows only;
-// its provenance is in the policies it writes.
+// that start with '#' (gnuplot does; pandas with comment='#'). A resumed run cuts the file back
+// to its checkpoint's iteration, adds "# resumed after iteration K: <command line>" and appends
+// rows; its provenance is also in the policies it writes.
 std::string training_csv_preamble(const idl::Provenance& provenance);
 
 // One iteration: means over its episodes, the update's figures and the run's clock.

@@ -3,12 +3,11 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <optional>
 
 #include "agent/common/version.hpp"
-#include "trainer/training/checkpoint.hpp"
 #include "trainer/training/cost_limit.hpp"
-#include "trainer/training/selection.hpp"
+#include "trainer/training/run_files.hpp"
+#include "trainer/training/run_settings.hpp"
 
 namespace tacc::trainer {
 namespace {
@@ -22,7 +21,7 @@ double seconds_since(Clock::time_point t) {
 
 template <typename... Args>
 std::string format(const char* fmt, Args... args) {
-  char text[512];
+  char text[1024];
   std::snprintf(text, sizeof text, fmt, args...);
   return text;
 }
@@ -36,6 +35,14 @@ MocpoOptions learner_options(const TrainingOptions& o) {
   return mo;
 }
 
+// Whether `rows` are 1..n, every `every`-th iteration up to `n`.
+bool every_row(const std::vector<int>& rows, int n, int every) {
+  if (static_cast<int>(rows.size()) != n / every) return false;
+  for (size_t i = 0; i < rows.size(); ++i)
+    if (rows[i] != static_cast<int>(i + 1) * every) return false;
+  return true;
+}
+
 }  // namespace
 
 const char* to_string(RewardKind r) { return r == RewardKind::kEq3 ? "eq3" : "conflicts"; }
@@ -47,49 +54,77 @@ Result<RewardKind> parse_reward(const std::string& text) {
 }
 
 TrainingRun::TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,
-                         TrainingOutput output, const std::atomic<bool>* stop)
+                         TrainingOutput output, const std::atomic<bool>* stop,
+                         const MocpoOptions& learner)
     : o_(options),
       file_(std::move(file)),
       probe_(std::move(probe)),
       output_(std::move(output)),
       stop_(stop),
-      mocpo_(learner_options(options)) {}
+      mocpo_(learner) {}
 
 Result<std::unique_ptr<TrainingRun>> TrainingRun::open(const TrainingOptions& options,
                                                        TrainingOutput output,
                                                        const std::atomic<bool>* stop) {
-  auto file = agent::load_scenario_file(options.scenario_path);
+  TrainingOptions o = options;
+  std::optional<Checkpoint> checkpoint;
+  if (o.resume) {
+    if (o.force)
+      return Error::invalid_argument("--force starts a new run: it does not go with --resume");
+    auto c = Checkpoint::load(o.out_dir / "checkpoint.pb");
+    if (!c) return c.error().with_context("--resume");
+    auto resolved = resumed_options(o, *c);
+    if (!resolved) return resolved.error().with_context("--resume");
+    o = std::move(*resolved);
+    checkpoint = std::move(*c);
+  }
+  auto file = agent::load_scenario_file(o.scenario_path);
   if (!file) return file.error();
-  auto probe = agent::resolve_scenario(*file, options.seed);
+  if (checkpoint)
+    if (auto st = check_resumed_scenario(*checkpoint, o.scenario_path,
+                                         agent::fnv1a_hex(file->SerializeAsString()));
+        !st)
+      return st.error().with_context("--resume");
+  auto probe = agent::resolve_scenario(*file, o.seed);
   if (!probe) return Error{probe.error().code, "invalid scenario:\n" + probe.error().message};
+  if (!o.resume)
+    if (auto st = claim_run_folder(o.out_dir, o.force); !st) return st.error();
   std::error_code ec;
-  fs::create_directories(options.out_dir, ec);
-  if (ec) return Error::io_error(options.out_dir.string() + ": cannot create: " + ec.message());
+  fs::create_directories(o.out_dir, ec);
+  if (ec) return Error::io_error(o.out_dir.string() + ": cannot create: " + ec.message());
+  MocpoOptions learner = learner_options(o);
+  if (checkpoint && checkpoint->proto().has_run())
+    apply_learning_settings(checkpoint->proto().run().learning(), learner);
   std::unique_ptr<TrainingRun> run(
-      new TrainingRun(options, std::move(*file), std::move(*probe), std::move(output), stop));
-  if (auto st = run->prepare(); !st) return st.error();
+      new TrainingRun(o, std::move(*file), std::move(*probe), std::move(output), stop, learner));
+  if (auto st = run->prepare(checkpoint ? &*checkpoint : nullptr); !st) return st.error();
   return run;
 }
 
-Status TrainingRun::prepare() {
+Status TrainingRun::prepare(const Checkpoint* checkpoint) {
   provenance_ = tool_provenance("tacc_trainer", o_.command_line);
   std::error_code ec;
   provenance_.set_scenario_file(fs::absolute(o_.scenario_path, ec).string());
   provenance_.set_scenario_digest(agent::fnv1a_hex(file_.SerializeAsString()));
   provenance_.set_seed(o_.seed);
   double limit_kb = o_.cost_limit_bytes >= 0 ? o_.cost_limit_bytes / 1000.0 : -1.0;
-  if (o_.resume) {
-    auto checkpoint = Checkpoint::load(o_.out_dir / "checkpoint.pb");
-    if (!checkpoint) return checkpoint.error().with_context("--resume");
+  if (checkpoint) {
     if (auto st = checkpoint->restore(mocpo_); !st) return st.error().with_context("--resume");
     start_ = checkpoint->iteration();
-    if (limit_kb < 0) limit_kb = checkpoint->cost_limit_kb();
-    note(format("resumed after iteration %d (lambda %.4f)", start_, mocpo_.lambda()));
+    limit_kb = checkpoint->cost_limit_kb();
+    note(format("resumed after iteration %d (lambda %.4f), to iteration %d", start_,
+                mocpo_.lambda(), o_.iterations));
+    if (!checkpoint->proto().has_run())
+      note(
+          "the checkpoint predates recorded run settings: --episodes-per-iteration, "
+          "--unconstrained, the selection and the learner's settings are as given or this "
+          "build's; the selection starts afresh");
+    if (auto st = resume_files(*checkpoint); !st) return st.error().with_context("--resume");
   }
   const CostLimit limit =
-      limit_kb < 0 ? derive_cost_limit(file_, probe_, o_.seed, mocpo_.policy())
-                   : given_cost_limit(limit_kb, o_.cost_limit_bytes >= 0 ? "--cost-limit-bytes"
-                                                                         : "from the checkpoint");
+      limit_kb < 0
+          ? derive_cost_limit(file_, probe_, o_.seed, mocpo_.policy())
+          : given_cost_limit(limit_kb, checkpoint ? "from the checkpoint" : "--cost-limit-bytes");
   note(limit.derivation);
   cost_limit_kb_ = limit.kb_per_decision;
   mocpo_.set_cost_limit(cost_limit_kb_);
@@ -98,21 +133,55 @@ Status TrainingRun::prepare() {
   return {};
 }
 
+Status TrainingRun::resume_files(const Checkpoint& c) {
+  const fs::path csv = o_.out_dir / "training.csv";
+  std::error_code ec;
+  if (fs::exists(csv, ec)) {
+    auto rows = cut_rows_after(csv, start_);
+    if (!rows) return rows.error();
+    if (!every_row(*rows, start_, 1))
+      return Error::corruption(csv.string() + " has " + std::to_string(rows->size()) +
+                               " rows up to the checkpoint's iteration " + std::to_string(start_) +
+                               ", not iterations 1.." + std::to_string(start_) +
+                               ": it is not this run's curve");
+    std::ofstream(csv, std::ios::app)
+        << "# resumed after iteration " << start_ << ": " << o_.command_line << "\n";
+  } else {
+    note(csv.string() + " missing: a new one starts at iteration " + std::to_string(start_ + 1));
+  }
+  if (o_.select_every <= 0 || !c.proto().has_run()) return {};
+  resumed_selection_ = c.proto().selection();
+  const fs::path sel = o_.out_dir / "selection.csv";
+  if (fs::exists(sel, ec)) {
+    auto rows = cut_rows_after(sel, start_);
+    if (!rows) return rows.error();
+    if (!every_row(*rows, start_, o_.select_every))
+      return Error::corruption(sel.string() + " does not list the selection rounds up to the " +
+                               "checkpoint's iteration " + std::to_string(start_));
+  } else {
+    std::ofstream(sel) << kSelectionCsvHeader;
+  }
+  return {};
+}
+
 Status TrainingRun::run(EpisodeSource& source) {
   const fs::path& out = o_.out_dir;
   std::error_code ec;
-  const bool fresh = start_ == 0 || !fs::exists(out / "training.csv", ec);
+  const bool fresh = !o_.resume || !fs::exists(out / "training.csv", ec);
   std::ofstream csv(out / "training.csv", fresh ? std::ios::trunc : std::ios::app);
   if (fresh) csv << training_csv_preamble(provenance_) << kTrainingCsvHeader;
-  std::optional<CheckpointSelection> selection;
-  if (o_.select_every > 0)
-    selection.emplace(out, file_,
-                      SelectionOptions{o_.select_first_seed, o_.select_last_seed, o_.threads,
-                                       o_.reward, cost_limit_kb_});
+  if (o_.select_every > 0) {
+    selection_.emplace(out, file_,
+                       SelectionOptions{o_.select_first_seed, o_.select_last_seed, o_.threads,
+                                        o_.reward, cost_limit_kb_},
+                       resumed_selection_ ? &*resumed_selection_ : nullptr);
+    if (auto st = selection_->status(); !st) return st;
+  }
   const auto t0 = Clock::now();
-  const int end = start_ + o_.iterations;
+  const int end = o_.iterations;
   int it = start_;
   bool interrupted = false;
+  std::optional<IterationRecord> last;
   for (; it < end && !stopped(); ++it) {
     const auto collect_start = Clock::now();
     std::vector<EpisodeOutcome> episodes(o_.episodes_per_iteration);
@@ -135,22 +204,57 @@ Status TrainingRun::run(EpisodeSource& source) {
     r.losses = source.losses();
     csv << training_csv_row(r);
     csv.flush();
+    last = r;
     if (output_.progress) {
       const double per_it = r.wall_s / (it + 1 - start_);
       output_.progress(progress_line(r, end, per_it * (end - it - 1), source.progress_note()));
     }
-    if (selection && (it + 1) % o_.select_every == 0)
-      if (auto st = selection->consider(mocpo_.policy(), it + 1, o_.trained_by); !st) return st;
+    if (selection_ && (it + 1) % o_.select_every == 0)
+      if (auto st = selection_->consider(mocpo_.policy(), it + 1, o_.trained_by); !st) return st;
     if ((it + 1) % o_.checkpoint_every == 0)
       if (auto st = save(it + 1); !st) return st;
   }
   if (auto st = save(it); !st) return st;
   note(format("%d iterations; policy in %s", it, (out / "policy.pb").c_str()));
   if (const std::string closing = source.closing_note(); !closing.empty()) note(closing);
+  name_the_policy(last ? &*last : nullptr);
   if (interrupted || stopped())
     return Error::interrupted("interrupted after iteration " + std::to_string(it) +
                               "; checkpoint in " + (out / "checkpoint.pb").string());
   return {};
+}
+
+void TrainingRun::name_the_policy(const IterationRecord* last) const {
+  const fs::path& out = o_.out_dir;
+  if (selection_) {
+    const idl::SelectionState& s = selection_->state();
+    if (!s.has_best()) {
+      note(format(
+          "no candidate qualified: none of the selection rounds converged on every "
+          "selection seed (%llu-%llu), so there is no best_policy.pb; %s is the final "
+          "iterate, not a selected policy: evaluate it (tacc_eval) before using it",
+          static_cast<unsigned long long>(o_.select_first_seed),
+          static_cast<unsigned long long>(o_.select_last_seed), (out / "policy.pb").c_str()));
+      return;
+    }
+    note(
+        format("policy to use: %s (iteration %u, chosen on the selection seeds: reward %.3f, "
+               "t* %.1f, %.1f B per decision, %s the cost limit)",
+               (out / "best_policy.pb").c_str(), s.best_iteration(), s.best_reward(),
+               s.best_convergence_frame(), 1000 * s.best_cost_kb(),
+               s.best_feasible() ? "within" : "over"));
+    if (s.best_transmit_share() <= 0)
+      note("warning: the selected policy never transmits on the selection seeds");
+    return;
+  }
+  note(format("policy to use: %s (the final iterate; --select-every chooses among checkpoints)",
+              (out / "policy.pb").c_str()));
+  if (!last) return;
+  if (last->converged_share <= 0)
+    note(
+        format("warning: no episode of iteration %d converged under this policy", last->iteration));
+  if (last->transmit_share <= 0)
+    note(format("warning: this policy never transmitted in iteration %d", last->iteration));
 }
 
 IterationRecord TrainingRun::learn(std::vector<EpisodeOutcome>& episodes, int iteration,
@@ -188,7 +292,13 @@ IterationRecord TrainingRun::learn(std::vector<EpisodeOutcome>& episodes, int it
 }
 
 Status TrainingRun::save(int iteration) const {
-  const CheckpointRun run{o_.seed, o_.aggregation, cost_limit_kb_, to_string(o_.reward)};
+  CheckpointRun run;
+  run.seed = o_.seed;
+  run.aggregation = o_.aggregation;
+  run.cost_limit_kb = cost_limit_kb_;
+  run.reward = to_string(o_.reward);
+  run.settings = run_settings(o_, provenance_.scenario_file(), provenance_.scenario_digest());
+  if (selection_) run.selection = selection_->state();
   if (auto st = Checkpoint::of(mocpo_, iteration, run, o_.trained_by).save(o_.out_dir); !st)
     return st;
   return mocpo_.policy().save((o_.out_dir / "policy.pb").string(), iteration, o_.trained_by);

@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 
 #include "agent/common/status.hpp"
@@ -20,7 +22,9 @@
 #include "trainer/rl/baselines.hpp"
 #include "trainer/rl/experience.hpp"
 #include "trainer/rl/mocpo.hpp"
+#include "trainer/training/checkpoint.hpp"
 #include "trainer/training/episode_source.hpp"
+#include "trainer/training/selection.hpp"
 #include "trainer/training/training_log.hpp"
 
 namespace tacc::trainer {
@@ -32,7 +36,7 @@ Result<RewardKind> parse_reward(const std::string& text);
 struct TrainingOptions {
   std::string scenario_path;
   std::filesystem::path out_dir;
-  int iterations = 100;            // this many more (after the checkpoint's when resuming)
+  int iterations = 100;            // the run's total, also when resuming (not this many more)
   uint64_t seed = 1;               // the networks' initialisation and the episodes' seeds
   int episodes_per_iteration = 4;  // 1..64
   int threads = 2;                 // in-process episodes at once (training and selection)
@@ -41,8 +45,9 @@ struct TrainingOptions {
                                    // resuming, else eq. 5-6 (trainer/training/cost_limit.hpp)
   bool constrained = true;         // false: lambda stays 0
   bool resume = false;             // continue from out_dir/checkpoint.pb
+  bool force = false;              // a fresh run replaces the run out_dir holds (run_files.hpp)
   Aggregation aggregation = Aggregation::kSplice;
-  RewardKind reward = RewardKind::kEq3;
+  RewardKind reward = RewardKind::kConflicts;  // eq3 telescopes (README): not the default
   Algorithm algorithm = Algorithm::kMocpo;
   int select_every = 0;                 // checkpoint selection every K iterations; 0: none
   uint64_t select_first_seed = 900001;  // the selection seeds, both included
@@ -51,6 +56,10 @@ struct TrainingOptions {
   // The command line quoted for a shell (agent/common/version.hpp's command_line): the
   // provenance of the policies written and of training.csv.
   std::string command_line;
+  // The flags given on the command line, without dashes ("seed", "reward", "unconstrained", ...).
+  // On resume every setting that shapes the run and is not given comes from the checkpoint; one
+  // given must agree with it (trainer/training/run_settings.hpp).
+  std::set<std::string> given_flags;
 };
 
 // Where the run's user-facing lines go (without a newline); the program decides how they look.
@@ -61,20 +70,28 @@ struct TrainingOutput {
 
 class TrainingRun {
  public:
-  // Loads and checks the scenario, creates out_dir, builds the learner, restores the checkpoint
-  // when resuming and settles c_sup (a warm-up episode when it is derived). Errors: bad input
-  // (the scenario; the checkpoint, "--resume: ..."), I/O (out_dir). `stop`, if given, is polled
-  // by run() and must outlive the run.
+  // Loads and checks the scenario, builds the learner and settles c_sup (a warm-up episode when it
+  // is derived). Fresh: refuses an out_dir that holds a run unless `force`, which removes its run
+  // files (trainer/training/run_files.hpp), and creates out_dir. Resuming: restores every setting
+  // that shapes the run from the checkpoint and refuses a given flag that contradicts it
+  // (run_settings.hpp), restores the learner and the selection's best, and cuts training.csv
+  // and selection.csv back to the checkpoint's iteration. Errors: bad input (the scenario; the
+  // folder; the checkpoint or a contradiction, "--resume: ..."), I/O (out_dir). `stop`, if given,
+  // is polled by run() and must outlive the run.
   static Result<std::unique_ptr<TrainingRun>> open(const TrainingOptions& options,
                                                    TrainingOutput output,
                                                    const std::atomic<bool>* stop = nullptr);
 
-  // The iterations, with episodes from `source`. A stop request ends the run after checkpointing
-  // (Error interrupted, whether the iteration under way is finished is the source's affair);
-  // failed episodes checkpoint the iterations done and end it as a failure ("iteration N: ...",
-  // exit code 1 whatever the cause). Errors: I/O (checkpoint, policy), unavailable, interrupted.
+  // The iterations up to options().iterations in all, with episodes from `source`. A stop request
+  // ends the run after checkpointing (Error interrupted, whether the iteration under way is
+  // finished is the source's affair); failed episodes checkpoint the iterations done and end it
+  // as a failure ("iteration N: ...", exit code 1 whatever the cause). Its last notes name the
+  // policy to use and warn when it never converged or never transmitted. Errors: I/O
+  // (checkpoint, policy), unavailable, interrupted.
   Status run(EpisodeSource& source);
 
+  // The options the run goes by: as given, or, resuming, with the checkpoint's settings.
+  const TrainingOptions& options() const { return o_; }
   const idl::Scenario& scenario() const { return file_; }
   const agent::Scenario& resolved_scenario() const { return probe_; }
   int start_iteration() const { return start_; }  // iterations done before this run
@@ -85,13 +102,17 @@ class TrainingRun {
 
  private:
   TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,
-              TrainingOutput output, const std::atomic<bool>* stop);
-  Status prepare();
+              TrainingOutput output, const std::atomic<bool>* stop,
+              const MocpoOptions& learner_options);
+  Status prepare(const Checkpoint* checkpoint);
+  Status resume_files(const Checkpoint& checkpoint);
   // Values and GAE of the episodes, one update: the record without its clock and loss fields,
   // and the number of decisions in `decision_count`.
   IterationRecord learn(std::vector<EpisodeOutcome>& episodes, int iteration,
                         double* decision_count);
   Status save(int iteration) const;
+  // The closing notes: the policy to use, and what is wrong with it.
+  void name_the_policy(const IterationRecord* last) const;
   void note(const std::string& text) const;
   bool stopped() const { return stop_ && stop_->load(); }
 
@@ -104,6 +125,8 @@ class TrainingRun {
   int start_ = 0;
   double cost_limit_kb_ = 0.0;
   idl::Provenance provenance_;
+  std::optional<idl::SelectionState> resumed_selection_;  // the checkpoint's, when resuming
+  std::optional<CheckpointSelection> selection_;          // with --select-every, during run()
 };
 
 }  // namespace tacc::trainer

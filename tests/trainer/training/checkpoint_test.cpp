@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <sstream>
+
+#include "trainer/training/run_settings.hpp"
 
 namespace tacc::trainer {
 namespace {
@@ -165,6 +170,136 @@ TEST_F(CheckpointTest, SavingIntoAMissingDirectoryIsAnIoError) {
   const Status st = Checkpoint::of(trained, 1, run(), "").save(dir_ / "no" / "such");
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().code, Code::kIoError);
+}
+
+// A checkpoint with `edit` applied and its checksum recomputed: the checks past the checksum.
+Result<Checkpoint> parse_edited(const std::function<void(idl::TrainerCheckpoint&)>& edit) {
+  Mocpo trained(MocpoOptions{});
+  CheckpointRun run;
+  run.settings.set_iterations(10);
+  run.settings.set_episodes_per_iteration(4);
+  idl::TrainerCheckpoint c = Checkpoint::of(trained, 4, run, "").proto();
+  edit(c);
+  c.set_checksum(checkpoint_checksum(c));
+  return Checkpoint::parse(c.SerializeAsString(), "ckpt");
+}
+
+TEST(CheckpointParse, AnIterationCountFrom2To31OnIsRefusedNotReadNegative) {
+  for (uint32_t it : {uint32_t{1} << 31, uint32_t{4294967295u}, uint32_t{1'000'001}}) {
+    auto c = parse_edited([it](idl::TrainerCheckpoint& p) { p.set_iteration(it); });
+    ASSERT_FALSE(c.ok()) << it;
+    EXPECT_EQ(c.error().code, Code::kCorruption);
+    EXPECT_EQ(c.error().message, "ckpt: iteration " + std::to_string(it) + " beyond 1000000");
+  }
+  auto most = parse_edited([](idl::TrainerCheckpoint& p) { p.set_iteration(1'000'000); });
+  ASSERT_TRUE(most.ok()) << most.error().message;
+  EXPECT_EQ(most->iteration(), 1'000'000);
+}
+
+TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
+  const std::vector<std::pair<std::function<void(idl::TrainerCheckpoint&)>, std::string>> cases = {
+      {[](auto& c) { c.mutable_critic()->add_parameters(0.5); },
+       "ckpt: critic: has 5058 parameters, its shape needs 5057"},
+      {[](auto& c) { c.mutable_penalty()->set_hidden(100000); },
+       "ckpt: penalty: shape 12x100000x2 out of bounds"},
+      {[](auto& c) { c.mutable_critic()->set_parameters(3, std::nan("")); },
+       "ckpt: critic: non-finite parameter"},
+      {[](auto& c) { c.mutable_policy()->mutable_actor()->set_layers(9); },
+       "ckpt: policy refused: checksum mismatch (corrupted or edited file)"},
+      {[](auto& c) { c.set_lambda(std::numeric_limits<double>::infinity()); },
+       "ckpt: lambda inf not finite and >= 0"},
+      {[](auto& c) { c.set_cost_limit(-1); }, "ckpt: cost_limit not finite and >= 0"},
+      {[](auto& c) { c.set_aggregation("mix"); }, "ckpt: aggregation 'mix' unknown"},
+      {[](auto& c) { c.set_reward("wins"); }, "ckpt: reward 'wins' unknown"},
+      {[](auto& c) { c.set_algorithm("dqn"); }, "ckpt: algorithm 'dqn' unknown"},
+      {[](auto& c) { c.mutable_run()->set_episodes_per_iteration(65); },
+       "ckpt: run: episodes_per_iteration 65 not within 1..64"},
+      {[](auto& c) { c.mutable_run()->set_iterations(0); },
+       "ckpt: run: iterations 0 not within 1..1000000"},
+      {[](auto& c) {
+         c.mutable_run()->set_select_every(2);
+         c.mutable_run()->set_select_first_seed(9);
+         c.mutable_run()->set_select_last_seed(1);
+       },
+       "ckpt: run: select seeds 9-1 not a range of 1..1000 seeds"},
+      {[](auto& c) { c.mutable_run()->mutable_learning()->set_epochs(0); },
+       "ckpt: run: learning: epochs not within 1..1000"},
+      {[](auto& c) { c.mutable_run()->mutable_learning()->set_gamma(std::nan("")); },
+       "ckpt: run: learning: a non-finite setting"},
+      {[](auto& c) {
+         c.mutable_selection()->set_has_best(true);
+         c.mutable_selection()->set_best_iteration(5);  // after the checkpoint's 4
+         *c.mutable_selection()->mutable_best_policy() = c.policy();
+       },
+       "ckpt: selection: best_iteration 5 not within 1..4"},
+      {[](auto& c) {
+         c.mutable_selection()->set_has_best(true);
+         c.mutable_selection()->set_best_iteration(4);
+       },
+       "ckpt: selection: best_policy: policy refused: format_version 0, this build reads 1"},
+  };
+  for (const auto& [edit, message] : cases) {
+    auto c = parse_edited(edit);
+    ASSERT_FALSE(c.ok()) << message;
+    EXPECT_EQ(c.error().code, Code::kCorruption) << message;
+    EXPECT_EQ(c.error().message, message);
+  }
+  EXPECT_TRUE(parse_edited([](auto&) {}).ok());
+}
+
+TEST(CheckpointParse, BytesBeyondTheSizeLimitAreRefusedUnread) {
+  const std::string big(kMaxCheckpointBytes + 1, '\0');
+  auto c = Checkpoint::parse(big, "big");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().code, Code::kCorruption);
+  EXPECT_EQ(c.error().message, "big: larger than 16777216 bytes (not a checkpoint)");
+}
+
+TEST_F(CheckpointTest, AnEndlessFileIsReadOnlyUpToTheLimit) {
+  auto c = Checkpoint::load("/dev/zero");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().code, Code::kCorruption);
+  EXPECT_NE(c.error().message.find("larger than"), std::string::npos) << c.error().message;
+}
+
+TEST_F(CheckpointTest, TheRunSettingsAndTheSelectionRoundTrip) {
+  MocpoOptions o = options(3);
+  o.entropy_coef = 0.003;
+  o.actor_adam.learning_rate = 1e-4;
+  o.baseline.max_kl = 0.02;
+  Mocpo trained(o);
+  CheckpointRun r = run();
+  TrainingOptions t;
+  t.episodes_per_iteration = 3;
+  t.constrained = false;
+  t.select_every = 5;
+  t.select_first_seed = 7;
+  t.select_last_seed = 9;
+  t.iterations = 40;
+  r.settings = run_settings(t, "/s.json", "abcd");
+  r.selection.set_has_best(true);
+  r.selection.set_best_iteration(5);
+  r.selection.set_best_reward(-2.5);
+  *r.selection.mutable_best_policy() = trained.policy().to_proto(5, "x");
+  ASSERT_TRUE(Checkpoint::of(trained, 7, r, "").save(dir_).ok());
+  auto loaded = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  const auto& run = loaded->proto().run();
+  EXPECT_EQ(run.scenario_file(), "/s.json");
+  EXPECT_EQ(run.scenario_digest(), "abcd");
+  EXPECT_EQ(run.episodes_per_iteration(), 3u);
+  EXPECT_FALSE(run.constrained());
+  EXPECT_EQ(run.select_every(), 5u);
+  EXPECT_EQ(run.select_first_seed(), 7u);
+  EXPECT_EQ(run.select_last_seed(), 9u);
+  EXPECT_EQ(run.iterations(), 40u);
+  MocpoOptions back;
+  apply_learning_settings(run.learning(), back);
+  EXPECT_EQ(back.entropy_coef, 0.003);
+  EXPECT_EQ(back.actor_adam.learning_rate, 1e-4);
+  EXPECT_EQ(back.baseline.max_kl, 0.02);
+  EXPECT_EQ(loaded->proto().selection().best_iteration(), 5u);
+  EXPECT_EQ(loaded->proto().selection().best_reward(), -2.5);
 }
 
 }  // namespace

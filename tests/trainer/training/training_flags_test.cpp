@@ -29,7 +29,10 @@ TEST(TrainingFlags, DefaultsAreTheDocumentedOnes) {
   EXPECT_TRUE(t.constrained);
   EXPECT_FALSE(t.resume);
   EXPECT_EQ(t.aggregation, Aggregation::kSplice);
-  EXPECT_EQ(t.reward, RewardKind::kEq3);
+  EXPECT_EQ(t.reward, RewardKind::kConflicts);  // eq3 telescopes: not the default
+  EXPECT_FALSE(t.force);
+  EXPECT_TRUE(t.given_flags.count("scenario"));
+  EXPECT_FALSE(t.given_flags.count("seed"));
   EXPECT_EQ(t.algorithm, Algorithm::kMocpo);
   EXPECT_EQ(t.select_every, 0);
   EXPECT_EQ(t.select_first_seed, 900001u);
@@ -99,6 +102,35 @@ TEST(TrainingFlags, EveryFlagReachesItsOption) {
   EXPECT_EQ(t.select_first_seed, 10u);
   EXPECT_EQ(t.select_last_seed, 12u);
   EXPECT_TRUE(c->quiet);
+  // Every flag that shapes the run is recorded as given (a resumed run checks it).
+  for (const char* name :
+       {"scenario", "iterations", "seed", "aggregation", "episodes-per-iteration",
+        "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained"})
+    EXPECT_TRUE(t.given_flags.count(name)) << name;
+  EXPECT_FALSE(t.given_flags.count("threads"));  // does not shape the run
+}
+
+TEST(TrainingFlags, EqThreeStaysANamedReward) {
+  auto c = parse({"--scenario", "s.json", "--out", "dir", "--reward", "eq3"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->training.reward, RewardKind::kEq3);
+}
+
+TEST(TrainingFlags, ForceAsksForAFreshRunAndExcludesResume) {
+  auto c = parse({"--scenario", "s.json", "--out", "dir", "--force"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_TRUE(c->training.force);
+  auto both = parse({"--scenario", "s.json", "--out", "dir", "--force", "--resume"});
+  ASSERT_FALSE(both.ok());
+  EXPECT_EQ(both.error().message, "--resume and --force exclude each other");
+}
+
+TEST(TrainingFlags, AResumeMayLeaveTheScenarioToTheCheckpoint) {
+  auto c = parse({"--out", "dir", "--resume"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->training.scenario_path, "");
+  EXPECT_FALSE(c->training.given_flags.count("scenario"));
+  EXPECT_FALSE(parse({"--out", "dir"}).ok());
 }
 
 TEST(TrainingFlags, BadFlagsAreNamed) {

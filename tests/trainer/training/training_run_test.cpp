@@ -1,13 +1,20 @@
 #include "trainer/training/training_run.hpp"
 
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "trainer/training/checkpoint.hpp"
+#include "trainer/training/run_files.hpp"
 
 namespace tacc::trainer {
 namespace {
@@ -19,6 +26,28 @@ std::string read_file(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The first column of a CSV's rows (its "#" lines and header skipped).
+std::vector<int> row_iterations(const fs::path& p) {
+  std::stringstream in(read_file(p));
+  std::vector<int> out;
+  bool header = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;
+      continue;
+    }
+    out.push_back(std::stoi(line.substr(0, line.find(','))));
+  }
+  return out;
+}
+
+std::vector<int> one_to(int n) {
+  std::vector<int> v;
+  for (int i = 1; i <= n; ++i) v.push_back(i);
+  return v;
 }
 
 // A source whose every iteration ends with `error`.
@@ -52,6 +81,20 @@ class TrainingRunTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   Result<std::unique_ptr<TrainingRun>> open() { return TrainingRun::open(o_, output_); }
+  // Opens and runs to the end in process; the run's status (or the open's error).
+  Status train() {
+    auto run = open();
+    if (!run) return run.error();
+    InProcessEpisodes source((*run)->scenario(), (*run)->options().seed, o_.threads,
+                             (*run)->options().reward);
+    return (*run)->run(source);
+  }
+  // Back to a plain resume: nothing given but what `flags` names.
+  void resume_with(std::set<std::string> flags) {
+    o_.resume = true;
+    o_.given_flags = std::move(flags);
+    notes_.clear();
+  }
 
   fs::path dir_;
   TrainingOptions o_;
@@ -69,9 +112,9 @@ TEST_F(TrainingRunTest, ResumeRestoresLambdaAndItsIntegralAndContinuesTheCurve) 
   ASSERT_GT(lambda, 0.0);
   ASSERT_NE(lambda, integral);  // the proportional term is in lambda only
 
-  o_.resume = true;
+  resume_with({"iterations"});
+  o_.iterations = 4;         // the run's total
   o_.cost_limit_bytes = -1;  // the checkpoint's
-  notes_.clear();
   auto second = open();
   ASSERT_TRUE(second.ok()) << second.error().message;
   EXPECT_EQ((*second)->start_iteration(), 2);
@@ -95,6 +138,10 @@ TEST_F(TrainingRunTest, ResumeRestoresLambdaAndItsIntegralAndContinuesTheCurve) 
   EXPECT_EQ(line + "\n", kTrainingCsvHeader);
   for (int expected = 1; expected <= 4; ++expected) {
     ASSERT_TRUE(std::getline(csv, line));
+    if (expected == 3) {  // the resumed run says what continued it
+      EXPECT_EQ(line.rfind("# resumed after iteration 2: ", 0), 0u) << line;
+      ASSERT_TRUE(std::getline(csv, line));
+    }
     EXPECT_EQ(line.substr(0, line.find(',')), std::to_string(expected));
   }
   EXPECT_FALSE(std::getline(csv, line));
@@ -145,12 +192,19 @@ TEST_F(TrainingRunTest, AResumeWithAnotherAlgorithmIsRefused) {
   ASSERT_TRUE(first.ok());
   FailingSource interrupted(Error::interrupted("interrupted"));
   ASSERT_FALSE((*first)->run(interrupted).ok());
-  o_.resume = true;
+  resume_with({"algorithm"});
   o_.algorithm = Algorithm::kA2po;
   auto run = open();
   ASSERT_FALSE(run.ok());
   EXPECT_EQ(run.error().code, Code::kInvalidArgument);
-  EXPECT_EQ(run.error().message, "--resume: the checkpoint was trained with --algorithm mocpo");
+  EXPECT_EQ(run.error().message,
+            "--resume: --algorithm a2po contradicts the checkpoint's mocpo (leave the flag out to "
+            "continue with the checkpoint's, or start a new run with --force)");
+  // Not given, the checkpoint's algorithm is the run's.
+  resume_with({});
+  auto again = open();
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_EQ((*again)->options().algorithm, Algorithm::kMocpo);
 }
 
 TEST_F(TrainingRunTest, AStopRequestCheckpointsTheIterationsDone) {
@@ -190,8 +244,7 @@ TEST_F(TrainingRunTest, SelectionKeepsTheBestPolicyAndListsEveryCandidate) {
   std::stringstream csv(read_file(dir_ / "selection.csv"));
   std::string line;
   std::getline(csv, line);
-  EXPECT_EQ(line,
-            "iteration,episode_reward,convergence_frame,bytes_per_decision,within_limit,best");
+  EXPECT_EQ(line + "\n", kSelectionCsvHeader);
   int rows = 0;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 2);
@@ -204,6 +257,288 @@ TEST_F(TrainingRunTest, AMissingScenarioIsBadInput) {
   ASSERT_FALSE(run.ok());
   EXPECT_EQ(run.error().code, Code::kNotFound);
   EXPECT_FALSE(fs::exists(dir_));
+}
+
+// The defect: --resume continued a --reward conflicts run with the default reward (episode reward
+// from -75.8 to 0.0) and took another seed or aggregation without a word. Every setting that
+// shapes the run now comes from the checkpoint.
+TEST_F(TrainingRunTest, AResumeTakesEverySettingThatShapesTheRunFromTheCheckpoint) {
+  o_.reward = RewardKind::kEq3;  // not the default, so that a default would show
+  o_.seed = 3;
+  o_.aggregation = Aggregation::kPad;
+  o_.episodes_per_iteration = 2;
+  o_.constrained = false;
+  o_.select_every = 2;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900001;
+  o_.iterations = 2;
+  ASSERT_TRUE(train().ok());
+
+  TrainingOptions defaults;  // a bare --resume: every other field at its default
+  defaults.out_dir = o_.out_dir;
+  defaults.trained_by = o_.trained_by;
+  o_ = defaults;
+  resume_with({});
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  const TrainingOptions& r = (*run)->options();
+  EXPECT_EQ(r.reward, RewardKind::kEq3);
+  EXPECT_EQ(r.seed, 3u);
+  EXPECT_EQ(r.aggregation, Aggregation::kPad);
+  EXPECT_EQ(r.episodes_per_iteration, 2);
+  EXPECT_FALSE(r.constrained);
+  EXPECT_EQ(r.select_every, 2);
+  EXPECT_EQ(r.select_last_seed, 900001u);
+  EXPECT_EQ(r.iterations, 2);  // the checkpoint's total
+  EXPECT_EQ(r.cost_limit_bytes, 5);
+  // The scenario, not given, is the checkpoint's file.
+  EXPECT_EQ(fs::path(r.scenario_path), fs::absolute(std::string(TACC_SOURCE_DIR) +
+                                                    "/launch/scenarios/sar_10uav_20tasks.json"));
+  EXPECT_FALSE((*run)->learner().options().constrained);
+  EXPECT_EQ((*run)->learner().options().seed, 3u);
+}
+
+TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues) {
+  o_.select_every = 2;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900001;
+  ASSERT_TRUE(train().ok());
+  const TrainingOptions first = o_;
+  const std::string tail =
+      " (leave the flag out to continue with the checkpoint's, or start a new run with --force)";
+  const std::vector<std::tuple<std::string, std::function<void(TrainingOptions&)>, std::string>>
+      cases = {
+          {"seed", [](auto& o) { o.seed = 2; }, "--seed 2 contradicts the checkpoint's 1"},
+          {"reward", [](auto& o) { o.reward = RewardKind::kEq3; },
+           "--reward eq3 contradicts the checkpoint's conflicts"},
+          {"aggregation", [](auto& o) { o.aggregation = Aggregation::kDiscard; },
+           "--aggregation discard contradicts the checkpoint's splice"},
+          {"algorithm", [](auto& o) { o.algorithm = Algorithm::kMacpo; },
+           "--algorithm macpo contradicts the checkpoint's mocpo"},
+          {"cost-limit-bytes", [](auto& o) { o.cost_limit_bytes = 40; },
+           "--cost-limit-bytes 40 contradicts the checkpoint's 5 (c_sup in bytes per decision)"},
+          {"episodes-per-iteration", [](auto& o) { o.episodes_per_iteration = 3; },
+           "--episodes-per-iteration 3 contradicts the checkpoint's 1"},
+          {"unconstrained", [](auto& o) { o.constrained = false; },
+           "--unconstrained contradicts the checkpoint's constrained run (lambda is learnt)"},
+          {"select-every", [](auto& o) { o.select_every = 5; },
+           "--select-every 5 contradicts the checkpoint's 2"},
+          {"select-seeds", [](auto& o) { o.select_last_seed = 900004; },
+           "--select-seeds 900001-900004 contradicts the checkpoint's 900001-900001"},
+      };
+  const std::string checkpoint = read_file(dir_ / "checkpoint.pb");
+  for (const auto& [flag, change, message] : cases) {
+    o_ = first;
+    change(o_);
+    resume_with({flag});
+    auto run = open();
+    ASSERT_FALSE(run.ok()) << flag;
+    EXPECT_EQ(exit_code(run.error()), 2) << flag;
+    EXPECT_EQ(run.error().message, "--resume: " + message + tail);
+    o_ = first;  // the same value given again is no contradiction
+    resume_with({flag});
+    EXPECT_TRUE(open().ok()) << flag;
+  }
+  EXPECT_EQ(read_file(dir_ / "checkpoint.pb"), checkpoint);  // refusals change nothing
+  // --threads and --checkpoint-every do not shape the run: they may differ.
+  o_ = first;
+  o_.threads = 1;
+  o_.checkpoint_every = 7;
+  resume_with({"threads", "checkpoint-every"});
+  EXPECT_TRUE(open().ok());
+}
+
+TEST_F(TrainingRunTest, AnotherScenarioIsRefusedByItsDigest) {
+  ASSERT_TRUE(train().ok());
+  const std::string text = read_file(o_.scenario_path);
+  fs::create_directories(dir_ / "other");
+  const fs::path other = dir_ / "other" / "sar.json";
+  // The same scenario with one more space in it has the same message, so the same digest.
+  std::ofstream(other) << " " << text;
+  o_.scenario_path = other.string();
+  resume_with({"scenario"});
+  EXPECT_TRUE(open().ok());
+  auto file = agent::load_scenario_file(other.string());
+  ASSERT_TRUE(file.ok());
+  file->set_name(file->name() + " edited");
+  std::string json;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(*file, &json).ok());
+  std::ofstream(other, std::ios::trunc) << json;
+  auto run = open();
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(exit_code(run.error()), 2);
+  EXPECT_EQ(run.error().message.rfind("--resume: --scenario " + other.string() + ": digest ", 0),
+            0u)
+      << run.error().message;
+  EXPECT_NE(run.error().message.find(" contradicts the checkpoint's "), std::string::npos);
+}
+
+// The defect: --iterations counted extra iterations after a resume.
+TEST_F(TrainingRunTest, IterationsAreTheRunsTotalAlsoAfterAResume) {
+  o_.iterations = 2;
+  ASSERT_TRUE(train().ok());
+  o_.iterations = 3;
+  resume_with({"iterations"});
+  ASSERT_TRUE(train().ok());
+  EXPECT_EQ(row_iterations(dir_ / "training.csv"), one_to(3));
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->iteration(), 3);
+  EXPECT_EQ(c->proto().run().iterations(), 3u);
+  // Not given: the checkpoint's total, reached already: nothing to do.
+  resume_with({});
+  ASSERT_TRUE(train().ok());
+  EXPECT_EQ(row_iterations(dir_ / "training.csv"), one_to(3));
+  EXPECT_NE(notes_.find("3 iterations; policy in "), std::string::npos) << notes_;
+  // Below the iterations done: refused.
+  o_.iterations = 2;
+  resume_with({"iterations"});
+  auto run = open();
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(exit_code(run.error()), 2);
+  EXPECT_EQ(run.error().message,
+            "--resume: --iterations 2: the checkpoint has done 3 iterations already "
+            "(--iterations is the run's total)");
+}
+
+// The defect: after kill -9 and a resume, training.csv repeated iterations 11-13. Here the
+// training process is killed with SIGKILL after iteration 5's rows, two iterations after its
+// checkpoint at 3 (a selection row and best_policy.pb past the checkpoint too).
+TEST_F(TrainingRunTest, AKillBetweenCheckpointsNeitherRepeatsNorLosesARow) {
+  o_.iterations = 7;
+  o_.checkpoint_every = 3;
+  o_.select_every = 1;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900002;
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    TrainingOutput output;  // iteration 5's row is written when its progress line comes
+    output.progress = [](const std::string& line) {
+      if (line.rfind("iter 5/", 0) == 0) raise(SIGKILL);
+    };
+    auto run = TrainingRun::open(o_, output);
+    if (!run) _exit(3);
+    InProcessEpisodes source((*run)->scenario(), o_.seed, o_.threads, o_.reward);
+    (void)(*run)->run(source);
+    _exit(4);  // not killed
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "status " << status;
+  // What the kill left: rows past the checkpoint.
+  auto killed = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(killed.ok()) << killed.error().message;
+  ASSERT_EQ(killed->iteration(), 3);
+  ASSERT_EQ(row_iterations(dir_ / "training.csv"), one_to(5));
+  ASSERT_EQ(row_iterations(dir_ / "selection.csv"), one_to(4));
+
+  resume_with({});
+  ASSERT_TRUE(train().ok()) << notes_;
+  EXPECT_EQ(row_iterations(dir_ / "training.csv"), one_to(7));
+  EXPECT_EQ(row_iterations(dir_ / "selection.csv"), one_to(7));
+  // best_policy.pb is the last candidate selection.csv marks best, whatever the kill left.
+  std::stringstream sel(read_file(dir_ / "selection.csv"));
+  std::string line;
+  std::getline(sel, line);
+  int last_best = 0;
+  while (std::getline(sel, line)) {
+    std::vector<std::string> c;
+    std::stringstream f(line);
+    for (std::string cell; std::getline(f, cell, ',');) c.push_back(cell);
+    ASSERT_EQ(c.size(), 9u) << line;
+    if (c[5] == "1") last_best = std::stoi(c[0]);
+  }
+  if (last_best > 0) {
+    auto best = agent::GatePolicy::load((dir_ / "best_policy.pb").string());
+    ASSERT_TRUE(best.ok()) << best.error().message;
+    auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+    ASSERT_TRUE(c.ok());
+    EXPECT_EQ(c->proto().selection().best_iteration(), static_cast<uint32_t>(last_best));
+    EXPECT_EQ(c->proto().selection().best_policy().checksum(), best->checksum());
+  } else {
+    EXPECT_FALSE(fs::exists(dir_ / "best_policy.pb"));
+  }
+}
+
+TEST_F(TrainingRunTest, AResumeCutsACsvRowThatACrashLeftHalfWritten) {
+  o_.iterations = 2;
+  ASSERT_TRUE(train().ok());
+  std::ofstream(dir_ / "training.csv", std::ios::app) << "3,1,812,-1.2";  // no newline
+  o_.iterations = 3;
+  resume_with({"iterations"});
+  ASSERT_TRUE(train().ok());
+  EXPECT_EQ(row_iterations(dir_ / "training.csv"), one_to(3));
+}
+
+// The defect: an iteration count >= 2^31 in a checkpoint went negative.
+TEST_F(TrainingRunTest, ACheckpointCountFrom2To31OnIsRefusedCleanly) {
+  ASSERT_TRUE(train().ok());
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok());
+  idl::TrainerCheckpoint p = c->proto();
+  p.set_iteration(uint32_t{1} << 31);
+  p.set_checksum(checkpoint_checksum(p));
+  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  resume_with({});
+  auto run = open();
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(exit_code(run.error()), 2);
+  EXPECT_NE(run.error().message.find(": iteration 2147483648 beyond 1000000"), std::string::npos)
+      << run.error().message;
+}
+
+// The defect: a fresh run into an old folder overwrote training.csv and left the old
+// best_policy.pb and selection.csv beside it.
+TEST_F(TrainingRunTest, AFreshRunRefusesAFolderThatHoldsARunUnlessForced) {
+  o_.select_every = 1;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900001;
+  ASSERT_TRUE(train().ok());
+  std::ofstream(dir_ / "best_policy.pb") << "old";  // whether or not a candidate qualified
+  std::ofstream(dir_ / "notes.txt") << "mine";
+  const std::string csv = read_file(dir_ / "training.csv");
+  o_.select_every = 0;
+  auto refused = open();
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(exit_code(refused.error()), 2);
+  EXPECT_EQ(refused.error().message,
+            dir_.string() +
+                " holds a run (training.csv, checkpoint.pb, policy.pb, best_policy.pb, "
+                "selection.csv): --resume continues it, --force replaces it");
+  EXPECT_EQ(read_file(dir_ / "training.csv"), csv);
+  o_.force = true;
+  ASSERT_TRUE(train().ok());
+  EXPECT_FALSE(fs::exists(dir_ / "best_policy.pb"));
+  EXPECT_FALSE(fs::exists(dir_ / "selection.csv"));
+  EXPECT_EQ(read_file(dir_ / "notes.txt"), "mine");  // not a run file: left alone
+  EXPECT_EQ(row_iterations(dir_ / "training.csv"), one_to(2));
+  EXPECT_EQ(run_files_in(dir_),
+            (std::vector<std::string>{"training.csv", "checkpoint.pb", "policy.pb"}));
+}
+
+TEST_F(TrainingRunTest, TheClosingNotesNameThePolicyToUse) {
+  ASSERT_TRUE(train().ok());
+  EXPECT_NE(notes_.find("policy to use: " + (dir_ / "policy.pb").string() + " (the final iterate"),
+            std::string::npos)
+      << notes_;
+  o_.select_every = 1;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900002;
+  o_.force = true;
+  notes_.clear();
+  ASSERT_TRUE(train().ok());
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok());
+  if (c->proto().selection().has_best()) {
+    EXPECT_NE(notes_.find("policy to use: " + (dir_ / "best_policy.pb").string() + " (iteration " +
+                          std::to_string(c->proto().selection().best_iteration())),
+              std::string::npos)
+        << notes_;
+  } else {
+    EXPECT_NE(notes_.find("no candidate qualified"), std::string::npos) << notes_;
+    EXPECT_FALSE(fs::exists(dir_ / "best_policy.pb"));
+  }
 }
 
 }  // namespace

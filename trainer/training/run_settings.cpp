@@ -1,0 +1,231 @@
+#include "trainer/training/run_settings.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace tacc::trainer {
+namespace {
+
+template <typename... Args>
+std::string format(const char* fmt, Args... args) {
+  char text[1024];
+  std::snprintf(text, sizeof text, fmt, args...);
+  return text;
+}
+
+idl::AdamSettings adam_settings(const AdamOptions& a) {
+  idl::AdamSettings s;
+  s.set_learning_rate(a.learning_rate);
+  s.set_beta1(a.beta1);
+  s.set_beta2(a.beta2);
+  s.set_epsilon(a.epsilon);
+  s.set_max_grad_norm(a.max_grad_norm);
+  return s;
+}
+
+AdamOptions adam_options(const idl::AdamSettings& s) {
+  return {s.learning_rate(), s.beta1(), s.beta2(), s.epsilon(), s.max_grad_norm()};
+}
+
+// The first contradiction of a given flag with the checkpoint's value, as the error says it.
+Error contradiction(const std::string& flag, const std::string& given, const std::string& saved) {
+  return Error::invalid_argument(
+      "--" + flag + (given.empty() ? "" : " " + given) + " contradicts the checkpoint's " + saved +
+      " (leave the flag out to continue with the checkpoint's, or start a new run with --force)");
+}
+
+std::string seeds(uint64_t a, uint64_t b) { return std::to_string(a) + "-" + std::to_string(b); }
+
+}  // namespace
+
+idl::LearningSettings learning_settings(const MocpoOptions& o) {
+  idl::LearningSettings s;
+  s.set_gamma(o.gamma);
+  s.set_gae_lambda(o.gae_lambda);
+  s.set_clip(o.clip);
+  s.set_entropy_coef(o.entropy_coef);
+  s.set_epochs(static_cast<uint32_t>(o.epochs));
+  s.set_minibatch(static_cast<uint32_t>(o.minibatch));
+  *s.mutable_actor_adam() = adam_settings(o.actor_adam);
+  *s.mutable_critic_adam() = adam_settings(o.critic_adam);
+  s.set_lambda_init(o.lambda_init);
+  s.set_lambda_lr(o.lambda_lr);
+  s.set_lambda_kp(o.lambda_kp);
+  s.set_cost_scale(o.cost_scale);
+  const BaselineOptions& b = o.baseline;
+  s.set_baseline_clip(b.clip);
+  s.set_baseline_product_clip(b.product_clip);
+  s.set_baseline_epochs(static_cast<uint32_t>(b.epochs));
+  s.set_baseline_minibatch(static_cast<uint32_t>(b.minibatch));
+  s.set_baseline_entropy_coef(b.entropy_coef);
+  s.set_baseline_max_kl(b.max_kl);
+  s.set_baseline_cg_iterations(static_cast<uint32_t>(b.cg_iterations));
+  s.set_baseline_cg_damping(b.cg_damping);
+  s.set_baseline_line_search_steps(static_cast<uint32_t>(b.line_search_steps));
+  s.set_baseline_backtrack(b.backtrack);
+  s.set_baseline_fvp_samples(b.fvp_samples);
+  return s;
+}
+
+void apply_learning_settings(const idl::LearningSettings& s, MocpoOptions& o) {
+  o.gamma = s.gamma();
+  o.gae_lambda = s.gae_lambda();
+  o.clip = s.clip();
+  o.entropy_coef = s.entropy_coef();
+  o.epochs = static_cast<int>(s.epochs());
+  o.minibatch = static_cast<int>(s.minibatch());
+  o.actor_adam = adam_options(s.actor_adam());
+  o.critic_adam = adam_options(s.critic_adam());
+  o.lambda_init = s.lambda_init();
+  o.lambda_lr = s.lambda_lr();
+  o.lambda_kp = s.lambda_kp();
+  o.cost_scale = s.cost_scale();
+  BaselineOptions& b = o.baseline;
+  b.clip = s.baseline_clip();
+  b.product_clip = s.baseline_product_clip();
+  b.epochs = static_cast<int>(s.baseline_epochs());
+  b.minibatch = static_cast<int>(s.baseline_minibatch());
+  b.entropy_coef = s.baseline_entropy_coef();
+  b.max_kl = s.baseline_max_kl();
+  b.cg_iterations = static_cast<int>(s.baseline_cg_iterations());
+  b.cg_damping = s.baseline_cg_damping();
+  b.line_search_steps = static_cast<int>(s.baseline_line_search_steps());
+  b.backtrack = s.baseline_backtrack();
+  b.fvp_samples = static_cast<size_t>(s.baseline_fvp_samples());
+}
+
+Status check_run_settings(const idl::TrainerRunSettings& r) {
+  auto bad = [](const std::string& what) { return Error::corruption(what); };
+  if (r.iterations() < 1 || r.iterations() > static_cast<uint32_t>(kMaxIterations))
+    return bad("iterations " + std::to_string(r.iterations()) + " not within 1.." +
+               std::to_string(kMaxIterations));
+  if (r.episodes_per_iteration() < 1 || r.episodes_per_iteration() > 64)
+    return bad("episodes_per_iteration " + std::to_string(r.episodes_per_iteration()) +
+               " not within 1..64");
+  if (r.select_every() > static_cast<uint32_t>(kMaxIterations))
+    return bad("select_every " + std::to_string(r.select_every()) + " beyond " +
+               std::to_string(kMaxIterations));
+  if (r.select_every() > 0 && (r.select_first_seed() > r.select_last_seed() ||
+                               r.select_last_seed() - r.select_first_seed() >= 1000))
+    return bad("select seeds " + seeds(r.select_first_seed(), r.select_last_seed()) +
+               " not a range of 1..1000 seeds");
+  const idl::LearningSettings& s = r.learning();
+  for (double v : {s.gamma(), s.gae_lambda(), s.clip(), s.entropy_coef(), s.lambda_init(),
+                   s.lambda_lr(), s.lambda_kp(), s.cost_scale(), s.baseline_clip(),
+                   s.baseline_product_clip(), s.baseline_entropy_coef(), s.baseline_max_kl(),
+                   s.baseline_cg_damping(), s.baseline_backtrack()})
+    if (!std::isfinite(v)) return bad("learning: a non-finite setting");
+  for (const idl::AdamSettings* a : {&s.actor_adam(), &s.critic_adam()})
+    for (double v : {a->learning_rate(), a->beta1(), a->beta2(), a->epsilon(), a->max_grad_norm()})
+      if (!std::isfinite(v)) return bad("learning: a non-finite Adam setting");
+  if (s.gamma() < 0 || s.gamma() > 1 || s.gae_lambda() < 0 || s.gae_lambda() > 1)
+    return bad("learning: gamma and gae_lambda must be within [0, 1]");
+  if (s.cost_scale() <= 0) return bad("learning: cost_scale must be > 0");
+  if (s.epochs() < 1 || s.epochs() > 1000 || s.baseline_epochs() < 1 || s.baseline_epochs() > 1000)
+    return bad("learning: epochs not within 1..1000");
+  if (s.minibatch() < 1 || s.minibatch() > (1u << 24) || s.baseline_minibatch() < 1 ||
+      s.baseline_minibatch() > (1u << 24))
+    return bad("learning: minibatch not within 1..2^24");
+  if (s.baseline_cg_iterations() > 1000 || s.baseline_line_search_steps() > 1000 ||
+      s.baseline_fvp_samples() > (uint64_t{1} << 24))
+    return bad("learning: a baseline count beyond its bound");
+  return {};
+}
+
+idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string& scenario_file,
+                                     const std::string& scenario_digest) {
+  idl::TrainerRunSettings r;
+  r.set_scenario_file(scenario_file);
+  r.set_scenario_digest(scenario_digest);
+  r.set_episodes_per_iteration(static_cast<uint32_t>(o.episodes_per_iteration));
+  r.set_constrained(o.constrained);
+  r.set_select_every(static_cast<uint32_t>(o.select_every));
+  r.set_select_first_seed(o.select_first_seed);
+  r.set_select_last_seed(o.select_last_seed);
+  r.set_iterations(static_cast<uint32_t>(o.iterations));
+  return r;
+}
+
+idl::TrainerRunSettings default_run_settings() { return run_settings(TrainingOptions{}, "", ""); }
+
+Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Checkpoint& c) {
+  TrainingOptions o = given;
+  const idl::TrainerCheckpoint& p = c.proto();
+  auto has = [&](const char* flag) { return given.given_flags.count(flag) > 0; };
+
+  if (has("seed") && given.seed != p.seed())
+    return contradiction("seed", std::to_string(given.seed), std::to_string(p.seed()));
+  o.seed = p.seed();
+
+  // Checkpoints from before the reward was recorded were trained with the old default, eq3.
+  const std::string reward = p.reward().empty() ? "eq3" : p.reward();
+  if (has("reward") && reward != to_string(given.reward))
+    return contradiction("reward", to_string(given.reward), reward);
+  o.reward = *parse_reward(reward);
+
+  if (has("aggregation") && p.aggregation() != to_string(given.aggregation))
+    return contradiction("aggregation", to_string(given.aggregation), p.aggregation());
+  o.aggregation = *parse_aggregation(p.aggregation());
+
+  const std::string algorithm = p.algorithm().empty() ? "mocpo" : p.algorithm();
+  if (has("algorithm") && algorithm != to_string(given.algorithm))
+    return contradiction("algorithm", to_string(given.algorithm), algorithm);
+  o.algorithm = *parse_algorithm(algorithm);
+
+  // c_sup: the checkpoint's in kB per decision, the flag's in bytes.
+  const double saved_bytes = p.cost_limit() * 1000.0;
+  if (has("cost-limit-bytes") &&
+      std::fabs(given.cost_limit_bytes - saved_bytes) > 1e-9 * std::max(1.0, saved_bytes))
+    return contradiction("cost-limit-bytes", format("%g", given.cost_limit_bytes),
+                         format("%g (c_sup in bytes per decision)", saved_bytes));
+  o.cost_limit_bytes = saved_bytes;
+
+  if (p.has_run()) {
+    const idl::TrainerRunSettings& r = p.run();
+    if (has("episodes-per-iteration") &&
+        static_cast<uint32_t>(given.episodes_per_iteration) != r.episodes_per_iteration())
+      return contradiction("episodes-per-iteration", std::to_string(given.episodes_per_iteration),
+                           std::to_string(r.episodes_per_iteration()));
+    o.episodes_per_iteration = static_cast<int>(r.episodes_per_iteration());
+    if (has("unconstrained") && !given.constrained && r.constrained())
+      return contradiction("unconstrained", "", "constrained run (lambda is learnt)");
+    o.constrained = r.constrained();
+    if (has("select-every") && static_cast<uint32_t>(given.select_every) != r.select_every())
+      return contradiction(
+          "select-every", std::to_string(given.select_every),
+          r.select_every() ? std::to_string(r.select_every()) : "0 (no selection)");
+    o.select_every = static_cast<int>(r.select_every());
+    if (has("select-seeds") && (given.select_first_seed != r.select_first_seed() ||
+                                given.select_last_seed != r.select_last_seed()))
+      return contradiction("select-seeds", seeds(given.select_first_seed, given.select_last_seed),
+                           seeds(r.select_first_seed(), r.select_last_seed()));
+    o.select_first_seed = r.select_first_seed();
+    o.select_last_seed = r.select_last_seed();
+    if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
+    if (!has("scenario")) o.scenario_path = r.scenario_file();
+  }
+  if (o.scenario_path.empty())
+    return Error::invalid_argument(
+        "--scenario is needed: the checkpoint does not record its scenario file");
+  if (o.iterations < c.iteration())
+    return Error::invalid_argument("--iterations " + std::to_string(o.iterations) +
+                                   ": the checkpoint has done " + std::to_string(c.iteration()) +
+                                   " iterations already (--iterations is the run's total)");
+  return o;
+}
+
+Status check_resumed_scenario(const Checkpoint& c, const std::string& scenario_path,
+                              const std::string& digest) {
+  const idl::TrainerCheckpoint& p = c.proto();
+  std::string saved = p.run().scenario_digest(), file = p.run().scenario_file();
+  if (saved.empty()) {  // older checkpoints: their policy's provenance, if any
+    saved = p.policy().provenance().scenario_digest();
+    file = p.policy().provenance().scenario_file();
+  }
+  if (saved.empty() || saved == digest) return {};
+  return Error::invalid_argument("--scenario " + scenario_path + ": digest " + digest +
+                                 " contradicts the checkpoint's " + saved + " (trained on " +
+                                 (file.empty() ? std::string("an unnamed file") : file) + ")");
+}
+
+}  // namespace tacc::trainer

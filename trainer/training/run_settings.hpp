@@ -1,0 +1,48 @@
+// The settings that shape a training run, as its checkpoint records them, and what --resume does
+// with them: every setting whose flag is not given comes from the checkpoint, and a flag given
+// with another value than the checkpoint's is refused with both values. Shaping: the scenario
+// (its digest), --seed, --reward, --aggregation, --algorithm, --episodes-per-iteration,
+// --unconstrained, --cost-limit-bytes (c_sup), --select-every, --select-seeds and the learner's
+// hyperparameters (no flags; a resumed run keeps the checkpoint's). --iterations is the run's
+// total: not given, the checkpoint's; given, at least the iterations done. The other flags
+// (--threads, --checkpoint-every, --mode and the DDS flags, --quiet) do not change the run's
+// outcome and may differ.
+#pragma once
+
+#include <string>
+
+#include "agent/common/status.hpp"
+#include "idl/policy.pb.h"
+#include "trainer/rl/mocpo.hpp"
+#include "trainer/training/checkpoint.hpp"
+#include "trainer/training/training_run.hpp"
+
+namespace tacc::trainer {
+
+// The learner's hyperparameters (all of MocpoOptions but the shapes, seed, c_sup, algorithm and
+// constrained, which the checkpoint has elsewhere), and back into `o`.
+idl::LearningSettings learning_settings(const MocpoOptions& o);
+void apply_learning_settings(const idl::LearningSettings& s, MocpoOptions& o);
+
+// Bounds of the recorded settings (the flags' bounds; hyperparameters finite, counts within
+// reason). Errors: corruption naming the field.
+Status check_run_settings(const idl::TrainerRunSettings& s);
+
+// What the checkpoint records of `o` (learning settings are added by Checkpoint::of).
+idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string& scenario_file,
+                                     const std::string& scenario_digest);
+
+// The options of a run resumed from `c`: `given` with every shaping setting whose flag is not in
+// given.given_flags taken from the checkpoint (the scenario file too, when --scenario is not
+// given). Errors: invalid argument, "--seed 2 contradicts the checkpoint's 1 (...)", for the
+// first contradicting flag; "--iterations ..." below the iterations done; no --scenario and a
+// checkpoint that does not record its scenario.
+Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Checkpoint& c);
+
+// Whether the scenario read for a resumed run is the checkpoint's (by digest; older checkpoints
+// by their policy's provenance, if it has one). Errors: invalid argument naming --scenario, the
+// file and both digests.
+Status check_resumed_scenario(const Checkpoint& c, const std::string& scenario_path,
+                              const std::string& digest);
+
+}  // namespace tacc::trainer
