@@ -144,8 +144,9 @@ Status TrainingRun::resume_files(const Checkpoint& c) {
                                " rows up to the checkpoint's iteration " + std::to_string(start_) +
                                ", not iterations 1.." + std::to_string(start_) +
                                ": it is not this run's curve");
-    std::ofstream(csv, std::ios::app)
-        << "# resumed after iteration " << start_ << ": " << o_.command_line << "\n";
+    if (o_.iterations > start_)  // a resume with nothing left to do adds nothing
+      std::ofstream(csv, std::ios::app)
+          << "# resumed after iteration " << start_ << ": " << o_.command_line << "\n";
   } else {
     note(csv.string() + " missing: a new one starts at iteration " + std::to_string(start_ + 1));
   }
@@ -226,17 +227,8 @@ Status TrainingRun::run(EpisodeSource& source) {
 
 void TrainingRun::name_the_policy(const IterationRecord* last) const {
   const fs::path& out = o_.out_dir;
-  if (selection_) {
+  if (selection_ && selection_->state().has_best()) {
     const idl::SelectionState& s = selection_->state();
-    if (!s.has_best()) {
-      note(format(
-          "no candidate qualified: none of the selection rounds converged on every "
-          "selection seed (%llu-%llu), so there is no best_policy.pb; %s is the final "
-          "iterate, not a selected policy: evaluate it (tacc_eval) before using it",
-          static_cast<unsigned long long>(o_.select_first_seed),
-          static_cast<unsigned long long>(o_.select_last_seed), (out / "policy.pb").c_str()));
-      return;
-    }
     note(
         format("policy to use: %s (iteration %u, chosen on the selection seeds: reward %.3f, "
                "t* %.1f, %.1f B per decision, %s the cost limit)",
@@ -247,14 +239,22 @@ void TrainingRun::name_the_policy(const IterationRecord* last) const {
       note("warning: the selected policy never transmits on the selection seeds");
     return;
   }
-  note(format("policy to use: %s (the final iterate; --select-every chooses among checkpoints)",
-              (out / "policy.pb").c_str()));
+  if (selection_)
+    note(
+        format("no candidate qualified: none of the selection rounds converged on every "
+               "selection seed (%llu-%llu), so there is no best_policy.pb; %s is the final "
+               "iterate, not a selected policy: evaluate it (tacc_eval) before using it",
+               static_cast<unsigned long long>(o_.select_first_seed),
+               static_cast<unsigned long long>(o_.select_last_seed), (out / "policy.pb").c_str()));
+  else
+    note(format("policy to use: %s (the final iterate; --select-every chooses among checkpoints)",
+                (out / "policy.pb").c_str()));
   if (!last) return;
   if (last->converged_share <= 0)
-    note(
-        format("warning: no episode of iteration %d converged under this policy", last->iteration));
+    note(format("warning: no training episode of iteration %d converged under the final iterate",
+                last->iteration));
   if (last->transmit_share <= 0)
-    note(format("warning: this policy never transmitted in iteration %d", last->iteration));
+    note(format("warning: the final iterate never transmitted in iteration %d", last->iteration));
 }
 
 IterationRecord TrainingRun::learn(std::vector<EpisodeOutcome>& episodes, int iteration,

@@ -522,23 +522,60 @@ TEST_F(TrainingRunTest, TheClosingNotesNameThePolicyToUse) {
   EXPECT_NE(notes_.find("policy to use: " + (dir_ / "policy.pb").string() + " (the final iterate"),
             std::string::npos)
       << notes_;
+}
+
+// The defect: after 30 iterations selection kept a policy that never transmits and never
+// converges. With c_sup at 5 B per decision this run's second iterate is such a policy (on the
+// selection seeds: 0 B per decision, so within the limit, t* censored at the episode's end): the
+// old rule, feasible before infeasible, kept it over the first, which converges.
+TEST_F(TrainingRunTest, SelectionNeverKeepsTheIterateThatStoppedTransmitting) {
   o_.select_every = 1;
   o_.select_first_seed = 900001;
   o_.select_last_seed = 900002;
-  o_.force = true;
-  notes_.clear();
   ASSERT_TRUE(train().ok());
+  std::stringstream csv(read_file(dir_ / "selection.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(csv, line)) {
+    rows.emplace_back();
+    std::stringstream f(line);
+    for (std::string cell; std::getline(f, cell, ',');) rows.back().push_back(cell);
+  }
+  ASSERT_EQ(rows.size(), 2u);
+  // iteration,reward,t*,bytes,within_limit,best,converged_share,transmit_share,qualifies
+  EXPECT_EQ(rows[0][5], "1");
+  EXPECT_EQ(rows[0][8], "1");
+  ASSERT_EQ(rows[1][4], "1") << "iteration 2 is meant to be within the limit (it sends nothing)";
+  ASSERT_EQ(rows[1][7], "0") << "iteration 2 is meant to never transmit";
+  EXPECT_EQ(rows[1][6], "0");
+  EXPECT_EQ(rows[1][8], "0");
+  EXPECT_EQ(rows[1][5], "0");  // not kept
+  auto best = agent::GatePolicy::load((dir_ / "best_policy.pb").string());
+  ASSERT_TRUE(best.ok()) << best.error().message;
   auto c = Checkpoint::load(dir_ / "checkpoint.pb");
   ASSERT_TRUE(c.ok());
-  if (c->proto().selection().has_best()) {
-    EXPECT_NE(notes_.find("policy to use: " + (dir_ / "best_policy.pb").string() + " (iteration " +
-                          std::to_string(c->proto().selection().best_iteration())),
-              std::string::npos)
-        << notes_;
-  } else {
-    EXPECT_NE(notes_.find("no candidate qualified"), std::string::npos) << notes_;
-    EXPECT_FALSE(fs::exists(dir_ / "best_policy.pb"));
-  }
+  EXPECT_EQ(c->proto().selection().best_iteration(), 1u);
+  EXPECT_EQ(c->proto().selection().best_policy().checksum(), best->checksum());
+  EXPECT_NE(notes_.find("policy to use: " + (dir_ / "best_policy.pb").string() +
+                        " (iteration 1, chosen on the selection seeds: "),
+            std::string::npos)
+      << notes_;
+}
+
+// The same run choosing at iteration 2 only: no candidate qualifies, and the run says so.
+TEST_F(TrainingRunTest, WhenNoCandidateQualifiesTheRunSaysSoAndKeepsNone) {
+  o_.select_every = 2;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900002;
+  ASSERT_TRUE(train().ok());
+  EXPECT_EQ(row_iterations(dir_ / "selection.csv"), std::vector<int>{2});
+  EXPECT_FALSE(fs::exists(dir_ / "best_policy.pb"));
+  EXPECT_NE(notes_.find("no candidate qualified: none of the selection rounds converged on every "
+                        "selection seed (900001-900002), so there is no best_policy.pb; " +
+                        (dir_ / "policy.pb").string() + " is the final iterate"),
+            std::string::npos)
+      << notes_;
 }
 
 }  // namespace
