@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <random>
 #include <sstream>
 
 #include "trainer/training/run_settings.hpp"
@@ -300,6 +301,40 @@ TEST_F(CheckpointTest, TheRunSettingsAndTheSelectionRoundTrip) {
   EXPECT_EQ(back.baseline.max_kl, 0.02);
   EXPECT_EQ(loaded->proto().selection().best_iteration(), 5u);
   EXPECT_EQ(loaded->proto().selection().best_reward(), -2.5);
+}
+
+// 600 hostile variants of a real checkpoint (seeded: bit flips, cuts, splices, bytes appended)
+// are refused as corruption, none crashes or is half-read.
+TEST_F(CheckpointTest, HostileVariantsAreRefusedCleanly) {
+  Mocpo trained(options(3));
+  CheckpointRun r = run();
+  r.selection.set_has_best(true);
+  r.selection.set_best_iteration(2);
+  *r.selection.mutable_best_policy() = trained.policy().to_proto(2, "x");
+  const std::string good = Checkpoint::of(trained, 4, r, "").proto().SerializeAsString();
+  std::mt19937_64 rng(20261216);
+  int refused = 0;
+  for (int i = 0; i < 600; ++i) {
+    std::string bad = good;
+    const size_t at = rng() % bad.size();
+    switch (i % 4) {
+      case 0: bad[at] = static_cast<char>(bad[at] ^ (1 << (rng() % 8))); break;
+      case 1: bad.resize(at); break;
+      case 2: {  // a rotation by 1..size-1 bytes: never the file itself
+        const size_t by = 1 + at % (bad.size() - 1);
+        bad = bad.substr(by) + bad.substr(0, by);
+        break;
+      }
+      default: bad += std::string(1 + rng() % 64, static_cast<char>(rng())); break;
+    }
+    auto c = Checkpoint::parse(bad, "variant");
+    if (!c.ok()) {
+      EXPECT_EQ(c.error().code, Code::kCorruption) << i;
+      ++refused;
+    }
+  }
+  EXPECT_EQ(refused, 600);
+  EXPECT_TRUE(Checkpoint::parse(good, "good").ok());
 }
 
 }  // namespace

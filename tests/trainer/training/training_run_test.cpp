@@ -578,5 +578,26 @@ TEST_F(TrainingRunTest, WhenNoCandidateQualifiesTheRunSaysSoAndKeepsNone) {
       << notes_;
 }
 
+// The learner's hyperparameters have no flags: a resumed run takes the checkpoint's, not this
+// build's defaults.
+TEST_F(TrainingRunTest, AResumeKeepsTheCheckpointsLearnerSettings) {
+  ASSERT_TRUE(train().ok());
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok());
+  idl::TrainerCheckpoint p = c->proto();
+  ASSERT_EQ(p.run().learning().entropy_coef(), MocpoOptions{}.entropy_coef);
+  p.mutable_run()->mutable_learning()->set_entropy_coef(0.003);
+  p.mutable_run()->mutable_learning()->mutable_actor_adam()->set_learning_rate(1e-5);
+  p.set_checksum(checkpoint_checksum(p));
+  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  o_.iterations = 3;
+  resume_with({"iterations"});
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  EXPECT_EQ((*run)->learner().options().entropy_coef, 0.003);
+  EXPECT_EQ((*run)->learner().options().actor_adam.learning_rate, 1e-5);
+  EXPECT_EQ((*run)->learner().options().cost_scale, 1000.0);
+}
+
 }  // namespace
 }  // namespace tacc::trainer
