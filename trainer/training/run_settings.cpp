@@ -204,6 +204,8 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
     if (!has("scenario")) o.scenario_path = r.scenario_file();
   }
+  if (o.scenario_path.empty())  // older checkpoints: their policy's provenance, if any
+    o.scenario_path = p.policy().provenance().scenario_file();
   if (o.scenario_path.empty())
     return Error::invalid_argument(
         "--scenario is needed: the checkpoint does not record its scenario file");

@@ -34,9 +34,10 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
 
 // The options of a run resumed from `c`: `given` with every shaping setting whose flag is not in
 // given.given_flags taken from the checkpoint (the scenario file too, when --scenario is not
-// given). Errors: invalid argument, "--seed 2 contradicts the checkpoint's 1 (...)", for the
-// first contradicting flag; "--iterations ..." below the iterations done; no --scenario and a
-// checkpoint that does not record its scenario.
+// given: the checkpoint's, or for an older checkpoint its policy's provenance's). Errors: invalid
+// argument, "--seed 2 contradicts the checkpoint's 1 (...)", for the first contradicting flag;
+// "--iterations ..." below the iterations done; no --scenario and a checkpoint that does not record
+// its scenario.
 Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Checkpoint& c);
 
 // Whether the scenario read for a resumed run is the checkpoint's (by digest; older checkpoints
