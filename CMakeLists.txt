@@ -21,6 +21,9 @@ include(GNUInstallDirs)
 find_package(Protobuf REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+# The command-line parser of every tool (header-only; Debian's libcli11-dev): help, defaults,
+# usage lines and validation from one table of flags per tool (agent/common/cli_flags.hpp).
+find_package(CLI11 2.1 REQUIRED)
 
 # Every executable lands in build/bin, so that tacc_launch finds its siblings.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -11,6 +11,8 @@ tacc_library(tacc_common
   common/status.cpp
   common/version.cpp)
 target_link_libraries(tacc_common PUBLIC tacc_idl Threads::Threads)
+# CLI11 only inside cli_flags.cpp: nothing installed includes it, so find_package(tacc) needs none.
+target_link_libraries(tacc_common PRIVATE $<BUILD_INTERFACE:CLI11::CLI11>)
 # The version is taken at every build (git describe, or the project version without git), into a
 # generated header only common/version.cpp includes; the header changes only when the version does.
 set(TACC_VERSION_DIR ${PROJECT_BINARY_DIR}/generated)
@@ -42,6 +44,7 @@ target_link_libraries(tacc_allocation PUBLIC tacc_scenario)
 tacc_library(tacc_gate
   gate/cliques.cpp
   gate/gate.cpp
+  gate/gate_flags.cpp
   gate/gate_policy.cpp
   gate/mlp.cpp
   gate/observation.cpp

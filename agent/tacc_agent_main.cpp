@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (options->help) {
-    std::cout << tacc::agent::kAgentUsage;
+    std::cout << tacc::agent::agent_tool_flags().help();
     return 0;
   }
   std::signal(SIGINT, on_signal);

@@ -31,6 +31,7 @@ tacc_library(tacc_engine
   engine/emulation.cpp
   engine/frame_engine.cpp
   engine/node_host.cpp
+  engine/run_flags.cpp
   engine/run_scenario.cpp)
 target_link_libraries(tacc_engine PUBLIC tacc_medium tacc_record)
 

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (options->help) {
-    std::cout << tacc::channel::kAllocateUsage;
+    std::cout << tacc::channel::allocate_tool_flags().help();
     return 0;
   }
   auto s = tacc::channel::AllocationRun(*options).run();

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (options->help) {
-    std::cout << tacc::channel::kChannelUsage;
+    std::cout << tacc::channel::channel_tool_flags().help();
     return 0;
   }
   std::signal(SIGINT, on_signal);

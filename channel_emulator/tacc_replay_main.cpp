@@ -25,6 +25,10 @@ int main(int argc, char** argv) {
     std::cout << tacc::version_line("tacc_replay");
     return 0;
   }
+  if (options->help) {
+    std::cout << tacc::channel::replay_tool_flags().help();
+    return 0;
+  }
   auto s = tacc::channel::replay_record(options->record, options->out);
   if (!s) return fail(s.error());
   std::printf("replayed %d frames: converged=%s t*=%d conflicts=%.3f valid=%s -> %s/summary.json\n",

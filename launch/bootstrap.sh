@@ -9,6 +9,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev
   libgtest-dev
+  libcli11-dev  # the tools' command-line parser (header-only)
   clang libclang-rt-14-dev
   iproute2
   gnuplot-nox  # tacc_experiment and the search-and-rescue pictures

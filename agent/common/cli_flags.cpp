@@ -1,39 +1,165 @@
 #include "agent/common/cli_flags.hpp"
 
+#include <CLI/CLI.hpp>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
+#include <sstream>
 
 namespace tacc {
 
-Result<Flags> Flags::parse(int argc, char** argv, const std::set<std::string>& known,
-                           const std::set<std::string>& switches) {
+namespace {
+
+constexpr size_t kUsageColumns = 100;
+constexpr const char* kUsageIndent = "         ";  // under the program name after "usage: "
+
+std::string usage_item(const FlagSpec& f) {
+  std::string item = "--" + f.name;
+  if (!f.value.empty()) item += " " + f.value;
+  return f.required ? item : "[" + item + "]";
+}
+
+// The usage line first, then what the tool does, the flags and the footer.
+class ToolFormatter : public CLI::Formatter {
+ public:
+  explicit ToolFormatter(const ToolFlags* tool) : tool_(tool) {}
+  std::string make_help(const CLI::App* app, std::string, CLI::AppFormatMode mode) const override {
+    std::ostringstream out;
+    out << tool_->usage();
+    if (!tool_->about.empty()) out << "\n" << tool_->about << "\n";
+    out << make_groups(app, mode);
+    if (!tool_->footer.empty()) out << "\n" << tool_->footer << "\n";
+    return out.str();
+  }
+
+ private:
+  const ToolFlags* tool_;
+};
+
+std::string option_help(const FlagSpec& f) {
+  std::string help = f.help;
+  if (f.required) help += " (required)";
+  if (!f.default_text.empty()) help += " (default: " + f.default_text + ")";
+  return help;
+}
+
+// The CLI11 application of a tool: every flag an option (a value) or a flag (a switch), values
+// collected as strings (checked by the tool), unknown arguments left for parse() to name.
+std::unique_ptr<CLI::App> make_app(const ToolFlags& tool) {
+  auto app = std::make_unique<CLI::App>(tool.about, tool.program);
+  app->set_help_flag();  // -h/--help is ours: it must not stop the parse before its checks
+  app->allow_extras();
+  app->formatter(std::make_shared<ToolFormatter>(&tool));
+  app->get_formatter()->column_width(34);
+  for (const FlagSpec& f : tool.flags) {
+    if (f.value.empty())
+      app->add_flag("--" + f.name)->description(option_help(f));
+    else
+      app->add_option("--" + f.name)
+          ->description(option_help(f))
+          ->type_name(f.value)
+          ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  }
+  if (!tool.find(Flags::kHelpFlag))
+    app->add_flag("-h,--help")->description("print this help (the flags and their defaults) and exit");
+  if (!tool.find(Flags::kVersionFlag))
+    app->add_flag("--version")->description("print the tool's version and exit");
+  return app;
+}
+
+}  // namespace
+
+std::string ToolFlags::usage() const {
+  std::vector<std::string> items;
+  for (const FlagSpec& f : flags)
+    if (f.required) items.push_back(usage_item(f));
+  for (const FlagSpec& f : flags)
+    if (!f.required) items.push_back(usage_item(f));
+  if (!find(Flags::kHelpFlag)) items.push_back("[-h|--help]");
+  if (!find(Flags::kVersionFlag)) items.push_back("[--version]");
+  std::string out = "usage: " + program;
+  size_t column = out.size();
+  for (const std::string& item : items) {
+    if (column + 1 + item.size() > kUsageColumns && column > std::string(kUsageIndent).size()) {
+      out += "\n";
+      out += kUsageIndent;
+      column = std::string(kUsageIndent).size();
+      out += item;
+      column += item.size();
+      continue;
+    }
+    out += " " + item;
+    column += 1 + item.size();
+  }
+  return out + "\n";
+}
+
+std::string ToolFlags::help() const { return make_app(*this)->help(); }
+
+std::vector<std::string> ToolFlags::names() const {
+  std::vector<std::string> out;
+  for (const FlagSpec& f : flags) out.push_back(f.name);
+  if (!find(Flags::kHelpFlag)) out.push_back(Flags::kHelpFlag);
+  if (!find(Flags::kVersionFlag)) out.push_back(Flags::kVersionFlag);
+  return out;
+}
+
+const FlagSpec* ToolFlags::find(const std::string& name) const {
+  for (const FlagSpec& f : flags)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+Error usage_error(const ToolFlags& tool, const std::string& what) {
+  std::string usage = tool.usage();
+  usage.pop_back();  // the program ends the message's line
+  return Error::invalid_argument(what + "\n" + usage);
+}
+
+Result<Flags> Flags::parse(int argc, char** argv, const ToolFlags& tool) {
+  auto app = make_app(tool);
+  try {
+    // CLI11 takes the arguments in reverse order; argv[0] is skipped.
+    std::vector<std::string> args;
+    for (int i = argc - 1; i >= 1; --i) args.emplace_back(argv[i]);
+    app->parse(args);
+  } catch (const CLI::ArgumentMismatch& e) {
+    // "--out: 1 required DIR missing": the only mismatch our options can have (they take all).
+    const std::string what = e.what();
+    return Error::invalid_argument(what.substr(0, what.find(':')) + " needs a value");
+  } catch (const CLI::ParseError& e) {
+    return Error::invalid_argument(e.what());
+  }
+  if (const auto extras = app->remaining(); !extras.empty()) {
+    const std::string& first = extras.front();
+    if (first.size() > 1 && first[0] == '-' && !std::isdigit(static_cast<unsigned char>(first[1])))
+      return Error::invalid_argument("unknown flag " + first.substr(0, first.find('=')));
+    return Error::invalid_argument("unexpected argument '" + first + "'");
+  }
   Flags f;
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0)
-      return Error::invalid_argument("unexpected argument '" + arg + "'");
-    std::string name = arg.substr(2), value;
-    const auto eq = name.find('=');
-    const bool inline_value = eq != std::string::npos;
-    if (inline_value) {
-      value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-    }
-    const bool is_switch = switches.count(name) || (name == kVersionFlag && !known.count(name));
-    if (!known.count(name) && !is_switch) return Error::invalid_argument("unknown flag --" + name);
-    if (is_switch) {
-      if (inline_value) return Error::invalid_argument("--" + name + " takes no value");
-      value = "1";
-    } else if (!inline_value) {
-      if (i + 1 >= argc) return Error::invalid_argument("--" + name + " needs a value");
-      value = argv[++i];
-    }
-    if (f.values_.count(name)) return Error::invalid_argument("--" + name + " given twice");
-    f.values_[name] = value;
+  for (const CLI::Option* opt : app->get_options()) {
+    if (opt->count() == 0) continue;
+    const std::string flag = opt->get_lnames().front();
+    const auto& results = opt->results();
+    if (results.size() > 1) return Error::invalid_argument("--" + flag + " given twice");
+    const FlagSpec* spec = tool.find(flag);
+    const bool is_switch = !spec || spec->value.empty();  // help and version are switches
+    if (is_switch && results.front() != "true")           // a switch given "=value"
+      return Error::invalid_argument("--" + flag + " takes no value");
+    f.values_[flag] = is_switch ? "1" : results.front();
   }
   return f;
+}
+
+Result<Flags> Flags::parse(int argc, char** argv, const std::set<std::string>& known,
+                           const std::set<std::string>& switches) {
+  ToolFlags tool;
+  tool.program = argc > 0 ? argv[0] : "tool";
+  for (const std::string& name : known) tool.flags.push_back(flag_value(name, "VALUE", ""));
+  for (const std::string& name : switches) tool.flags.push_back(flag_switch(name, ""));
+  return parse(argc, argv, tool);
 }
 
 std::optional<std::string> Flags::get(const std::string& name) const {

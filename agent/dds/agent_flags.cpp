@@ -1,37 +1,57 @@
 #include "agent/dds/agent_flags.hpp"
 
 #include "agent/common/cli_flags.hpp"
+#include "agent/gate/gate_flags.hpp"
 #include "agent/scenario/scenario.hpp"
 
 namespace tacc::agent {
 
-const char* const kAgentUsage =
-    "usage: tacc_agent --node N --scenario FILE [--domain D] [--profile XML] [--run-id R]\n"
-    "         [--timeout-s S] [--gate always|full|event|random:P|policy:FILE|policy:topic]\n"
-    "         [--episodes N] [--experience] [--greedy] [--quiet]\n";
-
-namespace {
-
-Error usage_error(const std::string& what) {
-  return Error::invalid_argument(what + "\n" + kAgentUsage);
+const ToolFlags& agent_tool_flags() {
+  static const ToolFlags tool{
+      "tacc_agent",
+      "One UAV as its own process: finds the channel over DDS, says hello and answers every "
+      "Downlink\nwith one Uplink for the episode (tacc_launch starts one per process node).",
+      {flag_required("node", "N", "this UAV's index in the scenario, 0 to agents-1"),
+       flag_required("scenario", "FILE", "the scenario file (JSON), the channel's"),
+       flag_value("domain", "D", "DDS domain, 0 to 232", "0"),
+       flag_value("profile", "XML",
+                  "DDS participant profile file (default: the loopback-only profile shipped in "
+                  "share/tacc/dds)"),
+       flag_value("run-id", "R", "follow only this run's samples; 0 follows any run", "0"),
+       flag_value("timeout-s", "S",
+                  "how long to wait for the channel, a silent channel or policy weights, "
+                  "0.1 to 86400 s",
+                  "30"),
+       [] {
+         FlagSpec g = gate_flag("always");
+         g.value += "|policy:topic";
+         g.help += "; policy:topic waits for the weights on the trainer's topic";
+         return g;
+       }(),
+       flag_value("episodes", "N", "episodes to serve; 0: until the channel shuts the swarm down",
+                  "1"),
+       flag_switch("experience", "publish every gate decision on the experience topic (policy "
+                                 "gates only)"),
+       flag_switch("greedy", "the policy's more likely action instead of a draw (policy gates "
+                             "only)"),
+       flag_switch("quiet", "no progress lines")},
+      "Exit codes: 0 episodes done or stopped, 2 bad flags, scenario or episode mismatch, 1 DDS\n"
+      "failure, a silent channel or missing weights, 130 interrupted."};
+  return tool;
 }
 
-}  // namespace
-
 Result<AgentClientOptions> parse_agent_flags(int argc, char** argv) {
-  auto flags = Flags::parse(
-      argc, argv,
-      {"node", "scenario", "domain", "profile", "run-id", "timeout-s", "gate", "episodes"},
-      {"quiet", "help", "experience", "greedy"});
-  if (!flags) return usage_error(flags.error().message);
+  const ToolFlags& tool = agent_tool_flags();
+  auto flags = Flags::parse(argc, argv, tool);
+  if (!flags) return usage_error(tool, flags.error().message);
   AgentClientOptions o;
-  if (flags->has("help") || flags->version_requested()) {
-    o.help = flags->has("help");
+  if (flags->help_requested() || flags->version_requested()) {
+    o.help = flags->help_requested();
     o.version = flags->version_requested();
     return o;
   }
   if (!flags->has("node") || !flags->has("scenario"))
-    return usage_error("--node and --scenario are required");
+    return usage_error(tool, "--node and --scenario are required");
   auto node = flags->get_int("node", 0, 0, kMaxAgents - 1);
   auto domain = flags->get_int("domain", 0, 0, 232);
   auto run_id = flags->get_uint64("run-id", 0);
@@ -39,7 +59,7 @@ Result<AgentClientOptions> parse_agent_flags(int argc, char** argv) {
   auto episodes = flags->get_int("episodes", o.episodes, 0, 100'000'000);
   if (auto e = first_error(node, domain, run_id, timeout, episodes))
     return Error::invalid_argument(*e);
-  auto gate = parse_gate(flags->get_or("gate", "always"));
+  auto gate = parse_gate_flag(flags->get_or("gate", "always"));
   if (!gate) return gate.error();
   o.node = static_cast<int>(*node);
   o.scenario_path = *flags->get("scenario");
@@ -47,7 +67,7 @@ Result<AgentClientOptions> parse_agent_flags(int argc, char** argv) {
   o.profile = flags->get_or("profile", "");
   o.run_id = *run_id;
   o.timeout_s = *timeout;
-  o.gate = std::move(*gate);
+  o.gate = std::move(gate->options);
   o.episodes = static_cast<int>(*episodes);
   o.experience = flags->has("experience");
   o.greedy = flags->has("greedy");

@@ -2,32 +2,54 @@
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/version.hpp"
+#include "agent/gate/gate_flags.hpp"
+#include "channel_emulator/engine/run_flags.hpp"
 
 namespace tacc::channel {
 
-const char* const kChannelUsage =
-    "usage: tacc_channel --scenario FILE --out DIR [--seed N] [--nodes "
-    "process|virtual|mixed:K|scenario]\n"
-    "         [--clock virtual|realtime] [--scale X] [--frames N] [--domain D] [--profile XML]\n"
-    "         [--barrier-timeout-ms MS] [--discovery-timeout-s S] [--run-id R]\n"
-    "         [--gate always|event|random:P|policy:FILE] [--quiet]\n";
+const ToolFlags& channel_tool_flags() {
+  static const ToolFlags tool = [] {
+    ToolFlags t;
+    t.program = "tacc_channel";
+    t.about =
+        "The TDMA channel emulator of one swarm: hosts the virtual nodes, relays the process and "
+        "remote\nnodes' bids over DDS, and writes the run directory (summary.json, frames.csv, "
+        "record.pb).";
+    t.flags = {flag_required("scenario", "FILE", "the scenario file (JSON)"),
+               flag_required("out", "DIR", "the run directory"),
+               flag_value("seed", "N", "the run's seed (default: the scenario file's)"),
+               flag_value("nodes", "process|virtual|mixed:K|scenario",
+                          "which nodes are DDS nodes: every one, none, agents 0..K-1, or each "
+                          "agent's `node` field",
+                          "scenario"),
+               flag_value("clock", "virtual|realtime",
+                          "a barrier per frame, or frames paced by the wall clock", "virtual")};
+    for (FlagSpec& f : forwarded_run_flags()) t.flags.push_back(std::move(f));
+    t.flags.push_back(flag_value("domain", "D", "DDS domain, 0 to 232", "0"));
+    t.flags.push_back(flag_value("profile", "XML",
+                                 "DDS participant profile file (default: the loopback-only "
+                                 "profile shipped in share/tacc/dds)"));
+    t.flags.push_back(flag_value("run-id", "R", "accept only this run's samples; 0: any", "0"));
+    t.flags.push_back(agent::gate_flag("always"));
+    t.flags.push_back(flag_switch("quiet", "no progress line"));
+    t.footer =
+        "Exit codes: 0 done, 2 bad flags or scenario, 1 a runtime failure or a run that could "
+        "not do\nits job (summary.json's `failed`), 130 interrupted.";
+    return t;
+  }();
+  return tool;
+}
 
 Error channel_usage_error(const std::string& what) {
-  const std::string usage = kChannelUsage;
-  // Without its last newline: the program ends the message's line.
-  return Error::invalid_argument(what + "\n" + usage.substr(0, usage.size() - 1));
+  return usage_error(channel_tool_flags(), what);
 }
 
 Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
-  auto flags =
-      Flags::parse(argc, argv,
-                   {"scenario", "out", "seed", "nodes", "clock", "scale", "frames", "domain",
-                    "profile", "barrier-timeout-ms", "discovery-timeout-s", "run-id", "gate"},
-                   {"quiet", "help"});
+  auto flags = Flags::parse(argc, argv, channel_tool_flags());
   if (!flags) return channel_usage_error(flags.error().message);
   ChannelRunOptions o;
-  if (flags->has("help") || flags->version_requested()) {
-    o.help = flags->has("help");
+  if (flags->help_requested() || flags->version_requested()) {
+    o.help = flags->help_requested();
     o.version = flags->version_requested();
     return o;
   }
@@ -35,15 +57,12 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   if (!flags->has("scenario") || !flags->has("out"))
     return channel_usage_error("--scenario and --out are required");
   auto seed = flags->get_uint64("seed", 0);
-  auto frames = flags->get_int("frames", o.frames, 0, 10'000'000);
-  auto scale = flags->get_double("scale", o.realtime_scale, 1e-3, 1e6);
   auto domain = flags->get_int("domain", o.domain, 0, 232);
-  auto barrier = flags->get_int("barrier-timeout-ms", o.barrier_timeout_ms, 1, 3'600'000);
-  auto discovery = flags->get_double("discovery-timeout-s", o.discovery_timeout_s, 0.1, 3600);
   auto run_id = flags->get_uint64("run-id", o.run_id);
-  if (auto e = first_error(seed, frames, scale, domain, barrier, discovery, run_id))
-    return channel_usage_error(*e);
-  auto gate = agent::parse_gate(flags->get_or("gate", "always"));
+  if (auto e = first_error(seed, domain, run_id)) return channel_usage_error(*e);
+  auto forwarded = parse_forwarded_run_flags(*flags);
+  if (!forwarded) return channel_usage_error(forwarded.error().message);
+  auto gate = agent::parse_gate_flag(flags->get_or("gate", "always"));
   if (!gate) return channel_usage_error(gate.error().message);
   const std::string clock = flags->get_or("clock", "virtual");
   if (clock == "realtime")
@@ -54,15 +73,15 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   o.out = *flags->get("out");
   if (flags->has("seed")) o.seed = *seed;
   o.nodes = flags->get_or("nodes", o.nodes);
-  o.realtime_scale = *scale;
-  o.frames = static_cast<int>(*frames);
+  o.realtime_scale = forwarded->scale.value_or(o.realtime_scale);
+  o.frames = forwarded->frames.value_or(o.frames);
   o.domain = static_cast<int>(*domain);
   o.profile = flags->get_or("profile", "");
-  o.barrier_timeout_ms = static_cast<int>(*barrier);
-  o.discovery_timeout_s = *discovery;
+  o.barrier_timeout_ms = forwarded->barrier_timeout_ms.value_or(o.barrier_timeout_ms);
+  o.discovery_timeout_s = forwarded->discovery_timeout_s.value_or(o.discovery_timeout_s);
   o.run_id = *run_id;
-  o.gate = std::move(*gate);
-  o.gate_spec = flags->get_or("gate", "always");
+  o.gate = std::move(gate->options);
+  o.gate_spec = gate->spec;
   o.quiet = flags->has("quiet");
   return o;
 }

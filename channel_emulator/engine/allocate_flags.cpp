@@ -7,31 +7,44 @@
 
 namespace tacc::channel {
 
-const char* const kAllocateUsage =
-    "usage: tacc_allocate --scenario FILE --out DIR [--algorithm sga|cbba|acbba] [--seed N]\n"
-    "         [--medium ideal|lossy] [--loss P] [--max-delay STEPS] [--medium-seed N]\n"
-    "         [--acbba-rules total-order|paper] [--refresh STEPS] [--max-steps N] "
-    "[--no-early-stop]\n";
+const ToolFlags& allocate_tool_flags() {
+  static const ToolFlags tool{
+      "tacc_allocate",
+      "n allocation agents in one process over an ideal or lossy medium, or the central SGA\n"
+      "reference; writes DIR/scenario.json (resolved) and DIR/summary.json.",
+      {flag_required("scenario", "FILE", "the scenario file (JSON)"),
+       flag_required("out", "DIR", "the run directory"),
+       flag_value("algorithm", "sga|cbba|acbba", "the allocation", "acbba"),
+       flag_value("seed", "N", "the run's seed (default: the scenario file's)"),
+       flag_value("medium", "ideal|lossy", "every message delivered the next step, or lost and "
+                                           "delayed",
+                  "ideal"),
+       flag_value("loss", "P", "lossy: the loss probability per (message, receiver), 0 to 1",
+                  "0.2"),
+       flag_value("max-delay", "STEPS", "lossy: the largest delay, 1 to 1000 steps", "3"),
+       flag_value("medium-seed", "N", "lossy: the medium's seed (default: the run's seed)"),
+       flag_value("acbba-rules", "total-order|paper", "ACBBA's consensus table", "total-order"),
+       flag_value("refresh", "STEPS",
+                  "ACBBA: resend everything after this many silent steps, 0 to 1000000; 0: never",
+                  "0"),
+       flag_value("max-steps", "N", "the step limit, 0 to 10000000; 0: the scenario's episode_frames", "0"),
+       flag_switch("no-early-stop", "run to the step limit even when the allocation has settled")},
+      "Exit codes: 0 done, 2 bad flags or scenario, 1 anything else (I/O)."};
+  return tool;
+}
 
 namespace {
 
-Error usage_error(const std::string& what) {
-  const std::string usage = kAllocateUsage;
-  // Without its last newline: the program ends the message's line.
-  return Error::invalid_argument(what + "\n" + usage.substr(0, usage.size() - 1));
-}
+Error usage_error(const std::string& what) { return tacc::usage_error(allocate_tool_flags(), what); }
 
 }  // namespace
 
 Result<AllocationRunOptions> parse_allocate_flags(int argc, char** argv) {
-  auto flags = Flags::parse(argc, argv,
-                            {"scenario", "out", "algorithm", "seed", "medium", "loss", "max-delay",
-                             "medium-seed", "acbba-rules", "refresh", "max-steps"},
-                            {"no-early-stop", "help"});
+  auto flags = Flags::parse(argc, argv, allocate_tool_flags());
   if (!flags) return usage_error(flags.error().message);
   AllocationRunOptions o;
-  if (flags->has("help") || flags->version_requested()) {
-    o.help = flags->has("help");
+  if (flags->help_requested() || flags->version_requested()) {
+    o.help = flags->help_requested();
     o.version = flags->version_requested();
     return o;
   }

@@ -2,27 +2,35 @@
 
 #include <string>
 
-#include "agent/common/cli_flags.hpp"
-
 namespace tacc::channel {
 
-const char* const kReplayUsage = "usage: tacc_replay --record DIR/record.pb --out OUT_DIR\n";
+const ToolFlags& replay_tool_flags() {
+  static const ToolFlags tool{
+      "tacc_replay",
+      "Re-reads a run's record.pb and recomputes frames.csv and summary.json from it alone\n"
+      "(identical to the run's, wall-clock fields aside).",
+      {flag_required("record", "DIR/record.pb", "the run's record"),
+       flag_required("out", "OUT_DIR", "where frames.csv and summary.json are recomputed")},
+      "Exit codes: 0 done, 2 bad flags or a record that cannot be opened or is corrupt, 1 the\n"
+      "output cannot be written."};
+  return tool;
+}
 
 Result<ReplayOptions> parse_replay_flags(int argc, char** argv) {
-  auto flags = Flags::parse(argc, argv, {"record", "out"});
-  std::string what;
-  if (!flags)
-    what = flags.error().message;
-  else if (flags->version_requested())
-    return ReplayOptions{{}, {}, true};
-  else if (!flags->has("record") || !flags->has("out"))
-    what = "--record and --out are required";
-  if (!what.empty()) {
-    const std::string usage = kReplayUsage;
-    // Without its last newline: the program ends the message's line.
-    return Error::invalid_argument(what + "\n" + usage.substr(0, usage.size() - 1));
+  const ToolFlags& tool = replay_tool_flags();
+  auto flags = Flags::parse(argc, argv, tool);
+  if (!flags) return usage_error(tool, flags.error().message);
+  ReplayOptions o;
+  if (flags->help_requested() || flags->version_requested()) {
+    o.help = flags->help_requested();
+    o.version = flags->version_requested();
+    return o;
   }
-  return ReplayOptions{*flags->get("record"), *flags->get("out")};
+  if (!flags->has("record") || !flags->has("out"))
+    return usage_error(tool, "--record and --out are required");
+  o.record = *flags->get("record");
+  o.out = *flags->get("out");
+  return o;
 }
 
 }  // namespace tacc::channel

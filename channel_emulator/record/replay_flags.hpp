@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "agent/common/cli_flags.hpp"
 #include "agent/common/status.hpp"
 
 namespace tacc::channel {
@@ -12,13 +13,15 @@ struct ReplayOptions {
   std::filesystem::path record;  // a run's record.pb
   std::filesystem::path out;     // where frames.csv and summary.json are recomputed
   bool version = false;          // --version: nothing to run
+  bool help = false;             // -h/--help: nothing to run
 };
 
-// What follows the errors of the command line (tacc_replay has no --help).
-extern const char* const kReplayUsage;
+// The flags tacc_replay accepts (its usage line and --help are made from them).
+const ToolFlags& replay_tool_flags();
 
 // Parses argv (argv[0] is the program). Every error is kInvalidArgument, the message naming the
-// flag, with the usage after it. --version sets `version` and checks nothing else.
+// flag, with the usage after it. -h/--help sets `help`, --version `version`, and neither checks
+// anything else.
 Result<ReplayOptions> parse_replay_flags(int argc, char** argv);
 
 }  // namespace tacc::channel

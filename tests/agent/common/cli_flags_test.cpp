@@ -39,6 +39,7 @@ TEST(Flags, VersionIsASwitch) {
   ASSERT_TRUE(g.ok());
   EXPECT_EQ(*g->get("out"), "--version");
   EXPECT_FALSE(g->version_requested());
+  EXPECT_EQ(parse({"--quiet=1"}, {"out"}, {"quiet"}).error().message, "--quiet takes no value");
 }
 
 TEST(Flags, KeepTheirBehaviourOtherwise) {
@@ -46,12 +47,76 @@ TEST(Flags, KeepTheirBehaviourOtherwise) {
   EXPECT_EQ(parse({"stray"}, {"out"}).error().message, "unexpected argument 'stray'");
   EXPECT_EQ(parse({"--out"}, {"out"}).error().message, "--out needs a value");
   EXPECT_EQ(parse({"--out", "a", "--out=b"}, {"out"}).error().message, "--out given twice");
-  EXPECT_EQ(parse({"--help"}, {"out"}).error().message, "unknown flag --help");
+  EXPECT_EQ(parse({"--bogus=3", "x"}, {"out"}).error().message, "unknown flag --bogus");
+  EXPECT_EQ(parse({"-x"}, {"out"}).error().message, "unknown flag -x");
+  EXPECT_EQ(parse({"--out="}, {"out"}).error().message, "--out needs a value");
+  EXPECT_EQ(parse({"--quiet", "--quiet"}, {}, {"quiet"}).error().message, "--quiet given twice");
   auto f = parse({"--frames=12", "--quiet"}, {"frames"}, {"quiet"});
   ASSERT_TRUE(f.ok());
   EXPECT_EQ(*f->get_int("frames", 0, 0, 100), 12);
   EXPECT_TRUE(f->has("quiet"));
   EXPECT_EQ(f->get_int("frames", 0, 0, 10).error().message, "--frames: must be in [0, 10], got 12");
+}
+
+// A tool's table, as the tools declare theirs.
+const ToolFlags& tool() {
+  static const ToolFlags t{
+      "tacc_tool",
+      "Does a thing.",
+      {flag_required("scenario", "FILE", "the scenario"),
+       flag_value("frames", "N", "frames to run, 0 for the scenario's", "0"),
+       flag_value("clock", "virtual|realtime", "the clock", "virtual"),
+       flag_switch("quiet", "no progress line")},
+      "Exit codes: 0 done."};
+  return t;
+}
+
+Result<Flags> parse_tool(std::vector<std::string> args) {
+  args.insert(args.begin(), "tacc_tool");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return Flags::parse(static_cast<int>(argv.size()), argv.data(), tool());
+}
+
+TEST(Flags, EveryToolAnswersHelpShortAndLong) {
+  for (const char* h : {"-h", "--help"}) {
+    auto f = parse_tool({h});
+    ASSERT_TRUE(f.ok()) << h << ": " << f.error().message;
+    EXPECT_TRUE(f->help_requested()) << h;
+    EXPECT_FALSE(f->version_requested()) << h;
+  }
+  // The benchmarks' tables without help texts too.
+  auto g = parse({"--help"}, {"out"});
+  ASSERT_TRUE(g.ok()) << g.error().message;
+  EXPECT_TRUE(g->help_requested());
+}
+
+TEST(Flags, NegativeNumbersAreValuesForTheToolToRefuse) {
+  auto f = parse_tool({"--frames", "-5"});
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_EQ(f->get_int("frames", 0, 0, 100).error().message, "--frames: must be in [0, 100], got -5");
+}
+
+TEST(Flags, TheUsageLineIsMadeFromTheTable) {
+  EXPECT_EQ(tool().usage(),
+            "usage: tacc_tool --scenario FILE [--frames N] [--clock virtual|realtime] [--quiet] "
+            "[-h|--help]\n"
+            "         [--version]\n");
+  EXPECT_EQ(tool().names(), (std::vector<std::string>{"scenario", "frames", "clock", "quiet",
+                                                      "help", "version"}));
+  const Error e = usage_error(tool(), "--frames: bad");
+  EXPECT_EQ(e.code, Code::kInvalidArgument);
+  EXPECT_EQ(e.message, "--frames: bad\n" + tool().usage().substr(0, tool().usage().size() - 1));
+}
+
+TEST(Flags, HelpNamesEveryFlagWithItsDescriptionAndDefault) {
+  const std::string help = tool().help();
+  EXPECT_EQ(help.rfind(tool().usage(), 0), 0u) << help;  // the usage first
+  for (const char* part :
+       {"Does a thing.", "--scenario FILE", "the scenario (required)", "--frames N",
+        "frames to run, 0 for the scenario's (default: 0)", "the clock (default: virtual)",
+        "--quiet", "no progress line", "-h,--help", "--version", "Exit codes: 0 done."})
+    EXPECT_NE(help.find(part), std::string::npos) << part << "\n" << help;
 }
 
 }  // namespace

@@ -54,9 +54,24 @@ TEST(AgentFlags, ReadsEveryFlag) {
 }
 
 TEST(AgentFlags, HelpNeedsNothingElse) {
-  auto o = parse({"--help"});
-  ASSERT_TRUE(o);
-  EXPECT_TRUE(o->help);
+  for (const char* h : {"--help", "-h"}) {
+    auto o = parse({h});
+    ASSERT_TRUE(o) << h;
+    EXPECT_TRUE(o->help) << h;
+  }
+}
+
+TEST(AgentFlags, AlwaysTransmitIsAcbbaAndFullIsItsDeprecatedAlias) {
+  auto o = parse({"--node", "1", "--scenario", "s.json", "--gate", "acbba"});
+  ASSERT_TRUE(o) << o.error().message;
+  EXPECT_EQ(o->gate.kind, GateKind::kFull);
+  ::testing::internal::CaptureStderr();
+  auto full = parse({"--node", "1", "--scenario", "s.json", "--gate", "full"});
+  const std::string warned = ::testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(full) << full.error().message;
+  EXPECT_EQ(full->gate.kind, GateKind::kFull);
+  EXPECT_TRUE(has(warned, "--gate full is deprecated")) << warned;
+  EXPECT_TRUE(has(warned, "--gate acbba")) << warned;
 }
 
 TEST(AgentFlags, AMalformedCommandLineGetsTheUsage) {

@@ -116,5 +116,34 @@ TEST(ChannelFlags, EveryErrorNamesItsFlagAndIsFollowedByTheUsage) {
   }
 }
 
+TEST(ChannelFlags, AlwaysTransmitIsRecordedAsAcbbaWhicheverSpellingWasGiven) {
+  for (const char* given : {"acbba", "full"}) {
+    ::testing::internal::CaptureStderr();
+    auto o = parse({"--scenario", "s.json", "--out", "dir", "--gate", given});
+    const std::string warned = ::testing::internal::GetCapturedStderr();
+    ASSERT_TRUE(o) << o.error().message;
+    EXPECT_EQ(o->gate.kind, agent::GateKind::kFull) << given;
+    EXPECT_EQ(o->gate_spec, "acbba") << given;
+    EXPECT_EQ(has(warned, "deprecated"), std::string(given) == "full") << warned;
+  }
+}
+
+TEST(ChannelFlags, HelpShowsTheDefaultsTheRunUses) {
+  const ChannelRunOptions defaults;
+  const ToolFlags& tool = channel_tool_flags();
+  EXPECT_EQ(tool.find("scale")->default_text, "1");
+  EXPECT_EQ(std::stod(tool.find("scale")->default_text), defaults.realtime_scale);
+  EXPECT_EQ(std::stoi(tool.find("frames")->default_text), defaults.frames);
+  EXPECT_EQ(std::stoi(tool.find("barrier-timeout-ms")->default_text), defaults.barrier_timeout_ms);
+  EXPECT_EQ(std::stod(tool.find("discovery-timeout-s")->default_text),
+            defaults.discovery_timeout_s);
+  EXPECT_EQ(tool.find("nodes")->default_text, defaults.nodes);
+  EXPECT_EQ(tool.find("gate")->default_text, defaults.gate_spec);
+  EXPECT_EQ(std::stoi(tool.find("domain")->default_text), defaults.domain);
+  auto h = parse({"-h"});
+  ASSERT_TRUE(h);
+  EXPECT_TRUE(h->help);
+}
+
 }  // namespace
 }  // namespace tacc::channel

@@ -40,13 +40,22 @@ TEST(ReplayFlags, EveryErrorIsFollowedByTheUsage) {
   for (const auto& [args, what] : std::vector<std::pair<std::vector<std::string>, std::string>>{
            {{"--record", "r.pb"}, "--record and --out are required"},
            {{"--out", "o"}, "--record and --out are required"},
-           {{"--record", "r.pb", "--out", "o", "--help"}, "unknown flag --help"},
+           {{"--record", "r.pb", "--out", "o", "--bogus"}, "unknown flag --bogus"},
            {{"--record"}, "--record needs a value"}}) {
     auto o = parse(args);
     ASSERT_FALSE(o) << what;
     EXPECT_EQ(o.error().code, Code::kInvalidArgument);
     EXPECT_EQ(o.error().message,
-              what + "\nusage: tacc_replay --record DIR/record.pb --out OUT_DIR");
+              what + "\nusage: tacc_replay --record DIR/record.pb --out OUT_DIR [-h|--help] "
+                     "[--version]");
+  }
+}
+
+TEST(ReplayFlags, AnswersHelp) {  // it answered "unknown flag --help"
+  for (const char* h : {"-h", "--help"}) {
+    auto o = parse({h});
+    ASSERT_TRUE(o) << o.error().message;
+    EXPECT_TRUE(o->help);
   }
 }
 
