@@ -4,7 +4,7 @@ tacc_library(tacc_process process/processes.cpp process/process_runner.cpp proce
 target_link_libraries(tacc_process PUBLIC tacc_common)
 
 # One emulation run: the channel and the agent processes under supervision, the summary table.
-tacc_library(tacc_launch_run run/launch_run.cpp run/summary_table.cpp)
+tacc_library(tacc_launch_run run/launch_flags.cpp run/launch_run.cpp run/summary_table.cpp)
 target_link_libraries(tacc_launch_run PUBLIC tacc_engine tacc_process)
 
 # The launcher only starts processes.
@@ -16,6 +16,7 @@ target_link_libraries(tacc_launch PRIVATE tacc_launch_run)
 # on the realtime clock per budget, the allocation flown), with their writers.
 tacc_library(tacc_experiments
   experiments/comparison_writer.cpp
+  experiments/experiment_flags.cpp
   experiments/experiment_methods.cpp
   experiments/experiment_run.cpp
   experiments/sar_flight.cpp

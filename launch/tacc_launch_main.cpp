@@ -1,6 +1,7 @@
 // tacc_launch: starts one emulation run (the channel plus one tacc_agent process per process
 // node), supervises it and tears everything down: on completion, on Ctrl-C / SIGTERM, and when
-// the channel dies (launch/run/launch_run.hpp).
+// the channel dies (launch/run/launch_run.hpp). Every flag is checked before any process starts
+// (launch/run/launch_flags.hpp).
 // Exit codes: the channel's (0 done), 2 bad flags or scenario, 1 failure (also a run that could not
 // do its job: summary.json's `failed`), 130 interrupted. The table printed after the run says
 // whether it is valid and why not.
@@ -11,20 +12,14 @@
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/version.hpp"
+#include "launch/run/launch_flags.hpp"
 #include "launch/run/launch_run.hpp"
 #include "launch/run/summary_table.hpp"
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: tacc_launch --scenario FILE --out DIR [--clock virtual|realtime] [--nodes "
-    "process|virtual|mixed:K|scenario]\n"
-    "         [--seed N] [--frames N] [--scale X] [--profile XML] [--barrier-timeout-ms MS]\n"
-    "         [--discovery-timeout-s S] [--domain D] [--gate always|event|random:P|policy:FILE] "
-    "[--quiet]\n";
-
 int usage_error(const std::string& what) {
-  std::cerr << "tacc_launch: " << what << "\n" << kUsage;
+  std::cerr << "tacc_launch: " << what << "\n" << tacc::launch::launch_tool_flags().usage();
   return 2;
 }
 
@@ -39,18 +34,14 @@ int fail(const tacc::Error& e) {
 
 int main(int argc, char** argv) {
   using namespace tacc;
-  auto flags =
-      Flags::parse(argc, argv,
-                   {"scenario", "out", "clock", "nodes", "seed", "frames", "scale", "profile",
-                    "barrier-timeout-ms", "discovery-timeout-s", "domain", "gate"},
-                   {"quiet", "help"});
+  auto flags = Flags::parse(argc, argv, launch::launch_tool_flags());
   if (!flags) return usage_error(flags.error().message);
   if (flags->version_requested()) {
     std::cout << version_line("tacc_launch");
     return 0;
   }
-  if (flags->has("help")) {
-    std::cout << kUsage;
+  if (flags->help_requested()) {
+    std::cout << launch::launch_tool_flags().help();
     return 0;
   }
   auto o = launch::launch_options(*flags);

@@ -104,8 +104,10 @@ tacc_test(launch_experiments_tests LIBS tacc_experiments tacc_engine SOURCES
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
   integration/remote_node_test.cpp integration/hostile_uplink_test.cpp
   integration/dds_training_test.cpp integration/experiment_test.cpp integration/sar_study_test.cpp
-  integration/run_verdict_test.cpp)
-target_link_libraries(integration_tests PRIVATE tacc_trainer_dds GTest::gtest_main)
+  integration/run_verdict_test.cpp integration/command_line_test.cpp)
+# The tools' flag tables (command_line_test.cpp) come from their libraries.
+target_link_libraries(integration_tests PRIVATE tacc_trainer_dds tacc_training tacc_evaluation
+  tacc_launch_run tacc_experiments GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TACC_ALLOCATE_BIN="$<TARGET_FILE:tacc_allocate>" TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval tacc_experiment tacc_sar)

@@ -33,7 +33,7 @@ tacc_library(tacc_training
 target_link_libraries(tacc_training PUBLIC tacc_env)
 
 # Evaluation against ACBBA on a seed range, and the statistics of per-seed results (mean, 95% CI).
-tacc_library(tacc_evaluation eval/evaluation.cpp eval/statistics.cpp)
+tacc_library(tacc_evaluation eval/eval_flags.cpp eval/evaluation.cpp eval/statistics.cpp)
 target_link_libraries(tacc_evaluation PUBLIC tacc_env)
 
 add_executable(tacc_trainer tacc_trainer_main.cpp)

@@ -1,69 +1,77 @@
 // tacc_eval: evaluates a gate on a range of episode seeds (all nodes virtual) against ACBBA with
 // always-transmit on the same seeds, and writes DIR/summary.json with the mean and 95% CI of
 // conflict ratio, overhead (bytes per frame), convergence time (frames and ms) and total reward,
-// each with its change versus ACBBA in percent (trainer/eval/evaluation.hpp).
-//   tacc_eval --scenario FILE --gate acbba|always|event|random:P|policy:FILE --seeds A-B --out DIR
-// ("acbba" is always-transmit, the gate `full`.) Exit codes: 0 done, 2 bad input, 1 I/O failure.
+// each with its change versus ACBBA in percent (trainer/eval/evaluation.hpp). The flags:
+// trainer/eval/eval_flags.cpp (--help). Exit codes: 0 done, 2 bad input, 1 I/O failure.
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <string>
-#include <tuple>
 
-#include "agent/common/cli_flags.hpp"
 #include "agent/common/version.hpp"
 #include "agent/node/agent_node.hpp"
+#include "trainer/eval/eval_flags.hpp"
 #include "trainer/eval/evaluation.hpp"
 
 namespace {
 
 using namespace tacc;
 
-int usage_error(const std::string& what) {
-  std::cerr << "tacc_eval: " << what
-            << "\nusage: tacc_eval --scenario FILE --gate acbba|always|event|random:P|policy:FILE "
-               "--seeds A-B --out DIR\n"
-               "         [--threads T] [--greedy]\n";
-  return 2;
-}
-
 int fail(const Error& e) {
   std::cerr << "tacc_eval: " << e.message << "\n";
   return exit_code(e);
 }
 
+// "tacc_eval: done/total episodes": redrawn with '\r' on a terminal (every 5 seeds); into a log
+// or a pipe a plain line at about every tenth of the way, so a log gets at most 11 lines.
+class Progress {
+ public:
+  explicit Progress(bool terminal) : terminal_(terminal) {}
+  void operator()(int done, int total) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (terminal_) {
+      if (done % 5 == 0 || done == total)
+        std::fprintf(stderr, "\rtacc_eval: %d/%d episodes", done, total);
+      return;
+    }
+    const int step = std::max(1, total / 10);
+    if (done != total && done - printed_ < step) return;
+    printed_ = done;
+    std::fprintf(stderr, "tacc_eval: %d/%d episodes\n", done, total);
+  }
+  // Ends the redrawn line.
+  void finish() const {
+    if (terminal_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  std::mutex mu_;
+  const bool terminal_;
+  int printed_ = 0;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto flags =
-      Flags::parse(argc, argv, {"scenario", "gate", "seeds", "out", "threads"}, {"greedy"});
-  if (!flags) return usage_error(flags.error().message);
-  if (flags->version_requested()) {
+  auto command = trainer::parse_eval_flags(argc, argv);
+  if (!command) return fail(command.error());
+  if (command->version) {
     std::cout << version_line("tacc_eval");
     return 0;
   }
-  for (const char* f : {"scenario", "gate", "seeds", "out"})
-    if (!flags->has(f)) return usage_error(std::string("--") + f + " is required");
-  trainer::EvaluationOptions options;
-  auto range = flags->get_seed_range("seeds", "");
-  if (!range) return usage_error(range.error().message);
-  std::tie(options.first_seed, options.last_seed) = *range;
-  options.gate_name = *flags->get("gate");
-  auto gate = agent::parse_gate(options.gate_name == "acbba" ? "full" : options.gate_name);
-  if (!gate) return usage_error(gate.error().message);
-  options.gate = *gate;
-  options.gate.greedy = flags->has("greedy");
-  auto threads = flags->get_int("threads", 2, 1, 256);
-  if (!threads) return usage_error(threads.error().message);
-  options.threads = static_cast<int>(*threads);
-  options.scenario_path = *flags->get("scenario");
-
-  auto summary = trainer::evaluate(options, [](int done, int total) {
-    if (done % 5 == 0 || done == total)
-      std::fprintf(stderr, "\rtacc_eval: %d/%d episodes", done, total);
-  });
+  if (command->help) {
+    std::cout << trainer::eval_tool_flags().help();
+    return 0;
+  }
+  const trainer::EvaluationOptions& options = command->evaluation;
+  Progress progress(isatty(STDERR_FILENO) == 1);
+  auto summary = trainer::evaluate(options, [&](int done, int total) { progress(done, total); });
+  progress.finish();
   if (!summary) return fail(summary.error());
-  std::fprintf(stderr, "\n");
   idl::Provenance& p = *summary->mutable_provenance();
   p = tool_provenance("tacc_eval", command_line(argc, argv));
   std::error_code ec;
@@ -75,7 +83,7 @@ int main(int argc, char** argv) {
   p.set_scenario_file(std::filesystem::absolute(options.scenario_path, ec).string());
   if (auto file = agent::load_scenario_file(options.scenario_path))
     p.set_scenario_digest(agent::fnv1a_hex(file->SerializeAsString()));
-  if (auto st = trainer::write_summary(*flags->get("out"), *summary); !st) return fail(st.error());
+  if (auto st = trainer::write_summary(command->out, *summary); !st) return fail(st.error());
   std::fputs(trainer::summary_table(*summary).c_str(), stdout);
   return 0;
 }

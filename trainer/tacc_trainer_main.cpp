@@ -1,9 +1,5 @@
 // tacc_trainer: trains the communication gate with MOCPO from spliced asynchronous experience.
-//   tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] [--seed S]
-//                [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E]
-//                [--threads T] [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]
-//                [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]
-//                [--algorithm mocpo|a2po|hatrpo|macpo] [--select-every K] [--select-seeds A-B]
+// The flags, their descriptions and defaults: trainer/training/training_flags.cpp (--help).
 // --select-every K: every K iterations the policy is run greedily on the selection seeds (default
 // 900001-900010: neither training nor evaluation seeds) and DIR/best_policy.pb keeps the best so
 // far: among the policies within the cost limit the one with the highest episode reward, else
@@ -33,7 +29,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
 int usage_error(const std::string& what) {
-  std::cerr << "tacc_trainer: " << what << "\n" << trainer::kTrainerUsage;
+  std::cerr << "tacc_trainer: " << what << "\n" << trainer::trainer_tool_flags().usage();
   return 2;
 }
 
@@ -50,6 +46,10 @@ int main(int argc, char** argv) {
   if (!command) return usage_error(command.error().message);
   if (command->version) {
     std::cout << version_line("tacc_trainer");
+    return 0;
+  }
+  if (command->help) {
+    std::cout << trainer::trainer_tool_flags().help();
     return 0;
   }
   trainer::TrainingOptions& o = command->training;

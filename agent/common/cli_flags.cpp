@@ -13,6 +13,7 @@ namespace tacc {
 namespace {
 
 constexpr size_t kUsageColumns = 100;
+constexpr size_t kFlagColumn = 34;                 // where --help's descriptions start
 constexpr const char* kUsageIndent = "         ";  // under the program name after "usage: "
 
 std::string usage_item(const FlagSpec& f) {
@@ -38,11 +39,25 @@ class ToolFormatter : public CLI::Formatter {
   const ToolFlags* tool_;
 };
 
+// `text` with its words wrapped into lines of at most `width` characters (a longer word alone).
+std::string wrap(const std::string& text, size_t width) {
+  std::istringstream words(text);
+  std::string out, line;
+  for (std::string word; words >> word;) {
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      out += line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+  }
+  return out + line;
+}
+
 std::string option_help(const FlagSpec& f) {
   std::string help = f.help;
   if (f.required) help += " (required)";
   if (!f.default_text.empty()) help += " (default: " + f.default_text + ")";
-  return help;
+  return wrap(help, kUsageColumns - kFlagColumn);
 }
 
 // The CLI11 application of a tool: every flag an option (a value) or a flag (a switch), values
@@ -52,7 +67,7 @@ std::unique_ptr<CLI::App> make_app(const ToolFlags& tool) {
   app->set_help_flag();  // -h/--help is ours: it must not stop the parse before its checks
   app->allow_extras();
   app->formatter(std::make_shared<ToolFormatter>(&tool));
-  app->get_formatter()->column_width(34);
+  app->get_formatter()->column_width(kFlagColumn);
   for (const FlagSpec& f : tool.flags) {
     if (f.value.empty())
       app->add_flag("--" + f.name)->description(option_help(f));
@@ -63,7 +78,8 @@ std::unique_ptr<CLI::App> make_app(const ToolFlags& tool) {
           ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   }
   if (!tool.find(Flags::kHelpFlag))
-    app->add_flag("-h,--help")->description("print this help (the flags and their defaults) and exit");
+    app->add_flag("-h,--help")
+        ->description("print this help (the flags and their defaults) and exit");
   if (!tool.find(Flags::kVersionFlag))
     app->add_flag("--version")->description("print the tool's version and exit");
   return app;

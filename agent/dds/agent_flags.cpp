@@ -30,10 +30,12 @@ const ToolFlags& agent_tool_flags() {
        }(),
        flag_value("episodes", "N", "episodes to serve; 0: until the channel shuts the swarm down",
                   "1"),
-       flag_switch("experience", "publish every gate decision on the experience topic (policy "
-                                 "gates only)"),
-       flag_switch("greedy", "the policy's more likely action instead of a draw (policy gates "
-                             "only)"),
+       flag_switch("experience",
+                   "publish every gate decision on the experience topic (policy "
+                   "gates only)"),
+       flag_switch("greedy",
+                   "the policy's more likely action instead of a draw (policy gates "
+                   "only)"),
        flag_switch("quiet", "no progress lines")},
       "Exit codes: 0 episodes done or stopped, 2 bad flags, scenario or episode mismatch, 1 DDS\n"
       "failure, a silent channel or missing weights, 130 interrupted."};

@@ -23,7 +23,8 @@ std::string canonical_gate_spec(const std::string& given, std::string* warning) 
   if (given != kDeprecatedAlwaysTransmit) return given;
   if (warning)
     *warning = std::string("--gate ") + kDeprecatedAlwaysTransmit + " is deprecated: it is " +
-               kAlwaysTransmit + " (always-transmit ACBBA), as the outputs name it; spell it --gate " +
+               kAlwaysTransmit +
+               " (always-transmit ACBBA), as the outputs name it; spell it --gate " +
                kAlwaysTransmit;
   return kAlwaysTransmit;
 }
@@ -37,8 +38,10 @@ Result<GateFlag> parse_gate_flag(const std::string& given) {
     // parse_gate names the spellings it knows; the command line's are these.
     if (options.error().code == Code::kInvalidArgument && given.rfind("random:", 0) != 0 &&
         given.rfind("policy:", 0) != 0)
-      return Error::invalid_argument("--gate: must be always, acbba, event, random:P or "
-                                     "policy:FILE, got '" + given + "'");
+      return Error::invalid_argument(
+          "--gate: must be always, acbba, event, random:P or "
+          "policy:FILE, got '" +
+          given + "'");
     return options.error();
   }
   if (!warning.empty()) log::warning("flags", "%s", warning.c_str());

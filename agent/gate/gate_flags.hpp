@@ -2,9 +2,9 @@
 // tacc_eval): its spellings, its help text and one name for always-transmit ACBBA.
 //  always       ACBBA's own traffic: transmit whenever the protocol has something to say (default);
 //  acbba        always-transmit ACBBA, the paper's baseline: every round, everything the agent
-//               knows (GateKind::kFull). The name tacc_eval, tacc_experiment and tacc_sar give it in
-//               their outputs (summary.json's acbba_mean and change_vs_acbba_pct, the tables' rows);
-//               `full` is its deprecated alias (accepted with a warning);
+//               knows (GateKind::kFull). The name tacc_eval, tacc_experiment and tacc_sar give it
+//               in their outputs (summary.json's acbba_mean and change_vs_acbba_pct, the tables'
+//               rows); `full` is its deprecated alias (accepted with a warning);
 //  event, random:P, policy:FILE, policy:topic: as parse_gate() (agent/gate/gate.hpp) reads them.
 #pragma once
 
@@ -27,7 +27,7 @@ FlagSpec gate_flag(const std::string& default_spec);
 std::string canonical_gate_spec(const std::string& given, std::string* warning);
 
 struct GateFlag {
-  std::string spec;    // canonical (canonical_gate_spec), as tools record and pass it on
+  std::string spec;     // canonical (canonical_gate_spec), as tools record and pass it on
   GateOptions options;  // parse_gate() of it
 };
 

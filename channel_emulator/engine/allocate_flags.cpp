@@ -16,8 +16,9 @@ const ToolFlags& allocate_tool_flags() {
        flag_required("out", "DIR", "the run directory"),
        flag_value("algorithm", "sga|cbba|acbba", "the allocation", "acbba"),
        flag_value("seed", "N", "the run's seed (default: the scenario file's)"),
-       flag_value("medium", "ideal|lossy", "every message delivered the next step, or lost and "
-                                           "delayed",
+       flag_value("medium", "ideal|lossy",
+                  "every message delivered the next step, or lost and "
+                  "delayed",
                   "ideal"),
        flag_value("loss", "P", "lossy: the loss probability per (message, receiver), 0 to 1",
                   "0.2"),
@@ -27,7 +28,8 @@ const ToolFlags& allocate_tool_flags() {
        flag_value("refresh", "STEPS",
                   "ACBBA: resend everything after this many silent steps, 0 to 1000000; 0: never",
                   "0"),
-       flag_value("max-steps", "N", "the step limit, 0 to 10000000; 0: the scenario's episode_frames", "0"),
+       flag_value("max-steps", "N",
+                  "the step limit, 0 to 10000000; 0: the scenario's episode_frames", "0"),
        flag_switch("no-early-stop", "run to the step limit even when the allocation has settled")},
       "Exit codes: 0 done, 2 bad flags or scenario, 1 anything else (I/O)."};
   return tool;
@@ -35,7 +37,9 @@ const ToolFlags& allocate_tool_flags() {
 
 namespace {
 
-Error usage_error(const std::string& what) { return tacc::usage_error(allocate_tool_flags(), what); }
+Error usage_error(const std::string& what) {
+  return tacc::usage_error(allocate_tool_flags(), what);
+}
 
 }  // namespace
 

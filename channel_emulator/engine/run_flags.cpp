@@ -3,18 +3,19 @@
 namespace tacc::channel {
 
 std::vector<FlagSpec> forwarded_run_flags() {
-  return {flag_value("frames", "N", "frames to run, 0 to 10000000; 0: the scenario's episode_frames",
-                     "0"),
-          flag_value("scale", "X",
-                     "realtime clock: emulated seconds per wall second, 0.001 to 1000000 (a frame "
-                     "is 22.08 ms / X)",
-                     "1"),
-          flag_value("barrier-timeout-ms", "MS",
-                     "virtual clock: how long a frame waits for a node's Uplink before it marks the "
-                     "node down, 1 to 3600000",
-                     "2000"),
-          flag_value("discovery-timeout-s", "S",
-                     "how long the channel waits for the DDS nodes' hello, 0.1 to 3600", "20")};
+  return {
+      flag_value("frames", "N", "frames to run, 0 to 10000000; 0: the scenario's episode_frames",
+                 "0"),
+      flag_value("scale", "X",
+                 "realtime clock: emulated seconds per wall second, 0.001 to 1000000 (a frame "
+                 "is 22.08 ms / X)",
+                 "1"),
+      flag_value("barrier-timeout-ms", "MS",
+                 "virtual clock: how long a frame waits for a node's Uplink before it marks the "
+                 "node down, 1 to 3600000",
+                 "2000"),
+      flag_value("discovery-timeout-s", "S",
+                 "how long the channel waits for the DDS nodes' hello, 0.1 to 3600", "20")};
 }
 
 Result<ForwardedRunFlags> parse_forwarded_run_flags(const Flags& flags) {

@@ -104,7 +104,7 @@ Status SarStudy::run(const std::atomic<int>* interrupted) {
   const double frame_s = scenario_.channel.frame_duration_s();
   const fs::path bin = options_.bin_dir.empty() ? tacc::self_dir() : options_.bin_dir;
   const std::vector<std::pair<std::string, std::string>> gates{
-      {"acbba", "full"}, {"tacc", "policy:" + policy_.string()}};
+      {"acbba", "acbba"}, {"tacc", "policy:" + policy_.string()}};
   if (!options_.command_line.empty()) announce_launcher(options_.command_line);
 
   for (double b : options_.budgets)

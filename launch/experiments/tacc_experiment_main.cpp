@@ -1,11 +1,8 @@
 // tacc_experiment: the paper's comparison (Fig. 4) from our own runs: every method trained with
 // the same budget and seed, every policy and the references evaluated on held-out seeds, the
 // comparison and the training curves written (launch/experiments/experiment_run.hpp).
-//   tacc_experiment --scenario FILE --out DIR [--iterations N] [--episodes-per-iteration E]
-//                   [--seed S] [--eval-seeds A-B] [--methods a,b,...] [--reward eq3|conflicts]
-//                   [--cost-limit-bytes B] [--smoke]
-// --smoke: 3 iterations x 2 episodes, evaluation on seeds 1-3 (minutes, for a check of the
-// pipeline). Exit codes: 0 done, 2 bad input, 1 a step failed (named), 130 interrupted.
+// The flags, their descriptions and defaults: launch/experiments/experiment_flags.cpp (--help).
+// Exit codes: 0 done, 2 bad input, 1 a step failed (named), 130 interrupted.
 #include <signal.h>
 
 #include <cstdio>
@@ -14,17 +11,14 @@
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/version.hpp"
+#include "launch/experiments/experiment_flags.hpp"
 #include "launch/experiments/experiment_run.hpp"
 #include "launch/process/processes.hpp"
 
 namespace {
 
 int usage_error(const std::string& what) {
-  std::cerr << "tacc_experiment: " << what
-            << "\nusage: tacc_experiment --scenario FILE --out DIR [--iterations N] "
-               "[--episodes-per-iteration E] [--seed S]\n"
-               "         [--eval-seeds A-B] [--methods a,b,...] [--reward eq3|conflicts] "
-               "[--cost-limit-bytes B] [--smoke]\n";
+  std::cerr << "tacc_experiment: " << what << "\n" << tacc::launch::experiment_tool_flags().usage();
   return 2;
 }
 
@@ -32,13 +26,14 @@ int usage_error(const std::string& what) {
 
 int main(int argc, char** argv) {
   using namespace tacc;
-  auto flags = Flags::parse(argc, argv,
-                            {"scenario", "out", "iterations", "episodes-per-iteration", "seed",
-                             "eval-seeds", "methods", "reward", "cost-limit-bytes"},
-                            {"smoke"});
+  auto flags = Flags::parse(argc, argv, launch::experiment_tool_flags());
   if (!flags) return usage_error(flags.error().message);
   if (flags->version_requested()) {
     std::cout << version_line("tacc_experiment");
+    return 0;
+  }
+  if (flags->help_requested()) {
+    std::cout << launch::experiment_tool_flags().help();
     return 0;
   }
   auto o = launch::experiment_options(*flags);

@@ -1,7 +1,7 @@
 // tacc_sar: the paper's search-and-rescue study (section V, Fig. 5): per budget, ACBBA and TACC
 // as agent processes on the realtime clock, the allocation at the cut flown, the table and the
 // pictures (launch/experiments/sar_study.hpp).
-//   tacc_sar --scenario FILE --policy FILE --out DIR [--budgets 0.5,1] [--seed S] [--quiet]
+// The flags, their descriptions and defaults: launch/experiments/experiment_flags.cpp (--help).
 // Exit codes: 0 done, 2 bad input, 1 a run failed (also a run that could not do its job: every
 // node lost, the realtime clock fell behind; the tables are written and say so), 130 interrupted.
 #include <signal.h>
@@ -11,15 +11,14 @@
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/version.hpp"
+#include "launch/experiments/experiment_flags.hpp"
 #include "launch/experiments/sar_study.hpp"
 #include "launch/process/processes.hpp"
 
 namespace {
 
 int usage_error(const std::string& what) {
-  std::cerr << "tacc_sar: " << what
-            << "\nusage: tacc_sar --scenario FILE --policy FILE --out DIR [--budgets 0.5,1] "
-               "[--seed S] [--quiet]\n";
+  std::cerr << "tacc_sar: " << what << "\n" << tacc::launch::sar_tool_flags().usage();
   return 2;
 }
 
@@ -27,11 +26,14 @@ int usage_error(const std::string& what) {
 
 int main(int argc, char** argv) {
   using namespace tacc;
-  auto flags =
-      Flags::parse(argc, argv, {"scenario", "policy", "out", "budgets", "seed"}, {"quiet"});
+  auto flags = Flags::parse(argc, argv, launch::sar_tool_flags());
   if (!flags) return usage_error(flags.error().message);
   if (flags->version_requested()) {
     std::cout << version_line("tacc_sar");
+    return 0;
+  }
+  if (flags->help_requested()) {
+    std::cout << launch::sar_tool_flags().help();
     return 0;
   }
   auto o = launch::sar_options(*flags);

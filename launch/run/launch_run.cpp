@@ -12,10 +12,13 @@
 #include "agent/common/log.hpp"
 #include "agent/common/paths.hpp"
 #include "agent/common/version.hpp"
+#include "agent/gate/gate_flags.hpp"
 #include "agent/node/agent_node.hpp"
 #include "channel_emulator/engine/emulation.hpp"
+#include "channel_emulator/engine/run_flags.hpp"
 #include "idl/run_summary.pb.h"
 #include "launch/process/supervisor.hpp"
+#include "launch/run/launch_flags.hpp"
 
 namespace tacc::launch {
 
@@ -52,6 +55,10 @@ Result<LaunchOptions> launch_options(const Flags& flags) {
   o.profile = flags.get("profile");
   o.gate = flags.get("gate");
   o.quiet = flags.has("quiet");
+  // The channel's own flags are checked here, with the channel's ranges, so that a bad one is
+  // refused before any process starts; they are passed on as given.
+  if (auto forwarded = channel::parse_forwarded_run_flags(flags); !forwarded)
+    return forwarded.error();
   for (const char* f : {"frames", "scale", "barrier-timeout-ms", "discovery-timeout-s"})
     if (auto v = flags.get(f)) o.channel_flags.emplace_back(f, *v);
   if (flags.has("seed")) {
@@ -84,6 +91,14 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
   if (options.clock != "virtual" && options.clock != "realtime")
     return Error::invalid_argument("--clock: must be virtual or realtime, got '" + options.clock +
                                    "'");
+  if (options.profile)  // every process would refuse it, after the launcher started them all
+    if (auto st = check_profile_file(*options.profile); !st) return st.error();
+  std::optional<agent::GateFlag> gate;
+  if (options.gate) {  // refuse a bad gate before starting anything
+    auto parsed = agent::parse_gate_flag(*options.gate);
+    if (!parsed) return parsed.error();
+    gate = std::move(*parsed);
+  }
 
   run->out_ = fs::absolute(options.out, ec);
   fs::create_directories(run->out_ / "logs", ec);
@@ -103,11 +118,11 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
     common.push_back("--profile");
     common.push_back(fs::absolute(*options.profile, ec).string());
   }
-  if (options.gate) {
-    auto parsed = agent::parse_gate(*options.gate);  // refuse a bad gate before starting anything
-    if (!parsed) return parsed.error();
-    std::string spec = *options.gate;
-    if (spec.rfind("policy:", 0) == 0) spec = "policy:" + fs::absolute(spec.substr(7), ec).string();
+  if (gate) {
+    // A policy file by its absolute path (the children may run elsewhere); policy:topic, which
+    // names no file, as it is.
+    std::string spec = gate->spec;
+    if (gate->options.policy) spec = "policy:" + fs::absolute(spec.substr(7), ec).string();
     common.push_back("--gate");
     common.push_back(spec);
   }

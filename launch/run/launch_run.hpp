@@ -33,7 +33,8 @@ struct LaunchOptions {
   int domain = -1;                // -1: the first free one of 1-232
   // DDS participant profile XML; empty: the loopback default.
   std::optional<std::string> profile;
-  // always | full | event | random:P | policy:FILE; empty: the agents' default.
+  // always | acbba | event | random:P | policy:FILE | policy:topic (agent/gate/gate_flags.hpp;
+  // `full` is acbba's deprecated alias); empty: the agents' default.
   std::optional<std::string> gate;
   // tacc_channel's own flags, passed on as given ("frames", "200"): frames, scale,
   // barrier-timeout-ms, discovery-timeout-s.
@@ -48,14 +49,16 @@ struct LaunchOptions {
   std::string command_line;
 };
 
-// tacc_launch's flags (scenario, out, clock, nodes, seed, frames, scale, profile,
-// barrier-timeout-ms, discovery-timeout-s, domain, gate; quiet) as options. Errors are the flags'
-// (a number that does not parse); --scenario and --out are required. `report` is left empty.
+// tacc_launch's flags (launch_tool_flags(), launch/run/launch_flags.hpp) as options. Errors are
+// the flags' (a number that does not parse or is out of the channel's range: --frames -5,
+// --scale 0); --scenario and --out are required. Reads no file. `report` is left empty.
 Result<LaunchOptions> launch_options(const Flags& flags);
 
 class LaunchRun {
  public:
-  // Checks the options against the scenario, creates the run directory and takes the domain.
+  // Checks the options against the scenario, the --profile file (check_profile_file) and the
+  // --gate (its policy file loaded), then creates the run directory and takes the domain; starts
+  // nothing.
   // Errors about a flag name it first ("--nodes: ..."); invalid argument, not found or
   // corruption for bad input; I/O or unavailable (no free domain) for the rest.
   static Result<std::unique_ptr<LaunchRun>> create(const LaunchOptions& options);
@@ -68,6 +71,8 @@ class LaunchRun {
   Status run(const std::atomic<int>* interrupted);
 
   std::filesystem::path summary_path() const { return out_ / "summary.json"; }
+  // The tacc_channel command line run() starts (argv[0] the program).
+  const std::vector<std::string>& channel_command() const { return channel_args_; }
 
  private:
   LaunchRun() = default;

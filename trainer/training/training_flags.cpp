@@ -4,25 +4,54 @@
 
 namespace tacc::trainer {
 
-const char* const kTrainerUsage =
-    "usage: tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] "
-    "[--seed S]\n"
-    "         [--aggregation splice|pad|discard] [--resume] [--episodes-per-iteration E] "
-    "[--threads T]\n"
-    "         [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]\n"
-    "         [--reward eq3|conflicts] [--profile XML] [--domain D] [--dds-timeout-s S]\n";
+const ToolFlags& trainer_tool_flags() {
+  static const ToolFlags tool{
+      "tacc_trainer",
+      "Trains the communication gate with MOCPO (or a baseline) from spliced asynchronous\n"
+      "experience; writes DIR/training.csv, DIR/policy.pb and DIR/checkpoint.pb.",
+      {flag_required("scenario", "FILE", "the scenario file (JSON)"),
+       flag_required("out", "DIR", "the training directory"),
+       flag_value("mode", "inprocess|dds",
+                  "episodes in this process, or hosted by tacc_agent processes over DDS",
+                  "inprocess"),
+       flag_value("iterations", "N", "training iterations, 1 to 1000000", "100"),
+       flag_value("seed", "S", "the training seed", "1"),
+       flag_value("aggregation", "splice|pad|discard", "how asynchronous experience is aligned",
+                  "splice"),
+       flag_switch("resume", "continue the run in DIR from its checkpoint"),
+       flag_value("episodes-per-iteration", "E", "episodes per iteration, 1 to 64", "4"),
+       flag_value("threads", "T", "inprocess: episode threads, 1 to 256", "2"),
+       flag_value("cost-limit-bytes", "B",
+                  "the cost limit c_sup in bytes per decision; -1: derived from the scenario "
+                  "(eq. 5-6)",
+                  "-1"),
+       flag_switch("unconstrained", "no cost constraint (the Lagrangian term off)"),
+       flag_value("checkpoint-every", "K", "checkpoint every K iterations", "10"),
+       flag_value("reward", "eq3|conflicts",
+                  "eq3: the shared reward of eq. 3; conflicts: minus the conflicts every frame",
+                  "eq3"),
+       flag_value("algorithm", "mocpo|a2po|hatrpo|macpo", "the learning algorithm", "mocpo"),
+       flag_value("select-every", "K",
+                  "every K iterations run the greedy policy on the selection seeds and keep the "
+                  "best in DIR/best_policy.pb; 0: never",
+                  "0"),
+       flag_value("select-seeds", "A-B", "the selection seeds (at most 1000)", "900001-900010"),
+       flag_value("profile", "XML", "--mode dds: DDS participant profile file (default: loopback)"),
+       flag_value("domain", "D", "--mode dds: DDS domain, 0 to 232; -1: a free one", "-1"),
+       flag_value("dds-timeout-s", "S", "--mode dds: how long to wait for the agents, 1 to 3600",
+                  "60"),
+       flag_switch("quiet", "no progress lines")},
+      "Exit codes: 0 done, 2 bad input, 1 failure, 130 interrupted (after checkpointing)."};
+  return tool;
+}
 
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
-  auto flags = Flags::parse(
-      argc, argv,
-      {"scenario", "out", "mode", "iterations", "seed", "aggregation", "episodes-per-iteration",
-       "threads", "cost-limit-bytes", "checkpoint-every", "reward", "profile", "domain",
-       "dds-timeout-s", "algorithm", "select-every", "select-seeds"},
-      {"resume", "unconstrained", "quiet"});
+  auto flags = Flags::parse(argc, argv, trainer_tool_flags());
   if (!flags) return flags.error();
-  if (flags->version_requested()) {
+  if (flags->version_requested() || flags->help_requested()) {
     TrainerCommand c;
-    c.version = true;
+    c.version = flags->version_requested();
+    c.help = flags->help_requested();
     return c;
   }
   if (!flags->has("scenario") || !flags->has("out"))

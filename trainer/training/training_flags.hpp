@@ -1,9 +1,10 @@
 // tacc_trainer's command line, parsed into TrainingOptions and the deployment's settings. The
-// flags are documented at the top of trainer/tacc_trainer_main.cpp.
+// flags and their defaults are in trainer_tool_flags() (tacc_trainer --help).
 #pragma once
 
 #include <string>
 
+#include "agent/common/cli_flags.hpp"
 #include "agent/common/status.hpp"
 #include "trainer/training/training_run.hpp"
 
@@ -17,14 +18,16 @@ struct TrainerCommand {
   double dds_timeout_s = 60;  // --dds-timeout-s
   bool quiet = false;         // --quiet: no progress lines
   bool version = false;       // --version: nothing to run
+  bool help = false;          // -h/--help: nothing to run
 };
 
 // Errors: invalid argument, the message naming the flag ("--mode: must be inprocess or dds, got
 // 'x'"); the first one in the order of the flags' checks. training.trained_by is left empty.
-// --version sets `version` and checks nothing else.
+// --version sets `version`, -h/--help `help`, and neither checks anything else.
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv);
 
-// The usage text printed after a flag error.
-extern const char* const kTrainerUsage;
+// The flags tacc_trainer accepts (its usage line, printed after a flag error, and --help are
+// made from them).
+const ToolFlags& trainer_tool_flags();
 
 }  // namespace tacc::trainer

@@ -60,14 +60,13 @@ TEST(Flags, KeepTheirBehaviourOtherwise) {
 
 // A tool's table, as the tools declare theirs.
 const ToolFlags& tool() {
-  static const ToolFlags t{
-      "tacc_tool",
-      "Does a thing.",
-      {flag_required("scenario", "FILE", "the scenario"),
-       flag_value("frames", "N", "frames to run, 0 for the scenario's", "0"),
-       flag_value("clock", "virtual|realtime", "the clock", "virtual"),
-       flag_switch("quiet", "no progress line")},
-      "Exit codes: 0 done."};
+  static const ToolFlags t{"tacc_tool",
+                           "Does a thing.",
+                           {flag_required("scenario", "FILE", "the scenario"),
+                            flag_value("frames", "N", "frames to run, 0 for the scenario's", "0"),
+                            flag_value("clock", "virtual|realtime", "the clock", "virtual"),
+                            flag_switch("quiet", "no progress line")},
+                           "Exit codes: 0 done."};
   return t;
 }
 
@@ -94,7 +93,8 @@ TEST(Flags, EveryToolAnswersHelpShortAndLong) {
 TEST(Flags, NegativeNumbersAreValuesForTheToolToRefuse) {
   auto f = parse_tool({"--frames", "-5"});
   ASSERT_TRUE(f.ok()) << f.error().message;
-  EXPECT_EQ(f->get_int("frames", 0, 0, 100).error().message, "--frames: must be in [0, 100], got -5");
+  EXPECT_EQ(f->get_int("frames", 0, 0, 100).error().message,
+            "--frames: must be in [0, 100], got -5");
 }
 
 TEST(Flags, TheUsageLineIsMadeFromTheTable) {
@@ -102,11 +102,25 @@ TEST(Flags, TheUsageLineIsMadeFromTheTable) {
             "usage: tacc_tool --scenario FILE [--frames N] [--clock virtual|realtime] [--quiet] "
             "[-h|--help]\n"
             "         [--version]\n");
-  EXPECT_EQ(tool().names(), (std::vector<std::string>{"scenario", "frames", "clock", "quiet",
-                                                      "help", "version"}));
+  EXPECT_EQ(tool().names(),
+            (std::vector<std::string>{"scenario", "frames", "clock", "quiet", "help", "version"}));
   const Error e = usage_error(tool(), "--frames: bad");
   EXPECT_EQ(e.code, Code::kInvalidArgument);
   EXPECT_EQ(e.message, "--frames: bad\n" + tool().usage().substr(0, tool().usage().size() - 1));
+}
+
+TEST(Flags, HelpWrapsDescriptionsUnderTheirColumn) {
+  ToolFlags t = tool();
+  t.flags.push_back(flag_value(
+      "long", "X", std::string(30, 'a') + " " + std::string(30, 'b') + " " + std::string(30, 'c')));
+  const std::string help = t.help();
+  for (size_t at = 0, end; at < help.size(); at = end + 1) {
+    end = help.find('\n', at);
+    EXPECT_LE(end - at, 100u) << help.substr(at, end - at);
+  }
+  EXPECT_NE(help.find(std::string(30, 'b') + "\n" + std::string(34, ' ') + std::string(30, 'c')),
+            std::string::npos)
+      << help;
 }
 
 TEST(Flags, HelpNamesEveryFlagWithItsDescriptionAndDefault) {

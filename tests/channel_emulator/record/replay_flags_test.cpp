@@ -46,8 +46,9 @@ TEST(ReplayFlags, EveryErrorIsFollowedByTheUsage) {
     ASSERT_FALSE(o) << what;
     EXPECT_EQ(o.error().code, Code::kInvalidArgument);
     EXPECT_EQ(o.error().message,
-              what + "\nusage: tacc_replay --record DIR/record.pb --out OUT_DIR [-h|--help] "
-                     "[--version]");
+              what +
+                  "\nusage: tacc_replay --record DIR/record.pb --out OUT_DIR [-h|--help] "
+                  "[--version]");
   }
 }
 

@@ -4,29 +4,37 @@
 #include <string>
 #include <vector>
 
+#include "launch/experiments/experiment_flags.hpp"
+#include "launch/experiments/experiment_methods.hpp"
 #include "launch/experiments/experiment_run.hpp"
 #include "launch/experiments/sar_study.hpp"
 
 namespace tacc::launch {
 namespace {
 
-Result<Flags> parse(std::vector<std::string> args, const std::set<std::string>& known,
-                    const std::set<std::string>& switches) {
-  args.insert(args.begin(), "tool");
+Result<Flags> parse(std::vector<std::string> args, const ToolFlags& tool) {
+  args.insert(args.begin(), tool.program);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
-  return Flags::parse(static_cast<int>(argv.size()), argv.data(), known, switches);
+  return Flags::parse(static_cast<int>(argv.size()), argv.data(), tool);
 }
 
 Result<Flags> experiment_flags(const std::vector<std::string>& args) {
-  return parse(args,
-               {"scenario", "out", "iterations", "episodes-per-iteration", "seed", "eval-seeds",
-                "methods", "reward", "cost-limit-bytes"},
-               {"smoke"});
+  return parse(args, experiment_tool_flags());
 }
 
 Result<Flags> sar_flags(const std::vector<std::string>& args) {
-  return parse(args, {"scenario", "policy", "out", "budgets", "seed"}, {"quiet"});
+  return parse(args, sar_tool_flags());
+}
+
+TEST(ExperimentFlags, HelpListsEveryMethod) {
+  const std::string help = experiment_tool_flags().help();
+  for (const Method& m : all_methods()) EXPECT_NE(help.find(m.name), std::string::npos) << m.name;
+  for (const ToolFlags* tool : {&experiment_tool_flags(), &sar_tool_flags()}) {
+    auto f = parse({"-h"}, *tool);
+    ASSERT_TRUE(f) << f.error().message;
+    EXPECT_TRUE(f->help_requested());
+  }
 }
 
 TEST(ExperimentMethods, AListIsTakenInItsOrderAndAnUnknownNameRefused) {
