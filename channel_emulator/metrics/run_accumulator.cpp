@@ -28,6 +28,9 @@ RunAccumulator::RunAccumulator(const agent::Scenario& s, const idl::RecordHeader
 std::string RunAccumulator::algorithm_of_gate(const std::string& gate) {
   if (gate.empty() || gate == "always") return "acbba";
   if (gate.rfind("policy:", 0) == 0) return "tacc";
+  // Always-transmit ACBBA: the value summaries have given it since before the gate was spelled
+  // `acbba` on the command line (agent/gate/gate_flags.hpp); scripts read it.
+  if (gate == "acbba") return "acbba+full";
   return "acbba+" + gate;
 }
 

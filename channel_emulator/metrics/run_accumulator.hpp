@@ -28,7 +28,8 @@ class RunAccumulator {
   idl::RunSummary summary() const;
 
   // `algorithm` of the summary for the gate spec the run's nodes were given: "acbba" (always, or
-  // none recorded), "tacc" (a policy gate), else "acbba+<spec>" ("acbba+full", "acbba+event",
+  // none recorded), "tacc" (a policy gate), "acbba+full" (always-transmit: acbba, or full as
+  // records before the one spelling have it), else "acbba+<spec>" ("acbba+event",
   // "acbba+random:0.5").
   static std::string algorithm_of_gate(const std::string& gate_spec);
 

@@ -188,6 +188,7 @@ TEST_F(EmulationVerdict, TheAlgorithmIsTheGateThatRan) {
   EXPECT_EQ(RunAccumulator::algorithm_of_gate(""), "acbba");
   EXPECT_EQ(RunAccumulator::algorithm_of_gate("always"), "acbba");
   EXPECT_EQ(RunAccumulator::algorithm_of_gate("full"), "acbba+full");
+  EXPECT_EQ(RunAccumulator::algorithm_of_gate("acbba"), "acbba+full");  // --gate acbba, the same
   EXPECT_EQ(RunAccumulator::algorithm_of_gate("event"), "acbba+event");
   EXPECT_EQ(RunAccumulator::algorithm_of_gate("random:0.5"), "acbba+random:0.5");
   EXPECT_EQ(RunAccumulator::algorithm_of_gate("policy:/p/sar.pb"), "tacc");
