@@ -38,7 +38,7 @@ class Progress {
         std::fprintf(stderr, "\rtacc_eval: %d/%d episodes", done, total);
       return;
     }
-    const int step = std::max(1, total / 10);
+    const int step = std::max(1, (total + 9) / 10);  // at most 10 lines before the last
     if (done != total && done - printed_ < step) return;
     printed_ = done;
     std::fprintf(stderr, "tacc_eval: %d/%d episodes\n", done, total);

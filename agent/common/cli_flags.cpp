@@ -95,19 +95,17 @@ std::string ToolFlags::usage() const {
     if (!f.required) items.push_back(usage_item(f));
   if (!find(Flags::kHelpFlag)) items.push_back("[-h|--help]");
   if (!find(Flags::kVersionFlag)) items.push_back("[--version]");
+  const size_t indent = std::char_traits<char>::length(kUsageIndent);
   std::string out = "usage: " + program;
   size_t column = out.size();
   for (const std::string& item : items) {
-    if (column + 1 + item.size() > kUsageColumns && column > std::string(kUsageIndent).size()) {
-      out += "\n";
-      out += kUsageIndent;
-      column = std::string(kUsageIndent).size();
-      out += item;
-      column += item.size();
-      continue;
+    if (column > indent && column + 1 + item.size() > kUsageColumns) {
+      out += std::string("\n") + kUsageIndent + item;  // the next line, under the program
+      column = indent + item.size();
+    } else {
+      out += " " + item;
+      column += 1 + item.size();
     }
-    out += " " + item;
-    column += 1 + item.size();
   }
   return out + "\n";
 }
@@ -137,7 +135,7 @@ Error usage_error(const ToolFlags& tool, const std::string& what) {
 Result<Flags> Flags::parse(int argc, char** argv, const ToolFlags& tool) {
   auto app = make_app(tool);
   try {
-    // CLI11 takes the arguments in reverse order; argv[0] is skipped.
+    // CLI11's parse(vector) takes the arguments last first, without the program.
     std::vector<std::string> args;
     for (int i = argc - 1; i >= 1; --i) args.emplace_back(argv[i]);
     app->parse(args);

@@ -115,6 +115,23 @@ TEST(CommandLine, UnknownFlagsAndStrayArgumentsAreNamed) {
   }
 }
 
+// Into a pipe or a log, progress is plain lines: it redrew one line with '\r' wherever it went.
+TEST(CommandLine, ProgressIntoAPipeIsPlainLines) {
+  const fs::path out =
+      fs::temp_directory_path() / ("tacc_eval_progress_" + std::to_string(getpid()));
+  const ProcessRun r = run_command({kBin + "/tacc_eval", "--scenario", kSar, "--gate", "event",
+                                    "--seeds", "1-12", "--out", out.string()});
+  fs::remove_all(out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output;
+  EXPECT_TRUE(has(r.output, "tacc_eval: 12/12 episodes\n")) << r.output;
+  size_t lines = 0;
+  for (size_t at = r.output.find("episodes\n"); at != std::string::npos;
+       at = r.output.find("episodes\n", at + 1))
+    ++lines;
+  EXPECT_LE(lines, 11u) << r.output;  // about every tenth of the way, not every seed
+}
+
 // tacc_launch as a copy next to stand-ins for tacc_channel and tacc_agent that leave a mark when
 // started: what it refuses, it refuses before starting either (it used to start 10 agents first).
 class LaunchRefusals : public ::testing::Test {
