@@ -32,6 +32,7 @@ tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES
 tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/cliques_test.cpp
   agent/gate/features_test.cpp
+  agent/gate/gate_flags_test.cpp
   agent/gate/gate_policy_test.cpp
   agent/gate/gate_test.cpp
   agent/gate/mlp_test.cpp
@@ -87,6 +88,7 @@ tacc_test(trainer_training_tests LIBS tacc_training SOURCES
   trainer/training/training_log_test.cpp
   trainer/training/training_run_test.cpp)
 tacc_test(trainer_eval_tests LIBS tacc_evaluation SOURCES
+  trainer/eval/eval_flags_test.cpp
   trainer/eval/evaluation_test.cpp
   trainer/eval/statistics_test.cpp)
 tacc_test(launch_process_tests LIBS tacc_process SOURCES

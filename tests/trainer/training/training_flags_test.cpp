@@ -101,6 +101,15 @@ TEST(TrainingFlags, EveryFlagReachesItsOption) {
   EXPECT_TRUE(c->quiet);
 }
 
+TEST(TrainingFlags, HelpNeedsNothingElse) {  // it answered "unknown flag --help"
+  for (const char* h : {"-h", "--help"}) {
+    auto c = parse({h});
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    EXPECT_TRUE(c->help);
+    EXPECT_FALSE(c->version);
+  }
+}
+
 TEST(TrainingFlags, BadFlagsAreNamed) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{"--out", "d"}, "--scenario and --out are required"},
