@@ -1,10 +1,5 @@
 // tacc_trainer: trains the communication gate with MOCPO from spliced asynchronous experience.
-//   tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] [--seed S]
-//                [--aggregation splice|pad|discard] [--resume | --force]
-//                [--episodes-per-iteration E] [--threads T] [--cost-limit-bytes B]
-//                [--unconstrained] [--checkpoint-every K] [--reward conflicts|eq3]
-//                [--profile XML] [--domain D] [--dds-timeout-s S]
-//                [--algorithm mocpo|a2po|hatrpo|macpo] [--select-every K] [--select-seeds A-B]
+// The flags, their descriptions and defaults: trainer/training/training_flags.cpp (--help).
 // --iterations N is the run's total: a fresh run trains N iterations, a resumed one until
 // iteration N (default: the checkpoint's total). --resume continues DIR's run from
 // DIR/checkpoint.pb: every setting that shapes the run comes from it (--scenario may be left
@@ -44,7 +39,7 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
 int usage_error(const std::string& what) {
-  std::cerr << "tacc_trainer: " << what << "\n" << trainer::kTrainerUsage;
+  std::cerr << "tacc_trainer: " << what << "\n" << trainer::trainer_tool_flags().usage();
   return 2;
 }
 
@@ -61,6 +56,10 @@ int main(int argc, char** argv) {
   if (!command) return usage_error(command.error().message);
   if (command->version) {
     std::cout << version_line("tacc_trainer");
+    return 0;
+  }
+  if (command->help) {
+    std::cout << trainer::trainer_tool_flags().help();
     return 0;
   }
   trainer::TrainingOptions& o = command->training;
