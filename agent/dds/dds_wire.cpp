@@ -116,9 +116,10 @@ Result<GateDecision> decision_from_wire(const dds::Experience& s) {
   }
   if (!std::isfinite(s.log_prob()) || s.log_prob() > 0.0)
     return Error::corruption("log-probability " + std::to_string(s.log_prob()) + " is not <= 0");
-  if (s.bytes() > kMaxWireMessageBytes || (s.bytes() > 0 && !s.action()))
+  // A held-back decision can carry bytes: the safety floor sent it (GateDecision::forced).
+  if (s.bytes() > kMaxWireMessageBytes)
     return Error::corruption("cost of " + std::to_string(s.bytes()) +
-                             " bytes does not fit the action");
+                             " bytes exceeds the wire bound");
   if (s.frame() < 1 || s.frame() > 10'000'000)
     return Error::corruption("frame " + std::to_string(s.frame()) + " out of range");
   d.frame = static_cast<int>(s.frame());

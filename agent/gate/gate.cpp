@@ -47,7 +47,8 @@ Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint6
            int refresh_rounds)
     : o_(options),
       rng_(Rng::stream(episode_seed, {streams::kGate, static_cast<uint64_t>(self)})),
-      refresh_rounds_(refresh_rounds) {
+      refresh_rounds_(refresh_rounds),
+      floor_rounds_(scenario.nodes.floor_rounds) {
   if (o_.kind == GateKind::kPolicy)
     tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames);
 }
@@ -84,12 +85,19 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
       break;
     }
   }
+  if (!d.action) {
+    if (floor_rounds_ > 0 && held_rounds_ >= floor_rounds_)
+      d.forced = true;
+    else
+      ++held_rounds_;
+  }
   return d;
 }
 
 void Gate::on_sent(const AllocationAgent& agent, int frame) {
   revision_at_send_ = agent.revision();
   rounds_since_send_ = 0;
+  held_rounds_ = 0;
   if (tracker_) tracker_->on_sent(agent, frame);
 }
 

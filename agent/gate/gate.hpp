@@ -28,6 +28,17 @@ namespace tacc::agent {
 //  full       always-transmit in the paper's sense: at the end of every round the agent transmits
 //             everything it knows, whether or not the protocol has something new to say.
 // What is not transmitted stays pending for the next round.
+//
+// The safety floor, part of the protocol and the same for every gate: when the protocol has had
+// something to send (pending entries or a due staleness refresh) at the end of
+// `nodes.floor_rounds` (K) rounds in a row and the gate held it back every time, the node sends
+// it at the end of the next such round whatever the gate says. A disagreement the agent knows of
+// (an entry the consensus rules marked for rebroadcast) or an unanswered silence (the refresh)
+// therefore never stands for more than K + 1 rounds; the message is an ordinary one and counts
+// as overhead. No gate option switches it off; a scenario can (K = 0) to reproduce runs without
+// it. `always` and `full` never hold anything back, and `event` holds for fewer than K = 10
+// rounds, so for them it never fires. K's default (20) was chosen by measurement (README, "The
+// safety floor").
 enum class GateKind { kAlways, kEvent, kRandom, kPolicy, kFull };
 
 struct GateOptions {
@@ -52,6 +63,9 @@ struct GateDecision {
   bool action = false;
   double log_prob = 0.0;  // of the action under the gate (0 for deterministic gates)
   int bytes = 0;          // what the agent put on the channel (0 when not transmitting)
+  // The safety floor sent what the gate held back: `action` and `log_prob` stay the gate's own
+  // choice (false) and `bytes` is the floor's message, so a learner pays for holding back.
+  bool forced = false;
 };
 
 // The gate of one node: what its kind needs to decide (the policy gate's observation tracker and
@@ -61,7 +75,8 @@ struct GateDecision {
 class Gate {
  public:
   // A policy gate needs options.policy (AgentNode checks). `refresh_rounds`: the staleness
-  // refresh period in computation rounds (0: none).
+  // refresh period in computation rounds (0: none). The safety floor's K is the scenario's
+  // nodes.floor_rounds.
   Gate(const GateOptions& options, const Scenario& scenario, int self, uint64_t episode_seed,
        int refresh_rounds);
 
@@ -73,9 +88,13 @@ class Gate {
   void on_delivered(const BidMessage& m, int frame);
   // A computation round ended (before its decision, if any).
   void on_round_end() { ++rounds_since_send_; }
-  // Whether the agent transmits what it has at the end of its round at `frame`; `feedback` is the
-  // channel's report on the node's medium access after the previous frame. bytes stays 0.
+  // Whether the agent transmits what it has at the end of its round at `frame` (called only when
+  // the protocol has something to send): the gate's choice, or `forced` by the safety floor;
+  // `feedback` is the channel's report on the node's medium access after the previous frame.
+  // bytes stays 0.
   GateDecision decide(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback);
+  // Whether the decision transmits (the gate's action or the floor).
+  static bool transmits(const GateDecision& d) { return d.action || d.forced; }
   // The agent transmitted at `frame`, with the beliefs it has now.
   void on_sent(const AllocationAgent& agent, int frame);
 
@@ -88,6 +107,8 @@ class Gate {
   uint64_t revision_at_send_ = 0;
   int refresh_rounds_ = 0;
   int rounds_since_send_ = 0;
+  int floor_rounds_ = 0;  // K of the safety floor (0: off)
+  int held_rounds_ = 0;   // rounds in a row the gate held back what the protocol had to send
 };
 
 }  // namespace tacc::agent

@@ -85,7 +85,7 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
     const bool full = gate_.sends_everything();
     if (full || agent_.wants_to_send(frame)) {
       GateDecision d = gate_.decide(agent_, frame, feedback);
-      if (d.action) {
+      if (Gate::transmits(d)) {
         if (auto msg = agent_.outgoing(frame, full)) {
           out.transmit = true;
           out.message = encode(*msg);

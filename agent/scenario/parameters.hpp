@@ -29,6 +29,7 @@ enum class Param {
   kComputeFramesMin,
   kComputeFramesMax,
   kRefreshRounds,
+  kFloorRounds,
   kCount,
 };
 
@@ -88,6 +89,9 @@ inline constexpr ParameterSpec kParameters[] = {
      "longest computation round (>= compute_frames_min)"},
     {Param::kRefreshRounds, "nodes.refresh_rounds", 10, Rule::kAtMost, 0, 1'000'000, "rounds",
      "ACBBA staleness refresh: resend all known after this many rounds without sending; 0 never"},
+    {Param::kFloorRounds, "nodes.floor_rounds", 20, Rule::kAtMost, 0, 1'000'000, "rounds",
+     "safety floor, for every gate: after this many rounds in a row in which the protocol had "
+     "something to send and the gate held it back, the node sends it anyway; 0 off"},
 };
 inline constexpr int kNumParameters = static_cast<int>(Param::kCount);
 static_assert(sizeof(kParameters) / sizeof(kParameters[0]) == kNumParameters);

@@ -119,6 +119,7 @@ std::variant<int*, double*> field(Scenario& r, Param p) {
     case Param::kComputeFramesMin: return &r.nodes.compute_frames_min;
     case Param::kComputeFramesMax: return &r.nodes.compute_frames_max;
     case Param::kRefreshRounds: return &r.nodes.refresh_rounds;
+    case Param::kFloorRounds: return &r.nodes.floor_rounds;
     case Param::kCount: break;
   }
   return static_cast<int*>(nullptr);

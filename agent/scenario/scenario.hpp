@@ -75,6 +75,7 @@ struct NodeParams {
   int compute_frames_min = default_int(Param::kComputeFramesMin);
   int compute_frames_max = default_int(Param::kComputeFramesMax);
   int refresh_rounds = default_int(Param::kRefreshRounds);
+  int floor_rounds = default_int(Param::kFloorRounds);  // the gates' safety floor (gate.hpp)
 };
 
 // How d_k of eq. 23-24 is read (idl/scenario.proto ScoringRule, agent/allocation/scoring.hpp).

@@ -118,6 +118,94 @@ TEST(Gate, EventGateSendsOnChangeOrWhenTheRefreshIsDue) {
   EXPECT_TRUE(g.decide(agent, 3, {}).action);  // the refresh is due
 }
 
+// The safety floor: a gate that holds back what the protocol has to send for K rounds in a row
+// is overruled at the next such round; the count starts again from the send.
+TEST(Gate, TheSafetyFloorSendsWhatAGateHeldBackForKRoundsInARow) {
+  Scenario s = one_task();
+  s.nodes.floor_rounds = 3;
+  AllocationAgent agent(s, 0, {});
+  agent.compute(1);  // its first bid: something to send
+  GateOptions never;
+  never.kind = GateKind::kRandom;
+  never.probability = 0.0;
+  Gate g(never, s, 0, 1, 0);
+  int f = 1;
+  for (int cycle = 0; cycle < 2; ++cycle) {
+    for (int held = 0; held < 3; ++held, ++f) {
+      g.on_round_end();
+      const GateDecision d = g.decide(agent, f, {});
+      EXPECT_FALSE(d.action) << "frame " << f;
+      EXPECT_FALSE(d.forced) << "frame " << f;
+      EXPECT_FALSE(Gate::transmits(d));
+    }
+    g.on_round_end();
+    const GateDecision d = g.decide(agent, f, {});
+    EXPECT_FALSE(d.action) << "frame " << f;  // the gate's own choice is kept for the learner
+    EXPECT_DOUBLE_EQ(d.log_prob, 0.0);        // log P(hold) under random:0
+    EXPECT_TRUE(d.forced) << "frame " << f;
+    EXPECT_TRUE(Gate::transmits(d));
+    g.on_sent(agent, f++);
+  }
+}
+
+TEST(Gate, OnlyTheScenarioTurnsTheSafetyFloorOff) {
+  Scenario s = one_task();
+  EXPECT_EQ(s.nodes.floor_rounds, 20);  // the default (README, "The safety floor")
+  AllocationAgent agent(s, 0, {});
+  agent.compute(1);
+  GateOptions silent;
+  silent.kind = GateKind::kPolicy;
+  GatePolicy policy = GatePolicy::initial({kObservationSize, 4, 1}, 1);
+  Eigen::VectorXd p = policy.actor().parameters();
+  p.setZero();
+  p(p.size() - 1) = -20.0;  // P(transmit) ~ 2e-9
+  ASSERT_TRUE(policy.mutable_actor().set_parameters(p).ok());
+  silent.policy = std::make_shared<const GatePolicy>(policy);
+  silent.greedy = true;
+  Gate on(silent, s, 0, 1, 10);
+  s.nodes.floor_rounds = 0;
+  Gate off(silent, s, 0, 1, 10);
+  int forced_on = 0, forced_off = 0;
+  for (int f = 1; f <= 105; ++f) {
+    on.on_round_end();
+    off.on_round_end();
+    const GateDecision a = on.decide(agent, f, {}), b = off.decide(agent, f, {});
+    EXPECT_FALSE(a.action);
+    EXPECT_FALSE(b.action);
+    if (a.forced) {
+      ++forced_on;
+      on.on_sent(agent, f);
+    }
+    forced_off += b.forced;
+  }
+  EXPECT_EQ(forced_on, 5);  // rounds 21, 42, 63, 84, 105
+  EXPECT_EQ(forced_off, 0);
+}
+
+// always and full never hold back; the event gate holds for fewer than its refresh period (10
+// rounds), below the default K: the floor never changes what they send.
+TEST(Gate, TheDefaultSafetyFloorNeverOverrulesTheBaselineGates) {
+  const Scenario s = one_task();
+  AllocationAgent agent(s, 0, {});
+  agent.compute(1);
+  for (GateKind kind : {GateKind::kAlways, GateKind::kFull, GateKind::kEvent}) {
+    GateOptions o;
+    o.kind = kind;
+    Gate g(o, s, 0, 1, 10);
+    int sent = 0;
+    for (int f = 1; f <= 300; ++f) {
+      g.on_round_end();
+      const GateDecision d = g.decide(agent, f, {});
+      EXPECT_FALSE(d.forced) << "kind " << static_cast<int>(kind) << " frame " << f;
+      if (Gate::transmits(d)) {
+        g.on_sent(agent, f);
+        ++sent;
+      }
+    }
+    EXPECT_EQ(sent, kind == GateKind::kEvent ? 30 : 300);  // the change, then every 10th round
+  }
+}
+
 TEST(Gate, RandomAndPolicyGatesRecordTheLogProbabilityOfTheirAction) {
   const Scenario s = one_task();
   AllocationAgent agent(s, 0, {});

@@ -29,12 +29,18 @@ TEST(InProcess, EpisodesAreAPureFunctionOfSeedAndPolicy) {
   EXPECT_EQ(a.reward, b.reward);
   EXPECT_NE(a.reward, c.reward);
   EXPECT_EQ(a.reward.size(), 137u);  // frames 1..136 plus the unused index 0
-  // Decisions carry their cost: bytes put on the channel when transmitting.
-  for (const auto& d : a.decisions) EXPECT_EQ(d.action, d.cost > 0);
+  // Decisions carry their cost: bytes put on the channel when transmitting, and a held-back
+  // decision the safety floor overruled carries the floor's message.
+  for (const auto& d : a.decisions) {
+    if (d.action) {
+      EXPECT_GT(d.cost, 0);
+    }
+  }
 }
 
-TEST(InProcess, AGreedyGateThatNeverTransmitsLeavesTheConflicts) {
-  const auto s = sar();
+TEST(InProcess, AGreedyGateThatNeverTransmitsLeavesTheConflictsWithoutTheSafetyFloor) {
+  auto s = sar();
+  s.mutable_nodes()->set_floor_rounds(0);
   auto policy = agent::GatePolicy::initial({agent::kObservationSize, 4, 1}, 1);
   Eigen::VectorXd p = policy.actor().parameters();
   p.setZero();
@@ -49,6 +55,50 @@ TEST(InProcess, AGreedyGateThatNeverTransmitsLeavesTheConflicts) {
   const auto charged = run_episode(s, 5, policy, true, 0, RewardKind::kConflicts);
   EXPECT_LT(charged.mean_reward, silent.mean_reward * 10);
   for (double r : charged.reward) EXPECT_LE(r, 0.0);
+  // With the floor (the default) the same silent gate is overruled: the protocol's repair goes
+  // out, is paid for as overhead and charged to the decisions that held back.
+  s.mutable_nodes()->clear_floor_rounds();
+  const auto floored = run_episode(s, 5, policy, true);
+  EXPECT_GT(floored.bytes_per_frame, 0.0);
+  EXPECT_LT(floored.mean_conflict_ratio, silent.mean_conflict_ratio);
+  double cost = 0;
+  for (const auto& d : floored.decisions) {
+    EXPECT_FALSE(d.action);
+    cost += d.cost;
+  }
+  EXPECT_GT(cost, 0.0);
+}
+
+// Issue 12's deadlock: the gate trained on swarm_30uav, greedy, on 50 UAVs and 100 tasks
+// (launch/scenarios/holdout/h_50uav_100tasks.json) never repairs a lost message: without the
+// floor 7 of seeds 1-20 (2, 4, 6, 8, 13, 17, 20; the issue's own copy of the file named others)
+// end their 1200 frames with one task held by two agents. The safety floor makes them converge.
+TEST(InProcess, TheSafetyFloorRepairsTheLearnedGatesDeadlockAt50Uavs) {
+  auto file = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
+                                        "/launch/scenarios/holdout/h_50uav_100tasks.json");
+  ASSERT_TRUE(file.ok()) << file.error().message;
+  auto gate = agent::parse_gate("policy:" + std::string(TACC_SOURCE_DIR) +
+                                "/launch/policies/swarm_30uav.pb");
+  ASSERT_TRUE(gate.ok()) << gate.error().message;
+  gate->greedy = true;
+  idl::Scenario without = *file;
+  without.mutable_nodes()->set_floor_rounds(0);
+  const std::vector<uint64_t> seeds = {2, 4, 6, 8};
+  std::vector<EpisodeOutcome> off(seeds.size()), on(seeds.size());
+  parallel_for(static_cast<int>(seeds.size()) * 2, 2, [&](int i) {
+    const size_t k = static_cast<size_t>(i / 2);
+    if (i % 2 == 0)
+      off[k] = run_gated_episode(without, seeds[k], *gate);
+    else
+      on[k] = run_gated_episode(*file, seeds[k], *gate);
+  });
+  for (size_t k = 0; k < seeds.size(); ++k) {
+    EXPECT_EQ(off[k].frames, 1200);
+    EXPECT_FALSE(off[k].converged) << "seed " << seeds[k];
+    EXPECT_GT(off[k].conflict_ratio, 0.0) << "seed " << seeds[k];
+    EXPECT_TRUE(on[k].converged) << "seed " << seeds[k] << ": t* " << on[k].convergence_frame;
+    EXPECT_EQ(on[k].conflict_ratio, 0.0) << "seed " << seeds[k];
+  }
 }
 
 // The observation carries the event gate's signals: a hand-set policy "transmit iff
