@@ -88,6 +88,7 @@ tacc_test(trainer_training_tests LIBS tacc_training SOURCES
   trainer/training/training_run_test.cpp)
 tacc_test(trainer_eval_tests LIBS tacc_evaluation SOURCES
   trainer/eval/evaluation_test.cpp
+  trainer/eval/matrix_test.cpp
   trainer/eval/statistics_test.cpp)
 tacc_test(launch_process_tests LIBS tacc_process SOURCES
   launch/process/process_runner_test.cpp

@@ -32,8 +32,8 @@ tacc_library(tacc_training
   training/training_run.cpp)
 target_link_libraries(tacc_training PUBLIC tacc_env)
 
-# Evaluation against ACBBA on a seed range, and the statistics of per-seed results (mean, 95% CI).
-tacc_library(tacc_evaluation eval/evaluation.cpp eval/statistics.cpp)
+# Evaluation against ACBBA on a seed range, the hold-out matrix, and the statistics of per-seed results (mean, 95% CI).
+tacc_library(tacc_evaluation eval/evaluation.cpp eval/matrix.cpp eval/statistics.cpp)
 target_link_libraries(tacc_evaluation PUBLIC tacc_env)
 
 add_executable(tacc_trainer tacc_trainer_main.cpp)

@@ -4,6 +4,9 @@
 // each with its change versus ACBBA in percent (trainer/eval/evaluation.hpp).
 //   tacc_eval --scenario FILE --gate acbba|always|event|random:P|policy:FILE --seeds A-B --out DIR
 // ("acbba" is always-transmit, the gate `full`.) Exit codes: 0 done, 2 bad input, 1 I/O failure.
+//   tacc_eval --matrix FILE --out DIR [--seeds A-B] [--threads T]
+// runs the hold-out matrix of FILE (trainer/eval/matrix.hpp; --seeds overrides the file's) and
+// writes DIR/matrix.{json,csv,md} and DIR/episodes.csv.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -14,6 +17,7 @@
 #include "agent/common/version.hpp"
 #include "agent/node/agent_node.hpp"
 #include "trainer/eval/evaluation.hpp"
+#include "trainer/eval/matrix.hpp"
 
 namespace {
 
@@ -23,7 +27,8 @@ int usage_error(const std::string& what) {
   std::cerr << "tacc_eval: " << what
             << "\nusage: tacc_eval --scenario FILE --gate acbba|always|event|random:P|policy:FILE "
                "--seeds A-B --out DIR\n"
-               "         [--threads T] [--greedy]\n";
+               "         [--threads T] [--greedy]\n"
+               "       tacc_eval --matrix FILE --out DIR [--seeds A-B] [--threads T]\n";
   return 2;
 }
 
@@ -32,15 +37,43 @@ int fail(const Error& e) {
   return exit_code(e);
 }
 
+int run_matrix(const Flags& flags, int argc, char** argv) {
+  auto spec = trainer::load_matrix(*flags.get("matrix"));
+  if (!spec) return fail(spec.error());
+  if (flags.has("seeds")) {
+    auto range = flags.get_seed_range("seeds", "");
+    if (!range) return usage_error(range.error().message);
+    std::tie(spec->first_seed, spec->last_seed) = *range;
+  }
+  auto threads = flags.get_int("threads", 2, 1, 256);
+  if (!threads) return usage_error(threads.error().message);
+  std::vector<trainer::MatrixEpisode> episodes;
+  idl::MatrixResult result =
+      trainer::run_matrix(*spec, static_cast<int>(*threads), &episodes, [](int done, int total) {
+        if (done % 20 == 0 || done == total)
+          std::fprintf(stderr, "\rtacc_eval: %d/%d matrix episodes", done, total);
+      });
+  std::fprintf(stderr, "\n");
+  *result.mutable_provenance() = tool_provenance("tacc_eval", command_line(argc, argv));
+  if (auto st = trainer::write_matrix(*flags.get("out"), result, episodes); !st)
+    return fail(st.error());
+  std::fputs(trainer::matrix_markdown(result).c_str(), stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto flags =
-      Flags::parse(argc, argv, {"scenario", "gate", "seeds", "out", "threads"}, {"greedy"});
+  auto flags = Flags::parse(argc, argv, {"scenario", "gate", "seeds", "out", "threads", "matrix"},
+                            {"greedy"});
   if (!flags) return usage_error(flags.error().message);
   if (flags->version_requested()) {
     std::cout << version_line("tacc_eval");
     return 0;
+  }
+  if (flags->has("matrix")) {
+    if (!flags->has("out")) return usage_error("--out is required");
+    return run_matrix(*flags, argc, argv);
   }
   for (const char* f : {"scenario", "gate", "seeds", "out"})
     if (!flags->has(f)) return usage_error(std::string("--") + f + " is required");

@@ -1,0 +1,146 @@
+#include "trainer/eval/matrix.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "agent/common/json_output.hpp"
+#include "agent/scenario/scenario.hpp"
+
+namespace tacc::trainer {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A folder with the SAR scenario, a copy of it without the safety floor, and a matrix file.
+class MatrixFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("tacc_matrix_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_ / "variants");
+    auto sar = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
+                                         "/launch/scenarios/sar_10uav_20tasks.json");
+    ASSERT_TRUE(sar.ok());
+    write(dir_ / "variants/sar.json", to_json_file_text(*sar));
+    sar->mutable_nodes()->set_floor_rounds(0);
+    write(dir_ / "variants/sar_nofloor.json", to_json_file_text(*sar));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+  std::string matrix(const std::string& body) {
+    const fs::path p = dir_ / "matrix.json";
+    write(p, body);
+    return p.string();
+  }
+  fs::path dir_;
+};
+
+const char* kTwoVariants = R"({"name": "t", "seeds": "1-3", "gates": ["random:0", "event"],
+  "variants": [{"name": "sar", "scenario": "variants/sar.json"},
+               {"name": "sar_nofloor", "scenario": "variants/sar_nofloor.json"}]})";
+
+TEST_F(MatrixFiles, EveryRowIsJudgedAgainstTheEventGateAndAcbbaOnTheSameSeeds) {
+  auto spec = load_matrix(matrix(kTwoVariants));
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  ASSERT_EQ(spec->gates.size(), 3u);  // the references first, event not repeated
+  EXPECT_EQ(spec->gates[0].name, "acbba");
+  EXPECT_EQ(spec->gates[1].name, "event");
+  EXPECT_EQ(spec->gates[2].name, "random:0");
+  std::vector<MatrixEpisode> episodes;
+  const idl::MatrixResult r = run_matrix(*spec, 2, &episodes);
+  ASSERT_EQ(r.rows_size(), 6);
+  ASSERT_EQ(r.floors_size(), 2);
+  EXPECT_EQ(episodes.size(), 2u * 4u * 3u);  // variants x (gates + floor) x seeds
+  for (const idl::MatrixRow& row : r.rows()) {
+    EXPECT_EQ(row.episodes(), 3);
+    if (row.gate() == "event") {
+      EXPECT_EQ(row.convergence_frames().change_vs_event_pct(), 0.0);
+      EXPECT_EQ(row.overhead_bytes_per_frame().change_vs_event_pct(), 0.0);
+    }
+    if (row.gate() == "acbba") {
+      EXPECT_EQ(row.overhead_bytes_per_frame().change_vs_acbba_pct(), 0.0);
+    }
+    EXPECT_DOUBLE_EQ(row.frames_above_floor(),
+                     row.convergence_frames().mean() - row.floor_convergence_frames());
+  }
+  // A gate that never transmits: with the floor its held-back messages still go out and the
+  // episodes converge; without it they are censored, named, and their t* is the episode length.
+  const idl::MatrixRow& floored = r.rows(2);
+  const idl::MatrixRow& censored = r.rows(5);
+  ASSERT_EQ(floored.variant(), "sar");
+  ASSERT_EQ(censored.variant(), "sar_nofloor");
+  ASSERT_EQ(censored.gate(), "random:0");
+  EXPECT_GT(floored.overhead_bytes_per_frame().mean(), 0.0);
+  EXPECT_EQ(censored.overhead_bytes_per_frame().mean(), 0.0);
+  EXPECT_EQ(censored.converged_episodes(), 0);
+  EXPECT_EQ(censored.censored_seeds_size(), 3);
+  EXPECT_EQ(censored.convergence_frames().mean(), 136.0);
+  EXPECT_NE(matrix_markdown(r).find("| sar_nofloor | random:0 | 0/3 | >= 136.0"), std::string::npos)
+      << matrix_markdown(r);
+  // The floor: the protocol's own traffic on an ideal medium is no slower than any gate here.
+  for (const idl::MatrixRow& row : r.rows())
+    EXPECT_LE(row.floor_convergence_frames(), row.convergence_frames().mean())
+        << row.variant() << " " << row.gate();
+  EXPECT_EQ(r.floors(0).converged_episodes(), 3);
+}
+
+TEST_F(MatrixFiles, ThreadsDoNotChangeTheResultAndTheFilesAreWritten) {
+  auto spec = load_matrix(matrix(kTwoVariants));
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  std::vector<MatrixEpisode> e1, e2;
+  const idl::MatrixResult one = run_matrix(*spec, 1, &e1), two = run_matrix(*spec, 2, &e2);
+  EXPECT_EQ(one.SerializeAsString(), two.SerializeAsString());
+  ASSERT_TRUE(write_matrix(dir_ / "out", two, e2).ok());
+  for (const char* f : {"matrix.json", "matrix.csv", "matrix.md", "episodes.csv"})
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / f)) << f;
+  idl::MatrixResult back;
+  ASSERT_TRUE(read_json_file((dir_ / "out/matrix.json").string(), &back));
+  EXPECT_EQ(back.rows_size(), 6);
+}
+
+TEST_F(MatrixFiles, TheIdealMediumDeliversEveryMessageOfTheProtocol) {
+  auto sar = agent::load_scenario_file((dir_ / "variants/sar.json").string());
+  ASSERT_TRUE(sar.ok());
+  const idl::Scenario ideal = ideal_medium(*sar);
+  auto resolved = agent::resolve_scenario(ideal, 1);
+  ASSERT_TRUE(resolved.ok()) << resolved.error().message;
+  EXPECT_EQ(resolved->num_agents(), 10);
+  EXPECT_TRUE(resolved->interference_zones.empty());
+  EXPECT_EQ(resolved->channel.outage.p_good_to_bad, 0.0);
+  EXPECT_EQ(resolved->nodes.compute_frames_min, 1);
+  EXPECT_EQ(resolved->nodes.compute_frames_max, 3);
+}
+
+TEST_F(MatrixFiles, BadMatrixFilesAreRefusedWithWhatIsWrong) {
+  struct Case {
+    std::string body;
+    Code code;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"{", Code::kInvalidArgument, "not an EvalMatrix in JSON"},
+      {R"({"variants": []})", Code::kInvalidArgument, "variants: must list at least one"},
+      {R"({"seeds": "5-2", "variants": [{"name": "a", "scenario": "variants/sar.json"}]})",
+       Code::kInvalidArgument, "seeds: must be A-B"},
+      {R"({"variants": [{"name": "a", "scenario": "variants/sar.json"},
+                        {"name": "a", "scenario": "variants/sar.json"}]})",
+       Code::kInvalidArgument, "variants[1].name: 'a' appears twice"},
+      {R"({"variants": [{"name": "a", "scenario": "variants/none.json"}]})", Code::kNotFound,
+       "variants[0]"},
+      {R"({"gates": ["sometimes"], "variants": [{"name": "a", "scenario": "variants/sar.json"}]})",
+       Code::kInvalidArgument, "gate 'sometimes'"},
+  };
+  for (const Case& c : cases) {
+    auto r = load_matrix(matrix(c.body));
+    ASSERT_FALSE(r.ok()) << c.body;
+    EXPECT_EQ(r.error().code, c.code) << c.body << ": " << r.error().message;
+    EXPECT_NE(r.error().message.find(c.message), std::string::npos) << r.error().message;
+  }
+  auto missing = load_matrix((dir_ / "nothing.json").string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().code, Code::kNotFound);
+}
+
+}  // namespace
+}  // namespace tacc::trainer
