@@ -73,6 +73,11 @@ int main(int argc, char** argv) {
   }
   if (flags->has("matrix")) {
     if (!flags->has("out")) return usage_error("--out is required");
+    for (const char* f : {"scenario", "gate", "greedy"})
+      if (flags->has(f))
+        return usage_error(std::string("--") + f +
+                           " does not apply with --matrix (the matrix file lists its scenarios "
+                           "and gates; policies are greedy unless it says \"sampled\")");
     return run_matrix(*flags, argc, argv);
   }
   for (const char* f : {"scenario", "gate", "seeds", "out"})

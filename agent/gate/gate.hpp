@@ -36,9 +36,9 @@ namespace tacc::agent {
 // (an entry the consensus rules marked for rebroadcast) or an unanswered silence (the refresh)
 // therefore never stands for more than K + 1 rounds; the message is an ordinary one and counts
 // as overhead. No gate option switches it off; a scenario can (K = 0) to reproduce runs without
-// it. `always` and `full` never hold anything back, and `event` holds for fewer than K = 10
-// rounds, so for them it never fires. K's default (20) was chosen by measurement (README, "The
-// safety floor").
+// it. `always` and `full` never hold anything back, and `event` holds for fewer than its refresh
+// period (10 rounds), so with K >= 10 it never fires for them. K's default (20) was chosen by
+// measurement (README, "The safety floor").
 enum class GateKind { kAlways, kEvent, kRandom, kPolicy, kFull };
 
 struct GateOptions {
