@@ -1,8 +1,10 @@
 // tacc_eval: evaluates a gate on a range of episode seeds (all nodes virtual) against ACBBA with
 // always-transmit on the same seeds, and writes DIR/summary.json with the mean and 95% CI of
 // conflict ratio, overhead (bytes per frame), convergence time (frames and ms) and total reward,
-// each with its change versus ACBBA in percent (trainer/eval/evaluation.hpp). The flags:
-// trainer/eval/eval_flags.cpp (--help). Exit codes: 0 done, 2 bad input, 1 I/O failure.
+// each with its change versus ACBBA in percent (trainer/eval/evaluation.hpp); or, with
+// --matrix FILE, the hold-out matrix of FILE (trainer/eval/matrix.hpp) into
+// DIR/matrix.{json,csv,md} and DIR/episodes.csv. The flags: trainer/eval/eval_flags.cpp
+// (--help). Exit codes: 0 done, 2 bad input, 1 I/O failure.
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,11 +13,13 @@
 #include <iostream>
 #include <mutex>
 #include <string>
+#include <tuple>
 
 #include "agent/common/version.hpp"
 #include "agent/node/agent_node.hpp"
 #include "trainer/eval/eval_flags.hpp"
 #include "trainer/eval/evaluation.hpp"
+#include "trainer/eval/matrix.hpp"
 
 namespace {
 
@@ -54,6 +58,22 @@ class Progress {
   int printed_ = 0;
 };
 
+int run_matrix(const trainer::EvalCommand& command, int argc, char** argv) {
+  auto spec = trainer::load_matrix(command.matrix_path);
+  if (!spec) return fail(spec.error());
+  if (command.matrix_seeds) std::tie(spec->first_seed, spec->last_seed) = *command.matrix_seeds;
+  std::vector<trainer::MatrixEpisode> episodes;
+  Progress progress(isatty(STDERR_FILENO) == 1);
+  idl::MatrixResult result =
+      trainer::run_matrix(*spec, command.matrix_threads, &episodes,
+                          [&](int done, int total) { progress(done, total); });
+  progress.finish();
+  *result.mutable_provenance() = tool_provenance("tacc_eval", command_line(argc, argv));
+  if (auto st = trainer::write_matrix(command.out, result, episodes); !st) return fail(st.error());
+  std::fputs(trainer::matrix_markdown(result).c_str(), stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -67,6 +87,7 @@ int main(int argc, char** argv) {
     std::cout << trainer::eval_tool_flags().help();
     return 0;
   }
+  if (!command->matrix_path.empty()) return run_matrix(*command, argc, argv);
   const trainer::EvaluationOptions& options = command->evaluation;
   Progress progress(isatty(STDERR_FILENO) == 1);
   auto summary = trainer::evaluate(options, [&](int done, int total) { progress(done, total); });

@@ -11,16 +11,24 @@ const ToolFlags& eval_tool_flags() {
       "tacc_eval",
       "Evaluates a gate on a range of episode seeds (all nodes virtual) against always-transmit\n"
       "ACBBA on the same seeds; writes DIR/summary.json with the mean and 95% CI of each metric.",
-      {flag_required("scenario", "FILE", "the scenario file (JSON)"),
+      {flag_value("scenario", "FILE", "the scenario file (JSON); required unless --matrix"),
        [] {
          FlagSpec g = agent::gate_flag("");
-         g.required = true;
+         g.help += "; required unless --matrix";
          return g;
        }(),
-       flag_required("seeds", "A-B", "the episode seeds, A to B (at most 100001)"),
-       flag_required("out", "DIR", "where summary.json is written"),
+       flag_value("seeds", "A-B",
+                  "the episode seeds, A to B (at most 100001); required unless --matrix, where "
+                  "it overrides the file's seeds"),
+       flag_required("out", "DIR",
+                     "where summary.json is written (--matrix: matrix.{json,csv,md} and "
+                     "episodes.csv)"),
        flag_value("threads", "T", "episodes at once, 1 to 256", "2"),
-       flag_switch("greedy", "a policy gate takes its more likely action instead of a draw")},
+       flag_switch("greedy", "a policy gate takes its more likely action instead of a draw"),
+       flag_value("matrix", "FILE",
+                  "run the hold-out matrix of FILE (scenario variants x gates x seeds against "
+                  "the event gate and ACBBA, each variant's convergence floor) instead of one "
+                  "gate; --scenario, --gate and --greedy do not apply")},
       "Exit codes: 0 done, 2 bad input, 1 I/O failure."};
   return tool;
 }
@@ -33,6 +41,26 @@ Result<EvalCommand> parse_eval_flags(int argc, char** argv) {
   if (flags->help_requested() || flags->version_requested()) {
     c.help = flags->help_requested();
     c.version = flags->version_requested();
+    return c;
+  }
+  if (flags->has("matrix")) {
+    if (!flags->has("out")) return usage_error(tool, "--out is required");
+    for (const char* f : {"scenario", "gate", "greedy"})
+      if (flags->has(f))
+        return usage_error(tool, std::string("--") + f +
+                                     " does not apply with --matrix (the matrix file lists its "
+                                     "scenarios and gates; policies are greedy unless it says "
+                                     "\"sampled\")");
+    c.matrix_path = *flags->get("matrix");
+    if (flags->has("seeds")) {
+      auto range = flags->get_seed_range("seeds", "");
+      if (!range) return usage_error(tool, range.error().message);
+      c.matrix_seeds = *range;
+    }
+    auto threads = flags->get_int("threads", 2, 1, 256);
+    if (!threads) return usage_error(tool, threads.error().message);
+    c.matrix_threads = static_cast<int>(*threads);
+    c.out = *flags->get("out");
     return c;
   }
   for (const char* f : {"scenario", "gate", "seeds", "out"})

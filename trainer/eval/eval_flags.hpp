@@ -1,7 +1,10 @@
 // tacc_eval's command line: the flags, their ranges and defaults, into EvaluationOptions.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <utility>
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/status.hpp"
@@ -12,8 +15,13 @@ namespace tacc::trainer {
 struct EvalCommand {
   EvaluationOptions evaluation;  // gate_name: --gate spelled canonically ("acbba" for "full")
   std::filesystem::path out;     // --out: where summary.json is written
-  bool help = false;             // -h/--help: nothing to run
-  bool version = false;          // --version: nothing to run
+  // --matrix FILE: the hold-out matrix of FILE (trainer/eval/matrix.hpp) instead of one gate;
+  // matrix_seeds, when --seeds was given, override the file's.
+  std::string matrix_path;
+  std::optional<std::pair<uint64_t, uint64_t>> matrix_seeds;
+  int matrix_threads = 2;
+  bool help = false;     // -h/--help: nothing to run
+  bool version = false;  // --version: nothing to run
 };
 
 // The flags tacc_eval accepts (its usage line and --help are made from them).

@@ -4,46 +4,31 @@
 
 namespace tacc::trainer {
 
-<<<<<<< HEAD
-const char* const kTrainerUsage =
-    "usage: tacc_trainer --scenario FILE --out DIR [--mode inprocess|dds] [--iterations N] "
-    "[--seed S]\n"
-    "         [--aggregation splice|pad|discard] [--resume | --force] [--episodes-per-iteration E] "
-    "[--threads T]\n"
-    "         [--cost-limit-bytes B] [--unconstrained] [--checkpoint-every K]\n"
-    "         [--reward conflicts|eq3] [--algorithm mocpo|a2po|hatrpo|macpo]\n"
-    "         [--select-every K] [--select-seeds A-B] [--profile XML] [--domain D] "
-    "[--dds-timeout-s S] [--quiet]\n"
-    "  --iterations N: the run's total (default 100), also with --resume: train until iteration N\n"
-    "  --resume: continue DIR's run; its settings come from DIR/checkpoint.pb (--scenario too),\n"
-    "            a flag that contradicts them is refused\n"
-    "  --force: a new run into a DIR that holds one: its run files are removed first\n"
-    "  --reward: conflicts (default: -sum of conflicts every frame) or eq3 (the paper's eq. 3,\n"
-    "            whose episode sum telescopes to 0)\n";
-
-Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
-  auto flags = Flags::parse(
-      argc, argv,
-      {"scenario", "out", "mode", "iterations", "seed", "aggregation", "episodes-per-iteration",
-       "threads", "cost-limit-bytes", "checkpoint-every", "reward", "profile", "domain",
-       "dds-timeout-s", "algorithm", "select-every", "select-seeds"},
-      {"resume", "force", "unconstrained", "quiet"});
-=======
 const ToolFlags& trainer_tool_flags() {
   static const ToolFlags tool{
       "tacc_trainer",
       "Trains the communication gate with MOCPO (or a baseline) from spliced asynchronous\n"
       "experience; writes DIR/training.csv, DIR/policy.pb and DIR/checkpoint.pb.",
-      {flag_required("scenario", "FILE", "the scenario file (JSON)"),
+      {flag_value(
+           "scenario", "FILE",
+           "the scenario file (JSON); required unless --resume (which takes the checkpoint's)"),
        flag_required("out", "DIR", "the training directory"),
        flag_value("mode", "inprocess|dds",
                   "episodes in this process, or hosted by tacc_agent processes over DDS",
                   "inprocess"),
-       flag_value("iterations", "N", "training iterations, 1 to 1000000", "100"),
+       flag_value("iterations", "N",
+                  "the run's total iterations, 1 to 1000000; with --resume: train until iteration "
+                  "N (default: the checkpoint's total)",
+                  "100"),
        flag_value("seed", "S", "the training seed", "1"),
        flag_value("aggregation", "splice|pad|discard", "how asynchronous experience is aligned",
                   "splice"),
-       flag_switch("resume", "continue the run in DIR from its checkpoint"),
+       flag_switch("resume",
+                   "continue the run in DIR from its checkpoint: every setting that shapes the run "
+                   "comes from it; a flag that contradicts it is refused"),
+       flag_switch("force",
+                   "a new run into a DIR that holds one: that run's files are removed first "
+                   "(without it such a DIR is refused)"),
        flag_value("episodes-per-iteration", "E", "episodes per iteration, 1 to 64", "4"),
        flag_value("threads", "T", "inprocess: episode threads, 1 to 256", "2"),
        flag_value("cost-limit-bytes", "B",
@@ -52,9 +37,10 @@ const ToolFlags& trainer_tool_flags() {
                   "-1"),
        flag_switch("unconstrained", "no cost constraint (the Lagrangian term off)"),
        flag_value("checkpoint-every", "K", "checkpoint every K iterations", "10"),
-       flag_value("reward", "eq3|conflicts",
-                  "eq3: the shared reward of eq. 3; conflicts: minus the conflicts every frame",
-                  "eq3"),
+       flag_value("reward", "conflicts|eq3",
+                  "conflicts: minus the conflicts every frame; eq3: the shared reward of eq. 3 "
+                  "(its episode sum telescopes to 0)",
+                  "conflicts"),
        flag_value("algorithm", "mocpo|a2po|hatrpo|macpo", "the learning algorithm", "mocpo"),
        flag_value("select-every", "K",
                   "every K iterations run the greedy policy on the selection seeds and keep the "
@@ -72,7 +58,6 @@ const ToolFlags& trainer_tool_flags() {
 
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto flags = Flags::parse(argc, argv, trainer_tool_flags());
->>>>>>> cli
   if (!flags) return flags.error();
   if (flags->version_requested() || flags->help_requested()) {
     TrainerCommand c;
