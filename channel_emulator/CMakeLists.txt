@@ -17,9 +17,10 @@ tacc_library(tacc_metrics
   metrics/run_verdict.cpp)
 target_link_libraries(tacc_metrics PUBLIC tacc_node)
 
-# The files a run leaves: frames.csv, summary.json, record.pb; tacc_allocate's summary; the
-# replay's flags.
-tacc_library(tacc_record record/allocation_summary.cpp record/replay_flags.cpp record/run_output.cpp)
+# The files a run leaves: frames.csv, summary.json, record.pb (sealed entries, and the checks a
+# replay applies to what it reads); tacc_allocate's summary; the replay's flags.
+tacc_library(tacc_record record/allocation_summary.cpp record/record_check.cpp record/record_format.cpp
+  record/replay_flags.cpp record/run_output.cpp)
 target_link_libraries(tacc_record PUBLIC tacc_metrics)
 
 # The frame engine: one TDMA frame per step over hosted nodes; the allocation runner, and

@@ -22,6 +22,7 @@ tacc_test(agent_common_tests LIBS tacc_common SOURCES
   agent/common/version_test.cpp)
 tacc_test(agent_scenario_tests LIBS tacc_scenario SOURCES
   agent/scenario/parameters_test.cpp
+  agent/scenario/scenario_input_test.cpp
   agent/scenario/scenario_test.cpp)
 tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES
   agent/allocation/allocation_agent_test.cpp
@@ -32,6 +33,7 @@ tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES
 tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/cliques_test.cpp
   agent/gate/features_test.cpp
+  agent/gate/gate_policy_input_test.cpp
   agent/gate/gate_policy_test.cpp
   agent/gate/gate_test.cpp
   agent/gate/mlp_test.cpp
@@ -56,6 +58,7 @@ tacc_test(channel_metrics_tests LIBS tacc_metrics SOURCES
   channel_emulator/metrics/run_verdict_test.cpp)
 tacc_test(channel_record_tests LIBS tacc_record SOURCES
   channel_emulator/record/allocation_summary_test.cpp
+  channel_emulator/record/record_input_test.cpp
   channel_emulator/record/replay_flags_test.cpp)
 tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
   channel_emulator/engine/allocate_flags_test.cpp

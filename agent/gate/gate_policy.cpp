@@ -1,11 +1,12 @@
 #include "agent/gate/gate_policy.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
 
 #include "agent/gate/bernoulli.hpp"
+#include "agent/scenario/bounded_file.hpp"
 
 namespace tacc::agent {
 
@@ -64,7 +65,7 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
                   "', expected '" + std::string(kFeatureNames[i]) + "'");
   const auto& a = p.actor();
   if (a.inputs() != static_cast<uint32_t>(kObservationSize) || a.hidden() < 1 ||
-      a.hidden() > 4096 || a.layers() < 1 || a.layers() > 8)
+      a.hidden() > kMaxPolicyHidden || a.layers() < 1 || a.layers() > kMaxPolicyLayers)
     return fail("actor shape " + std::to_string(a.inputs()) + "x" + std::to_string(a.hidden()) +
                 "x" + std::to_string(a.layers()));
   const MlpShape shape{static_cast<int>(a.inputs()), static_cast<int>(a.hidden()),
@@ -72,6 +73,13 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
   if (a.parameters_size() != shape.num_parameters())
     return fail("actor has " + std::to_string(a.parameters_size()) +
                 " parameters, its shape needs " + std::to_string(shape.num_parameters()));
+  for (int i = 0; i < a.parameters_size(); ++i) {
+    const double w = a.parameters(i);
+    if (!std::isfinite(w)) return fail("actor.parameters[" + std::to_string(i) + "] is non-finite");
+    if (std::abs(w) > kMaxPolicyWeight)
+      return fail("actor.parameters[" + std::to_string(i) + "] is " + std::to_string(w) +
+                  ", beyond +-1e6");
+  }
   GatePolicy g(shape);
   Eigen::VectorXd params =
       Eigen::Map<const Eigen::VectorXd>(a.parameters().data(), a.parameters_size());
@@ -83,22 +91,37 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
   for (int i = 0; i < kObservationSize; ++i) {
     mean(i) = n.mean(i);
     var(i) = n.variance(i);
+    if (!(std::abs(mean(i)) <= kMaxPolicyMean))
+      return fail("normalization.mean[" + std::to_string(i) +
+                  "]: needs finite means within +-1e12");
+    if (!(var(i) >= kMinPolicyVariance && var(i) <= kMaxPolicyVariance))
+      return fail("normalization.variance[" + std::to_string(i) + "] is " + std::to_string(var(i)) +
+                  ": needs positive variances in [1e-12, 1e12]");
   }
+  if (!(n.count() >= 0 && std::isfinite(n.count())))
+    return fail("normalization.count must be finite and >= 0");
   if (auto st = g.set_normalization(mean, var, n.count()); !st) return fail(st.message());
   g.checksum_ = p.checksum();
   g.provenance_ = p.provenance();
   return g;
 }
 
-Result<GatePolicy> GatePolicy::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error::not_found(path + ": cannot open policy file");
-  std::stringstream buf;
-  buf << in.rdbuf();
+Result<GatePolicy> GatePolicy::parse(const std::string& bytes) {
+  if (bytes.size() > kMaxPolicyFileBytes)
+    return Error::corruption("policy refused: larger than the limit of " +
+                             std::to_string(kMaxPolicyFileBytes) + " bytes");
   idl::Policy p;
-  if (!p.ParseFromString(buf.str()))
-    return Error::corruption(path + ": policy refused: not a Policy message");
-  auto g = from_proto(p);
+  if (!p.ParseFromString(bytes)) return Error::corruption("policy refused: not a Policy message");
+  return from_proto(p);
+}
+
+Result<GatePolicy> GatePolicy::load(const std::string& path) {
+  auto bytes = read_bounded_file(path, kMaxPolicyFileBytes, "policy");
+  if (!bytes) {
+    if (bytes.error().code == Code::kNotFound) return bytes.error();
+    return Error::corruption(bytes.error().message);  // too large: a corrupt policy file
+  }
+  auto g = parse(*bytes);
   if (!g) return g.error().with_context(path);
   return g;
 }

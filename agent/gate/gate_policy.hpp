@@ -1,7 +1,7 @@
 // The learned communication gate: observation -> normalisation -> MLP -> P(transmit), a
 // Bernoulli decision (sampled in training, sampled or greedy in evaluation). Loaded from a
-// Protobuf Policy file whose format, architecture, observation spec, shapes, normalisation and
-// checksum are all checked; a bad file is refused with the reason and the caller keeps the
+// Protobuf Policy file whose size, format, architecture, observation spec, shapes, value ranges,
+// normalisation and checksum are all checked; a bad file is refused with the reason and the caller keeps the
 // policy it had. Const methods are thread-safe: one const GatePolicy may serve any number of
 // threads, each passing its own Workspace (or using the calling thread's, see below).
 #pragma once
@@ -21,6 +21,18 @@ namespace tacc::agent {
 
 inline constexpr uint32_t kPolicyFormatVersion = 1;
 inline constexpr const char* kPolicyArchitecture = "mlp-tanh-bernoulli";
+// Largest policy file, bytes (the shipped ones are 13 kB): room for about 2 million parameters,
+// e.g. 1024 hidden units x 2 layers. /dev/zero or a stray file is refused after reading 16 MiB.
+inline constexpr size_t kMaxPolicyFileBytes = 16u << 20;
+// Largest actor shape a policy may declare.
+inline constexpr uint32_t kMaxPolicyHidden = 1024;
+inline constexpr uint32_t kMaxPolicyLayers = 8;
+// Value bounds that keep single-precision inference finite (no overflow to inf, so no NaN):
+// weights within +-1e6, normalisation means within +-1e12, variances in [1e-12, 1e12].
+inline constexpr double kMaxPolicyWeight = 1e6;
+inline constexpr double kMaxPolicyMean = 1e12;
+inline constexpr double kMinPolicyVariance = 1e-12;
+inline constexpr double kMaxPolicyVariance = 1e12;
 
 class GatePolicy {
  public:
@@ -41,6 +53,9 @@ class GatePolicy {
   // normalisation.
   static GatePolicy initial(const MlpShape& shape, uint64_t seed);
   static Result<GatePolicy> from_proto(const idl::Policy& p);
+  // A policy file's bytes (at most kMaxPolicyFileBytes): parsed, then from_proto's checks.
+  static Result<GatePolicy> parse(const std::string& bytes);
+  // Reads `path` (refused beyond kMaxPolicyFileBytes) and parses it; errors name the file.
   static Result<GatePolicy> load(const std::string& path);
 
   idl::Policy to_proto(uint64_t version = 0, const std::string& trained_by = "") const;

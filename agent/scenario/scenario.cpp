@@ -3,7 +3,6 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <tuple>
 #include <type_traits>
@@ -12,6 +11,8 @@
 #include "agent/common/json_output.hpp"
 #include "agent/common/random.hpp"
 #include "agent/common/random_streams.hpp"
+#include "agent/scenario/bounded_file.hpp"
+#include "agent/scenario/json_keys.hpp"
 
 namespace tacc::agent {
 
@@ -171,21 +172,24 @@ void write_parameter(google::protobuf::Message* m, std::string_view path, double
 }  // namespace
 
 Result<idl::Scenario> parse_scenario_json(const std::string& json) {
+  if (json.size() > kMaxScenarioFileBytes)
+    return Error::invalid_argument("scenario JSON larger than the limit of " +
+                                   std::to_string(kMaxScenarioFileBytes) + " bytes");
   idl::Scenario s;
   google::protobuf::util::JsonParseOptions opts;
   opts.ignore_unknown_fields = false;
   auto st = google::protobuf::util::JsonStringToMessage(json, &s, opts);
   if (!st.ok())
     return Error::invalid_argument("invalid scenario JSON: " + std::string(st.message()));
+  if (auto dup = check_duplicate_keys(json); !dup)
+    return Error::invalid_argument("invalid scenario JSON: " + dup.error().message);
   return s;
 }
 
 Result<idl::Scenario> load_scenario_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error::not_found(path + ": cannot open scenario file");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  auto parsed = parse_scenario_json(buf.str());
+  auto text = read_bounded_file(path, kMaxScenarioFileBytes, "scenario");
+  if (!text) return text.error();
+  auto parsed = parse_scenario_json(*text);
   if (!parsed) return parsed.error().with_context(path);
   return parsed;
 }
@@ -195,12 +199,22 @@ Status validate_scenario(const idl::Scenario& s) {
   const double side = s.map().side_m();
   c.positive("map.side_m", side);
   const bool side_ok = std::isfinite(side) && side > 0;
+  if (s.name().size() > kMaxNameBytes)
+    c.fail("name", "at most " + std::to_string(kMaxNameBytes) + " bytes, got " +
+                       std::to_string(s.name().size()));
+  if (s.map().obstacles_size() > kMaxObstacles)
+    c.fail("map.obstacles", "at most " + std::to_string(kMaxObstacles) + " obstacles, got " +
+                                std::to_string(s.map().obstacles_size()));
+  if (s.map().interference_zones_size() > kMaxInterferenceZones)
+    c.fail("map.interference_zones", "at most " + std::to_string(kMaxInterferenceZones) +
+                                         " zones, got " +
+                                         std::to_string(s.map().interference_zones_size()));
   for (int i = 0; i < s.map().obstacles_size(); ++i) {
     const auto& poly = s.map().obstacles(i);
     const std::string f = "map.obstacles[" + std::to_string(i) + "]";
-    if (poly.vertices_size() < 3)
-      c.fail(f + ".vertices",
-             "must have >= 3 vertices, got " + std::to_string(poly.vertices_size()));
+    if (poly.vertices_size() < 3 || poly.vertices_size() > kMaxPolygonVertices)
+      c.fail(f + ".vertices", "must have 3 to " + std::to_string(kMaxPolygonVertices) +
+                                  " vertices, got " + std::to_string(poly.vertices_size()));
     if (side_ok)
       for (int v = 0; v < poly.vertices_size(); ++v)
         c.in_map(f + ".vertices[" + std::to_string(v) + "]", poly.vertices(v), side);
@@ -274,8 +288,9 @@ Status validate_scenario(const idl::Scenario& s) {
     if (auto v = read_parameter(s, p.path))
       if (auto why = check_parameter(p, *v); !why.empty()) c.fail(std::string(p.path), why);
   }
-  if (s.episode_frames() < 1 || s.episode_frames() > 10'000'000)
-    c.fail("episode_frames", "must be in [1, 10000000], got " + std::to_string(s.episode_frames()));
+  if (s.episode_frames() < 1 || s.episode_frames() > static_cast<uint32_t>(kMaxEpisodeFrames))
+    c.fail("episode_frames", "must be in [1, " + std::to_string(kMaxEpisodeFrames) + "], got " +
+                                 std::to_string(s.episode_frames()));
 
   if (!c.ok()) return Error::invalid_argument(c.errors());
   return {};

@@ -1,9 +1,8 @@
 #include "channel_emulator/record/run_output.hpp"
 
-#include <google/protobuf/io/zero_copy_stream_impl.h>
-#include <google/protobuf/util/delimited_message_util.h>
-
 #include "agent/common/json_output.hpp"
+#include "channel_emulator/record/record_check.hpp"
+#include "channel_emulator/record/record_format.hpp"
 
 namespace tacc::channel {
 
@@ -33,14 +32,17 @@ Result<std::unique_ptr<RunOutput>> RunOutput::open(const fs::path& dir,
   out->csv_.open(dir / "frames.csv", std::ios::binary | std::ios::trunc);
   if (!out->record_ || !out->csv_)
     return Error::io_error(dir.string() + ": cannot open record.pb or frames.csv");
-  if (!google::protobuf::util::SerializeDelimitedToOstream(header, &out->record_))
+  idl::RecordHeader sealed = header;
+  sealed.set_format(kRecordFormat);
+  sealed.clear_checksum();
+  if (!write_sealed(out->record_, sealed, kHeaderChecksumField))
     return Error::io_error((dir / "record.pb").string() + ": cannot write header");
   out->csv_ << RunAccumulator::csv_header();
   return out;
 }
 
 Status RunOutput::write_frame(const idl::FrameRecord& frame) {
-  if (!google::protobuf::util::SerializeDelimitedToOstream(frame, &record_))
+  if (!write_sealed(record_, frame, kFrameChecksumField))
     return Error::io_error((dir_ / "record.pb").string() + ": write failed");
   csv_ << accumulator_.add(frame);
   if (!csv_) return Error::io_error((dir_ / "frames.csv").string() + ": write failed");
@@ -59,43 +61,46 @@ Result<idl::RunSummary> RunOutput::finish(const idl::RunSummary& extra) {
   return s;
 }
 
-Result<idl::RunSummary> replay_record(const fs::path& record, const fs::path& out_dir) {
-  std::ifstream in(record, std::ios::binary);
-  if (!in) return Error::not_found(record.string() + ": cannot open");
-  google::protobuf::io::IstreamInputStream raw(&in);
-  idl::RecordHeader header;
-  bool clean_eof = false;
-  if (!google::protobuf::util::ParseDelimitedFromZeroCopyStream(&header, &raw, &clean_eof) ||
-      header.format() != "tacc-record-1")
-    return Error::corruption(record.string() + ": not a tacc record (bad or missing header)");
+Result<Replayed> replay(RecordReader& reader) {
+  const idl::RecordHeader& header = reader.header();
+  const std::string& name = reader.name();
   auto scenario = agent::resolve_scenario(header.scenario(), header.seed());
   if (!scenario)
-    return Error::corruption(record.string() +
-                             ": header scenario invalid: " + scenario.error().message);
+    return Error::corruption(name + ": header scenario invalid: " + scenario.error().message);
+  if (auto st = check_header(header, *scenario); !st) return st.error().with_context(name);
   RunAccumulator acc(*scenario, header);
+  Replayed out;
+  out.csv = RunAccumulator::csv_header();
+  uint32_t expected = 1;
+  idl::FrameRecord f;
+  while (true) {
+    auto got = reader.next(&f);
+    if (!got) return got.error();
+    if (!*got) break;
+    if (f.frame() != expected)
+      return Error::corruption(name + ": frame " + std::to_string(f.frame()) + " where " +
+                               std::to_string(expected) + " was expected");
+    if (auto st = check_frame(f, *scenario, header); !st) return st.error().with_context(name);
+    ++expected;
+    out.csv += acc.add(f);
+  }
+  out.summary = acc.summary();
+  return out;
+}
+
+Result<idl::RunSummary> replay_record(const fs::path& record, const fs::path& out_dir) {
+  auto reader = RecordReader::open(record);
+  if (!reader) return reader.error();
+  auto replayed = replay(**reader);
+  if (!replayed) return replayed.error();
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) return Error::io_error(out_dir.string() + ": cannot create: " + ec.message());
-  std::string csv = RunAccumulator::csv_header();
-  uint32_t expected = 1;
-  while (true) {
-    idl::FrameRecord f;
-    if (!google::protobuf::util::ParseDelimitedFromZeroCopyStream(&f, &raw, &clean_eof)) {
-      if (clean_eof) break;
-      return Error::corruption(record.string() + ": corrupt frame record after frame " +
-                               std::to_string(expected - 1));
-    }
-    if (f.frame() != expected)
-      return Error::corruption(record.string() + ": frame " + std::to_string(f.frame()) +
-                               " where " + std::to_string(expected) + " was expected");
-    ++expected;
-    csv += acc.add(f);
-  }
-  if (auto st = write_text_file(out_dir / "frames.csv", csv); !st) return st.error();
-  idl::RunSummary s = acc.summary();
-  if (auto st = write_text_file(out_dir / "summary.json", to_json_file_text(s)); !st)
+  if (auto st = write_text_file(out_dir / "frames.csv", replayed->csv); !st) return st.error();
+  if (auto st = write_text_file(out_dir / "summary.json", to_json_file_text(replayed->summary));
+      !st)
     return st.error();
-  return s;
+  return replayed->summary;
 }
 
 }  // namespace tacc::channel

@@ -31,6 +31,17 @@ class RunOutput {
   std::ofstream record_, csv_;
 };
 
+class RecordReader;
+
+// What a replay recomputes from a record: frames.csv's text and the summary.
+struct Replayed {
+  std::string csv;
+  idl::RunSummary summary;
+};
+// Replays an open record: every frame read, checked (record_check.hpp) and accumulated. Errors:
+// corruption naming the record, the frame and the field.
+Result<Replayed> replay(RecordReader& reader);
+
 // Re-reads DIR/record.pb; writes frames.csv and summary.json into out_dir, recomputed from the
 // record alone. Errors name the file and what is wrong (a corrupt record loses nothing written).
 Result<idl::RunSummary> replay_record(const std::filesystem::path& record,

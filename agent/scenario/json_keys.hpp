@@ -1,0 +1,18 @@
+// Duplicate keys in a JSON object: Protobuf's JSON parser takes the last of two equal keys (and
+// treats "side_m" and "sideM" as the same field), so a scenario could say two things and mean one.
+// The scenario reader refuses them, naming the key and the object it is in.
+#pragma once
+
+#include <string_view>
+
+#include "agent/common/status.hpp"
+
+namespace tacc::agent {
+
+// Checks `json` (already accepted by the JSON parser: the scan is not a validator, it only has to
+// stay in bounds on any input) for an object that names a key twice, keys compared as the
+// Protobuf field they set (lowerCamelCase and snake_case alike). kInvalidArgument
+// "duplicate key 'speed_mps' in agents[2] (also given as 'speedMps')" on the first one found.
+Status check_duplicate_keys(std::string_view json);
+
+}  // namespace tacc::agent

@@ -1,0 +1,157 @@
+#include "channel_emulator/record/record_format.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "agent/common/log.hpp"
+
+namespace tacc::channel {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr size_t kSealBytes = 9;  // the field's one-byte tag and 8 bytes of checksum
+
+char seal_tag(int field) { return static_cast<char>((field << 3) | 1); }  // wire type fixed64
+
+bool seal_holds(const std::string& bytes, int field) {
+  if (bytes.size() < kSealBytes) return false;
+  const size_t body = bytes.size() - kSealBytes;
+  if (bytes[body] != seal_tag(field)) return false;
+  uint64_t stored = 0;
+  for (int i = 7; i >= 0; --i)
+    stored = (stored << 8) | static_cast<unsigned char>(bytes[body + 1 + i]);
+  return stored == fnv1a64(bytes.substr(0, body));
+}
+
+void put_varint(std::string& out, uint64_t v) {
+  while (v >= 0x80) {
+    out += static_cast<char>((v & 0x7f) | 0x80);
+    v >>= 7;
+  }
+  out += static_cast<char>(v);
+}
+
+}  // namespace
+
+uint64_t fnv1a64(const std::string& bytes) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+std::string sealed_bytes(const google::protobuf::MessageLite& m, int checksum_field) {
+  std::string bytes = m.SerializeAsString();
+  const uint64_t sum = fnv1a64(bytes);
+  bytes += seal_tag(checksum_field);
+  for (int i = 0; i < 8; ++i) bytes += static_cast<char>((sum >> (8 * i)) & 0xff);
+  return bytes;
+}
+
+bool write_sealed(std::ostream& out, const google::protobuf::MessageLite& m, int checksum_field) {
+  const std::string bytes = sealed_bytes(m, checksum_field);
+  std::string entry;
+  put_varint(entry, bytes.size());
+  entry += bytes;
+  out.write(entry.data(), static_cast<std::streamsize>(entry.size()));
+  return static_cast<bool>(out);
+}
+
+Error RecordReader::corrupt(const std::string& what) const {
+  return Error::corruption(name_ + ": " + what);
+}
+
+Result<std::unique_ptr<RecordReader>> RecordReader::open(const fs::path& path) {
+  std::unique_ptr<RecordReader> r(new RecordReader(path.string()));
+  auto in = std::make_unique<std::ifstream>(path, std::ios::binary);
+  if (!*in) return Error::not_found(path.string() + ": cannot open");
+  std::error_code ec;
+  r->file_size_ = fs::file_size(path, ec);
+  if (ec) return Error::not_found(path.string() + ": cannot open: " + ec.message());
+  r->in_ = std::move(in);
+  return start(std::move(r));
+}
+
+Result<std::unique_ptr<RecordReader>> RecordReader::from_bytes(std::string bytes,
+                                                               const std::string& name) {
+  std::unique_ptr<RecordReader> r(new RecordReader(name));
+  r->file_size_ = bytes.size();
+  r->in_ = std::make_unique<std::istringstream>(std::move(bytes));
+  return start(std::move(r));
+}
+
+Result<std::unique_ptr<RecordReader>> RecordReader::start(std::unique_ptr<RecordReader> r) {
+  std::string bytes;
+  auto got = r->read_entry(&bytes, "header");
+  if (!got) return got.error();
+  if (!*got) return r->corrupt("not a tacc record (bad or missing header)");
+  const bool sealed = seal_holds(bytes, kHeaderChecksumField);
+  if (!r->header_.ParseFromString(bytes))
+    return r->corrupt(sealed ? "header: not a RecordHeader"
+                             : "not a tacc record (bad or missing header)");
+  const std::string& format = r->header_.format();
+  if (sealed) {
+    if (format != kRecordFormat)
+      return r->corrupt("header: format '" + format + "', this build reads " + kRecordFormat +
+                        " and " + kRecordFormatUnsealed);
+  } else if (format == kRecordFormatUnsealed) {
+    r->sealed_ = false;
+    log::warning("record", "%s: a %s record has no checksums: corruption cannot be detected",
+                 r->name_.c_str(), kRecordFormatUnsealed);
+  } else if (format == kRecordFormat) {
+    return r->corrupt("header (byte 0): checksum mismatch (corrupted)");
+  } else {
+    return r->corrupt("not a tacc record (bad or missing header)");
+  }
+  return r;
+}
+
+Result<bool> RecordReader::read_entry(std::string* bytes, const std::string& what) {
+  const uint64_t at = offset_;
+  const std::string where = what + " (byte " + std::to_string(at) + ")";
+  uint64_t size = 0;
+  int shift = 0, used = 0;
+  while (true) {
+    const int c = in_->get();
+    if (c == std::char_traits<char>::eof()) {
+      if (used == 0) return false;
+      return corrupt(where + ": truncated length");
+    }
+    ++used;
+    size |= static_cast<uint64_t>(c & 0x7f) << shift;
+    if (!(c & 0x80)) break;
+    shift += 7;
+    if (used == 5) return corrupt(where + ": bad length");
+  }
+  if (size > kMaxRecordEntryBytes)
+    return corrupt(where + ": " + std::to_string(size) + " bytes, more than the limit of " +
+                   std::to_string(kMaxRecordEntryBytes));
+  if (at + used + size > file_size_)
+    return corrupt(where + ": truncated (" + std::to_string(size) + " bytes announced, " +
+                   std::to_string(file_size_ - at - used) + " left in the file)");
+  bytes->resize(size);
+  in_->read(bytes->data(), static_cast<std::streamsize>(size));
+  if (static_cast<uint64_t>(in_->gcount()) != size) return corrupt(where + ": truncated");
+  offset_ = at + used + size;
+  return true;
+}
+
+Result<bool> RecordReader::next(idl::FrameRecord* frame) {
+  const std::string what = "frame " + std::to_string(frames_read_ + 1);
+  const uint64_t at = offset_;
+  std::string bytes;
+  auto got = read_entry(&bytes, what);
+  if (!got || !*got) return got;
+  const std::string where = what + " (byte " + std::to_string(at) + ")";
+  if (sealed_ && !seal_holds(bytes, kFrameChecksumField))
+    return corrupt(where + ": checksum mismatch (corrupted)");
+  if (!frame->ParseFromString(bytes)) return corrupt(where + ": not a frame record");
+  ++frames_read_;
+  return true;
+}
+
+}  // namespace tacc::channel
