@@ -11,6 +11,7 @@ endif()
 
 option(TACC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TACC_WERROR "Treat warnings as errors (CI turns it on)" OFF)
+option(TACC_FUZZ "Configure the libFuzzer targets of tests/fuzz (clang; tests/fuzz/run_fuzzer.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 if(TACC_WERROR)
@@ -73,4 +74,7 @@ install(FILES ${PROJECT_BINARY_DIR}/taccConfig.cmake ${PROJECT_BINARY_DIR}/taccC
 if(TACC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TACC_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -62,4 +62,12 @@ std::string parameters_markdown() {
   return out;
 }
 
+std::string limits_markdown() {
+  std::string out = "| field | at most | measured |\n|---|---|---|\n";
+  for (const ScenarioLimit& l : kScenarioLimits)
+    out += "| `" + std::string(l.field) + "` | " + integer(l.max) + " | " + std::string(l.why) +
+           " |\n";
+  return out;
+}
+
 }  // namespace tacc::agent

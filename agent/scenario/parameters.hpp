@@ -5,6 +5,7 @@
 // node parameters is parameters_markdown() (a test checks that the two agree).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -101,6 +102,48 @@ static_assert(parameters_in_order(), "kParameters[i].id must be Param(i)");
 constexpr const ParameterSpec& parameter(Param p) { return kParameters[static_cast<int>(p)]; }
 constexpr double default_of(Param p) { return parameter(p).default_value; }
 constexpr int default_int(Param p) { return static_cast<int>(parameter(p).default_value); }
+
+// The sizes a scenario may have: the largest the tools were measured to run in reasonable time and
+// memory (tacc_allocate and the in-process frame engine on this project's 2-core machine; the
+// figures are in limits_markdown() and the README). Above them the validation refuses the file.
+// Ids travel as 16-bit values (0xFFFF = none), far above these.
+inline constexpr int kMaxAgents = 256;
+inline constexpr int kMaxTasks = 1024;
+inline constexpr int kMaxCapacity = 16;  // N_j, tasks in one bundle
+inline constexpr int kMaxEpisodeFrames = 1'000'000;
+inline constexpr int kMaxObstacles = 256;
+inline constexpr int kMaxPolygonVertices = 256;
+inline constexpr int kMaxInterferenceZones = 256;
+inline constexpr size_t kMaxNameBytes = 1024;
+// Largest scenario file, bytes: a scenario at every limit above is about 0.5 MiB of JSON;
+// /dev/zero or a stray binary is refused after reading 4 MiB.
+inline constexpr size_t kMaxScenarioFileBytes = 4u << 20;
+
+struct ScenarioLimit {
+  std::string_view field;
+  double max;
+  std::string_view why;
+};
+inline constexpr ScenarioLimit kScenarioLimits[] = {
+    {"agents", kMaxAgents,
+     "tacc_allocate (ideal medium, ACBBA, 2 tasks per agent, capacity 3): 256 agents 0.43 GB, 6 s "
+     "CPU; 512 agents 2.4 GB (memory grows as agents^2 x tasks)"},
+    {"tasks", kMaxTasks, "256 agents x 1024 tasks: 0.43 GB, 6 s CPU"},
+    {"agents[].capacity", kMaxCapacity,
+     "256 agents x 1024 tasks: capacity 8 0.66 GB, 11.5 s CPU; capacity 16 0.77 GB, 43 s CPU (the "
+     "worst case the limits admit)"},
+    {"episode_frames", kMaxEpisodeFrames,
+     "30 virtual nodes run 18,644 frames/s (emulation benchmark): 1,000,000 frames in about a "
+     "minute"},
+    {"map.obstacles", kMaxObstacles, "every link's line of sight is tested against each edge"},
+    {"map.obstacles[].vertices", kMaxPolygonVertices, ""},
+    {"map.interference_zones", kMaxInterferenceZones, ""},
+    {"name", kMaxNameBytes, "bytes"},
+    {"(the file)", kMaxScenarioFileBytes, "bytes; a scenario at every limit is about 0.5 MiB"},
+};
+
+// The Markdown table of kScenarioLimits: field, largest value, measured cost.
+std::string limits_markdown();
 
 // "must be in [1, 1024], got 0" if `v` breaks `p`'s rule (kCustom never does), else empty.
 std::string check_parameter(const ParameterSpec& p, double v);

@@ -241,8 +241,8 @@ Status validate_scenario(const idl::Scenario& s) {
     c.positive(f + ".speed_mps", a.speed_mps());
     if (!a.node().empty() && a.node() != "process" && a.node() != "virtual" && a.node() != "remote")
       c.fail(f + ".node", "must be process, virtual or remote, got '" + a.node() + "'");
-    if (a.capacity() < 1 || a.capacity() > static_cast<uint32_t>(kMaxTasks))
-      c.fail(f + ".capacity", "must be in [1, " + std::to_string(kMaxTasks) + "], got " +
+    if (a.capacity() < 1 || a.capacity() > static_cast<uint32_t>(kMaxCapacity))
+      c.fail(f + ".capacity", "must be in [1, " + std::to_string(kMaxCapacity) + "], got " +
                                   std::to_string(a.capacity()));
   }
 

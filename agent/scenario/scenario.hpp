@@ -102,19 +102,6 @@ struct Scenario {
   int num_tasks() const { return static_cast<int>(tasks.size()); }
 };
 
-// Largest supported agent and task counts (ids travel as 16-bit values, 0xFFFF = none).
-inline constexpr int kMaxAgents = 4096;
-inline constexpr int kMaxTasks = 4096;
-// Largest episode, frames.
-inline constexpr int kMaxEpisodeFrames = 10'000'000;
-// The map: obstacles, vertices per obstacle, interference zones.
-inline constexpr int kMaxObstacles = 256;
-inline constexpr int kMaxPolygonVertices = 256;
-inline constexpr int kMaxInterferenceZones = 256;
-inline constexpr size_t kMaxNameBytes = 1024;
-// Largest scenario file, bytes: the resolved scenario.json of the largest valid scenario is below
-// 1 MiB; /dev/zero or a stray binary is refused after reading 4 MiB.
-inline constexpr size_t kMaxScenarioFileBytes = 4u << 20;
 // Largest base_reward: a bid (at most the task's base_reward) travels as a 32-bit float (at most
 // 3.4e38); above it every bid overflows to infinity and every node's uplinks are refused
 // ("non-finite bid"). Runs were checked up to 1e38; the bound keeps a margin.

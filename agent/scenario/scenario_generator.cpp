@@ -1,5 +1,7 @@
 #include "agent/scenario/scenario_generator.hpp"
 
+#include <algorithm>
+
 #include "agent/common/random.hpp"
 
 namespace tacc::agent {
@@ -12,7 +14,8 @@ idl::Scenario generate_scenario(const GeneratorOptions& o) {
   s.mutable_map()->set_side_m(o.side_m);
   const int capacity =
       o.capacity > 0 ? o.capacity
-                     : std::max(1, (3 * o.num_tasks + 2 * o.num_agents - 1) / (2 * o.num_agents));
+                     : std::clamp((3 * o.num_tasks + 2 * o.num_agents - 1) / (2 * o.num_agents), 1,
+                                  kMaxCapacity);
   for (int a = 0; a < o.num_agents; ++a) {
     auto* ag = s.add_agents();
     ag->set_id(a);

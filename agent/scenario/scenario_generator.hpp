@@ -12,7 +12,7 @@ struct GeneratorOptions {
   int num_tasks = 10;
   double side_m = 4000.0;
   uint64_t seed = 1;
-  int capacity = 0;  // 0: ceil(1.5 * m / n), so that capacity is not binding alone
+  int capacity = 0;  // 0: ceil(1.5 * m / n) (at most kMaxCapacity), so that it is not binding alone
   double speed_mps = 20.0;
   double discount = 0.995;  // per second
   double service_time_s = 30.0;

@@ -78,9 +78,9 @@ Status check_header(const idl::RecordHeader& h, const agent::Scenario& s) {
                  "must be virtual, process or remote, got '" + k.substr(0, 64) + "'");
   }
   if (auto st = node_list("header.never_connected", h.never_connected(), n); !st) return st;
-  if (h.frames() > static_cast<uint32_t>(agent::kMaxEpisodeFrames))
-    return bad("header.frames", "must be at most " + std::to_string(agent::kMaxEpisodeFrames) +
-                                    ", got " + std::to_string(h.frames()));
+  if (h.frames() > kMaxRecordFrames)
+    return bad("header.frames", "must be at most " + std::to_string(kMaxRecordFrames) + ", got " +
+                                    std::to_string(h.frames()));
   if (!h.clock().empty() && h.clock() != "virtual" && h.clock() != "realtime")
     return bad("header.clock",
                "must be virtual or realtime, got '" + h.clock().substr(0, 64) + "'");

@@ -13,6 +13,9 @@ namespace tacc::channel {
 
 // Longest text a record may carry in a rejection reason, bytes.
 inline constexpr int kMaxRecordReasonBytes = 4096;
+// Most frames a record's header may announce: the largest tacc_channel --frames accepts (a
+// scenario's own episode_frames stops at agent::kMaxEpisodeFrames).
+inline constexpr uint32_t kMaxRecordFrames = 10'000'000;
 
 // The header against the scenario it resolved to: node list, never_connected, frame count,
 // clock, verdict bounds. Corruption naming the field.

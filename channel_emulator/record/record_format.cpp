@@ -103,7 +103,7 @@ Result<std::unique_ptr<RecordReader>> RecordReader::start(std::unique_ptr<Record
     log::warning("record", "%s: a %s record has no checksums: corruption cannot be detected",
                  r->name_.c_str(), kRecordFormatUnsealed);
   } else if (format == kRecordFormat) {
-    return r->corrupt("header (byte 0): checksum mismatch (corrupted)");
+    return r->corrupt("header (byte 0): corrupt header: checksum mismatch");
   } else {
     return r->corrupt("not a tacc record (bad or missing header)");
   }
@@ -112,7 +112,8 @@ Result<std::unique_ptr<RecordReader>> RecordReader::start(std::unique_ptr<Record
 
 Result<bool> RecordReader::read_entry(std::string* bytes, const std::string& what) {
   const uint64_t at = offset_;
-  const std::string where = what + " (byte " + std::to_string(at) + ")";
+  const std::string where = what + " (byte " + std::to_string(at) + "): corrupt " +
+                            (frames_read_ == 0 && what == "header" ? "header" : "frame record");
   uint64_t size = 0;
   int shift = 0, used = 0;
   while (true) {
@@ -146,10 +147,10 @@ Result<bool> RecordReader::next(idl::FrameRecord* frame) {
   std::string bytes;
   auto got = read_entry(&bytes, what);
   if (!got || !*got) return got;
-  const std::string where = what + " (byte " + std::to_string(at) + ")";
+  const std::string where = what + " (byte " + std::to_string(at) + "): corrupt frame record";
   if (sealed_ && !seal_holds(bytes, kFrameChecksumField))
-    return corrupt(where + ": checksum mismatch (corrupted)");
-  if (!frame->ParseFromString(bytes)) return corrupt(where + ": not a frame record");
+    return corrupt(where + ": checksum mismatch");
+  if (!frame->ParseFromString(bytes)) return corrupt(where + ": does not parse");
   ++frames_read_;
   return true;
 }

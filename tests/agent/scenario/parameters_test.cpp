@@ -73,6 +73,9 @@ TEST(Parameters, TheReadmeTableIsTheTable) {
   EXPECT_NE(buf.str().find(parameters_markdown()), std::string::npos)
       << "README.md must hold this table verbatim:\n"
       << parameters_markdown();
+  EXPECT_NE(buf.str().find(limits_markdown()), std::string::npos)
+      << "README.md must hold this table of limits verbatim:\n"
+      << limits_markdown();
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "agent/scenario/scenario.hpp"
+#include "agent/scenario/scenario_generator.hpp"
 #include "tests/fuzz/mutations.hpp"
 
 #ifndef TACC_SOURCE_DIR
@@ -87,6 +88,24 @@ TEST(ScenarioInput, MapSizesAreBounded) {
                            "map.obstacles[0].vertices: must have 3 to 256",
                            "map.interference_zones: at most 256 zones", "name: at most 1024 bytes"})
     EXPECT_NE(st.error().message.find(what), std::string::npos) << st.error().message;
+}
+
+// The issue: 4096 agents passed validation, and tacc_allocate then reached 5 GB after 120 s. The
+// limits are now the largest sizes measured to run (parameters.hpp).
+TEST(ScenarioInput, ScenariosBeyondTheMeasuredLimitsAreRefused) {
+  auto errors = [](int n, int m, int capacity) {
+    GeneratorOptions g;
+    g.num_agents = n;
+    g.num_tasks = m;
+    g.capacity = capacity;
+    auto st = validate_scenario(generate_scenario(g));
+    return st ? std::string() : st.error().message;
+  };
+  EXPECT_EQ(errors(4096, 20, 1), "agents: at most 256 agents, got 4096");
+  EXPECT_EQ(errors(10, 1025, 1), "tasks: at most 1024 tasks, got 1025");
+  EXPECT_NE(errors(10, 20, 17).find("agents[0].capacity: must be in [1, 16], got 17"),
+            std::string::npos);
+  EXPECT_EQ(errors(256, 1024, 16), "");  // the worst case: measured 43 s CPU, 0.77 GB
 }
 
 // 600 seeded mutations of each shipped scenario: bit flips, truncations, huge and negative

@@ -123,9 +123,9 @@ TEST(Scenario, ErrorsNameTheFieldAndTheValue) {
   EXPECT_EQ(errors_of(with("\"deadline_s\": 100", "\"deadline_s\": 0")),
             "tasks[0].deadline_s: must be > 0, got 0");
   EXPECT_EQ(errors_of(with("\"episode_frames\": 50", "\"episode_frames\": 0")),
-            "episode_frames: must be in [1, 10000000], got 0");
+            "episode_frames: must be in [1, 1000000], got 0");
   EXPECT_EQ(errors_of(with("\"capacity\": 2}\n  ],", "\"capacity\": 0}\n  ],")),
-            "agents[1].capacity: must be in [1, 4096], got 0");
+            "agents[1].capacity: must be in [1, 16], got 0");
   EXPECT_EQ(errors_of(with("{\"start\": {\"fixed\"", "{\"id\": 4, \"start\": {\"fixed\"")),
             "agents[0].id: must be 0 (ids are dense, in file order), got 4");
   EXPECT_EQ(

@@ -277,8 +277,8 @@ TEST_F(RecordInputTest, EveryFlippedBitIsRefusedNamingTheEntry) {
   const size_t where = bad.rfind(before);
   ASSERT_NE(where, std::string::npos);
   bad.replace(where, after.size() - 9, after.substr(0, after.size() - 9));  // old seal kept
-  expect_refused(write_bytes(bad),
-                 "frame 20 (byte " + std::to_string(where - 2) + "): checksum mismatch");
+  expect_refused(write_bytes(bad), "frame 20 (byte " + std::to_string(where - 2) +
+                                       "): corrupt frame record: checksum mismatch");
 }
 
 TEST_F(RecordInputTest, AnOldRecordWithoutChecksumsIsReadWithItsValuesChecked) {
@@ -294,8 +294,9 @@ TEST_F(RecordInputTest, AnOldRecordWithoutChecksumsIsReadWithItsValuesChecked) {
 
 TEST_F(RecordInputTest, AnEntryLongerThanTheLimitOrTheFileIsRefusedWithoutReadingIt) {
   // A header announcing 1 GiB, then nothing.
-  expect_refused(write_bytes(std::string("\x80\x80\x80\x80\x04", 5)),
-                 "header (byte 0): 1073741824 bytes, more than the limit of 67108864");
+  expect_refused(
+      write_bytes(std::string("\x80\x80\x80\x80\x04", 5)),
+      "header (byte 0): corrupt header: 1073741824 bytes, more than the limit of 67108864");
   std::string good = read(write());
   expect_refused(write_bytes(good.substr(0, good.size() - 3)), "frame 20 (byte");
   expect_refused(write_bytes(good + "\x05" + "ab"), "frame 21 (byte");
