@@ -96,8 +96,8 @@ Result<std::unique_ptr<RecordReader>> RecordReader::start(std::unique_ptr<Record
   const std::string& format = r->header_.format();
   if (sealed) {
     if (format != kRecordFormat)
-      return r->corrupt("header: format '" + format + "', this build reads " + kRecordFormat +
-                        " and " + kRecordFormatUnsealed);
+      return r->corrupt("header: format '" + format.substr(0, 64) + "', this build reads " +
+                        kRecordFormat + " and " + kRecordFormatUnsealed);
   } else if (format == kRecordFormatUnsealed) {
     r->sealed_ = false;
     log::warning("record", "%s: a %s record has no checksums: corruption cannot be detected",

@@ -42,7 +42,7 @@ if [ -x "$tools/tacc_launch" ]; then
 fi
 if [ -x "$tools/tacc_trainer" ]; then
   "$tools/tacc_trainer" --scenario "$scenario" --out "$seeds/train" --iterations 1 \
-    --episodes-per-iteration 1 >/dev/null 2>&1 &&
+    --checkpoint-every 1 --episodes-per-iteration 1 >/dev/null 2>&1 &&
     cp "$seeds/train/checkpoint.pb" "$seeds/checkpoint_fuzz/" || true
 fi
 # Limits bytes (10 agents, 20 tasks) followed by one valid ACBBA message.

@@ -45,6 +45,32 @@ TEST(PolicyInput, AShapeBeyondTheLimitIsRefused) {
       << r.error().message;
 }
 
+// Found by the mutations below: a policy re-checksummed around weights of 1e300 or a variance of
+// 1e-320 loaded, and single-precision inference answered NaN (1e300 is inf as a float).
+TEST(PolicyInput, ValuesThatOverflowFloatInferenceAreRefused) {
+  auto good = GatePolicy::parse(shipped_policy());
+  ASSERT_TRUE(good) << good.error().message;
+  auto refused = [](idl::Policy p, const std::string& why) {
+    p.set_checksum(policy_checksum(p));
+    auto r = GatePolicy::from_proto(p);
+    ASSERT_FALSE(r) << why;
+    EXPECT_EQ(r.error().code, Code::kCorruption);
+    EXPECT_NE(r.error().message.find(why), std::string::npos) << r.error().message;
+  };
+  idl::Policy p = good->to_proto();
+  p.mutable_actor()->set_parameters(5, 1e300);
+  refused(p, "actor.parameters[5] is");
+  p = good->to_proto();
+  p.mutable_normalization()->set_variance(2, 1e-320);
+  refused(p, "normalization.variance[2] is");
+  p = good->to_proto();
+  p.mutable_normalization()->set_mean(0, -1e200);
+  refused(p, "normalization.mean[0]");
+  p = good->to_proto();
+  p.mutable_normalization()->set_count(-1);
+  refused(p, "normalization.count");
+}
+
 TEST(PolicyInput, MutatedPoliciesLoadOrAreRefused) {
   const long before = tacc::testing::peak_rss_mib();
   const std::string good = shipped_policy();
