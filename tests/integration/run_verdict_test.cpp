@@ -165,10 +165,12 @@ TEST_F(ProcessRunVerdict, AnInterruptedRunNamesNoHealthyAgentAsLost) {
 // exit 0, "conflict-free yes", 20 of 20 unassigned."
 TEST_F(ProcessRunVerdict, ARewardNoBidCanCarryIsRefusedBeforeAnyProcessStarts) {
   std::string text = read_file(kSar);
-  const std::string from = "\"service_time_s\"";
+  // The first task's own base_reward raised (a second "reward" key would be refused as a
+  // duplicate before the bound is checked).
+  const std::string from = "\"base_reward\": 1.0";
   const auto at = text.find(from);
   ASSERT_NE(at, std::string::npos);
-  text.insert(at, "\"reward\": {\"base_reward\": 1e308}, ");
+  text.replace(at, from.size(), "\"base_reward\": 1e308");
   const fs::path scenario = root_ / "huge_reward.json";
   std::ofstream(scenario) << text;
   for (const char* tool : {"tacc_launch", "tacc_channel"}) {
