@@ -67,6 +67,7 @@ tacc_library(tacc_agent_dds
   dds/agent_flags.cpp
   dds/contract.cpp
   dds/dds_participant.cpp
+  dds/discovery.cpp
   dds/dds_wire.cpp)
 target_link_libraries(tacc_agent_dds PUBLIC tacc_node tacc_dds_types)
 # The DDS profiles, where data_dir() finds them: build/share/tacc mirrors <prefix>/share/tacc.

@@ -39,11 +39,13 @@ tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/policy_follower_test.cpp)
 tacc_test(agent_node_tests LIBS tacc_node SOURCES
   agent/node/agent_node_test.cpp)
-# No DDS traffic: flags, the contract, the wire bounds, and what the client refuses before DDS.
+# Flags, the contract, the wire bounds, what the client refuses before DDS, and the discovery star
+# (its only DDS traffic: a server and a client on loopback).
 tacc_test(agent_dds_tests LIBS tacc_agent_dds SOURCES
   agent/dds/agent_client_test.cpp
   agent/dds/agent_flags_test.cpp
   agent/dds/contract_test.cpp
+  agent/dds/discovery_test.cpp
   agent/dds/dds_wire_test.cpp)
 tacc_test(channel_medium_tests LIBS tacc_medium SOURCES
   channel_emulator/medium/link_model_test.cpp
@@ -110,6 +112,14 @@ target_compile_definitions(integration_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_
   TACC_ALLOCATE_BIN="$<TARGET_FILE:tacc_allocate>" TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval tacc_experiment tacc_sar)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 120)
+# Start-up at scale: a hundred agent processes run a whole episode (up to a few minutes on a
+# loaded 2-core machine), and the discovery star in a network namespace of its own.
+add_executable(integration_startup_tests integration/startup_test.cpp)
+target_link_libraries(integration_startup_tests PRIVATE tacc_process tacc_scenario GTest::gtest_main)
+target_compile_definitions(integration_startup_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(integration_startup_tests tacc_channel tacc_agent tacc_launch)
+gtest_discover_tests(integration_startup_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)
 
 # Benchmarks print figures; they are labelled `bench` and not run by `launch/tacc test` or CI.
 add_executable(tacc_bench_allocation bench/allocation_bench.cpp)
@@ -122,6 +132,13 @@ target_link_libraries(tacc_bench_emulation PRIVATE tacc_scenario)
 add_dependencies(tacc_bench_emulation tacc_channel tacc_agent)
 add_test(NAME bench_emulation COMMAND tacc_bench_emulation --agents 10,30 --process-frames 500)
 set_tests_properties(bench_emulation PROPERTIES LABELS bench)
+
+add_executable(tacc_bench_startup bench/startup_bench.cpp)
+target_link_libraries(tacc_bench_startup PRIVATE tacc_process tacc_scenario)
+target_compile_definitions(tacc_bench_startup PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(tacc_bench_startup tacc_channel tacc_agent tacc_launch)
+add_test(NAME bench_startup COMMAND tacc_bench_startup --agents 30,100,200 --tries 10)
+set_tests_properties(bench_startup PROPERTIES LABELS bench)
 
 add_executable(tacc_bench_gate bench/gate_bench.cpp)
 target_link_libraries(tacc_bench_gate PRIVATE tacc_env)

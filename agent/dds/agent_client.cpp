@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <thread>
 #include <vector>
 
@@ -92,8 +94,10 @@ Status AgentClient::load_scenario() {
 
 Status AgentClient::connect() {
   const int id = options_.node;
-  auto participant = DdsParticipant::create({options_.domain, options_.profile},
-                                            "tacc_agent_" + std::to_string(id));
+  DdsConfig config;
+  config.domain = options_.domain;
+  config.profile_file = options_.profile;
+  auto participant = DdsParticipant::create(config, "tacc_agent_" + std::to_string(id));
   if (!participant) return participant.error();
   participant_ = std::move(*participant);
   DdsParticipant& p = *participant_;
@@ -140,15 +144,31 @@ Status AgentClient::connect_training() {
 }
 
 Status AgentClient::say_hello() {
-  // Wait for the channel's endpoints, then say hello.
+  // Wait for the channel's endpoints, then say hello. Blocked on the match statuses rather than
+  // polled: a hundred agents polling while they start cost more CPU than their discovery.
+  WaitSet matches;
+  StatusCondition& up_matched = uplink_->get_statuscondition();
+  StatusCondition& down_matched = downlink_->get_statuscondition();
+  up_matched.set_enabled_statuses(StatusMask::publication_matched());
+  down_matched.set_enabled_statuses(StatusMask::subscription_matched());
+  matches.attach_condition(up_matched);
+  matches.attach_condition(down_matched);
   auto matched = [&] {
     PublicationMatchedStatus pm;
     SubscriptionMatchedStatus sm;
     uplink_->get_publication_matched_status(pm);
     downlink_->get_subscription_matched_status(sm);
-    return pm.current_count > 0 && sm.current_count > 0;
+    if (pm.current_count > 0 && sm.current_count > 0) return true;
+    ConditionSeq active;
+    matches.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
+    return false;
   };
-  if (!wait_until(matched)) {
+  const bool found = wait_until(matched);
+  matches.detach_condition(up_matched);
+  matches.detach_condition(down_matched);
+  up_matched.set_enabled_statuses(StatusMask::all());
+  down_matched.set_enabled_statuses(StatusMask::all());
+  if (!found) {
     if (stopping()) return Error::interrupted("interrupted");
     return Error::unavailable("no channel found on domain " + std::to_string(options_.domain));
   }
@@ -204,7 +224,7 @@ Result<std::optional<dds::EpisodeControl>> AgentClient::wait_for_start() {
     poll_control();
     if (control_alive() && served_ > 0) gone_since = Clock::now();
     if (Clock::now() - gone_since > silence) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    control_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50'000'000));
   }
   if (stopping() || shutdown_) return std::optional<dds::EpisodeControl>();
   if (!next_start_)

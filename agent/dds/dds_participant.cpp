@@ -65,11 +65,24 @@ Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& 
     return Error::unavailable("DDS profile file " + file + " has no participant profile '" +
                               kParticipantProfile + "'");
   qos.name(name);
+  auto mode = tacc::agent::discovery_mode(config.profile_file);
+  if (!mode) return mode.error();
   std::unique_ptr<DdsParticipant> p(new DdsParticipant());
+  p->mode_ = *mode;
+  if (*mode == DiscoveryMode::kServer) {
+    // Fast DDS would add the servers this variable lists (as a server) or become their client
+    // (simple discovery): the run's star is all there is.
+    unsetenv("ROS_DISCOVERY_SERVER");
+    apply_discovery_server(config.discovery, config.domain, config.timing, qos);
+  }
   p->participant_ = factory->create_participant(config.domain, qos);
-  if (!p->participant_)
-    return Error::unavailable("cannot create DDS participant on domain " +
-                              std::to_string(config.domain));
+  if (!p->participant_) {
+    std::string why = "cannot create DDS participant on domain " + std::to_string(config.domain);
+    if (*mode == DiscoveryMode::kServer && config.discovery == DiscoveryRole::kServer)
+      why += " (as its discovery server on 127.0.0.1:" +
+             std::to_string(discovery_server_port(config.domain)) + ": port in use?)";
+    return Error::unavailable(why);
+  }
   p->publisher_ = p->participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   p->subscriber_ = p->participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   if (!p->publisher_ || !p->subscriber_)

@@ -15,12 +15,17 @@
 #include <string>
 
 #include "agent/common/status.hpp"
+#include "agent/dds/discovery.hpp"
 
 namespace tacc::agent {
 
 struct DdsConfig {
   int domain = 0;            // each run gets its own (tacc_launch picks a free one)
   std::string profile_file;  // empty: default_dds_profile_file()
+  // With the shipped profile (agent/dds/discovery.hpp): the run's discovery server (the channel)
+  // or one of its clients (everyone else). A profile of the user's decides for itself.
+  DiscoveryRole discovery = DiscoveryRole::kClient;
+  DiscoveryTiming timing;
 };
 
 // $TACC_DDS_PROFILE if set, else dds/tacc_profiles.xml in data_dir() (agent/common/paths.hpp):
@@ -35,7 +40,9 @@ class DdsParticipant {
  public:
   // Refuses to start (with the reason) if the profile file is missing or invalid: falling back
   // to Fast DDS's defaults would send discovery traffic out of every interface. Every failure is
-  // kUnavailable: the tools report a DDS that cannot be set up as a failure of the run (exit 1).
+  // kUnavailable (the tools report a DDS that cannot be set up as a failure of the run, exit 1),
+  // but a bad TACC_DDS_DISCOVERY (kInvalidArgument). A discovery server whose port is taken
+  // fails here, naming the port.
   static Result<std::unique_ptr<DdsParticipant>> create(const DdsConfig& config,
                                                         const std::string& name);
   ~DdsParticipant();
@@ -45,6 +52,8 @@ class DdsParticipant {
   // Registers the type (once) and creates the topic.
   Result<eprosima::fastdds::dds::Topic*> topic(const std::string& name,
                                                eprosima::fastdds::dds::TypeSupport type);
+  // How this participant discovers the others.
+  DiscoveryMode discovery_mode() const { return mode_; }
   // `profile`: an endpoint profile of tacc_qos.xml (the k...Profile names of
   // agent/dds/contract.hpp).
   Result<eprosima::fastdds::dds::DataWriter*> writer(eprosima::fastdds::dds::Topic* topic,
@@ -54,6 +63,7 @@ class DdsParticipant {
 
  private:
   DdsParticipant() = default;
+  DiscoveryMode mode_ = DiscoveryMode::kProfile;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -40,7 +40,11 @@ class DdsHost::Impl {
   }
 
   Status connect() {
-    auto p = agent::DdsParticipant::create({options_.domain, options_.profile}, "tacc_channel");
+    agent::DdsConfig config;
+    config.domain = options_.domain;
+    config.profile_file = options_.profile;
+    config.discovery = agent::DiscoveryRole::kServer;  // every agent of the run is its client
+    auto p = agent::DdsParticipant::create(config, "tacc_channel");
     if (!p) return p.error();
     participant_ = std::move(*p);
     auto up_t =
@@ -319,15 +323,5 @@ void DdsHost::collect(int frame, CollectResult& r) { impl_->collect(frame, r); }
 void DdsHost::mark_down(int node) { impl_->mark_down(node); }
 void DdsHost::set_deadline(Clock::time_point t) { impl_->set_deadline(t); }
 std::vector<int> DdsHost::absent() const { return impl_->absent(); }
-
-Result<std::unique_ptr<NodeHost>> make_dds_host(const agent::Scenario& s,
-                                                const std::vector<int>& nodes,
-                                                const DdsHostOptions& o,
-                                                const std::atomic<bool>* stop) {
-  auto host = DdsHost::connect(s, nodes, o, stop);
-  if (!host) return host.error();
-  if (auto st = (*host)->begin_episode(s, 0, o.seed); !st) return st.error();
-  return std::unique_ptr<NodeHost>(std::move(*host));
-}
 
 }  // namespace tacc::channel

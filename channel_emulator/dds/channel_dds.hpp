@@ -72,10 +72,4 @@ class DdsHost : public NodeHost {
   std::unique_ptr<Impl> impl_;
 };
 
-// One episode (episode 0, options.seed): connect() and begin_episode().
-Result<std::unique_ptr<NodeHost>> make_dds_host(const agent::Scenario& scenario,
-                                                const std::vector<int>& nodes,
-                                                const DdsHostOptions& options,
-                                                const std::atomic<bool>* stop);
-
 }  // namespace tacc::channel

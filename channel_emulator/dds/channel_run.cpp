@@ -1,11 +1,14 @@
 #include "channel_emulator/dds/channel_run.hpp"
 
+#include <chrono>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <memory>
 #include <vector>
 
 #include "agent/common/version.hpp"
+#include "agent/dds/dds_participant.hpp"
 #include "channel_emulator/dds/channel_dds.hpp"
 #include "channel_emulator/dds/channel_flags.hpp"
 #include "channel_emulator/engine/node_host.hpp"
@@ -13,10 +16,32 @@
 
 namespace tacc::channel {
 
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// kRunStartedEnv if it names a time not after `now`, else `now`.
+Clock::time_point run_started(Clock::time_point now) {
+  const char* env = std::getenv(kRunStartedEnv);
+  if (!env || !*env) return now;
+  char* end = nullptr;
+  const long long ns = std::strtoll(env, &end, 10);
+  if (*end != '\0' || ns <= 0) return now;
+  const Clock::time_point t{std::chrono::nanoseconds(ns)};
+  return t <= now ? t : now;
+}
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
 ChannelRun::ChannelRun(const ChannelRunOptions& options, const std::atomic<bool>* stop)
     : options_(options), stop_(stop) {}
 
 Result<idl::RunSummary> ChannelRun::run() {
+  const Clock::time_point started = run_started(Clock::now());
   auto loaded = load_run_scenario(options_.scenario_path, options_.seed);
   if (!loaded) return loaded.error();
   const agent::Scenario& s = loaded->scenario;
@@ -54,8 +79,15 @@ Result<idl::RunSummary> ChannelRun::run() {
       ho.frames = options_.frames;
       ho.realtime = options_.clock == ClockMode::kRealtime;
       ho.run_id = options_.run_id;
-      auto host = make_dds_host(s, dds_nodes, ho, stop_);
+      auto mode = agent::discovery_mode(options_.profile);
+      if (!mode) return mode.error();
+      auto host = DdsHost::connect(s, dds_nodes, ho, stop_);
       if (!host) return host.error();
+      eo.startup.set_connected_s(seconds_since(started));
+      if (auto st = (*host)->begin_episode(s, 0, seed); !st) return st.error();
+      eo.startup.set_ready_s(seconds_since(started));
+      eo.startup.set_dds_nodes(static_cast<int>(dds_nodes.size()));
+      eo.startup.set_discovery(*mode == agent::DiscoveryMode::kServer ? "server" : "profile");
       hosts.push_back(std::move(*host));
     }
     if (!virtual_nodes.empty()) {

@@ -37,6 +37,12 @@ struct ChannelRunOptions {
   std::string command_line;           // argv, for the provenance of what the run writes
 };
 
+// How tacc_launch tells the channel when the run started, for summary.json's startup_s: the
+// std::chrono::steady_clock (CLOCK_MONOTONIC, shared by the processes of one host) time in
+// nanoseconds at which it started the run's first process. Without it (a channel started by
+// hand) the run starts when ChannelRun::run() does.
+inline constexpr const char* kRunStartedEnv = "TACC_RUN_STARTED_NS";
+
 class ChannelRun {
  public:
   // `stop` (may be null; it must outlive the run) is polled: the run ends after the current frame.

@@ -117,6 +117,10 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
   extra.set_wall_time_s(wall);
   extra.mutable_realtime()->set_scale(o.clock == ClockMode::kRealtime ? o.realtime_scale : 0.0);
   extra.mutable_realtime()->set_wall_time_s(wall);
+  if (o.startup.dds_nodes() > 0) {
+    extra.set_startup_s(o.startup.ready_s());
+    *extra.mutable_startup() = o.startup;
+  }
   return (*out)->finish(extra);
 }
 

@@ -27,6 +27,8 @@ struct EmulationOptions {
   // What made the run (tool, version, command line, gate, policy, scenario file); the run adds
   // the scenario digest and the seed and records it in record.pb's header and summary.json.
   idl::Provenance provenance;
+  // How the DDS nodes started (before the first frame), for summary.json; empty without them.
+  idl::StartupFigures startup;
 };
 
 // --nodes: "process" (every agent a tacc_agent), "virtual" (all inside the channel),

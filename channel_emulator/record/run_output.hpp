@@ -19,7 +19,8 @@ class RunOutput {
                                                  const agent::Scenario& scenario,
                                                  const idl::RecordHeader& header);
   Status write_frame(const idl::FrameRecord& frame);
-  // Writes summary.json from the accumulated frames plus `extra` (wall time, realtime figures).
+  // Writes summary.json from the accumulated frames plus `extra` (wall time, realtime figures,
+  // start-up).
   Result<idl::RunSummary> finish(const idl::RunSummary& extra);
   const RunAccumulator& accumulator() const { return accumulator_; }
 

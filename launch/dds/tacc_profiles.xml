@@ -6,6 +6,9 @@
   nothing (discovery multicast included) leaves the loopback interface.
   Multi-host runs pass another file with the profile flag that defines "tacc_participant" for their
   network (see launch/dds/remote_example.xml). Endpoint QoS lives in tacc_qos.xml, always loaded.
+  Discovery: with this file the tools make the channel a discovery server on 127.0.0.1 and every
+  other participant its client (agent/dds/discovery.hpp: no multicast at all, O(N) discovery);
+  a file of the user's keeps the discovery it describes.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>

@@ -129,10 +129,12 @@ Status SarStudy::run(const std::atomic<int>* interrupted) {
       if (status < 0) return Error::unavailable("cannot start tacc_launch");  // spawn said why
       if (signalled()) return Error::interrupted("interrupted");
       idl::RunSummary sum;
-      // Exit code 1 with a summary that says `failed`: the run could not do its job (every node
-      // lost, the realtime clock fell behind); it is reported as such and the study goes on.
+      // Exit code 1 with a summary that says `failed` (every node lost, the realtime clock fell
+      // behind) or names nodes that never connected (the swarm did not start): it is reported
+      // as such and the study goes on.
       const bool judged = WIFEXITED(status) && WEXITSTATUS(status) == 1 &&
-                          read_json_file((dir / "summary.json").string(), &sum) && sum.failed();
+                          read_json_file((dir / "summary.json").string(), &sum) &&
+                          (sum.failed() || sum.never_connected_size() > 0);
       if (!judged && (!WIFEXITED(status) || WEXITSTATUS(status) != 0)) {
         const std::string what = "the " + name + " run for " + budget_name(b) + " s failed (" +
                                  describe_status(status) + "); see " + quoted(dir);

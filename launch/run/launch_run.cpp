@@ -2,7 +2,9 @@
 
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -13,7 +15,9 @@
 #include "agent/common/paths.hpp"
 #include "agent/common/version.hpp"
 #include "agent/node/agent_node.hpp"
+#include "channel_emulator/dds/channel_run.hpp"
 #include "channel_emulator/engine/emulation.hpp"
+#include "channel_emulator/metrics/run_verdict.hpp"
 #include "idl/run_summary.pb.h"
 #include "launch/process/supervisor.hpp"
 
@@ -140,6 +144,12 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
   fs::remove(summary_path(), ec);
   Supervisor children;
   if (!options_.command_line.empty()) announce_launcher(options_.command_line);
+  // The run starts now: the channel measures its start-up (summary.json's startup_s) from here.
+  const auto started = std::chrono::steady_clock::now().time_since_epoch();
+  setenv(
+      channel::kRunStartedEnv,
+      std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(started).count()).c_str(),
+      1);
   const pid_t channel = children.start("channel", channel_args_, {});
   if (channel < 0) return Error::unavailable("cannot start " + channel_args_[0]);
   int process_nodes = 0;
@@ -199,10 +209,21 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
       report("/dev/shm/" + e + " appeared during the run (a DDS profile with shared memory?)");
 
   if (signalled()) return Error::interrupted("interrupted");
-  // A run that could not do its job: the channel wrote the summary and exited 1.
   idl::RunSummary summary;
-  if (WIFEXITED(channel_status) && WEXITSTATUS(channel_status) == 1 &&
-      read_json_file(summary_path().string(), &summary) && summary.failed()) {
+  const bool summarised = WIFEXITED(channel_status) &&
+                          (WEXITSTATUS(channel_status) == 0 || WEXITSTATUS(channel_status) == 1) &&
+                          read_json_file(summary_path().string(), &summary);
+  if (summarised && summary.startup().dds_nodes() > 0 && !options_.quiet) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "start-up: %d DDS nodes (%s discovery) connected after %.2f s, ready for frame "
+                  "1 after %.2f s (startup_s)",
+                  summary.startup().dds_nodes(), summary.startup().discovery().c_str(),
+                  summary.startup().connected_s(), summary.startup_s());
+    report(line);
+  }
+  // A run that could not do its job: the channel wrote the summary and exited 1.
+  if (summarised && WEXITSTATUS(channel_status) == 1 && summary.failed()) {
     std::string why;
     for (const auto& r : summary.invalid_reasons()) why += (why.empty() ? "" : "; ") + r;
     report("the run failed (not a result): " + why);
@@ -212,6 +233,18 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
     const std::string what = "the channel " + describe_status(channel_status);
     if (WIFEXITED(channel_status) && WEXITSTATUS(channel_status) == 2)
       return Error::invalid_argument(what);
+    return Error::unavailable(what);
+  }
+  // Some nodes never took part: the run went on without them (its summary says it is invalid),
+  // but the swarm the scenario describes did not start.
+  if (summarised && summary.never_connected_size() > 0) {
+    const std::vector<int> never(summary.never_connected().begin(),
+                                 summary.never_connected().end());
+    const std::string what =
+        "the swarm did not start: " + std::string(never.size() == 1 ? "node " : "nodes ") +
+        channel::node_list(never) + " never connected (" + std::to_string(never.size()) + " of " +
+        std::to_string(summary.nodes_size()) + " nodes; see " + quoted(out_ / "logs") + ")";
+    report(what);
     return Error::unavailable(what);
   }
   return {};

@@ -150,8 +150,9 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
   const auto p2 = tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 22);
   using tacc::trainer::RewardKind;
   ASSERT_TRUE((*actors)->publish_policy(p1, 1));
-  auto intruder =
-      tacc::agent::DdsParticipant::create({(*actors)->domain(), ""}, "tacc_test_intruder");
+  tacc::agent::DdsConfig config;  // a client of the run's discovery server, the trainer
+  config.domain = (*actors)->domain();
+  auto intruder = tacc::agent::DdsParticipant::create(config, "tacc_test_intruder");
   ASSERT_TRUE(intruder) << intruder.error().message;
   auto xt = (*intruder)->topic(tacc::agent::kExperienceTopic,
                                TypeSupport(new tacc::dds::ExperiencePubSubType()));

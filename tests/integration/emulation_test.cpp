@@ -203,6 +203,9 @@ TEST_F(Emulation, ReplayReproducesTheSummaryFromTheRecordAlone) {
   live.clear_wall_time_s();
   live.mutable_realtime()->clear_wall_time_s();
   live.mutable_realtime()->clear_scale();
+  EXPECT_EQ(live.startup().dds_nodes(), 4);  // how the run started is not in the record
+  live.clear_startup_s();
+  live.clear_startup();
   EXPECT_EQ(live.SerializeAsString(), replayed.SerializeAsString());
   EXPECT_EQ(read_file(root_ / "replayed" / "frames.csv"),
             read_file(root_ / "replay_out" / "frames.csv"));

@@ -66,7 +66,9 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
   fs::remove_all(dir);
   const uint64_t run_id = 4242;
 
-  auto p = tacc::agent::DdsParticipant::create({domain, ""}, "hostile");
+  tacc::agent::DdsConfig config;  // a client of the run's discovery server, the channel
+  config.domain = domain;
+  auto p = tacc::agent::DdsParticipant::create(config, "hostile");
   ASSERT_TRUE(p.ok()) << p.error().message;
   auto up_t =
       (*p)->topic(tacc::agent::kUplinkTopic, TypeSupport(new tacc::dds::UplinkPubSubType()));

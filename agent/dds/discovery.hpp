@@ -1,0 +1,61 @@
+// Discovery shaped like the swarm. The traffic of a run is a star through the channel, so is its
+// discovery: with the shipped loopback profile the channel's participant is a Fast DDS discovery
+// server on 127.0.0.1 (a port of its own per DDS domain, so two runs side by side never meet), and
+// every other participant of the run (tacc_agent, tacc_trainer's learner, a hostile test
+// participant) is its client. Each client announces itself to the server only, the server tells
+// it about the endpoints it needs: O(N) discovery instead of Fast DDS's all-to-all simple
+// discovery (every participant matching every other: ~10,000 pairs at 100 agents, which did not
+// start). No multicast at all; nothing but 127.0.0.1.
+// A profile file of the user's (--profile, $TACC_DDS_PROFILE: the multi-host runs of
+// launch/dds/remote_example.xml) keeps the discovery it describes. TACC_DDS_DISCOVERY=simple keeps
+// the shipped profile's simple discovery (over loopback multicast), for comparisons.
+#pragma once
+
+#include <cstdint>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <string>
+
+#include "agent/common/status.hpp"
+
+namespace tacc::agent {
+
+// The part a participant plays in its run's discovery.
+enum class DiscoveryRole {
+  kClient,  // announces itself to the run's server (every participant but the channel)
+  kServer,  // the run's discovery server (the channel emulator's DDS host)
+};
+
+// What a participant's discovery is.
+enum class DiscoveryMode {
+  kServer,   // the run's star: a server on 127.0.0.1:discovery_server_port(domain), clients
+  kProfile,  // as the participant profile says (a user's file, or TACC_DDS_DISCOVERY=simple)
+};
+
+// The UDP port of the run's discovery server on `domain` (0-232): 7100 + domain, below every
+// port Fast DDS computes for itself (7400 + 250 * domain + ...), so a run's participants never
+// take another run's server port.
+inline constexpr int kDiscoveryServerPortBase = 7100;
+int discovery_server_port(int domain);
+
+// The mode of a participant created from `profile_file` (empty: the shipped loopback profile,
+// unless $TACC_DDS_PROFILE names another). kInvalidArgument for a TACC_DDS_DISCOVERY other than
+// "server" or "simple".
+Result<DiscoveryMode> discovery_mode(const std::string& profile_file);
+
+// Periods, chosen by measurement (README, "Start-up"). A client pings the server every
+// `client_sync` until it answers (the channel may start after its agents), then keeps that
+// period to check its endpoint matching; every participant renews its lease every
+// `announcement`, and one silent for `lease` is dropped.
+struct DiscoveryTiming {
+  double client_sync_s = 0.1;
+  double announcement_s = 3.0;
+  double lease_s = 20.0;
+};
+
+// Turns `qos` (from the participant profile) into the run's server or its client on `domain`:
+// the server's locator 127.0.0.1:discovery_server_port(domain) and GUID prefix (Fast DDS's
+// default server prefix for id `domain`), the timing. Transports stay as the profile has them.
+void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
+                            eprosima::fastdds::dds::DomainParticipantQos& qos);
+
+}  // namespace tacc::agent

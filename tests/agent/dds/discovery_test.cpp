@@ -1,0 +1,194 @@
+// The run's discovery star (agent/dds/discovery.hpp): which participants use it, the server's
+// port per domain, and a server and its client finding each other on loopback (this file's DDS
+// traffic stays on 127.0.0.1, on a domain the test holds with tacc_launch's lock file).
+#include "agent/dds/discovery.hpp"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "agent/dds/contract.hpp"
+#include "agent/dds/dds_participant.hpp"
+#include "idl/dds/tacc_ddsPubSubTypes.h"
+
+namespace tacc::agent {
+namespace {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+// Sets an environment variable for the scope of a test, and puts back what was there.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value)
+      setenv(name, value, 1);
+    else
+      unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (old_)
+      setenv(name_, old_->c_str(), 1);
+    else
+      unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+// A DDS domain no run uses meanwhile: tacc_launch's lock file (/tmp/tacc-dds-domain-D.lock).
+class HeldDomain {
+ public:
+  HeldDomain() {
+    for (int d = 120; d <= 232 && domain_ < 0; ++d) {
+      const std::string path = "/tmp/tacc-dds-domain-" + std::to_string(d) + ".lock";
+      const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0) {
+        fd_ = fd;
+        domain_ = d;
+      } else if (fd >= 0) {
+        close(fd);
+      }
+    }
+  }
+  ~HeldDomain() {
+    if (fd_ >= 0) close(fd_);
+  }
+  int domain() const { return domain_; }
+
+ private:
+  int fd_ = -1;
+  int domain_ = -1;
+};
+
+DdsConfig config_for(int domain, DiscoveryRole role) {
+  DdsConfig c;
+  c.domain = domain;
+  c.discovery = role;
+  return c;
+}
+
+// Waits (up to 10 s) until the writer has `n` matched readers.
+int wait_matched(DataWriter* w, int n) {
+  PublicationMatchedStatus pm;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (w->get_publication_matched_status(pm),
+         pm.current_count < n && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return pm.current_count;
+}
+
+TEST(Discovery, EachDomainHasItsOwnServerPortBelowFastDdsOwnPorts) {
+  std::set<int> ports;
+  for (int d = 0; d <= 232; ++d) {
+    const int p = discovery_server_port(d);
+    EXPECT_LT(p, 7400) << "domain " << d;  // Fast DDS computes 7400 + 250 d + ... for itself
+    EXPECT_GT(p, 1024) << "domain " << d;
+    ports.insert(p);
+  }
+  EXPECT_EQ(ports.size(), 233u);
+  EXPECT_EQ(discovery_server_port(17), 7117);
+}
+
+TEST(Discovery, TheShippedProfileUsesTheServerAProfileOfTheUsersItsOwn) {
+  ScopedEnv no_mode("TACC_DDS_DISCOVERY", nullptr);
+  ScopedEnv no_profile("TACC_DDS_PROFILE", nullptr);
+  EXPECT_EQ(*discovery_mode(""), DiscoveryMode::kServer);
+  EXPECT_EQ(*discovery_mode("/somewhere/remote.xml"), DiscoveryMode::kProfile);
+  {
+    ScopedEnv user("TACC_DDS_PROFILE", "/somewhere/remote.xml");
+    EXPECT_EQ(*discovery_mode(""), DiscoveryMode::kProfile);
+  }
+  {
+    ScopedEnv simple("TACC_DDS_DISCOVERY", "simple");
+    EXPECT_EQ(*discovery_mode(""), DiscoveryMode::kProfile);
+  }
+  {
+    ScopedEnv server("TACC_DDS_DISCOVERY", "server");
+    EXPECT_EQ(*discovery_mode(""), DiscoveryMode::kServer);
+  }
+}
+
+TEST(Discovery, AnUnknownModeIsBadInputThatNamesTheVariable) {
+  ScopedEnv bad("TACC_DDS_DISCOVERY", "multicast");
+  auto m = discovery_mode("");
+  ASSERT_FALSE(m);
+  EXPECT_EQ(m.error().code, Code::kInvalidArgument);
+  EXPECT_EQ(m.error().message, "TACC_DDS_DISCOVERY: must be server or simple, got 'multicast'");
+  auto p = DdsParticipant::create(config_for(0, DiscoveryRole::kClient), "bad");
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().code, Code::kInvalidArgument);
+}
+
+TEST(Discovery, AClientFindsItsDomainsServerAndNoOtherServerStarts) {
+  ScopedEnv no_mode("TACC_DDS_DISCOVERY", nullptr);
+  ScopedEnv no_profile("TACC_DDS_PROFILE", nullptr);
+  HeldDomain held;
+  ASSERT_GE(held.domain(), 0) << "no free DDS domain";
+  const int d = held.domain();
+  // The client first: an agent may start before its channel; it keeps asking for the server.
+  auto client = DdsParticipant::create(config_for(d, DiscoveryRole::kClient), "client");
+  ASSERT_TRUE(client) << client.error().message;
+  EXPECT_EQ((*client)->discovery_mode(), DiscoveryMode::kServer);
+  auto server = DdsParticipant::create(config_for(d, DiscoveryRole::kServer), "server");
+  ASSERT_TRUE(server) << server.error().message;
+  // A second server of the same domain cannot take its port, and says which.
+  auto twin = DdsParticipant::create(config_for(d, DiscoveryRole::kServer), "twin");
+  ASSERT_FALSE(twin);
+  EXPECT_EQ(twin.error().code, Code::kUnavailable);
+  EXPECT_NE(twin.error().message.find("127.0.0.1:" + std::to_string(discovery_server_port(d))),
+            std::string::npos)
+      << twin.error().message;
+
+  auto ct = (*client)->topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
+  auto st = (*server)->topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
+  ASSERT_TRUE(ct && st);
+  auto w = (*client)->writer(*ct, kStateWriterProfile);
+  auto r = (*server)->reader(*st, kStateReaderProfile);
+  ASSERT_TRUE(w && r);
+  EXPECT_EQ(wait_matched(*w, 1), 1);
+  dds::Heartbeat hb;
+  hb.node(7);
+  ASSERT_TRUE((*w)->write(&hb));
+  ASSERT_TRUE((*r)->wait_for_unread_message(eprosima::fastrtps::Duration_t(10, 0)));
+  dds::Heartbeat got;
+  SampleInfo info;
+  ASSERT_EQ((*r)->take_next_sample(&got, &info), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(got.node(), 7);
+}
+
+TEST(Discovery, AClientOfAnotherDomainNeverMeetsTheServer) {
+  ScopedEnv no_mode("TACC_DDS_DISCOVERY", nullptr);
+  ScopedEnv no_profile("TACC_DDS_PROFILE", nullptr);
+  HeldDomain a, b;
+  ASSERT_GE(a.domain(), 0);
+  ASSERT_GE(b.domain(), 0);
+  auto server = DdsParticipant::create(config_for(a.domain(), DiscoveryRole::kServer), "server");
+  auto other = DdsParticipant::create(config_for(b.domain(), DiscoveryRole::kClient), "other");
+  ASSERT_TRUE(server && other);
+  auto ot = (*other)->topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
+  auto st = (*server)->topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
+  ASSERT_TRUE(ot && st);
+  auto w = (*other)->writer(*ot, kStateWriterProfile);
+  auto r = (*server)->reader(*st, kStateReaderProfile);
+  ASSERT_TRUE(w && r);
+  // Ten client sync periods: long enough for a client of the right domain (previous test).
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  PublicationMatchedStatus pm;
+  (*w)->get_publication_matched_status(pm);
+  EXPECT_EQ(pm.current_count, 0);
+}
+
+}  // namespace
+}  // namespace tacc::agent
