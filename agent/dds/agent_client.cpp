@@ -144,30 +144,35 @@ Status AgentClient::connect_training() {
 }
 
 Status AgentClient::say_hello() {
-  // Wait for the channel's endpoints, then say hello. Blocked on the match statuses rather than
-  // polled: a hundred agents polling while they start cost more CPU than their discovery.
+  // Wait for the channel's endpoints (the control topic's too: a node that says hello must hear
+  // the episode start), then say hello. Blocked on the match statuses rather than polled: a
+  // hundred agents polling while they start cost more CPU than their discovery.
   WaitSet matches;
   StatusCondition& up_matched = uplink_->get_statuscondition();
   StatusCondition& down_matched = downlink_->get_statuscondition();
+  StatusCondition& control_matched = control_->get_statuscondition();
   up_matched.set_enabled_statuses(StatusMask::publication_matched());
   down_matched.set_enabled_statuses(StatusMask::subscription_matched());
+  control_matched.set_enabled_statuses(StatusMask::subscription_matched());
   matches.attach_condition(up_matched);
   matches.attach_condition(down_matched);
+  matches.attach_condition(control_matched);
   auto matched = [&] {
     PublicationMatchedStatus pm;
-    SubscriptionMatchedStatus sm;
+    SubscriptionMatchedStatus sm, cm;
     uplink_->get_publication_matched_status(pm);
     downlink_->get_subscription_matched_status(sm);
-    if (pm.current_count > 0 && sm.current_count > 0) return true;
+    control_->get_subscription_matched_status(cm);
+    if (pm.current_count > 0 && sm.current_count > 0 && cm.current_count > 0) return true;
     ConditionSeq active;
     matches.wait(active, eprosima::fastrtps::Duration_t(0, 100'000'000));
     return false;
   };
   const bool found = wait_until(matched);
-  matches.detach_condition(up_matched);
-  matches.detach_condition(down_matched);
-  up_matched.set_enabled_statuses(StatusMask::all());
-  down_matched.set_enabled_statuses(StatusMask::all());
+  for (StatusCondition* c : {&up_matched, &down_matched, &control_matched}) {
+    matches.detach_condition(*c);
+    c->set_enabled_statuses(StatusMask::all());
+  }
   if (!found) {
     if (stopping()) return Error::interrupted("interrupted");
     return Error::unavailable("no channel found on domain " + std::to_string(options_.domain));

@@ -114,9 +114,19 @@ int main(int argc, char** argv) {
       std::printf("%6d %4d %5d %10d %6d %10.2f %12.2f %7.2f%s\n", n, t, code,
                   s.never_connected_size(), s.lost_nodes_size(), s.startup_s(),
                   s.startup().connected_s(), wall, full ? "" : "  (did not start fully)");
+      if (!full) {  // what went wrong, from the launcher's output (kept with the run directory)
+        std::ifstream log(out.string() + ".log");
+        for (std::string line; std::getline(log, line);)
+          if (line.rfind("tacc_", 0) == 0 && line.find(": ") != std::string::npos &&
+              line.find("tacc_channel:   ") == std::string::npos)
+            std::printf("         %s\n", line.c_str());
+        std::printf("         kept: %s\n", out.c_str());
+      }
       std::fflush(stdout);
-      fs::remove_all(out);
-      fs::remove(out.string() + ".log");
+      if (full) {
+        fs::remove_all(out);
+        fs::remove(out.string() + ".log");
+      }
     }
     rows.push_back(row);
   }
@@ -128,6 +138,8 @@ int main(int argc, char** argv) {
                 r.startup.empty() ? 0.0 : *lo, median(r.startup), r.startup.empty() ? 0.0 : *hi,
                 median(r.wall));
   }
-  fs::remove_all(work);
+  bool kept = false;
+  for (const auto& e : fs::directory_iterator(work)) kept = kept || e.is_directory();
+  if (!kept) fs::remove_all(work);
   return 0;
 }
