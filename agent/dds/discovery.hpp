@@ -42,10 +42,13 @@ int discovery_server_port(int domain);
 // "server" or "simple".
 Result<DiscoveryMode> discovery_mode(const std::string& profile_file);
 
-// Periods, chosen by measurement (README, "Start-up"). A client pings the server every
+// Periods (README, "What was measured", start-up). A client pings the server every
 // `client_sync` until it answers (the channel may start after its agents), then keeps that
-// period to check its endpoint matching; every participant renews its lease every
-// `announcement`, and one silent for `lease` is dropped.
+// period to check its endpoint matching: 0.05, 0.1 and 0.45 s started 100 agents equally fast
+// within the noise of a loaded machine; 0.1 s finds a late channel within 0.1 s. Every
+// participant renews its lease every `announcement`, and one silent for `lease` is dropped:
+// Fast DDS's defaults, since the frame barrier, not the lease, detects a dead node, and a long
+// lease cannot drop a live one on a loaded machine.
 struct DiscoveryTiming {
   double client_sync_s = 0.1;
   double announcement_s = 3.0;
