@@ -16,6 +16,12 @@
       <transport_descriptor>
         <transport_id>tacc_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <!-- 4 MiB (the kernel caps it at net.core.rmem_max): the channel's discovery server
+             and uplink sockets take bursts from every agent at once; with the default 208 KiB
+             100 agents started in 4.9-7.5 s (median 5.6-6.7), with 4 MiB in 3.6-4.7 s (median
+             4.2), 6 launches each at load 17-27; one node of 100 still missed the 20 s
+             discovery timeout in 1 of 6. -->
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
