@@ -270,8 +270,9 @@ TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
   const fs::path dir = root_ / "killed";
   const fs::path log = root_ / "killed.log";
   std::thread killer([&] {
-    // Kill agent 4 once the run is under way (its first iteration is written).
-    for (int i = 0; i < 600; ++i) {
+    // Kill agent 4 once the run is under way (its first iteration is written). A loaded machine
+    // can take long to get there: up to 100 s (the command's own timeout is 120 s).
+    for (int i = 0; i < 2000; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       const int d = domain_in(read_file(log));
       if (d > 0 && fs::exists(dir / "training.csv")) {
@@ -306,9 +307,10 @@ TEST_F(DdsTraining, CtrlCCheckpointsAndShutsTheAgentsDown) {
        "--episodes-per-iteration", "1", "--out", dir.string()},
       o);
   ASSERT_TRUE(trainer) << trainer.error().message;
-  // Interrupt once two iterations are written.
+  // Interrupt once two iterations are written (up to 100 s on a loaded machine; the trainer's own
+  // timeout is 120 s).
   int rows = 0;
-  for (int i = 0; i < 600 && rows < 3; ++i) {
+  for (int i = 0; i < 2000 && rows < 3; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     // The header and the rows (the provenance lines at the top are comments).
     rows = static_cast<int>(tacc::testing::csv_lines(read_file(dir / "training.csv")).size());

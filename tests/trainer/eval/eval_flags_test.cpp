@@ -66,7 +66,8 @@ TEST(EvalFlags, BadFlagsAreNamedWithTheUsage) {
     ASSERT_FALSE(c) << what;
     EXPECT_EQ(c.error().code, Code::kInvalidArgument) << what;
     EXPECT_NE(c.error().message.find(what), std::string::npos) << c.error().message;
-    EXPECT_NE(c.error().message.find("\nusage: tacc_eval --scenario FILE"), std::string::npos)
+    EXPECT_NE(c.error().message.find("\nusage: tacc_eval --out DIR [--scenario FILE]"),
+              std::string::npos)
         << c.error().message;
   }
   auto missing = parse(with_gate("policy:/nonexistent.pb"));

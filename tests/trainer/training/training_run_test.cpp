@@ -528,7 +528,16 @@ TEST_F(TrainingRunTest, TheClosingNotesNameThePolicyToUse) {
 // converges. With c_sup at 5 B per decision this run's second iterate is such a policy (on the
 // selection seeds: 0 B per decision, so within the limit, t* censored at the episode's end): the
 // old rule, feasible before infeasible, kept it over the first, which converges.
+// The safety floor (nodes.floor_rounds) would make the silent iterate send its repairs, so it is
+// off here: the selection rule must hold for a policy that is silent for whatever reason.
 TEST_F(TrainingRunTest, SelectionNeverKeepsTheIterateThatStoppedTransmitting) {
+  const std::string text = read_file(o_.scenario_path);
+  ASSERT_EQ(text.find("\"nodes\""), std::string::npos);
+  fs::create_directories(dir_);
+  const fs::path unfloored = dir_ / "unfloored.json";
+  std::ofstream(unfloored) << "{\"nodes\": {\"floor_rounds\": 0}, "
+                           << text.substr(text.find('{') + 1);
+  o_.scenario_path = unfloored.string();
   o_.select_every = 1;
   o_.select_first_seed = 900001;
   o_.select_last_seed = 900002;
