@@ -42,7 +42,8 @@ class Supervisor {
   void stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
 
   size_t running() const { return children_.running(); }
-  // The children still running: pid -> name (ascending pids: the order they were started in).
+  // The children still running: pid -> name (ascending pids, which is not the start order once
+  // pids wrap around).
   const std::map<pid_t, std::string>& children() const { return children_.children(); }
   // Every exit reaped so far, in the order reaped.
   const std::vector<ChildExit>& exits() const { return exits_; }

@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "agent/common/json_output.hpp"
 #include "agent/common/log.hpp"
@@ -165,23 +167,28 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
       channel::kRunStartedEnv,
       std::to_string(std::chrono::duration_cast<std::chrono::nanoseconds>(started).count()).c_str(),
       1);
+  // In the order started (pids wrap around, so their order is not the start order).
+  std::vector<std::pair<std::string, pid_t>> started_children;
   const pid_t channel = children.start("channel", channel_args_, {});
   if (channel < 0) return Error::unavailable("cannot start " + channel_args_[0]);
+  started_children.emplace_back("channel", channel);
   int process_nodes = 0;
   for (int a = 0; a < scenario_.num_agents(); ++a) {
     if (kinds_[a] != agent::NodeKind::kProcess) continue;
     std::vector<std::string> args{agent_exe_.string(), "--node", std::to_string(a)};
     args.insert(args.end(), common_args_.begin(), common_args_.end());
     const fs::path log = out_ / "logs" / ("agent_" + std::to_string(a) + ".log");
-    if (children.start("agent " + std::to_string(a), args, log) < 0) {
+    const pid_t pid = children.start("agent " + std::to_string(a), args, log);
+    if (pid < 0) {
       report("agent " + std::to_string(a) + " not started; the channel will mark it down");
       continue;
     }
+    started_children.emplace_back("agent " + std::to_string(a), pid);
     ++process_nodes;
   }
   {
     std::ofstream pids(out_ / "logs" / "pids.txt");
-    for (const auto& [pid, name] : children.children()) pids << name << " " << pid << "\n";
+    for (const auto& [name, pid] : started_children) pids << name << " " << pid << "\n";
   }
   if (!options_.quiet) {
     char line[256];

@@ -85,7 +85,8 @@ inline std::string command_line(const std::vector<std::string>& argv) {
   return out;
 }
 
-// The pids tacc_launch recorded in DIR/logs/pids.txt ("agent 3 12345").
+// The pids tacc_launch recorded in DIR/logs/pids.txt ("agent 3 12345"), in the order started:
+// the channel first, then the agents (not ascending: pids wrap around).
 inline std::vector<pid_t> launched_pids(const std::filesystem::path& out) {
   std::vector<pid_t> pids;
   std::ifstream in(out / "logs" / "pids.txt");
