@@ -13,8 +13,9 @@ endfunction()
 tacc_fuzzer(scenario_fuzz LIBS tacc_scenario SOURCES scenario_fuzz.cpp)
 tacc_fuzzer(policy_fuzz LIBS tacc_gate SOURCES policy_fuzz.cpp)
 tacc_fuzzer(record_fuzz LIBS tacc_record SOURCES record_fuzz.cpp)
-# The checkpoint reader alone (trainer/training/checkpoint.cpp over the learner it restores into),
-# not the whole training library: the fuzz build stays small.
-tacc_fuzzer(checkpoint_fuzz LIBS tacc_rl
-  SOURCES checkpoint_fuzz.cpp ${PROJECT_SOURCE_DIR}/trainer/training/checkpoint.cpp)
+# The checkpoint reader (trainer/training/checkpoint.cpp and the run settings it checks, over the
+# learner it restores into and the environment's names), not the whole training library.
+tacc_fuzzer(checkpoint_fuzz LIBS tacc_env
+  SOURCES checkpoint_fuzz.cpp ${PROJECT_SOURCE_DIR}/trainer/training/checkpoint.cpp
+  ${PROJECT_SOURCE_DIR}/trainer/training/run_settings.cpp)
 tacc_fuzzer(bid_message_fuzz LIBS tacc_allocation SOURCES bid_message_fuzz.cpp)
