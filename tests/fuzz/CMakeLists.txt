@@ -13,9 +13,7 @@ endfunction()
 tacc_fuzzer(scenario_fuzz LIBS tacc_scenario SOURCES scenario_fuzz.cpp)
 tacc_fuzzer(policy_fuzz LIBS tacc_gate SOURCES policy_fuzz.cpp)
 tacc_fuzzer(record_fuzz LIBS tacc_record SOURCES record_fuzz.cpp)
-# The checkpoint reader (trainer/training/checkpoint.cpp and the run settings it checks, over the
-# learner it restores into and the environment's names), not the whole training library.
-tacc_fuzzer(checkpoint_fuzz LIBS tacc_env
-  SOURCES checkpoint_fuzz.cpp ${PROJECT_SOURCE_DIR}/trainer/training/checkpoint.cpp
-  ${PROJECT_SOURCE_DIR}/trainer/training/run_settings.cpp)
+# The checkpoint reader (trainer/training/checkpoint.cpp) with the training library it belongs to:
+# it checks the run settings, whose names (rewards, algorithms, aggregations) live there.
+tacc_fuzzer(checkpoint_fuzz LIBS tacc_training SOURCES checkpoint_fuzz.cpp)
 tacc_fuzzer(bid_message_fuzz LIBS tacc_allocation SOURCES bid_message_fuzz.cpp)
