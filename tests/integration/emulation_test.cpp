@@ -23,12 +23,7 @@ using tacc::testing::with;
 using tacc::testing::kBin;
 using tacc::testing::kSar;
 
-tacc::idl::RunSummary summary_of(const fs::path& dir) {
-  tacc::idl::RunSummary s;
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(dir / "summary.json"), &s).ok())
-      << dir;
-  return s;
-}
+using tacc::testing::summary_of;
 
 class Emulation : public ::testing::Test {
  protected:

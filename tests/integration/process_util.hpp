@@ -15,6 +15,10 @@
 #include <string>
 #include <vector>
 
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+
+#include "idl/run_summary.pb.h"
 #include "launch/process/process_runner.hpp"
 
 namespace tacc::testing {
@@ -96,6 +100,14 @@ inline std::vector<pid_t> launched_pids(const std::filesystem::path& out) {
     if (sp != std::string::npos) pids.push_back(static_cast<pid_t>(std::stol(line.substr(sp + 1))));
   }
   return pids;
+}
+
+// DIR/summary.json as written by tacc_channel/tacc_launch (a failed parse fails the test).
+inline idl::RunSummary summary_of(const std::filesystem::path& dir) {
+  idl::RunSummary s;
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(dir / "summary.json"), &s).ok())
+      << dir;
+  return s;
 }
 
 inline bool alive(pid_t pid) { return kill(pid, 0) == 0; }

@@ -25,12 +25,7 @@ using tacc::testing::read_file;
 using tacc::testing::run_command;
 using tacc::testing::with;
 
-tacc::idl::RunSummary summary_of(const fs::path& dir) {
-  tacc::idl::RunSummary s;
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(dir / "summary.json"), &s).ok())
-      << dir;
-  return s;
-}
+using tacc::testing::summary_of;
 
 std::string reasons(const tacc::idl::RunSummary& s) {
   std::string out;

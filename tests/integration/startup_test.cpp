@@ -26,12 +26,7 @@ using tacc::testing::read_file;
 using tacc::testing::run_command;
 using Argv = std::vector<std::string>;
 
-tacc::idl::RunSummary summary_of(const fs::path& dir) {
-  tacc::idl::RunSummary s;
-  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(read_file(dir / "summary.json"), &s).ok())
-      << dir;
-  return s;
-}
+using tacc::testing::summary_of;
 
 // Runs `argv` with a timeout of its own (the hundred-process run takes longer than the other
 // integration tests' commands).
