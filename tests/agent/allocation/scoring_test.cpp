@@ -7,6 +7,7 @@
 
 #include "agent/common/random.hpp"
 #include "agent/scenario/scenario_generator.hpp"
+#include "tests/agent/allocation/flight_oracle.hpp"
 
 namespace tacc::agent {
 namespace {
@@ -27,31 +28,7 @@ Scenario line_scenario() {
   return s;
 }
 
-// A UAV flying `path` in order, leg by leg, serving each task for its service time (the flight
-// model of launch/experiments/sar_flight): what it earns, and whether any task is late.
-struct Flown {
-  double reward = 0.0;
-  int late = 0;
-  std::vector<double> arrival_s;
-};
-Flown fly(const Scenario& s, int agent, const std::vector<int>& path) {
-  Flown f;
-  Vec2 at = s.agents[agent].start;
-  double t = 0.0, d = 0.0;
-  for (int k : path) {
-    const TaskSpec& task = s.tasks[k];
-    d += distance(at, task.position);
-    t += distance(at, task.position) / s.agents[agent].speed_mps;
-    f.arrival_s.push_back(t);
-    if (task.deadline_s && t > *task.deadline_s)
-      ++f.late;
-    else
-      f.reward += std::pow(s.discount, t) * task.base_reward * std::exp(-d / task.distance_scale_m);
-    t += task.service_time_s;
-    at = task.position;
-  }
-  return f;
-}
+using testing::fly;
 
 TEST(Scoring, PathReadingScoresTheFlownTour) {
   const Scenario s = line_scenario();
