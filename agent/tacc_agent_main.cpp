@@ -27,7 +27,7 @@ int fail(const tacc::Error& e) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   auto options = tacc::agent::parse_agent_flags(argc, argv);
   if (!options) return fail(options.error());
   if (options->version) {
@@ -44,3 +44,5 @@ int main(int argc, char** argv) {
   if (auto st = client.run(); !st) return fail(st.error());
   return 0;
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_agent", argc, argv, tool_main); }

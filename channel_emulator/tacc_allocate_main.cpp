@@ -17,7 +17,7 @@ int fail(const tacc::Error& e) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   auto options = tacc::channel::parse_allocate_flags(argc, argv);
   if (!options) return fail(options.error());
   if (options->version) {
@@ -40,3 +40,5 @@ int main(int argc, char** argv) {
       (options->out / "summary.json").c_str());
   return 0;
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_allocate", argc, argv, tool_main); }

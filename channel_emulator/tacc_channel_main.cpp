@@ -26,7 +26,7 @@ int fail(const tacc::Error& e) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   auto options = tacc::channel::parse_channel_flags(argc, argv);
   if (!options) return fail(options.error());
   if (options->version) {
@@ -57,3 +57,5 @@ int main(int argc, char** argv) {
   if (g_stop) return 130;  // stopped early: the summary of the frames run, and 130
   return summary->failed() ? 1 : 0;
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_channel", argc, argv, tool_main); }

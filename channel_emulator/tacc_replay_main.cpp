@@ -18,7 +18,7 @@ int fail(const tacc::Error& e) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   auto options = tacc::channel::parse_replay_flags(argc, argv);
   if (!options) return fail(options.error());
   if (options->version) {
@@ -38,3 +38,5 @@ int main(int argc, char** argv) {
   std::cerr << tacc::channel::verdict_lines(*s, "tacc_replay: ");
   return 0;  // the replay did its job; the run's verdict is in the summary
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_replay", argc, argv, tool_main); }

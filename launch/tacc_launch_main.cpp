@@ -32,7 +32,7 @@ int fail(const tacc::Error& e) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   using namespace tacc;
   auto flags = Flags::parse(argc, argv, launch::launch_tool_flags());
   if (!flags) return usage_error(flags.error().message);
@@ -57,3 +57,5 @@ int main(int argc, char** argv) {
   if (!o->quiet) launch::print_summary_table((*run)->summary_path());
   return st ? 0 : exit_code(st.error());
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_launch", argc, argv, tool_main); }

@@ -19,6 +19,7 @@ endfunction()
 tacc_test(agent_common_tests LIBS tacc_common SOURCES
   agent/common/cli_flags_test.cpp
   agent/common/json_output_test.cpp
+  agent/common/status_test.cpp
   agent/common/version_test.cpp)
 tacc_test(agent_scenario_tests LIBS tacc_scenario SOURCES
   agent/scenario/parameters_test.cpp

@@ -76,7 +76,7 @@ int run_matrix(const trainer::EvalCommand& command, int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   auto command = trainer::parse_eval_flags(argc, argv);
   if (!command) return fail(command.error());
   if (command->version) {
@@ -108,3 +108,5 @@ int main(int argc, char** argv) {
   std::fputs(trainer::summary_table(*summary).c_str(), stdout);
   return 0;
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_eval", argc, argv, tool_main); }

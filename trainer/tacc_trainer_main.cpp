@@ -51,7 +51,7 @@ int finish(const Status& st) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   auto command = trainer::parse_trainer_flags(argc, argv);
   if (!command) return usage_error(command.error().message);
   if (command->version) {
@@ -98,3 +98,5 @@ int main(int argc, char** argv) {
   }
   return finish((*run)->run(*source));
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_trainer", argc, argv, tool_main); }

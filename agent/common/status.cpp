@@ -1,5 +1,8 @@
 #include "agent/common/status.hpp"
 
+#include <cstdio>
+#include <exception>
+
 namespace tacc {
 
 const char* to_string(Code code) {
@@ -22,6 +25,17 @@ int exit_code(const Error& e) {
     case Code::kIoError:
     case Code::kUnavailable: return 1;
     case Code::kInterrupted: return 130;
+  }
+  return 1;
+}
+
+int guarded_main(const char* tool, int argc, char** argv, int (*body)(int, char**)) {
+  try {
+    return body(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: internal error: %s\n", tool, e.what());
+  } catch (...) {
+    std::fprintf(stderr, "%s: internal error: an unknown exception\n", tool);
   }
   return 1;
 }

@@ -86,4 +86,9 @@ class Status {
   std::optional<Error> error_;
 };
 
+// Every main's body runs inside this: it returns body(argc, argv), and an exception that escapes
+// the body anyway (std::bad_alloc, a library that throws) ends the program with exit code 1 and
+// one line "<tool>: internal error: <what>" on stderr instead of std::terminate's abort.
+int guarded_main(const char* tool, int argc, char** argv, int (*body)(int, char**));
+
 }  // namespace tacc

@@ -24,7 +24,7 @@ int usage_error(const std::string& what) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   using namespace tacc;
   auto flags = Flags::parse(argc, argv, launch::experiment_tool_flags());
   if (!flags) return usage_error(flags.error().message);
@@ -60,3 +60,5 @@ int main(int argc, char** argv) {
                    : " (curves.png not drawn: gnuplot missing or failed, see curves.log)");
   return 0;
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_experiment", argc, argv, tool_main); }

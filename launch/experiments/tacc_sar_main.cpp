@@ -24,7 +24,7 @@ int usage_error(const std::string& what) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int tool_main(int argc, char** argv) {
   using namespace tacc;
   auto flags = Flags::parse(argc, argv, launch::sar_tool_flags());
   if (!flags) return usage_error(flags.error().message);
@@ -59,3 +59,5 @@ int main(int argc, char** argv) {
                    : " (pictures not drawn: gnuplot missing or failed, see pictures.log)");
   return st ? 0 : exit_code(st.error());
 }
+
+int main(int argc, char** argv) { return tacc::guarded_main("tacc_sar", argc, argv, tool_main); }

@@ -24,6 +24,7 @@
 #include "agent/scenario/scenario_generator.hpp"
 #include "channel_emulator/engine/allocation_run.hpp"
 #include "channel_emulator/engine/allocation_runner.hpp"
+#include "tests/agent/allocation/flight_oracle.hpp"
 
 namespace tacc::channel {
 namespace {
@@ -304,33 +305,8 @@ TEST(AllocationOracle, AcbbaWithStalenessRefreshConvergesOnAllUnderLoss) {
   EXPECT_EQ(o.converged, 200) << o.failures;
 }
 
-// A UAV flying its path in order at its speed in straight legs and serving each task for its
-// service time, from time 0 (an oracle independent of the Scorer, as the SAR flight model is).
-struct Flight {
-  double reward = 0.0;
-  int late = 0;
-  std::vector<double> arrival_s;
-};
-Flight fly(const agent::Scenario& s, int agent,
-           const google::protobuf::RepeatedField<int32_t>& path) {
-  Flight f;
-  agent::Vec2 at = s.agents[agent].start;
-  double t = 0.0, d = 0.0;
-  for (int k : path) {
-    const agent::TaskSpec& task = s.tasks[k];
-    const double leg = agent::distance(at, task.position);
-    d += leg;
-    t += leg / s.agents[agent].speed_mps;
-    f.arrival_s.push_back(t);
-    if (task.deadline_s && t > *task.deadline_s)
-      ++f.late;
-    else
-      f.reward += std::pow(s.discount, t) * task.base_reward * std::exp(-d / task.distance_scale_m);
-    t += task.service_time_s;
-    at = task.position;
-  }
-  return f;
-}
+using agent::testing::Flight;
+using agent::testing::fly;
 
 struct FlownTally {
   int runs = 0, assigned = 0, late = 0, scenarios_late = 0, arrival_decreases = 0;
