@@ -252,6 +252,7 @@ Status AgentClient::serve_episode(const dds::EpisodeControl& start) {
     return Error::invalid_argument("scenario mismatch: this file resolves to " + digest +
                                    ", the channel runs " + start.scenario_digest().to_string());
   const int frames = static_cast<int>(start.frames());
+  lookahead_ = start.lookahead();
 
   AgentNodeOptions options;
   options.allocation = allocation_options_for(*scenario);
@@ -313,6 +314,9 @@ Result<int> AgentClient::answer_frames(AgentNode& node, uint64_t run, uint32_t e
     if (shutdown_ || next_start_) break;
     if (stopped_episode_ >= static_cast<int64_t>(episode)) break;
     if (!downlink_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 200'000'000))) {
+      // With lookahead a node may rightly hear nothing for long (its claim covers the frames):
+      // silence then counts only once the channel's control writer is gone too.
+      if (lookahead_ && control_alive()) last_heard = Clock::now();
       if (Clock::now() - last_heard > silence) return Error::unavailable("the channel went silent");
       continue;
     }
@@ -322,25 +326,28 @@ Result<int> AgentClient::answer_frames(AgentNode& node, uint64_t run, uint32_t e
           down_.episode() != episode)
         continue;
       last_heard = Clock::now();
-      answer(node, down_, run, episode, &expected);
+      answer(node, down_, run, episode, frames, &expected);
     }
   }
   return expected - 1;
 }
 
 void AgentClient::answer(AgentNode& node, const dds::Downlink& down, uint64_t run, uint32_t episode,
-                         int* expected) {
+                         int frames, int* expected) {
   const int id = options_.node;
   const int f = static_cast<int>(down.frame());
   if (f < *expected) return;  // a duplicate
   auto deliveries = from_wire(down);
   for (; *expected <= f; ++*expected) {
-    // Frames lost on the way (a realtime node far behind) are stepped with no deliveries.
+    // Frames before f: with lookahead, frames the channel skipped (their uplinks are the ones
+    // the last claim implies: nothing is written); without, frames lost on the way (a realtime
+    // node far behind), answered late. Both are stepped with no deliveries.
     static const std::vector<ReceivedMessage> kNone;
     const bool current = *expected == f;
     NodeFrameOutput out = node.step(*expected, current && deliveries ? *deliveries : kNone,
                                     current ? feedback_from_wire(down) : ChannelFeedback{});
     if (current && !deliveries) ++out.rejected_messages;
+    if (lookahead_ && !(current && down.reply())) continue;
     if (auto st = to_wire(out, run, episode, &up_); !st) {
       log::warning(kLog, "node %d: frame %d: %s; not transmitting", id, *expected,
                    st.message().c_str());
@@ -348,6 +355,10 @@ void AgentClient::answer(AgentNode& node, const dds::Downlink& down, uint64_t ru
       out.message.clear();
       (void)to_wire(out, run, episode, &up_);
     }
+    // Without lookahead the claim is the next frame: the channel asks every frame anyway.
+    const Lookahead claim = lookahead_ ? node.lookahead(*expected, frames, kMaxLookaheadRounds)
+                                       : Lookahead{*expected + 1, {}};
+    to_wire(claim, &up_);
     if (!uplink_->write(&up_))
       log::warning(kLog, "node %d: frame %d: uplink write failed", id, *expected);
   }

@@ -85,10 +85,11 @@ class AgentClient {
   Status take_policy(uint32_t episode, uint64_t want, GateOptions* gate);
   // The frame loop; the number of the last frame answered.
   Result<int> answer_frames(AgentNode& node, uint64_t run, uint32_t episode, int frames);
-  // Steps `node` up to the downlink's frame (frames lost on the way without deliveries) and
-  // writes an uplink for each; `*expected` is the next frame to answer.
+  // Steps `node` up to the downlink's frame (frames skipped by lookahead or lost on the way,
+  // without deliveries) and writes the uplinks the channel waits for, each with the node's
+  // lookahead claim; `*expected` is the next frame to step.
   void answer(AgentNode& node, const dds::Downlink& down, uint64_t run, uint32_t episode,
-              int* expected);
+              int frames, int* expected);
   void publish_experience(const AgentNode& node, uint64_t run, uint32_t episode);
 
   AgentClientOptions options_;
@@ -111,6 +112,7 @@ class AgentClient {
   int64_t stopped_episode_ = -1;  // the last episode the channel said was over
   uint64_t sequence_ = 0;         // of the experience samples
   int served_ = 0;
+  bool lookahead_ = false;  // of the episode being served (EpisodeControl::lookahead)
   dds::Downlink down_;
   dds::Uplink up_;
 };

@@ -57,6 +57,7 @@ inline constexpr size_t kMaxBundleTasks = dds::MAX_BUNDLE_TASKS;        // Uplin
 inline constexpr size_t kMaxDigestChars = dds::MAX_DIGEST_CHARS;        // scenario digests
 inline constexpr size_t kMaxPolicyBytes = dds::MAX_POLICY_BYTES;        // PolicyWeights::policy
 inline constexpr size_t kMaxObservationFeatures = dds::MAX_OBSERVATION_FEATURES;
+inline constexpr size_t kMaxLookaheadRounds = dds::MAX_LOOKAHEAD_ROUNDS;  // Uplink idle_round_ends
 
 namespace contract_checks {
 

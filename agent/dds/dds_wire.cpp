@@ -35,6 +35,42 @@ NodeFrameOutput from_wire(const dds::Uplink& s) {
   return out;
 }
 
+void to_wire(const Lookahead& claim, dds::Uplink* s) {
+  s->next_act_frame(static_cast<uint32_t>(claim.next_act_frame));
+  s->idle_round_ends().clear();
+  for (int r : claim.idle_round_ends) {
+    if (s->idle_round_ends().size() >= kMaxLookaheadRounds) {
+      s->next_act_frame(static_cast<uint32_t>(r));
+      break;
+    }
+    s->idle_round_ends().push_back(static_cast<uint32_t>(r));
+  }
+}
+
+Result<Lookahead> claim_from_wire(const dds::Uplink& s, int frames) {
+  const int64_t frame = s.frame();
+  const int64_t next = s.next_act_frame();
+  const int64_t last = std::max<int64_t>(frames, frame + 1);
+  if (next <= frame)
+    return Error::corruption("lookahead claim goes backwards: next act frame " +
+                             std::to_string(next) + " is not after frame " + std::to_string(frame));
+  if (next > last)
+    return Error::corruption("lookahead claim beyond the episode: next act frame " +
+                             std::to_string(next) + " > " + std::to_string(last));
+  Lookahead out;
+  out.next_act_frame = static_cast<int>(next);
+  int64_t previous = frame;
+  for (uint32_t r : s.idle_round_ends()) {
+    if (r <= previous || r >= next)
+      return Error::corruption("lookahead claim: idle round end " + std::to_string(r) +
+                               " not increasing inside (" + std::to_string(frame) + ", " +
+                               std::to_string(next) + ")");
+    out.idle_round_ends.push_back(static_cast<int>(r));
+    previous = r;
+  }
+  return out;
+}
+
 ChannelFeedback feedback_from_wire(const dds::Downlink& s) {
   ChannelFeedback f;
   f.queue_length = s.queue_length();

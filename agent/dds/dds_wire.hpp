@@ -19,6 +19,15 @@ namespace tacc::agent {
 Status to_wire(const NodeFrameOutput& out, uint64_t run_id, uint32_t episode, dds::Uplink* sample);
 NodeFrameOutput from_wire(const dds::Uplink& sample);
 
+// The lookahead claim of an uplink. Its idle round ends beyond the wire bound are dropped (the
+// claim stays true: it then ends at the first one dropped).
+void to_wire(const Lookahead& claim, dds::Uplink* sample);
+// The claim of a received uplink for `frame` of an episode of `frames` frames, checked:
+// frame < next_act_frame <= max(frames, frame + 1), idle round ends strictly increasing inside
+// (frame, next_act_frame). Fails with the reason (a claim that goes backwards, beyond the
+// episode, or lists a round end outside it).
+Result<Lookahead> claim_from_wire(const dds::Uplink& sample, int frames);
+
 Status to_wire(const std::vector<ReceivedMessage>& deliveries, const ChannelFeedback& feedback,
                int node, int frame, uint64_t run_id, uint32_t episode, dds::Downlink* sample);
 ChannelFeedback feedback_from_wire(const dds::Downlink& sample);

@@ -1,5 +1,6 @@
 #include "agent/node/agent_node.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "agent/common/random.hpp"
@@ -49,6 +50,48 @@ AgentNode::AgentNode(const Scenario& scenario, int id, uint64_t episode_seed,
   round_end_frame_ = draw_compute_frames();  // the first round starts at frame 1
 }
 
+AgentNode::AgentNode(const AgentNode& o, Speculative)
+    : agent_(o.agent_),
+      limits_(o.limits_),
+      seed_(o.seed_),
+      compute_min_(o.compute_min_),
+      compute_max_(o.compute_max_),
+      round_(o.round_),
+      round_end_frame_(o.round_end_frame_),
+      inbox_(o.inbox_),
+      gate_(o.gate_),
+      gate_consultations_(o.gate_consultations_) {}
+
+Lookahead AgentNode::lookahead(int frame, int last_frame, size_t max_round_ends) const {
+  Lookahead la;
+  const int last = std::max(last_frame, frame + 1);
+  // Busy until the current round ends; a round with deliveries to merge acts at its end.
+  if (round_end_frame_ >= last || !inbox_.empty()) {
+    la.next_act_frame = std::min(round_end_frame_, last);
+    return la;
+  }
+  static const std::vector<ReceivedMessage> kNone;
+  const std::vector<int>& bundle = agent_.bundle().tasks;
+  const std::vector<int>& path = agent_.bundle().path;
+  AgentNode sim(*this, Speculative{});
+  while (true) {
+    const int r = sim.round_end_frame_;
+    if (r >= last || la.idle_round_ends.size() >= max_round_ends) {
+      la.next_act_frame = std::min(r, last);
+      return la;
+    }
+    const uint64_t asked = sim.gate_consultations_;
+    // Busy frames before r change nothing without deliveries: step straight to the round end.
+    const NodeFrameOutput out = sim.step(r, kNone);
+    if (sim.gate_consultations_ != asked || out.transmit || out.rejected_messages != 0 ||
+        out.bundle != bundle || out.path != path) {
+      la.next_act_frame = r;
+      return la;
+    }
+    la.idle_round_ends.push_back(r);
+  }
+}
+
 int AgentNode::draw_compute_frames() {
   Rng rng = Rng::stream(seed_, {streams::kComputeFrames, static_cast<uint64_t>(agent_.id()),
                                 static_cast<uint64_t>(round_)});
@@ -84,6 +127,7 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
     gate_.on_round_end();
     const bool full = gate_.sends_everything();
     if (full || agent_.wants_to_send(frame)) {
+      ++gate_consultations_;
       GateDecision d = gate_.decide(agent_, frame, feedback);
       if (Gate::transmits(d)) {
         if (auto msg = agent_.outgoing(frame, full)) {

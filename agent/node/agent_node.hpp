@@ -65,6 +65,15 @@ struct NodeFrameOutput {
   int rejected_messages = 0;  // deliveries this frame that failed to decode or apply
 };
 
+// What a node's next uplinks are if nothing is delivered to it (AgentNode::lookahead): busy with
+// its current bundle and path, except at `idle_round_ends`, where a round ends with nothing to
+// merge, nothing for the gate to decide and the same bundle (decided, no transmission), up to
+// `next_act_frame`, the first frame whose uplink depends on more than that.
+struct Lookahead {
+  int next_act_frame = 0;
+  std::vector<int> idle_round_ends;  // increasing, inside (frame, next_act_frame)
+};
+
 struct AgentNodeOptions {
   AllocationOptions allocation;
   GateOptions gate;
@@ -80,6 +89,12 @@ class AgentNode {
   // this node's medium access after the previous frame.
   NodeFrameOutput step(int frame, const std::vector<ReceivedMessage>& delivered,
                        const ChannelFeedback& feedback = {});
+  // After step(frame): the node's lookahead (see Lookahead), with next_act_frame at most
+  // `last_frame` (at least frame + 1) and at most `max_round_ends` idle round ends. Exact: it
+  // steps a copy of the node with no deliveries, so the uplinks it implies are the ones step()
+  // will return. Busy frames ignore their feedback and idle round ends never consult the gate,
+  // so no feedback the channel could send changes them.
+  Lookahead lookahead(int frame, int last_frame, size_t max_round_ends) const;
   // Recorded gate decisions (GateOptions::record), in frame order.
   const std::vector<GateDecision>& decisions() const { return decisions_; }
   const AllocationAgent& agent() const { return agent_; }
@@ -87,6 +102,9 @@ class AgentNode {
 
  private:
   int draw_compute_frames();
+  // A copy for lookahead(): everything but the recorded decisions.
+  struct Speculative {};
+  AgentNode(const AgentNode& other, Speculative);
 
   AllocationAgent agent_;
   DecodeLimits limits_;
@@ -98,6 +116,7 @@ class AgentNode {
   std::vector<BidMessage> inbox_;
   Gate gate_;
   std::vector<GateDecision> decisions_;
+  uint64_t gate_consultations_ = 0;  // round ends at which the gate was asked (or full sent)
 };
 
 // AllocationOptions for a scenario: ACBBA with the scenario's refresh setting.

@@ -1,6 +1,7 @@
 #include "channel_emulator/dds/channel_dds.hpp"
 
 #include <cstdio>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -124,6 +125,8 @@ class DdsHost::Impl {
     start_.scenario_digest(digest);
     start_.frames(static_cast<uint32_t>(frames_));
     start_.policy_version(policy_version);
+    start_.lookahead(options_.lookahead);
+    for (NodeClaim& c : claims_) c = NodeClaim();
     if (!control_->write(&start_)) return Error::unavailable("cannot publish the episode start");
     // Every live node says when it is set up for this episode (scenario resolved, policy
     // weights in hand).
@@ -190,8 +193,35 @@ class DdsHost::Impl {
   const std::vector<int>& nodes() const { return ids_; }
 
   void send(int frame, const std::vector<Downlink>& downlinks) {
+    bool traffic = false;
     for (int id : ids_) {
+      NodeClaim& c = claims_[id];
+      c.reply = false;
+      c.implied.reset();
       if (!live_[id]) continue;
+      const bool deliveries = !downlinks[id].deliveries.empty();
+      // Lookahead: a round trip where the claim ends (or there is none), or where a round end
+      // it calls idle gets something to merge; the uplink it implies elsewhere.
+      bool idle_round_end = false;
+      while (c.next_round_end < c.idle_round_ends.size() &&
+             c.idle_round_ends[c.next_round_end] < frame)
+        ++c.next_round_end;
+      if (c.next_round_end < c.idle_round_ends.size())
+        idle_round_end = c.idle_round_ends[c.next_round_end] == frame;
+      const bool round_trip =
+          !options_.lookahead || frame >= c.next_act_frame || (idle_round_end && deliveries);
+      if (!round_trip) {
+        c.last.frame = frame;
+        c.last.status = idle_round_end ? agent::NodeStatus::kDecided : agent::NodeStatus::kBusy;
+        c.implied = c.last;
+        if (!deliveries) continue;
+        // Busy, with something to merge at the end of its round: that round end acts.
+        c.next_act_frame = c.next_round_end < c.idle_round_ends.size()
+                               ? c.idle_round_ends[c.next_round_end]
+                               : c.next_act_frame;
+        c.idle_round_ends.clear();
+        c.next_round_end = 0;
+      }
       if (auto st = agent::to_wire(downlinks[id].deliveries, downlinks[id].feedback, id, frame,
                                    options_.run_id, episode_, &down_);
           !st) {
@@ -199,16 +229,29 @@ class DdsHost::Impl {
                      st.message().c_str());
         continue;
       }
+      down_.reply(round_trip);
+      c.reply = round_trip;
+      traffic = true;
+      ++(round_trip ? figures_.round_trips : figures_.oneway_downlinks);
       if (!downlinks_[id]->write(&down_))
         log::warning("channel_dds", "frame %d: downlink write to node %d failed", frame, id);
     }
+    ++figures_.frames;
+    if (!traffic) ++figures_.silent_frames;
   }
 
   void collect(int frame, CollectResult& result) {
     const auto deadline = options_.realtime ? deadline_ : Clock::now() + options_.barrier_timeout;
     int waiting = 0;
-    for (int id : ids_) waiting += live_[id] && !result.uplinks[id];
-    while (waiting > 0) {
+    for (int id : ids_) {
+      if (!live_[id] || result.uplinks[id]) continue;
+      if (claims_[id].implied)
+        result.uplinks[id] = std::move(claims_[id].implied);
+      else
+        waiting += claims_[id].reply;
+    }
+    // Taken also when no uplink is awaited: a hostile writer's samples do not pile up.
+    while (true) {
       SampleInfo info;
       while (uplinks_->take_next_sample(&up_, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
@@ -235,12 +278,15 @@ class DdsHost::Impl {
           result.late.push_back(id);
           continue;
         }
-        if (f > frame || result.uplinks[id]) {
-          ++result.invalid;  // answers a frame not sent yet, or answers twice
+        if (f > frame || result.uplinks[id] || !claims_[id].reply) {
+          ++result.invalid;  // answers a frame not sent yet, answers twice, or unasked
           continue;
         }
         agent::NodeFrameOutput u = agent::from_wire(up_);
-        if (Status st = validate_uplink(*scenario_, id, frame, u); !st) {
+        auto claim = agent::claim_from_wire(up_, frames_);
+        Status st = validate_uplink(*scenario_, id, frame, u);
+        if (st && !claim) st = claim.error();
+        if (!st) {
           // Dropped, and the genuine uplink of that node is still awaited.
           log::warning("channel_dds", "frame %d: dropped uplink claiming node %d: %s", frame, id,
                        st.message().c_str());
@@ -249,10 +295,18 @@ class DdsHost::Impl {
           continue;
         }
         if (writer_of_[id] == InstanceHandle_t()) writer_of_[id] = info.publication_handle;
+        NodeClaim& c = claims_[id];
+        c.next_act_frame = claim->next_act_frame;
+        c.idle_round_ends = std::move(claim->idle_round_ends);
+        c.next_round_end = 0;
+        c.last = u;
+        c.last.transmit = false;
+        c.last.message.clear();
+        c.last.rejected_messages = 0;
         result.uplinks[id] = std::move(u);
         --waiting;
       }
-      if (waiting == 0 || (stop_ && stop_->load())) break;
+      if (waiting <= 0 || (stop_ && stop_->load())) break;
       const auto now = Clock::now();
       if (now >= deadline) break;
       const auto left =
@@ -260,7 +314,12 @@ class DdsHost::Impl {
       uplinks_->wait_for_unread_message(eprosima::fastrtps::Duration_t(
           static_cast<int32_t>(left / 1'000'000'000), static_cast<uint32_t>(left % 1'000'000'000)));
     }
+    // A node asked and not answered (realtime: late; it is counted missing) is asked again.
+    for (int id : ids_)
+      if (claims_[id].reply && !result.uplinks[id]) claims_[id].next_act_frame = frame + 1;
   }
+
+  const FrameProtocolCounts& figures() const { return figures_; }
 
   void mark_down(int node) {
     if (node < n_) live_[node] = false;
@@ -282,6 +341,17 @@ class DdsHost::Impl {
   DataWriter* control_ = nullptr;
   std::vector<DataWriter*> downlinks_;
   std::vector<InstanceHandle_t> writer_of_ = std::vector<InstanceHandle_t>(n_);
+  // What the channel knows of each node's next uplinks (the lookahead claim of its last one).
+  struct NodeClaim {
+    int next_act_frame = 1;                         // the next round trip
+    std::vector<int> idle_round_ends;               // inside (last answered frame, next_act_frame)
+    size_t next_round_end = 0;                      // the first of them not yet passed
+    agent::NodeFrameOutput last;                    // its last uplink, as a busy frame repeats it
+    bool reply = false;                             // this frame's downlink asks for an answer
+    std::optional<agent::NodeFrameOutput> implied;  // this frame's uplink, from the claim
+  };
+  std::vector<NodeClaim> claims_ = std::vector<NodeClaim>(n_);
+  FrameProtocolCounts figures_;
   tacc::dds::EpisodeControl start_;
   tacc::dds::Downlink down_;
   tacc::dds::Uplink up_;
@@ -323,5 +393,6 @@ void DdsHost::collect(int frame, CollectResult& r) { impl_->collect(frame, r); }
 void DdsHost::mark_down(int node) { impl_->mark_down(node); }
 void DdsHost::set_deadline(Clock::time_point t) { impl_->set_deadline(t); }
 std::vector<int> DdsHost::absent() const { return impl_->absent(); }
+FrameProtocolCounts DdsHost::frame_protocol() const { return impl_->figures(); }
 
 }  // namespace tacc::channel

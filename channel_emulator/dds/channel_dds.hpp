@@ -3,7 +3,11 @@
 // publishes the start and waits until every live node is set up for it (its ready heartbeat);
 // per frame it writes each node's Downlink and collects the Uplinks: until every live node has
 // answered (virtual clock barrier, bounded by the barrier timeout) or the frame's deadline
-// (realtime). Samples from another run, episode or frame, or from a node it does not serve, are
+// (realtime). With lookahead (the default) a node's uplink says which of its next uplinks it
+// can tell in advance; the channel then writes its Downlink only where the claim ends or where
+// it has deliveries for it, waits only where the claim ends or a round end it called idle gets
+// deliveries, and fills in the uplinks the claim implies: a frame no node can act in costs no
+// DDS sample. Samples from another run, episode or frame, or from a node it does not serve, are
 // dropped and counted; they never touch another node's state. One host serves many episodes
 // (the trainer's actor-learner mode); when it goes it tells the agents to shut down.
 #pragma once
@@ -33,6 +37,9 @@ struct DdsHostOptions {
   uint64_t run_id = 0;  // 0: accept any (agents started by hand)
   int frames = 0;
   bool realtime = false;
+  // Lookahead: skip the round trip to a node in the frames its last uplink's claim covers
+  // (idl/tacc_dds.idl, Uplink::next_act_frame); false: every live node every frame.
+  bool lookahead = true;
 };
 
 class DdsHost : public NodeHost {
@@ -64,6 +71,8 @@ class DdsHost : public NodeHost {
   void set_deadline(std::chrono::steady_clock::time_point deadline) override;
   // The nodes not live now: before the first frame, those that never connected or were not ready.
   std::vector<int> absent() const override;
+  // Since connect(): frames, round trips, one-way downlinks, frames without a DDS sample.
+  FrameProtocolCounts frame_protocol() const override;
 
   class Impl;
 

@@ -79,6 +79,7 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   o.profile = flags->get_or("profile", "");
   o.barrier_timeout_ms = forwarded->barrier_timeout_ms.value_or(o.barrier_timeout_ms);
   o.discovery_timeout_s = forwarded->discovery_timeout_s.value_or(o.discovery_timeout_s);
+  o.lookahead = forwarded->lookahead.value_or(o.lookahead);
   o.run_id = *run_id;
   o.gate = std::move(gate->options);
   o.gate_spec = gate->spec;

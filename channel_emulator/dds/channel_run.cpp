@@ -56,6 +56,7 @@ Result<idl::RunSummary> ChannelRun::run() {
   eo.clock = options_.clock;
   eo.realtime_scale = options_.realtime_scale;
   eo.quiet = options_.quiet;
+  eo.lookahead = options_.lookahead;
   eo.provenance = tool_provenance("tacc_channel", options_.command_line);
   std::error_code ec;
   eo.provenance.set_scenario_file(std::filesystem::absolute(options_.scenario_path, ec).string());
@@ -79,6 +80,7 @@ Result<idl::RunSummary> ChannelRun::run() {
       ho.frames = options_.frames;
       ho.realtime = options_.clock == ClockMode::kRealtime;
       ho.run_id = options_.run_id;
+      ho.lookahead = options_.lookahead;
       auto mode = agent::discovery_mode(options_.profile);
       if (!mode) return mode.error();
       auto host = DdsHost::connect(s, dds_nodes, ho, stop_);

@@ -86,6 +86,18 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
   auto out = RunOutput::open(o.out, s, header);
   if (!out) return out.error();
 
+  auto protocol_counts = [&raw] {
+    FrameProtocolCounts sum;
+    for (NodeHost* h : raw) {
+      const FrameProtocolCounts c = h->frame_protocol();
+      sum.frames = std::max(sum.frames, c.frames);
+      sum.round_trips += c.round_trips;
+      sum.oneway_downlinks += c.oneway_downlinks;
+      sum.silent_frames = std::max(sum.silent_frames, c.silent_frames);
+    }
+    return sum;
+  };
+  const FrameProtocolCounts protocol_before = protocol_counts();
   const auto t0 = Clock::now();
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(s.channel.frame_duration_s() / o.realtime_scale));
@@ -120,6 +132,16 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
   if (o.startup.dds_nodes() > 0) {
     extra.set_startup_s(o.startup.ready_s());
     *extra.mutable_startup() = o.startup;
+    const FrameProtocolCounts c = protocol_counts();
+    idl::FrameProtocolFigures& fp = *extra.mutable_frame_protocol();
+    fp.set_lookahead(o.lookahead);
+    fp.set_frames(c.frames - protocol_before.frames);
+    fp.set_round_trips(c.round_trips - protocol_before.round_trips);
+    fp.set_oneway_downlinks(c.oneway_downlinks - protocol_before.oneway_downlinks);
+    fp.set_silent_frames(c.silent_frames - protocol_before.silent_frames);
+    fp.set_dds_nodes(o.startup.dds_nodes());
+    if (fp.frames() > 0)
+      fp.set_round_trips_per_frame(static_cast<double>(fp.round_trips()) / fp.frames());
   }
   return (*out)->finish(extra);
 }

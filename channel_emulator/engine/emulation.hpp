@@ -29,6 +29,7 @@ struct EmulationOptions {
   idl::Provenance provenance;
   // How the DDS nodes started (before the first frame), for summary.json; empty without them.
   idl::StartupFigures startup;
+  bool lookahead = true;  // the DDS hosts' frame protocol, for summary.json's frame_protocol
 };
 
 // --nodes: "process" (every agent a tacc_agent), "virtual" (all inside the channel),

@@ -40,6 +40,16 @@ struct CollectResult {
 Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
                        const agent::NodeFrameOutput& u);
 
+// How a host reached its nodes over a transport (the DDS host; zero for the others): frames,
+// downlinks that asked for an answer (barrier round trips), downlinks that did not (deliveries
+// to a busy node), frames in which it wrote no downlink at all.
+struct FrameProtocolCounts {
+  int64_t frames = 0;
+  int64_t round_trips = 0;
+  int64_t oneway_downlinks = 0;
+  int64_t silent_frames = 0;
+};
+
 class NodeHost {
  public:
   virtual ~NodeHost() = default;
@@ -54,6 +64,7 @@ class NodeHost {
   // Before the first frame: the host's nodes that never joined the episode (a DDS node that did
   // not connect or was not ready in time). The engine marks them down at frame 1.
   virtual std::vector<int> absent() const { return {}; }
+  virtual FrameProtocolCounts frame_protocol() const { return {}; }
 };
 
 // A NodeHost that forwards to one that lives longer (a DdsHost serving many episodes, each
@@ -67,6 +78,7 @@ class BorrowedHost : public NodeHost {
   void mark_down(int node) override { host_.mark_down(node); }
   void set_deadline(std::chrono::steady_clock::time_point t) override { host_.set_deadline(t); }
   std::vector<int> absent() const override { return host_.absent(); }
+  FrameProtocolCounts frame_protocol() const override { return host_.frame_protocol(); }
 
  private:
   NodeHost& host_;

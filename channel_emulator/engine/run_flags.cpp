@@ -15,7 +15,11 @@ std::vector<FlagSpec> forwarded_run_flags() {
                  "node down, 1 to 3600000",
                  "2000"),
       flag_value("discovery-timeout-s", "S",
-                 "how long the channel waits for the DDS nodes' hello, 0.1 to 3600", "20")};
+                 "how long the channel waits for the DDS nodes' hello, 0.1 to 3600", "20"),
+      flag_value("lookahead", "on|off",
+                 "skip the barrier round trip to a DDS node in the frames its last uplink says "
+                 "it cannot act in (same frames.csv); off: every node every frame",
+                 "on")};
 }
 
 Result<ForwardedRunFlags> parse_forwarded_run_flags(const Flags& flags) {
@@ -25,6 +29,12 @@ Result<ForwardedRunFlags> parse_forwarded_run_flags(const Flags& flags) {
   auto discovery = flags.get_double("discovery-timeout-s", 20.0, 0.1, 3600);
   if (auto e = first_error(frames, scale, barrier, discovery)) return Error::invalid_argument(*e);
   ForwardedRunFlags out;
+  if (flags.has("lookahead")) {
+    const std::string v = flags.get_or("lookahead", "on");
+    if (v != "on" && v != "off")
+      return Error::invalid_argument("--lookahead: must be on or off, got '" + v + "'");
+    out.lookahead = v == "on";
+  }
   if (flags.has("frames")) out.frames = static_cast<int>(*frames);
   if (flags.has("scale")) out.scale = *scale;
   if (flags.has("barrier-timeout-ms")) out.barrier_timeout_ms = static_cast<int>(*barrier);

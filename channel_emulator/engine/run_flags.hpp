@@ -11,7 +11,8 @@
 
 namespace tacc::channel {
 
-// --frames, --scale, --barrier-timeout-ms, --discovery-timeout-s, with their ranges in the help.
+// --frames, --scale, --barrier-timeout-ms, --discovery-timeout-s, --lookahead, with their ranges
+// in the help.
 std::vector<FlagSpec> forwarded_run_flags();
 
 // What of them was given (unset: the channel's default, ChannelRunOptions).
@@ -20,6 +21,7 @@ struct ForwardedRunFlags {
   std::optional<double> scale;                // [1e-3, 1e6] emulated seconds per wall second
   std::optional<int> barrier_timeout_ms;      // [1, 3'600'000]
   std::optional<double> discovery_timeout_s;  // [0.1, 3600]
+  std::optional<bool> lookahead;              // on | off
 };
 
 // Errors: kInvalidArgument naming the flag and its range ("--scale: must be in [...], got 0").

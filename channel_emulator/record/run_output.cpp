@@ -58,6 +58,7 @@ Result<idl::RunSummary> RunOutput::finish(const idl::RunSummary& extra) {
   s.mutable_realtime()->set_wall_time_s(extra.realtime().wall_time_s());
   s.set_startup_s(extra.startup_s());
   if (extra.has_startup()) *s.mutable_startup() = extra.startup();
+  if (extra.has_frame_protocol()) *s.mutable_frame_protocol() = extra.frame_protocol();
   if (auto st = write_text_file(dir_ / "summary.json", to_json_file_text(s)); !st)
     return st.error();
   return s;

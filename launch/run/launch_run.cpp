@@ -65,7 +65,8 @@ Result<LaunchOptions> launch_options(const Flags& flags) {
   // refused before any process starts; they are passed on as given.
   if (auto forwarded = channel::parse_forwarded_run_flags(flags); !forwarded)
     return forwarded.error();
-  for (const char* f : {"frames", "scale", "barrier-timeout-ms", "discovery-timeout-s"})
+  for (const char* f :
+       {"frames", "scale", "barrier-timeout-ms", "discovery-timeout-s", "lookahead"})
     if (auto v = flags.get(f)) o.channel_flags.emplace_back(f, *v);
   if (flags.has("seed")) {
     auto seed = flags.get_uint64("seed", 0);

@@ -37,7 +37,7 @@ struct LaunchOptions {
   // `full` is acbba's deprecated alias); empty: the agents' default.
   std::optional<std::string> gate;
   // tacc_channel's own flags, passed on as given ("frames", "200"): frames, scale,
-  // barrier-timeout-ms, discovery-timeout-s.
+  // barrier-timeout-ms, discovery-timeout-s, lookahead.
   std::vector<std::pair<std::string, std::string>> channel_flags;
   bool quiet = false;  // no progress line (and tacc_channel --quiet)
   // Where tacc_channel and tacc_agent are; empty: next to the running program.
