@@ -95,6 +95,44 @@ TEST_F(Emulation, VirtualMixedAndProcessNodesGiveByteIdenticalFramesCsv) {
   }
 }
 
+TEST_F(Emulation, LookaheadSkipsRoundTripsAndFramesCsvStaysByteIdentical) {
+  const std::string reference = reference_frames(1);
+  ASSERT_FALSE(reference.empty());
+  // The frame-by-frame protocol, for comparison: every node answers every frame.
+  for (const char* nodes : {"process", "mixed:5"}) {
+    const std::string name = std::string("frame_by_frame_") + (nodes[0] == 'm' ? "mixed" : nodes);
+    auto r = launch(name, {"--nodes", nodes, "--lookahead", "off"});
+    ASSERT_EQ(r.exit_code, 0) << nodes << "\n" << r.output;
+    EXPECT_EQ(read_file(root_ / name / "frames.csv"), reference) << nodes;
+    const auto fp = summary_of(root_ / name).frame_protocol();
+    EXPECT_FALSE(fp.lookahead());
+    const int dds_nodes = nodes[0] == 'm' ? 5 : 10;
+    EXPECT_EQ(fp.dds_nodes(), dds_nodes);
+    EXPECT_EQ(fp.round_trips(), fp.frames() * dds_nodes);
+    EXPECT_EQ(fp.oneway_downlinks(), 0);
+    EXPECT_EQ(fp.silent_frames(), 0);
+  }
+  // Lookahead (the default), on the same episode: fewer round trips, frames without traffic.
+  auto r = launch("lookahead", {"--nodes", "process", "--lookahead", "on"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_file(root_ / "lookahead" / "frames.csv"), reference);
+  const auto s = summary_of(root_ / "lookahead");
+  const auto& fp = s.frame_protocol();
+  EXPECT_TRUE(fp.lookahead());
+  EXPECT_EQ(fp.frames(), s.steps_run());
+  EXPECT_LT(fp.round_trips(), fp.frames() * 10 / 2);
+  EXPECT_GT(fp.oneway_downlinks(), 0);
+  EXPECT_GT(fp.silent_frames(), 0);
+  EXPECT_NEAR(fp.round_trips_per_frame(), static_cast<double>(fp.round_trips()) / fp.frames(),
+              1e-9);
+  EXPECT_TRUE(s.valid());
+  EXPECT_EQ(s.channel().missing_uplinks(), 0);
+  auto bad = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--out",
+                          (root_ / "badlookahead").string(), "--lookahead", "maybe"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--lookahead: must be on or off"), std::string::npos) << bad.output;
+}
+
 TEST_F(Emulation, GatesRunTheSameInAgentProcessesAndVirtualNodes) {
   for (const char* gate : {"event", "random:0.5"}) {
     const std::string tag = gate[0] == 'e' ? "event" : "random";
@@ -152,8 +190,8 @@ TEST_F(Emulation, KilledAgentIsNamedInTheSummaryAndTheOthersStillConverge) {
 }
 
 // On the realtime clock the machine's load decides the lag, so the test cannot pick the outcome:
-// it checks that the verdict follows the measured lag. Within the bound the run is a result (exit 0,
-// converged on frame 136 as on the virtual clock); beyond it the run is refused (exit 1, failed,
+// it checks that the verdict follows the measured lag. Within the bound the run is a result (exit
+// 0, converged on frame 136 as on the virtual clock); beyond it the run is refused (exit 1, failed,
 // the reason quoting the lag), never reported as a success.
 TEST_F(Emulation, RealtimeRunCompletesAndReportsItsLag) {
   const auto t0 = std::chrono::steady_clock::now();

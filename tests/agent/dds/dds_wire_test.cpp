@@ -68,5 +68,47 @@ TEST(DdsWire, ADeliveryOutsideItsPayloadIsCorruption) {
   EXPECT_EQ(back.error().code, Code::kCorruption);
 }
 
+TEST(DdsWire, ALookaheadClaimIsCheckedAgainstItsFrameAndTheEpisode) {
+  dds::Uplink up;
+  up.frame(10);
+  to_wire(Lookahead{15, {11, 13}}, &up);
+  auto ok = claim_from_wire(up, 100);
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_EQ(ok->next_act_frame, 15);
+  EXPECT_EQ(ok->idle_round_ends, (std::vector<int>{11, 13}));
+
+  auto refused = [&](const Lookahead& claim, const char* why) {
+    to_wire(claim, &up);
+    auto r = claim_from_wire(up, 100);
+    ASSERT_FALSE(r) << why;
+    EXPECT_EQ(r.error().code, Code::kCorruption);
+    EXPECT_NE(r.error().message.find(why), std::string::npos) << r.error().message;
+  };
+  refused(Lookahead{10, {}}, "goes backwards");
+  refused(Lookahead{3, {}}, "goes backwards");
+  refused(Lookahead{101, {}}, "beyond the episode");
+  refused(Lookahead{15, {13, 11}}, "not increasing");
+  refused(Lookahead{15, {10}}, "not increasing");
+  refused(Lookahead{15, {15}}, "not increasing");
+  // The last frame may claim the frame after it: there is nothing left to act in.
+  up.frame(100);
+  to_wire(Lookahead{101, {}}, &up);
+  EXPECT_TRUE(claim_from_wire(up, 100));
+}
+
+TEST(DdsWire, ALookaheadClaimLongerThanTheWireBoundEndsAtItsFirstDroppedRoundEnd) {
+  Lookahead claim;
+  for (int r = 2; r < 2 + 2 * static_cast<int>(kMaxLookaheadRounds) + 4; r += 2)
+    claim.idle_round_ends.push_back(r);
+  claim.next_act_frame = claim.idle_round_ends.back() + 2;
+  dds::Uplink up;
+  up.frame(1);
+  to_wire(claim, &up);
+  auto back = claim_from_wire(up, 10'000);
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->idle_round_ends.size(), kMaxLookaheadRounds);
+  EXPECT_EQ(back->next_act_frame, claim.idle_round_ends[kMaxLookaheadRounds]);
+}
+
 }  // namespace
 }  // namespace tacc::agent

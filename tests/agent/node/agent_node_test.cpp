@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 namespace tacc::agent {
 namespace {
 
@@ -78,6 +81,83 @@ TEST(AgentNode, RecordsGateDecisionsWithObservationsAndCosts) {
   EXPECT_EQ(d.observation(8), 1.0);   // its first claims: changed since its (no) last send
   EXPECT_GT(d.observation(11), 0.0);  // and something to send
   for (const auto& x : a.decisions()) EXPECT_EQ(x.action, x.bytes > 0);
+}
+
+// Two nodes on an ideal channel (what one transmits at f reaches the other at f + 1), stepped
+// frame by frame; each node's lookahead, taken whenever the channel would have asked it, must
+// predict every uplink until its next act frame, or until a delivery cuts it short.
+void expect_lookahead_exact(const GateOptions& gate, int frames) {
+  Scenario s = two();
+  s.nodes.refresh_rounds = 4;
+  std::vector<AgentNode> nodes;
+  for (int i = 0; i < 2; ++i) nodes.emplace_back(s, i, 11, opts(s, gate));
+  std::vector<Lookahead> claim(2, Lookahead{1, {}});
+  std::vector<NodeFrameOutput> last(2);
+  std::vector<std::vector<ReceivedMessage>> inbox(2);
+  int predicted = 0, idle_ends = 0;
+  for (int f = 1; f <= frames; ++f) {
+    std::vector<std::vector<ReceivedMessage>> next(2);
+    for (int i = 0; i < 2; ++i) {
+      Lookahead& c = claim[i];
+      const bool delivered = !inbox[i].empty();
+      const bool idle_end = std::find(c.idle_round_ends.begin(), c.idle_round_ends.end(), f) !=
+                            c.idle_round_ends.end();
+      const bool asked = f >= c.next_act_frame || (idle_end && delivered);
+      const NodeFrameOutput out = nodes[i].step(f, inbox[i]);
+      if (!asked) {
+        ++predicted;
+        idle_ends += idle_end;
+        EXPECT_EQ(out.status, idle_end ? NodeStatus::kDecided : NodeStatus::kBusy) << f;
+        EXPECT_FALSE(out.transmit) << f;
+        EXPECT_EQ(out.rejected_messages, 0) << f;
+        EXPECT_EQ(out.bundle, last[i].bundle) << f;
+        EXPECT_EQ(out.path, last[i].path) << f;
+        if (delivered) {  // the next round end acts
+          int end = c.next_act_frame;
+          for (int r : c.idle_round_ends)
+            if (r > f) {
+              end = r;
+              break;
+            }
+          c = Lookahead{end, {}};
+        }
+      } else {
+        c = nodes[i].lookahead(f, frames, 64);
+        ASSERT_GT(c.next_act_frame, f);
+        ASSERT_LE(c.next_act_frame, std::max(frames, f + 1));
+        last[i] = out;
+      }
+      if (out.transmit) next[1 - i].push_back({i, 0, make_wire_message(out.message)});
+    }
+    inbox = std::move(next);
+  }
+  // Not vacuous: most frames were predicted, idle round ends among them.
+  EXPECT_GT(predicted, frames / 2);
+  EXPECT_GT(idle_ends, 0);
+}
+
+TEST(AgentNode, LookaheadPredictsEveryUplinkUntilTheNodeCanAct) {
+  expect_lookahead_exact(GateOptions{}, 300);
+  GateOptions random;
+  random.kind = GateKind::kRandom;
+  random.probability = 0.5;
+  expect_lookahead_exact(random, 300);
+}
+
+TEST(AgentNode, LookaheadStaysInsideTheEpisodeAndItsRoundEndBound) {
+  const Scenario s = two();
+  AgentNode a(s, 0, 7, opts(s));
+  for (int f = 1; f <= 200; ++f) {
+    a.step(f, {});
+    const Lookahead la = a.lookahead(f, 120, 3);
+    EXPECT_GT(la.next_act_frame, f);
+    EXPECT_LE(la.next_act_frame, std::max(120, f + 1));
+    EXPECT_LE(la.idle_round_ends.size(), 3u);
+    for (size_t i = 0; i < la.idle_round_ends.size(); ++i) {
+      EXPECT_GT(la.idle_round_ends[i], i ? la.idle_round_ends[i - 1] : f);
+      EXPECT_LT(la.idle_round_ends[i], la.next_act_frame);
+    }
+  }
 }
 
 }  // namespace
