@@ -257,6 +257,9 @@ TEST_F(Emulation, ReplayReproducesTheSummaryFromTheRecordAlone) {
   EXPECT_EQ(live.startup().dds_nodes(), 4);  // how the run started is not in the record
   live.clear_startup_s();
   live.clear_startup();
+  EXPECT_TRUE(live.frame_protocol().lookahead());  // nor how the channel reached its nodes
+  EXPECT_EQ(live.frame_protocol().dds_nodes(), 4);
+  live.clear_frame_protocol();
   EXPECT_EQ(live.SerializeAsString(), replayed.SerializeAsString());
   EXPECT_EQ(read_file(root_ / "replayed" / "frames.csv"),
             read_file(root_ / "replay_out" / "frames.csv"));
