@@ -34,6 +34,7 @@ TEST(ChannelFlags, TakesTheDefaultsOfTheDocumentedCommandLine) {
   EXPECT_EQ(o->discovery_timeout_s, 20.0);
   EXPECT_EQ(o->run_id, 0u);
   EXPECT_EQ(o->gate.kind, agent::GateKind::kAlways);
+  EXPECT_TRUE(o->lookahead);
   EXPECT_FALSE(o->quiet || o->help);
 }
 
@@ -64,6 +65,8 @@ TEST(ChannelFlags, ReadsEveryFlag) {
                   "123",
                   "--gate",
                   "event",
+                  "--lookahead",
+                  "off",
                   "--quiet"});
   ASSERT_TRUE(o) << o.error().message;
   ASSERT_TRUE(o->seed);
@@ -78,6 +81,7 @@ TEST(ChannelFlags, ReadsEveryFlag) {
   EXPECT_EQ(o->discovery_timeout_s, 4.0);
   EXPECT_EQ(o->run_id, 123u);
   EXPECT_EQ(o->gate.kind, agent::GateKind::kEvent);
+  EXPECT_FALSE(o->lookahead);
   EXPECT_TRUE(o->quiet);
   auto help = parse({"--help"});
   ASSERT_TRUE(help);
@@ -97,6 +101,7 @@ TEST(ChannelFlags, EveryErrorNamesItsFlagAndIsFollowedByTheUsage) {
            {{"--run-id", "r"}, "--run-id"},
            {{"--gate", "policy:/nonexistent.pb"}, "--gate"},
            {{"--gate", "sometimes"}, "--gate"},
+           {{"--lookahead", "yes"}, "--lookahead: must be on or off, got 'yes'"},
            {{"--clock", "sundial"}, "--clock: must be virtual or realtime, got 'sundial'"}}) {
     std::vector<std::string> args = base;
     args.insert(args.end(), extra.begin(), extra.end());
