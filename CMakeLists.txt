@@ -11,6 +11,7 @@ endif()
 
 option(TACC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TACC_WERROR "Treat warnings as errors (CI turns it on)" OFF)
+option(TACC_PYTHON "Build the Python package tacc (trainer/python; Debian's pybind11 and numpy)" ON)
 option(TACC_FUZZ "Configure the libFuzzer targets of tests/fuzz (clang; tests/fuzz/run_fuzzer.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
@@ -19,6 +20,9 @@ if(TACC_WERROR)
 endif()
 
 include(GNUInstallDirs)
+# Position-independent code everywhere: the Python package's extension module (a shared object)
+# links the same static libraries as the tools.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 find_package(Protobuf REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)

@@ -13,6 +13,8 @@ packages=(
   clang libclang-rt-14-dev
   iproute2
   gnuplot-nox  # tacc_experiment and the search-and-rescue pictures
+  # The Python package (trainer/python), built and tested against Debian's /usr/bin/python3.
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )
 
 missing=()

@@ -83,7 +83,8 @@ tacc_test(trainer_rl_tests LIBS tacc_rl LABELS slow SOURCES
   trainer/rl/minibatches_test.cpp
   trainer/rl/mocpo_test.cpp)
 tacc_test(trainer_env_tests LIBS tacc_env SOURCES
-  trainer/env/inprocess_test.cpp)
+  trainer/env/inprocess_test.cpp
+  trainer/env/stepped_test.cpp)
 tacc_test(trainer_training_tests LIBS tacc_training SOURCES
   trainer/training/checkpoint_test.cpp
   trainer/training/cost_limit_test.cpp
@@ -169,8 +170,23 @@ add_dependencies(tacc_bench_training tacc_agent)
 add_test(NAME bench_training COMMAND tacc_bench_training --episodes 4)
 set_tests_properties(bench_training PROPERTIES LABELS bench)
 
+# The Python package (trainer/python): pytest from Debian under the interpreter it was built for,
+# importing the package from the build tree; it runs tacc_channel and tacc_eval for its
+# byte-for-byte comparisons.
+if(TACC_PYTHON)
+  add_test(NAME python_tests
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_tests PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;TACC_SOURCE_DIR=${PROJECT_SOURCE_DIR};TACC_BIN_DIR=${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+endif()
+
 # The installed tree: cmake --install, then a project of its own with find_package(tacc), and the
 # installed tools run from the prefix (they find their data files relative to themselves).
+# With the Python package, the installed `import tacc` too (its interpreter and install folder).
+if(TACC_PYTHON)
+  set(install_test_python ${Python3_EXECUTABLE} ${TACC_PYTHON_INSTALL_DIR})
+endif()
 add_test(NAME InstallAndFindPackage
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+    ${install_test_python})
 set_tests_properties(InstallAndFindPackage PROPERTIES LABELS "integration;slow" TIMEOUT 600)

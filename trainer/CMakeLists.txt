@@ -13,7 +13,7 @@ tacc_library(tacc_rl
 target_link_libraries(tacc_rl PUBLIC tacc_gate)
 
 # The in-process environment: episodes of the frame engine with every node virtual.
-tacc_library(tacc_env env/inprocess.cpp)
+tacc_library(tacc_env env/inprocess.cpp env/stepped.cpp)
 target_link_libraries(tacc_env PUBLIC tacc_rl tacc_engine)
 
 # The actor-learner deployment over DDS: agent processes, experience and weights topics.
@@ -45,3 +45,8 @@ target_link_libraries(tacc_trainer PRIVATE tacc_training tacc_trainer_dds)
 
 add_executable(tacc_eval tacc_eval_main.cpp)
 target_link_libraries(tacc_eval PRIVATE tacc_evaluation)
+
+# The Python package `tacc` (trainer/python/README.md): the stepped environment and the readers.
+if(TACC_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 
 #include "agent/common/random_streams.hpp"
 #include "agent/gate/bernoulli.hpp"
@@ -49,7 +50,7 @@ Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint6
       rng_(Rng::stream(episode_seed, {streams::kGate, static_cast<uint64_t>(self)})),
       refresh_rounds_(refresh_rounds),
       floor_rounds_(scenario.nodes.floor_rounds) {
-  if (o_.kind == GateKind::kPolicy)
+  if (o_.kind == GateKind::kPolicy || o_.kind == GateKind::kExternal)
     tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames);
 }
 
@@ -74,24 +75,42 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
       d.action = rng_.bernoulli(o_.probability);
       d.log_prob = std::log(d.action ? o_.probability : 1 - o_.probability);
       break;
+    case GateKind::kExternal:
+      throw std::logic_error("Gate::decide: an external gate decides through decide_external");
     case GateKind::kPolicy: {
-      agent.pending_entries(frame, &outgoing_);
-      const SendState send{agent.revision() != revision_at_send_, rounds_since_send_,
-                           refresh_rounds_};
-      d.observation = tracker_->observe(agent, outgoing_, frame, feedback, send);
+      d.observation = observe(agent, frame, feedback);
       const double p = o_.policy->transmit_probability(d.observation, inference_);
       d.action = bernoulli::draw(p, rng_, o_.greedy);
       d.log_prob = bernoulli::log_prob_of(p, d.action);
       break;
     }
   }
-  if (!d.action) {
-    if (floor_rounds_ > 0 && held_rounds_ >= floor_rounds_)
-      d.forced = true;
-    else
-      ++held_rounds_;
-  }
+  apply_floor(d);
   return d;
+}
+
+Observation Gate::observe(const AllocationAgent& agent, int frame,
+                          const ChannelFeedback& feedback) {
+  agent.pending_entries(frame, &outgoing_);
+  const SendState send{agent.revision() != revision_at_send_, rounds_since_send_, refresh_rounds_};
+  return tracker_->observe(agent, outgoing_, frame, feedback, send);
+}
+
+GateDecision Gate::decide_external(int frame, const Observation& observation, bool action) {
+  GateDecision d;
+  d.frame = frame;
+  d.observation = observation;
+  d.action = action;
+  apply_floor(d);
+  return d;
+}
+
+void Gate::apply_floor(GateDecision& d) {
+  if (d.action) return;
+  if (floor_rounds_ > 0 && held_rounds_ >= floor_rounds_)
+    d.forced = true;
+  else
+    ++held_rounds_;
 }
 
 void Gate::on_sent(const AllocationAgent& agent, int frame) {

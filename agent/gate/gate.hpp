@@ -26,7 +26,10 @@ namespace tacc::agent {
 //  random:P   transmit with probability P;
 //  policy     the learned gate (a GatePolicy), sampled or greedy;
 //  full       always-transmit in the paper's sense: at the end of every round the agent transmits
-//             everything it knows, whether or not the protocol has something new to say.
+//             everything it knows, whether or not the protocol has something new to say;
+//  external   decided outside the node (the Python environment, trainer/env/stepped.hpp): the
+//             node observes as the policy gate does and takes the action it is given
+//             (AgentNode::begin_frame / finish_frame). No command-line spelling.
 // What is not transmitted stays pending for the next round.
 //
 // The safety floor, part of the protocol and the same for every gate: when the protocol has had
@@ -39,7 +42,7 @@ namespace tacc::agent {
 // it. `always` and `full` never hold anything back, and `event` holds for fewer than its refresh
 // period (10 rounds), so with K >= 10 it never fires for them. K's default (20) was chosen by
 // measurement (README, "The safety floor").
-enum class GateKind { kAlways, kEvent, kRandom, kPolicy, kFull };
+enum class GateKind { kAlways, kEvent, kRandom, kPolicy, kFull, kExternal };
 
 struct GateOptions {
   GateKind kind = GateKind::kAlways;
@@ -93,12 +96,20 @@ class Gate {
   // `feedback` is the channel's report on the node's medium access after the previous frame.
   // bytes stays 0.
   GateDecision decide(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback);
+  // The external gate's two halves of decide(): the observation of the decision about to be
+  // taken (call once per decision), then the decision with the action taken outside, the safety
+  // floor applied as decide() applies it. log_prob stays 0 (the caller knows its own).
+  Observation observe(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback);
+  GateDecision decide_external(int frame, const Observation& observation, bool action);
   // Whether the decision transmits (the gate's action or the floor).
   static bool transmits(const GateDecision& d) { return d.action || d.forced; }
   // The agent transmitted at `frame`, with the beliefs it has now.
   void on_sent(const AllocationAgent& agent, int frame);
 
  private:
+  // The safety floor on a decision whose action is set.
+  void apply_floor(GateDecision& d);
+
   GateOptions o_;
   std::optional<ObservationTracker> tracker_;  // only the policy gate observes
   std::vector<BidEntry> outgoing_;             // the policy gate's view of the message (reused)

@@ -58,17 +58,25 @@ int AgentNode::draw_compute_frames() {
 
 NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& delivered,
                                 const ChannelFeedback& feedback) {
-  NodeFrameOutput out;
-  out.node = agent_.id();
-  out.frame = frame;
+  begin_frame(frame, delivered, feedback);
+  return finish_frame();
+}
+
+bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& delivered,
+                            const ChannelFeedback& feedback) {
+  out_ = NodeFrameOutput{};
+  out_.node = agent_.id();
+  out_.frame = frame;
+  feedback_ = feedback;
+  round_ended_ = pending_ = false;
   for (const ReceivedMessage& m : delivered) {
     if (!m.message) {
-      ++out.rejected_messages;
+      ++out_.rejected_messages;
       continue;
     }
     const Result<BidMessage>& msg = m.message->decoded(limits_);
     if (!msg || msg->sender != m.source) {
-      ++out.rejected_messages;  // undecodable, or claims another sender than the channel saw
+      ++out_.rejected_messages;  // undecodable, or claims another sender than the channel saw
       continue;
     }
     inbox_.push_back(*msg);
@@ -77,19 +85,32 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
   if (frame >= round_end_frame_) {
     // The agent's round counts as one ACBBA step; its timestamps are frame numbers.
     for (const BidMessage& m : inbox_)
-      if (!agent_.receive(m, frame)) ++out.rejected_messages;
+      if (!agent_.receive(m, frame)) ++out_.rejected_messages;
     inbox_.clear();
     agent_.compute(frame);
-    out.status = NodeStatus::kDecided;
+    out_.status = NodeStatus::kDecided;
     gate_.on_round_end();
-    const bool full = gate_.sends_everything();
-    if (full || agent_.wants_to_send(frame)) {
-      GateDecision d = gate_.decide(agent_, frame, feedback);
+    round_ended_ = true;
+    pending_ = gate_.sends_everything() || agent_.wants_to_send(frame);
+    if (pending_ && gate_.options().kind == GateKind::kExternal)
+      pending_observation_ = gate_.observe(agent_, frame, feedback_);
+  }
+  return pending_ && gate_.options().kind == GateKind::kExternal;
+}
+
+NodeFrameOutput AgentNode::finish_frame(bool action) {
+  const int frame = out_.frame;
+  if (round_ended_) {
+    if (pending_) {
+      const bool full = gate_.sends_everything();
+      GateDecision d = gate_.options().kind == GateKind::kExternal
+                           ? gate_.decide_external(frame, pending_observation_, action)
+                           : gate_.decide(agent_, frame, feedback_);
       if (Gate::transmits(d)) {
         if (auto msg = agent_.outgoing(frame, full)) {
-          out.transmit = true;
-          out.message = encode(*msg);
-          d.bytes = static_cast<int>(out.message.size());
+          out_.transmit = true;
+          out_.message = encode(*msg);
+          d.bytes = static_cast<int>(out_.message.size());
           gate_.on_sent(agent_, frame);
         }
       }
@@ -98,9 +119,9 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
     ++round_;
     round_end_frame_ = frame + draw_compute_frames();
   }
-  out.bundle = agent_.bundle().tasks;
-  out.path = agent_.bundle().path;
-  return out;
+  out_.bundle = agent_.bundle().tasks;
+  out_.path = agent_.bundle().path;
+  return std::move(out_);
 }
 
 }  // namespace tacc::agent

@@ -80,6 +80,16 @@ class AgentNode {
   // this node's medium access after the previous frame.
   NodeFrameOutput step(int frame, const std::vector<ReceivedMessage>& delivered,
                        const ChannelFeedback& feedback = {});
+  // step() in two halves, for a gate decided outside the node (GateKind::kExternal; step() is
+  // begin_frame() then finish_frame() with the node's own gate). begin_frame() takes the
+  // frame's deliveries and, when a round ends, merges and computes; it returns whether the gate
+  // must decide this frame (then pending_observation() is the decision's observation).
+  // finish_frame() completes the frame: an external gate takes `action` (ignored when nothing is
+  // pending), any other gate decides itself. Calls alternate, starting with begin_frame().
+  bool begin_frame(int frame, const std::vector<ReceivedMessage>& delivered,
+                   const ChannelFeedback& feedback = {});
+  const Observation& pending_observation() const { return pending_observation_; }
+  NodeFrameOutput finish_frame(bool action = false);
   // Recorded gate decisions (GateOptions::record), in frame order.
   const std::vector<GateDecision>& decisions() const { return decisions_; }
   const AllocationAgent& agent() const { return agent_; }
@@ -98,6 +108,12 @@ class AgentNode {
   std::vector<BidMessage> inbox_;
   Gate gate_;
   std::vector<GateDecision> decisions_;
+  // Between begin_frame() and finish_frame().
+  NodeFrameOutput out_;
+  ChannelFeedback feedback_;
+  bool round_ended_ = false;
+  bool pending_ = false;
+  Observation pending_observation_ = Observation::Zero();
 };
 
 // AllocationOptions for a scenario: ACBBA with the scenario's refresh setting.

@@ -31,6 +31,9 @@ const ToolFlags& channel_tool_flags() {
                                  "profile shipped in share/tacc/dds)"));
     t.flags.push_back(flag_value("run-id", "R", "accept only this run's samples; 0: any", "0"));
     t.flags.push_back(agent::gate_flag("always"));
+    t.flags.push_back(flag_switch("greedy",
+                                  "a policy gate of the virtual nodes takes its more likely "
+                                  "action instead of a draw (as tacc_eval --greedy)"));
     t.flags.push_back(flag_switch("quiet", "no progress line"));
     t.footer =
         "Exit codes: 0 done, 2 bad flags or scenario, 1 a runtime failure or a run that could "
@@ -80,7 +83,10 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   o.barrier_timeout_ms = forwarded->barrier_timeout_ms.value_or(o.barrier_timeout_ms);
   o.discovery_timeout_s = forwarded->discovery_timeout_s.value_or(o.discovery_timeout_s);
   o.run_id = *run_id;
+  if (flags->has("greedy") && gate->options.kind != agent::GateKind::kPolicy)
+    return channel_usage_error("--greedy: needs --gate policy:FILE");
   o.gate = std::move(gate->options);
+  o.gate.greedy = flags->has("greedy");
   o.gate_spec = gate->spec;
   o.quiet = flags->has("quiet");
   return o;

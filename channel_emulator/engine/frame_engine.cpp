@@ -23,13 +23,21 @@ FrameEngine::FrameEngine(const agent::Scenario& s, const EngineOptions& o,
 }
 
 idl::FrameRecord FrameEngine::step() {
+  begin_frame();
+  return finish_frame();
+}
+
+void FrameEngine::begin_frame() {
   ++frame_;
+  for (auto& d : next_downlinks_) d.frame = frame_;
+  for (auto& h : hosts_) h->send(frame_, next_downlinks_);
+}
+
+idl::FrameRecord FrameEngine::finish_frame() {
   idl::FrameRecord rec;
   rec.set_frame(frame_);
   rec.set_lag_s(lag_s_);
   const int n = scenario_.num_agents();
-  for (auto& d : next_downlinks_) d.frame = frame_;
-  for (auto& h : hosts_) h->send(frame_, next_downlinks_);
   CollectResult got;
   got.uplinks.resize(n);
   for (auto& h : hosts_) h->collect(frame_, got);

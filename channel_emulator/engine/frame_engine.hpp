@@ -35,8 +35,14 @@ class FrameEngine {
   FrameEngine(const agent::Scenario& scenario, const EngineOptions& options,
               std::vector<std::unique_ptr<NodeHost>> hosts);
 
-  // Runs one frame (frames are 1-based and consecutive); returns its record.
+  // Runs one frame (frames are 1-based and consecutive); returns its record. The same as
+  // begin_frame() then finish_frame(): begin_frame() starts the next frame and hands every host
+  // its downlinks (NodeHost::send), finish_frame() collects the uplinks and completes the frame.
+  // A caller may act on the hosts in between (the Python environment gives its virtual nodes
+  // their gate actions there, trainer/env/stepped.hpp).
   idl::FrameRecord step();
+  void begin_frame();
+  idl::FrameRecord finish_frame();
   int frame() const { return frame_; }
   int frames() const { return frames_; }
   bool done() const { return frame_ >= frames_; }

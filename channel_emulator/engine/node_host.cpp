@@ -28,7 +28,7 @@ Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
 
 VirtualHost::VirtualHost(const agent::Scenario& s, const std::vector<int>& nodes,
                          uint64_t episode_seed, const agent::GateOptions& gate)
-    : ids_(nodes) {
+    : ids_(nodes), external_(gate.kind == agent::GateKind::kExternal), actions_(nodes.size(), 0) {
   agent::AgentNodeOptions o;
   o.allocation = agent::allocation_options_for(s);
   o.gate = gate;
@@ -36,14 +36,23 @@ VirtualHost::VirtualHost(const agent::Scenario& s, const std::vector<int>& nodes
   for (int id : nodes) nodes_.emplace_back(s, id, episode_seed, o);
 }
 
-void VirtualHost::send(int /*frame*/, const std::vector<Downlink>& downlinks) {
+void VirtualHost::send(int frame, const std::vector<Downlink>& downlinks) {
   pending_.clear();
   for (int id : ids_) pending_.push_back(&downlinks[id]);
+  if (!external_) return;
+  deciding_.clear();
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    actions_[i] = 0;
+    if (nodes_[i].begin_frame(frame, pending_[i]->deliveries, pending_[i]->feedback))
+      deciding_.push_back(static_cast<int>(i));
+  }
 }
 
 void VirtualHost::collect(int frame, CollectResult& result) {
   for (size_t i = 0; i < nodes_.size(); ++i)
-    result.uplinks[ids_[i]] = nodes_[i].step(frame, pending_[i]->deliveries, pending_[i]->feedback);
+    result.uplinks[ids_[i]] =
+        external_ ? nodes_[i].finish_frame(actions_[i] != 0)
+                  : nodes_[i].step(frame, pending_[i]->deliveries, pending_[i]->feedback);
 }
 
 }  // namespace tacc::channel

@@ -72,7 +72,11 @@ class BorrowedHost : public NodeHost {
   NodeHost& host_;
 };
 
-// Agents hosted inside the channel process: the paper's virtual nodes.
+// Agents hosted inside the channel process: the paper's virtual nodes. With an external gate
+// (GateKind::kExternal, the Python environment) send() runs the first half of every node's frame
+// (AgentNode::begin_frame): deciding() lists the nodes whose gate must decide (indices into
+// node(), ascending), and collect() finishes every node's frame with the actions given by
+// set_action() in between (unset: hold back). Other gates run the whole frame in collect().
 class VirtualHost : public NodeHost {
  public:
   VirtualHost(const agent::Scenario& scenario, const std::vector<int>& nodes, uint64_t episode_seed,
@@ -81,11 +85,16 @@ class VirtualHost : public NodeHost {
   const std::vector<int>& nodes() const override { return ids_; }
   void send(int frame, const std::vector<Downlink>& downlinks) override;
   void collect(int frame, CollectResult& result) override;
+  const std::vector<int>& deciding() const { return deciding_; }
+  void set_action(size_t i, bool transmit) { actions_[i] = transmit; }
 
  private:
   std::vector<int> ids_;
   std::vector<agent::AgentNode> nodes_;
   std::vector<const Downlink*> pending_;
+  bool external_ = false;
+  std::vector<int> deciding_;
+  std::vector<char> actions_;
 };
 
 }  // namespace tacc::channel

@@ -63,27 +63,42 @@ Result<idl::RunSummary> RunOutput::finish(const idl::RunSummary& extra) {
   return s;
 }
 
-Result<Replayed> replay(RecordReader& reader) {
+Result<CheckedRecord> CheckedRecord::open(RecordReader& reader) {
   const idl::RecordHeader& header = reader.header();
   const std::string& name = reader.name();
   auto scenario = agent::resolve_scenario(header.scenario(), header.seed());
   if (!scenario)
     return Error::corruption(name + ": header scenario invalid: " + scenario.error().message);
   if (auto st = check_header(header, *scenario); !st) return st.error().with_context(name);
-  RunAccumulator acc(*scenario, header);
+  CheckedRecord r(reader);
+  r.scenario_ = std::move(*scenario);
+  return r;
+}
+
+Result<bool> CheckedRecord::next(idl::FrameRecord* f) {
+  auto got = reader_->next(f);
+  if (!got || !*got) return got;
+  const std::string& name = reader_->name();
+  if (f->frame() != expected_)
+    return Error::corruption(name + ": frame " + std::to_string(f->frame()) + " where " +
+                             std::to_string(expected_) + " was expected");
+  if (auto st = check_frame(*f, scenario_, reader_->header()); !st)
+    return st.error().with_context(name);
+  ++expected_;
+  return true;
+}
+
+Result<Replayed> replay(RecordReader& reader) {
+  auto record = CheckedRecord::open(reader);
+  if (!record) return record.error();
+  RunAccumulator acc(record->scenario(), reader.header());
   Replayed out;
   out.csv = RunAccumulator::csv_header();
-  uint32_t expected = 1;
   idl::FrameRecord f;
   while (true) {
-    auto got = reader.next(&f);
+    auto got = record->next(&f);
     if (!got) return got.error();
     if (!*got) break;
-    if (f.frame() != expected)
-      return Error::corruption(name + ": frame " + std::to_string(f.frame()) + " where " +
-                               std::to_string(expected) + " was expected");
-    if (auto st = check_frame(f, *scenario, header); !st) return st.error().with_context(name);
-    ++expected;
     out.csv += acc.add(f);
   }
   out.summary = acc.summary();

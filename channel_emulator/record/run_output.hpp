@@ -34,6 +34,23 @@ class RunOutput {
 
 class RecordReader;
 
+// The frames of an open record, checked as a replay checks them: the header's scenario resolved
+// and check_header()ed, then every frame in order (1, 2, ...) and check_frame()ed. Errors:
+// corruption naming the record, the frame and the field. Used by replay() and the Python reader.
+class CheckedRecord {
+ public:
+  static Result<CheckedRecord> open(RecordReader& reader);
+  const agent::Scenario& scenario() const { return scenario_; }
+  // The next frame: true, false at the clean end of the record.
+  Result<bool> next(idl::FrameRecord* frame);
+
+ private:
+  explicit CheckedRecord(RecordReader& reader) : reader_(&reader) {}
+  RecordReader* reader_;
+  agent::Scenario scenario_;
+  uint32_t expected_ = 1;
+};
+
 // What a replay recomputes from a record: frames.csv's text and the summary.
 struct Replayed {
   std::string csv;

@@ -1,14 +1,19 @@
 #!/usr/bin/env bash
 # Installs the build into a fresh prefix, builds a project of its own against it with
 # find_package(tacc), and runs both the consumer and the installed tools from the prefix:
-#   tests/install/install_test.sh BUILD_DIR SOURCE_DIR
+#   tests/install/install_test.sh BUILD_DIR SOURCE_DIR [PYTHON PYTHON_DIR]
 # Checks: the prefix holds the tools, libraries, headers (generated ones too), the CMake package and
 # the data files; the consumer runs an in-process episode of the installed SAR scenario with the
 # installed policy to convergence; the installed tacc_launch, started outside any source tree, runs
 # a mixed episode (one tacc_agent process over DDS) with the DDS profiles of <prefix>/share/tacc.
+# With PYTHON and PYTHON_DIR (the package's folder under the prefix): PYTHON imports tacc from
+# <prefix>/PYTHON_DIR, outside the source and build trees, and drives an episode with the
+# installed policy.
 set -euo pipefail
 build="$1"
 src="$2"
+python="${3:-}"
+python_dir="${4:-}"
 work="$(mktemp -d /tmp/tacc-install-test.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 prefix="$work/prefix"
@@ -38,4 +43,25 @@ esac
   --nodes mixed:1 --seed 2 --quiet)
 grep -q '"converged": true' "$work/run/summary.json" ||
   { echo "install_test: the installed tacc_launch run did not converge" >&2; exit 1; }
+if [ -n "$python" ]; then
+  [ -e "$prefix/$python_dir/tacc/__init__.py" ] ||
+    { echo "install_test: $python_dir/tacc missing from the install prefix" >&2; exit 1; }
+  out=$(cd "$work" && PYTHONPATH="$prefix/$python_dir" PYTHONDONTWRITEBYTECODE=1 "$python" -c '
+import sys, tacc
+assert tacc.__file__.startswith(sys.argv[1]), tacc.__file__
+policy = tacc.read_policy(sys.argv[3])
+env = tacc.ParallelEnv(sys.argv[2], seed=2)
+obs, _ = env.reset()
+while env.agents:
+    obs = env.step({a: policy.decide(o) for a, o in obs.items()})[0]
+f = env.episode_figures()
+print("python: frames=%d converged=%d" % (f["frames"], f["converged"]))
+' "$prefix" "$scenario" "$policy")
+  echo "$out"
+  case "$out" in
+    *"converged=1"*) ;;
+    *) echo "install_test: the installed Python package did not run a converging episode" >&2
+       exit 1 ;;
+  esac
+fi
 echo "install_test: ok"

@@ -8,6 +8,7 @@
 #include "channel_emulator/engine/frame_engine.hpp"
 #include "channel_emulator/engine/node_host.hpp"
 #include "channel_emulator/metrics/episode_metrics.hpp"
+#include "trainer/env/stepped.hpp"
 
 namespace tacc::trainer {
 
@@ -85,13 +86,7 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
     out.mean_reward += r;
     last_ratio = t.conflict_ratio;
   }
-  out.mean_conflict_ratio = metrics.mean_conflict_ratio();
-  out.frames = engine.frames();
-  out.converged = metrics.convergence().converged();
-  out.convergence_frame = metrics.convergence().convergence_step();
-  out.conflict_ratio = last_ratio;
-  out.bytes_per_frame = metrics.convergence().overhead_bytes_per_step();
-  out.total_reward = metrics.allocation().total_reward;
+  fill_outcome(metrics, engine.frames(), last_ratio, out);
   return out;
 }
 

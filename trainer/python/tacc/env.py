@@ -1,0 +1,161 @@
+"""tacc.ParallelEnv: the swarm's communication gates as a multi-agent environment with the shape
+of PettingZoo's Parallel API (without depending on PettingZoo).
+
+One step is one decision point, not one frame. The agents' computation rounds end at different
+frames (each round takes a random number of frames, paper section III-A: the asynchrony of
+ACBBA), so in a given frame only the agents whose round ends there with something to send decide
+whether to transmit. The environment runs frame after frame until such a frame, and stops there:
+`agents` lists the agents deciding in it and the observations are theirs. step() completes that
+frame with their actions and runs on to the next decision frame, so the reward of a step is the
+shared reward summed over every frame run since the previous step. The safety floor of the
+protocol (agent/gate/gate.hpp) applies: after K rounds held back in a row an agent's message goes
+out whatever its action (infos' "forced").
+"""
+
+import os
+
+import numpy as np
+
+from tacc import _core
+
+ACTIONS = ("hold", "transmit")
+
+
+class ParallelEnv:
+    """ParallelEnv(scenario, seed=None, frames=0, reward="eq3", frames_csv=False).
+
+    scenario: a scenario file (launch/scenarios/*.json); seed: the episode seed (None: the file's
+    own), as tacc_channel --seed and tacc_eval's seeds use it; frames: the episode length (0: the
+    scenario's episode_frames); reward: "eq3" (the paper's eq. 3) or "conflicts" (minus the summed
+    conflicts of every frame, as tacc_trainer --reward conflicts); frames_csv: keep frames.csv's
+    text as tacc_channel writes it (frames_csv())."""
+
+    metadata = {"name": "tacc_gate_v0", "is_parallelizable": True}
+
+    def __init__(self, scenario, seed=None, frames=0, reward="eq3", frames_csv=False):
+        self._file = _core.ScenarioFile.load(os.fspath(scenario))
+        self._seed = self._file.seed if seed is None else int(seed)
+        self._frames = int(frames)
+        self._reward = reward
+        self._frames_csv = bool(frames_csv)
+        n = self._file.agents(self._seed)
+        self.possible_agents = [f"uav_{i}" for i in range(n)]
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self.agents = []
+        self._episode = None
+        self._observation_space = {
+            "kind": "box",
+            "shape": (_core.observation_size,),
+            "dtype": "float64",
+            "low": 0.0,
+            "high": 1.0,
+            "features": list(_core.feature_names),
+        }
+        self._action_space = {"kind": "discrete", "n": 2, "actions": ACTIONS}
+
+    def observation_space(self, agent):
+        """The gate's observation: observation_size features in [0, 1], in the order of
+        feature_names (agent/gate/features.hpp)."""
+        self._check_agent(agent)
+        return self._observation_space
+
+    def action_space(self, agent):
+        """0 = hold back what the round has to send, 1 = transmit it."""
+        self._check_agent(agent)
+        return self._action_space
+
+    @property
+    def num_agents(self):
+        return len(self.agents)
+
+    @property
+    def max_num_agents(self):
+        return len(self.possible_agents)
+
+    @property
+    def frame(self):
+        """The frame the deciding agents decide in (the last frame once the episode is over)."""
+        return self._live().frame
+
+    def reset(self, seed=None, options=None):
+        """Starts an episode (seed: the episode seed; None: the last one given). Returns
+        (observations, infos) of the agents that decide first."""
+        del options
+        if seed is not None:
+            self._seed = int(seed)
+        self._episode = _core.Episode(self._file, self._seed, self._frames, self._reward,
+                                      self._frames_csv)
+        observations = self._observations()
+        figures = self._episode.figures()
+        return observations, self._infos(figures)
+
+    def step(self, actions):
+        """actions: {agent: 0/1 or bool} for exactly the agents in `agents`. Returns
+        (observations, rewards, terminations, truncations, infos): observations of the next
+        deciding agents; rewards, terminations, truncations and infos for every possible agent
+        (the reward is shared). The episode ends at its frame limit: truncations are then all
+        True (terminations stay False) and `agents` is empty."""
+        episode = self._live()
+        if episode.done:
+            raise ValueError("step: the episode is over (call reset)")
+        if len(actions) != len(self.agents) or any(a not in actions for a in self.agents):
+            missing = [a for a in self.agents if a not in actions]
+            extra = [a for a in actions if a not in self.agents]
+            raise ValueError(
+                f"step: needs an action for exactly the deciding agents {self.agents} "
+                f"(missing {missing}, not deciding now {extra})")
+        episode.act(np.fromiter((bool(actions[a]) for a in self.agents), dtype=bool,
+                                count=len(self.agents)))
+        observations = self._observations()
+        figures = episode.figures()
+        done = episode.done
+        reward = figures["reward"]
+        rewards = dict.fromkeys(self.possible_agents, reward)
+        terminations = dict.fromkeys(self.possible_agents, False)
+        truncations = dict.fromkeys(self.possible_agents, done)
+        return observations, rewards, terminations, truncations, self._infos(figures)
+
+    def frames_csv(self):
+        """frames.csv of the episode so far, as tacc_channel writes it (needs frames_csv=True)."""
+        if not self._frames_csv:
+            raise ValueError("frames_csv: the environment was made with frames_csv=False")
+        return self._live().frames_csv()
+
+    def episode_figures(self):
+        """The episode's figures so far (conflict ratio, bytes per frame, convergence frame,
+        total reward, ...), as tacc_eval computes them."""
+        return self._live().outcome()
+
+    def close(self):
+        self._episode = None
+        self.agents = []
+
+    def _live(self):
+        if self._episode is None:
+            raise ValueError("the environment has no episode (call reset)")
+        return self._episode
+
+    def _check_agent(self, agent):
+        if agent not in self._index:
+            raise KeyError(f"unknown agent {agent!r} (possible_agents: uav_0..uav_"
+                           f"{len(self.possible_agents) - 1})")
+
+    def _observations(self):
+        deciding = self._episode.deciding()
+        rows = self._episode.observations()
+        self.agents = [self.possible_agents[i] for i in deciding]
+        return dict(zip(self.agents, rows))
+
+    def _infos(self, figures):
+        shared = {
+            "frames": (figures["first_frame"], figures["last_frame"]),
+            "conflicts": figures["conflicts"],
+            "conflict_ratio": figures["conflict_ratio"],
+            "bytes": figures["bytes"],
+            "slots": figures["slots"],
+            "deliveries": figures["deliveries"],
+        }
+        sent = figures["sent_bytes"].tolist()
+        forced = figures["forced"].tolist()
+        return {a: {**shared, "sent_bytes": sent[i], "forced": forced[i]}
+                for i, a in enumerate(self.possible_agents)}
