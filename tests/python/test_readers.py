@@ -64,6 +64,13 @@ def test_policy_decides_as_the_cpp_gate_and_round_trips(tmp_path):
     assert policy.decide(batch[3]) == bool(p[3] >= 0.5)
     with pytest.raises(ValueError, match="shape"):
         policy.probability(np.zeros(tacc.observation_size + 1))
+    # weights(l) and biases(l) are the network the C++ gate runs (its inference is in single
+    # precision): the same probabilities from numpy.
+    x = (batch - policy.mean()) * policy.inv_std()
+    for l in range(policy.layers):
+        x = np.tanh(x @ policy.weights(l).T + policy.biases(l))
+    logit = x @ policy.weights(policy.layers).T[:, 0] + policy.biases(policy.layers)[0]
+    assert np.allclose(1 / (1 + np.exp(-logit)), p, rtol=0, atol=1e-5)
     # A policy made in Python, written, and read back through the C++ checks.
     made = tacc.Policy.initial(hidden=8, layers=1, seed=4)
     w, b = made.weights(0), made.biases(0)

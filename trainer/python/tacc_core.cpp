@@ -8,6 +8,9 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <filesystem>
 
 #include <memory>
 #include <string>
@@ -164,7 +167,9 @@ class Episode {
 class Policy {
  public:
   explicit Policy(agent::GatePolicy p) : p_(std::move(p)) {}
-  static Policy load(const std::string& path) { return Policy(take(agent::GatePolicy::load(path))); }
+  static Policy load(const std::filesystem::path& path) {
+    return Policy(take(agent::GatePolicy::load(path.string())));
+  }
   static Policy initial(int hidden, int layers, uint64_t seed) {
     if (hidden < 1 || hidden > static_cast<int>(agent::kMaxPolicyHidden) || layers < 1 ||
         layers > static_cast<int>(agent::kMaxPolicyLayers))
@@ -197,30 +202,29 @@ class Policy {
   }
   int layers() const { return p_.actor().shape().layers; }
   int hidden() const { return p_.actor().shape().hidden; }
+  // Layer l of the actor's flat parameters (agent/gate/mlp.cpp's layout): a rows(l) x cols(l)
+  // weight matrix, column-major, then rows(l) biases.
   Eigen::MatrixXd weights(int l) const {
     check_layer(l);
-    return p_.actor().weights(l);
+    return Eigen::Map<const Eigen::MatrixXd>(p_.actor().parameters().data() + offset(l), rows(l),
+                                             cols(l));
   }
   Eigen::VectorXd biases(int l) const {
     check_layer(l);
-    return p_.actor().biases(l);
+    return p_.actor().parameters().segment(offset(l) + rows(l) * cols(l), rows(l));
   }
-  // Sets layer l's weights (rows x cols as weights(l)) and biases.
   void set_layer(int l, const Eigen::MatrixXd& w, const Eigen::VectorXd& b) {
     check_layer(l);
-    const agent::Mlp& a = p_.actor();
-    if (w.rows() != a.rows(l) || w.cols() != a.cols(l) || b.size() != a.rows(l))
+    if (w.rows() != rows(l) || w.cols() != cols(l) || b.size() != rows(l))
       raise(Error::invalid_argument("set_layer(" + std::to_string(l) + "): expected weights " +
-                                    std::to_string(a.rows(l)) + "x" + std::to_string(a.cols(l)) +
-                                    " and " + std::to_string(a.rows(l)) + " biases"));
+                                    std::to_string(rows(l)) + "x" + std::to_string(cols(l)) +
+                                    " and " + std::to_string(rows(l)) + " biases"));
     if (!w.allFinite() || !b.allFinite() || w.cwiseAbs().maxCoeff() > agent::kMaxPolicyWeight ||
         b.cwiseAbs().maxCoeff() > agent::kMaxPolicyWeight)
       raise(Error::invalid_argument("set_layer: weights must be finite and within +-1e6"));
-    int offset = 0;
-    for (int k = 0; k < l; ++k) offset += a.rows(k) * a.cols(k) + a.rows(k);
     Eigen::VectorXd& p = p_.mutable_actor().mutable_parameters();
-    Eigen::Map<Eigen::MatrixXd>(p.data() + offset, w.rows(), w.cols()) = w;
-    p.segment(offset + w.size(), b.size()) = b;
+    Eigen::Map<Eigen::MatrixXd>(p.data() + offset(l), w.rows(), w.cols()) = w;
+    p.segment(offset(l) + w.size(), b.size()) = b;
   }
   Eigen::VectorXd mean() const { return p_.mean(); }
   Eigen::VectorXd inv_std() const { return p_.inv_std(); }
@@ -233,14 +237,22 @@ class Policy {
   }
   // Writes a policy file the C++ agents load (GatePolicy::save), then reads it back through the
   // same checks as tacc_agent --gate policy:FILE.
-  void save(const std::string& path, uint64_t version, const std::string& trained_by) const {
-    check(p_.save(path, version, trained_by));
-    take(agent::GatePolicy::load(path));
+  void save(const std::filesystem::path& path, uint64_t version,
+            const std::string& trained_by) const {
+    check(p_.save(path.string(), version, trained_by));
+    take(agent::GatePolicy::load(path.string()));
   }
   std::string checksum() const { return p_.checksum(); }
   const agent::GatePolicy& get() const { return p_; }
 
  private:
+  int rows(int l) const { return l < layers() ? hidden() : 1; }
+  int cols(int l) const { return l == 0 ? p_.actor().shape().inputs : hidden(); }
+  int offset(int l) const {
+    int at = 0;
+    for (int k = 0; k < l; ++k) at += rows(k) * cols(k) + rows(k);
+    return at;
+  }
   void check_layer(int l) const {
     if (l < 0 || l > layers())
       raise(Error::invalid_argument("layer " + std::to_string(l) + " out of range [0, " +
@@ -270,7 +282,7 @@ py::array_t<T> array_of(const std::vector<T>& v) {
 }
 
 // record.pb as columns: the C++ reader (seals, bounds) and the replay's checks on every frame.
-py::dict read_record(const std::string& path) {
+py::dict read_record(const std::filesystem::path& path) {
   auto reader = take(channel::RecordReader::open(path));
   auto record = take(channel::CheckedRecord::open(*reader));
   std::vector<uint32_t> f_frame, f_losses, f_drops, f_invalid, f_queued, f_missing, f_down;
