@@ -41,6 +41,13 @@ def test_policy_episode_reproduces_the_cpp_tools_byte_for_byte(channel_run, eval
     assert cpp == figures
 
 
+def test_transmitting_at_every_decision_is_the_cpp_always_gate():
+    env = tacc.ParallelEnv(SAR, seed=4)
+    drive(env, lambda a, o: True, 4)
+    assert env.episode_figures() == tacc.run_cpp_episode(SAR, 4, "always")
+    assert env.episode_figures() != tacc.run_cpp_episode(SAR, 4, "event")
+
+
 def test_reset_with_the_same_seed_reproduces_the_episode():
     env = tacc.ParallelEnv(SAR, frames=80)
     rng = np.random.default_rng(11)

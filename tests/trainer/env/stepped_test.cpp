@@ -9,12 +9,7 @@
 namespace tacc::trainer {
 namespace {
 
-idl::Scenario sar() {
-  auto f = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
-                                     "/launch/scenarios/sar_10uav_20tasks.json");
-  EXPECT_TRUE(f.ok());
-  return *f;
-}
+const char* const kSar = TACC_SOURCE_DIR "/launch/scenarios/sar_10uav_20tasks.json";
 
 // Drives a stepped episode with `policy`'s greedy actions; returns its decisions in (frame, agent)
 // order and the figures.
@@ -44,13 +39,14 @@ EpisodeOutcome drive(const idl::Scenario& file, uint64_t seed, const agent::Gate
 }
 
 TEST(SteppedEpisode, ExternalActionsReproduceTheInProcessEpisodeOfTheSameGate) {
-  const auto file = sar();
+  const auto file = agent::load_scenario_file(kSar);
+  ASSERT_TRUE(file.ok());
   const auto policy = agent::GatePolicy::initial({agent::kObservationSize, 16, 2}, 3);
   for (uint64_t seed : {5u, 9u}) {
     std::vector<Decision> got;
     int steps = 0;
-    const EpisodeOutcome stepped = drive(file, seed, policy, &got, &steps);
-    const EpisodeOutcome cpp = run_episode(file, seed, policy, /*greedy=*/true);
+    const EpisodeOutcome stepped = drive(*file, seed, policy, &got, &steps);
+    const EpisodeOutcome cpp = run_episode(*file, seed, policy, /*greedy=*/true);
     EXPECT_EQ(stepped.frames, cpp.frames);
     EXPECT_EQ(stepped.mean_reward, cpp.mean_reward);
     EXPECT_EQ(stepped.total_reward, cpp.total_reward);
@@ -74,7 +70,9 @@ TEST(SteppedEpisode, ExternalActionsReproduceTheInProcessEpisodeOfTheSameGate) {
 }
 
 TEST(SteppedEpisode, StepFiguresAddUpToTheEpisode) {
-  auto s = agent::resolve_scenario(sar(), 4);
+  const auto file = agent::load_scenario_file(kSar);
+  ASSERT_TRUE(file.ok());
+  auto s = agent::resolve_scenario(*file, 4);
   ASSERT_TRUE(s.ok());
   SteppedEpisode e(*s, {4, 60, RewardKind::kConflicts, true});
   EXPECT_EQ(e.frames(), 60);

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Random-action episodes from Python (tacc.ParallelEnv, one step per decision frame, actions
-drawn with numpy) against the same episodes in C++ in process (tacc.run_cpp_episode with the
-gate random:0.5: trainer::run_gated_episode, what tacc_eval runs), side by side, alternating.
+drawn with numpy) against episodes of the C++ in-process environment (trainer::run_gated_episode,
+what tacc_eval and tacc_trainer run), side by side, alternating, on the same seeds: with the gate
+random:0.5 (the same random actions, no observation computed) and with the shipped policy's gate
+(what a C++ learner's environment does per decision: the observation, then the network).
 
   PYTHONPATH=build/python /usr/bin/python3 trainer/python/benchmarks/env_speed.py \
       --scenario launch/scenarios/swarm_30uav.json --episodes 5
@@ -33,10 +35,11 @@ def main():
     parser.add_argument("--scenario", default=str(ROOT / "launch/scenarios/swarm_30uav.json"))
     parser.add_argument("--episodes", type=int, default=5)
     parser.add_argument("--first-seed", type=int, default=1)
+    parser.add_argument("--policy", default=str(ROOT / "launch/policies/swarm_30uav.pb"))
     args = parser.parse_args()
     env = tacc.ParallelEnv(args.scenario)
     rng = np.random.default_rng(1)
-    py_s = cpp_s = 0.0
+    py_s = random_s = policy_s = 0.0
     frames = steps = 0
     for e in range(args.episodes):
         seed = args.first_seed + e
@@ -45,14 +48,19 @@ def main():
         t1 = time.perf_counter()
         cpp = tacc.run_cpp_episode(args.scenario, seed, "random:0.5")
         t2 = time.perf_counter()
+        tacc.run_cpp_episode(args.scenario, seed, f"policy:{args.policy}")
+        t3 = time.perf_counter()
         py_s += t1 - t0
-        cpp_s += t2 - t1
+        random_s += t2 - t1
+        policy_s += t3 - t2
         frames += cpp["frames"]
     print(f"scenario {pathlib.Path(args.scenario).name}: {args.episodes} episodes, "
           f"{frames} frames, {steps} Python steps")
-    print(f"python env   {frames / py_s:9.1f} frames/s  ({py_s:.2f} s)")
-    print(f"C++ inprocess {frames / cpp_s:8.1f} frames/s  ({cpp_s:.2f} s)")
-    print(f"python / C++ speed: {cpp_s / py_s:.2f}")
+    print(f"python env, random actions  {frames / py_s:8.1f} frames/s  ({py_s:.2f} s)")
+    print(f"C++ in process, random:0.5  {frames / random_s:8.1f} frames/s  ({random_s:.2f} s)"
+          f"  python/C++ speed {random_s / py_s:.2f}")
+    print(f"C++ in process, policy gate {frames / policy_s:8.1f} frames/s  ({policy_s:.2f} s)"
+          f"  python/C++ speed {policy_s / py_s:.2f}")
 
 
 if __name__ == "__main__":

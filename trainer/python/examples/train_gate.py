@@ -119,11 +119,12 @@ def main():
         loss.backward()
         optimiser.step()
         figures = [b[3] for b in batch]
-        print(f"iteration {iteration:3d}: decisions {len(g):5d}  "
-              f"P(transmit) {torch.sigmoid(actor(x)).mean().item():.3f}  "
-              f"conflict ratio {np.mean([f['conflict_ratio'] for f in figures]):.3f}  "
-              f"bytes/frame {np.mean([f['bytes_per_frame'] for f in figures]):7.1f}  "
-              f"converged {sum(f['converged'] for f in figures)}/{len(figures)}", flush=True)
+        if iteration % 10 == 0:
+            print(f"iteration {iteration:3d}: decisions {len(g):5d}  "
+                  f"P(transmit) {torch.sigmoid(actor(x)).mean().item():.3f}  "
+                  f"conflict ratio {np.mean([f['conflict_ratio'] for f in figures]):.3f}  "
+                  f"bytes/frame {np.mean([f['bytes_per_frame'] for f in figures]):7.1f}  "
+                  f"converged {sum(f['converged'] for f in figures)}/{len(figures)}", flush=True)
         iteration += 1
 
     actor.into(policy)
