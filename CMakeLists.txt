@@ -43,6 +43,13 @@ function(tacc_library name)
   target_include_directories(${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # Position-independent code (for the Python module, below) without its price in the tools: GCC
+  # would otherwise treat every exported function as interposable and not inline it within its
+  # file. With it, tacc_eval's user time equals the non-PIC build's (0.67 s against 0.66 s, 6
+  # episodes of swarm_30uav).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${name} PRIVATE -fno-semantic-interposition)
+  endif()
   set_property(GLOBAL APPEND PROPERTY TACC_LIBRARIES ${name})
 endfunction()
 

@@ -22,7 +22,7 @@ cmake -S "$root" -B "$out" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWi
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -w" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DTACC_BUILD_TESTS=OFF -DTACC_FUZZ=ON -DTACC_WERROR=OFF "${launcher[@]}" >/dev/null
+  -DTACC_BUILD_TESTS=OFF -DTACC_FUZZ=ON -DTACC_PYTHON=OFF -DTACC_WERROR=OFF "${launcher[@]}" >/dev/null
 cmake --build "$out" -j "${TACC_JOBS:-2}" --target "${targets[@]}"
 
 # Seed corpora: the shipped scenarios and policies, a record and a checkpoint made from the

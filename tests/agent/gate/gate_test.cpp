@@ -148,6 +148,31 @@ TEST(Gate, TheSafetyFloorSendsWhatAGateHeldBackForKRoundsInARow) {
   }
 }
 
+// The external gate (the Python environment's): it observes as the policy gate does, takes the
+// action given from outside, and the same floor overrules it.
+TEST(Gate, AnExternalGateTakesTheGivenActionUnderTheSameFloor) {
+  Scenario s = one_task();
+  s.nodes.floor_rounds = 2;
+  AllocationAgent agent(s, 0, {});
+  agent.compute(1);
+  GateOptions external;
+  external.kind = GateKind::kExternal;
+  Gate g(external, s, 0, 1, 0);
+  EXPECT_THROW(g.decide(agent, 1, {}), std::logic_error);
+  std::vector<bool> forced;
+  for (int f = 1; f <= 4; ++f) {
+    g.on_round_end();
+    const Observation o = g.observe(agent, f, {});
+    EXPECT_TRUE(((o.array() >= 0) && (o.array() <= 1)).all());
+    const GateDecision d = g.decide_external(f, o, /*action=*/f == 4);
+    EXPECT_EQ(d.observation, o);
+    EXPECT_EQ(d.action, f == 4);
+    forced.push_back(d.forced);
+    if (Gate::transmits(d)) g.on_sent(agent, f);
+  }
+  EXPECT_EQ(forced, (std::vector<bool>{false, false, true, false}));
+}
+
 TEST(Gate, OnlyTheScenarioTurnsTheSafetyFloorOff) {
   Scenario s = one_task();
   EXPECT_EQ(s.nodes.floor_rounds, 20);  // the default (README, "The safety floor")

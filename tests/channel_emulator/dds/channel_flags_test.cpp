@@ -97,6 +97,7 @@ TEST(ChannelFlags, EveryErrorNamesItsFlagAndIsFollowedByTheUsage) {
            {{"--run-id", "r"}, "--run-id"},
            {{"--gate", "policy:/nonexistent.pb"}, "--gate"},
            {{"--gate", "sometimes"}, "--gate"},
+           {{"--greedy"}, "--greedy: needs --gate policy:FILE"},
            {{"--clock", "sundial"}, "--clock: must be virtual or realtime, got 'sundial'"}}) {
     std::vector<std::string> args = base;
     args.insert(args.end(), extra.begin(), extra.end());
@@ -114,6 +115,17 @@ TEST(ChannelFlags, EveryErrorNamesItsFlagAndIsFollowedByTheUsage) {
     ASSERT_FALSE(o);
     EXPECT_TRUE(has(o.error().message, "--scenario and --out are required"));
   }
+}
+
+TEST(ChannelFlags, GreedyMakesThePolicyGateTakeItsMoreLikelyAction) {
+  const std::string gate = "policy:" TACC_SOURCE_DIR "/launch/policies/sar_10uav_20tasks.pb";
+  auto sampled = parse({"--scenario", "s.json", "--out", "dir", "--gate", gate});
+  ASSERT_TRUE(sampled) << sampled.error().message;
+  EXPECT_FALSE(sampled->gate.greedy);
+  auto greedy = parse({"--scenario", "s.json", "--out", "dir", "--gate", gate, "--greedy"});
+  ASSERT_TRUE(greedy) << greedy.error().message;
+  EXPECT_TRUE(greedy->gate.greedy);
+  EXPECT_EQ(greedy->gate.kind, agent::GateKind::kPolicy);
 }
 
 TEST(ChannelFlags, AlwaysTransmitIsRecordedAsAcbbaWhicheverSpellingWasGiven) {
