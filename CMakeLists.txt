@@ -11,6 +11,7 @@ endif()
 
 option(TACC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TACC_WERROR "Treat warnings as errors (CI turns it on)" OFF)
+option(TACC_PYTHON "Build the Python package tacc (trainer/python; Debian's pybind11 and numpy)" ON)
 option(TACC_FUZZ "Configure the libFuzzer targets of tests/fuzz (clang; tests/fuzz/run_fuzzer.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
@@ -19,6 +20,9 @@ if(TACC_WERROR)
 endif()
 
 include(GNUInstallDirs)
+# Position-independent code everywhere: the Python package's extension module (a shared object)
+# links the same static libraries as the tools.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 find_package(Protobuf REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
@@ -39,6 +43,13 @@ function(tacc_library name)
   target_include_directories(${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # Position-independent code (for the Python module, below) without its price in the tools: GCC
+  # would otherwise treat every exported function as interposable and not inline it within its
+  # file. With it, tacc_eval's user time equals the non-PIC build's (0.67 s against 0.66 s, 6
+  # episodes of swarm_30uav).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${name} PRIVATE -fno-semantic-interposition)
+  endif()
   set_property(GLOBAL APPEND PROPERTY TACC_LIBRARIES ${name})
 endfunction()
 

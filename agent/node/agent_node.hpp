@@ -95,6 +95,16 @@ class AgentNode {
   // will return. Busy frames ignore their feedback and idle round ends never consult the gate,
   // so no feedback the channel could send changes them.
   Lookahead lookahead(int frame, int last_frame, size_t max_round_ends) const;
+  // step() in two halves, for a gate decided outside the node (GateKind::kExternal; step() is
+  // begin_frame() then finish_frame() with the node's own gate). begin_frame() takes the
+  // frame's deliveries and, when a round ends, merges and computes; it returns whether the gate
+  // must decide this frame (then pending_observation() is the decision's observation).
+  // finish_frame() completes the frame: an external gate takes `action` (ignored when nothing is
+  // pending), any other gate decides itself. Calls alternate, starting with begin_frame().
+  bool begin_frame(int frame, const std::vector<ReceivedMessage>& delivered,
+                   const ChannelFeedback& feedback = {});
+  const Observation& pending_observation() const { return pending_observation_; }
+  NodeFrameOutput finish_frame(bool action = false);
   // Recorded gate decisions (GateOptions::record), in frame order.
   const std::vector<GateDecision>& decisions() const { return decisions_; }
   const AllocationAgent& agent() const { return agent_; }
@@ -117,6 +127,12 @@ class AgentNode {
   Gate gate_;
   std::vector<GateDecision> decisions_;
   uint64_t gate_consultations_ = 0;  // round ends at which the gate was asked (or full sent)
+  // Between begin_frame() and finish_frame().
+  NodeFrameOutput out_;
+  ChannelFeedback feedback_;
+  bool round_ended_ = false;
+  bool pending_ = false;
+  Observation pending_observation_ = Observation::Zero();
 };
 
 // AllocationOptions for a scenario: ACBBA with the scenario's refresh setting.

@@ -102,6 +102,7 @@ TEST(ChannelFlags, EveryErrorNamesItsFlagAndIsFollowedByTheUsage) {
            {{"--gate", "policy:/nonexistent.pb"}, "--gate"},
            {{"--gate", "sometimes"}, "--gate"},
            {{"--lookahead", "yes"}, "--lookahead: must be on or off, got 'yes'"},
+           {{"--greedy"}, "--greedy: needs --gate policy:FILE"},
            {{"--clock", "sundial"}, "--clock: must be virtual or realtime, got 'sundial'"}}) {
     std::vector<std::string> args = base;
     args.insert(args.end(), extra.begin(), extra.end());
@@ -119,6 +120,17 @@ TEST(ChannelFlags, EveryErrorNamesItsFlagAndIsFollowedByTheUsage) {
     ASSERT_FALSE(o);
     EXPECT_TRUE(has(o.error().message, "--scenario and --out are required"));
   }
+}
+
+TEST(ChannelFlags, GreedyMakesThePolicyGateTakeItsMoreLikelyAction) {
+  const std::string gate = "policy:" TACC_SOURCE_DIR "/launch/policies/sar_10uav_20tasks.pb";
+  auto sampled = parse({"--scenario", "s.json", "--out", "dir", "--gate", gate});
+  ASSERT_TRUE(sampled) << sampled.error().message;
+  EXPECT_FALSE(sampled->gate.greedy);
+  auto greedy = parse({"--scenario", "s.json", "--out", "dir", "--gate", gate, "--greedy"});
+  ASSERT_TRUE(greedy) << greedy.error().message;
+  EXPECT_TRUE(greedy->gate.greedy);
+  EXPECT_EQ(greedy->gate.kind, agent::GateKind::kPolicy);
 }
 
 TEST(ChannelFlags, AlwaysTransmitIsRecordedAsAcbbaWhicheverSpellingWasGiven) {
