@@ -1,4 +1,4 @@
-# The TDMA medium and the environment. medium <- metrics <- record <- engine <- dds.
+# The TDMA medium and the environment. medium <- metrics <- record <- engine <- dds; record <- live.
 
 # The medium (Table I): TDMA scheduling, link model, geometry, the simple media of tacc_allocate.
 tacc_library(tacc_medium
@@ -40,11 +40,26 @@ target_link_libraries(tacc_engine PUBLIC tacc_medium tacc_record)
 tacc_library(tacc_channel_dds dds/channel_dds.cpp dds/channel_flags.cpp dds/channel_run.cpp)
 target_link_libraries(tacc_channel_dds PUBLIC tacc_engine tacc_agent_dds)
 
+# The live view (tacc_channel --serve, tacc_replay --serve): the frames as they are recorded,
+# served with the page on 127.0.0.1 by cpp-httplib (Debian's libcpp-httplib-dev). The page is
+# built into the library from live_view.html.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED cpp-httplib)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/live_view_page.cpp
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/live/live_view.html
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_view_page.cpp -P ${CMAKE_CURRENT_SOURCE_DIR}/live/embed_page.cmake
+  DEPENDS live/live_view.html live/embed_page.cmake
+  COMMENT "Embedding the live view's page")
+tacc_library(tacc_live live/live_feed.cpp live/live_server.cpp live/live_view.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/live_view_page.cpp)
+target_link_libraries(tacc_live PUBLIC tacc_record PRIVATE ${HTTPLIB_LIBRARIES} Threads::Threads)
+target_compile_options(tacc_live PRIVATE ${HTTPLIB_CFLAGS_OTHER})
+
 add_executable(tacc_allocate tacc_allocate_main.cpp)
 target_link_libraries(tacc_allocate PRIVATE tacc_engine)
 
 add_executable(tacc_channel tacc_channel_main.cpp)
-target_link_libraries(tacc_channel PRIVATE tacc_channel_dds)
+target_link_libraries(tacc_channel PRIVATE tacc_channel_dds tacc_live)
 
 add_executable(tacc_replay tacc_replay_main.cpp)
-target_link_libraries(tacc_replay PRIVATE tacc_record)
+target_link_libraries(tacc_replay PRIVATE tacc_record tacc_live)

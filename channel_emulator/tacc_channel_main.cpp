@@ -3,7 +3,8 @@
 // Exit codes: 0 done, 2 bad flags or scenario, 1 runtime failure or a run that could not do its
 // job (summary.json's `failed`: no node connected, every node lost, the realtime clock fell
 // behind; the summary is written all the same), 130 interrupted. An invalid run's reasons are
-// printed on stderr.
+// printed on stderr. With --serve the live view is served on 127.0.0.1 during the run and, once
+// the run is over, until interrupted (the exit code is then the run's).
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include "agent/common/version.hpp"
 #include "channel_emulator/dds/channel_flags.hpp"
 #include "channel_emulator/dds/channel_run.hpp"
+#include "channel_emulator/live/live_view.hpp"
 #include "channel_emulator/metrics/run_verdict.hpp"
 
 namespace {
@@ -39,6 +41,14 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::unique_ptr<tacc::channel::LiveView> live;
+  if (options->serve) {
+    auto view = tacc::channel::LiveView::start(*options->serve, tacc::channel::LiveMode::kLive);
+    if (!view) return fail(view.error());
+    live = std::move(*view);
+    options->observer = live->observer();
+    std::cerr << "tacc_channel: live view on " << live->url() << std::endl;
+  }
   auto summary = tacc::channel::ChannelRun(*options, &g_stop).run();
   if (!summary) return fail(summary.error());
   if (summary->failed())  // not a result: no figures
@@ -54,6 +64,12 @@ int main(int argc, char** argv) {
         summary->lost_nodes_size(), summary->valid() ? "yes" : "no", options->out.c_str());
   std::fflush(stdout);
   std::cerr << tacc::channel::verdict_lines(*summary, "tacc_channel: ");
+  if (live && !g_stop) {
+    std::cerr << "tacc_channel: the run is over; serving its frames on " << live->url()
+              << " until interrupted" << std::endl;
+    live->serve_until(g_stop);
+    return summary->failed() ? 1 : 0;
+  }
   if (g_stop) return 130;  // stopped early: the summary of the frames run, and 130
   return summary->failed() ? 1 : 0;
 }

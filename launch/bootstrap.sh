@@ -13,6 +13,8 @@ packages=(
   clang libclang-rt-14-dev
   iproute2
   gnuplot-nox  # tacc_experiment and the search-and-rescue pictures
+  libcpp-httplib-dev  # the live view's web server (tacc_channel/tacc_replay --serve)
+  chromium  # the live view's test: the page in headless Chromium (tests/channel_emulator/live)
 )
 
 missing=()

@@ -174,3 +174,14 @@ set_tests_properties(bench_training PROPERTIES LABELS bench)
 add_test(NAME InstallAndFindPackage
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(InstallAndFindPackage PROPERTIES LABELS "integration;slow" TIMEOUT 600)
+
+# The live view: its feed and server (127.0.0.1 only), --serve on tacc_channel and tacc_replay,
+# and the page in Debian's headless Chromium (launch/bootstrap.sh installs it), which saves a
+# screenshot into build/live_view/.
+add_executable(live_view_tests channel_emulator/live/live_view_test.cpp)
+target_link_libraries(live_view_tests PRIVATE tacc_live tacc_process GTest::gtest_main)
+target_compile_definitions(live_view_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" TACC_BUILD_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(live_view_tests PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(live_view_tests tacc_channel tacc_replay)
+gtest_discover_tests(live_view_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 180)

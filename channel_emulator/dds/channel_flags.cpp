@@ -31,6 +31,10 @@ const ToolFlags& channel_tool_flags() {
                                  "profile shipped in share/tacc/dds)"));
     t.flags.push_back(flag_value("run-id", "R", "accept only this run's samples; 0: any", "0"));
     t.flags.push_back(agent::gate_flag("always"));
+    t.flags.push_back(flag_value("serve", "PORT",
+                                 "serve the live view on http://127.0.0.1:PORT/ (0: a free "
+                                 "port, printed); after the run it serves every frame until "
+                                 "interrupted"));
     t.flags.push_back(flag_switch("quiet", "no progress line"));
     t.footer =
         "Exit codes: 0 done, 2 bad flags or scenario, 1 a runtime failure or a run that could "
@@ -59,7 +63,8 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   auto seed = flags->get_uint64("seed", 0);
   auto domain = flags->get_int("domain", o.domain, 0, 232);
   auto run_id = flags->get_uint64("run-id", o.run_id);
-  if (auto e = first_error(seed, domain, run_id)) return channel_usage_error(*e);
+  auto serve = flags->get_int("serve", 0, 0, 65535);
+  if (auto e = first_error(seed, domain, run_id, serve)) return channel_usage_error(*e);
   auto forwarded = parse_forwarded_run_flags(*flags);
   if (!forwarded) return channel_usage_error(forwarded.error().message);
   auto gate = agent::parse_gate_flag(flags->get_or("gate", "always"));
@@ -83,6 +88,7 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   o.gate = std::move(gate->options);
   o.gate_spec = gate->spec;
   o.quiet = flags->has("quiet");
+  if (flags->has("serve")) o.serve = static_cast<int>(*serve);
   return o;
 }
 

@@ -56,6 +56,7 @@ Result<idl::RunSummary> ChannelRun::run() {
   eo.clock = options_.clock;
   eo.realtime_scale = options_.realtime_scale;
   eo.quiet = options_.quiet;
+  eo.observer = options_.observer;
   eo.provenance = tool_provenance("tacc_channel", options_.command_line);
   std::error_code ec;
   eo.provenance.set_scenario_file(std::filesystem::absolute(options_.scenario_path, ec).string());

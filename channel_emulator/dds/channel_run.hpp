@@ -32,6 +32,8 @@ struct ChannelRunOptions {
   agent::GateOptions gate;            // of the virtual nodes
   std::string gate_spec = "always";   // --gate as given (recorded in the provenance)
   bool quiet = false;                 // no progress line
+  std::optional<int> serve;           // --serve PORT: the live view's port (0: any free one)
+  FrameObserver* observer = nullptr;  // told every frame (the live view); null: none
   bool help = false;                  // --help: nothing to run
   bool version = false;               // --version: nothing to run
   std::string command_line;           // argv, for the provenance of what the run writes

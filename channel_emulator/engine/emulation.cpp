@@ -83,7 +83,7 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
   // The digest every agent checks its scenario file against (agent::scenario_digest).
   provenance.set_scenario_digest(agent::fnv1a_hex(header.scenario().SerializeAsString()));
   provenance.set_seed(o.seed);
-  auto out = RunOutput::open(o.out, s, header);
+  auto out = RunOutput::open(o.out, s, header, o.observer);
   if (!out) return out.error();
 
   const auto t0 = Clock::now();

@@ -10,6 +10,7 @@
 #include "agent/common/status.hpp"
 #include "agent/scenario/scenario.hpp"
 #include "channel_emulator/engine/node_host.hpp"
+#include "channel_emulator/record/frame_observer.hpp"
 #include "idl/provenance.pb.h"
 #include "idl/run_summary.pb.h"
 
@@ -29,6 +30,9 @@ struct EmulationOptions {
   idl::Provenance provenance;
   // How the DDS nodes started (before the first frame), for summary.json; empty without them.
   idl::StartupFigures startup;
+  // Told the header and every frame as it is written (the live view); null: none. It must
+  // outlive the run and never block (channel_emulator/record/frame_observer.hpp).
+  FrameObserver* observer = nullptr;
 };
 
 // --nodes: "process" (every agent a tacc_agent), "virtual" (all inside the channel),

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/status.hpp"
@@ -12,6 +13,7 @@ namespace tacc::channel {
 struct ReplayOptions {
   std::filesystem::path record;  // a run's record.pb
   std::filesystem::path out;     // where frames.csv and summary.json are recomputed
+  std::optional<int> serve;      // --serve PORT: the live view's port (0: any free one)
   bool version = false;          // --version: nothing to run
   bool help = false;             // -h/--help: nothing to run
 };

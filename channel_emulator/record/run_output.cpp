@@ -21,7 +21,8 @@ RunOutput::RunOutput(fs::path dir, const agent::Scenario& scenario, const idl::R
 
 Result<std::unique_ptr<RunOutput>> RunOutput::open(const fs::path& dir,
                                                    const agent::Scenario& scenario,
-                                                   const idl::RecordHeader& header) {
+                                                   const idl::RecordHeader& header,
+                                                   FrameObserver* observer) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return Error::io_error(dir.string() + ": cannot create: " + ec.message());
@@ -38,18 +39,23 @@ Result<std::unique_ptr<RunOutput>> RunOutput::open(const fs::path& dir,
   if (!write_sealed(out->record_, sealed, kHeaderChecksumField))
     return Error::io_error((dir / "record.pb").string() + ": cannot write header");
   out->csv_ << RunAccumulator::csv_header();
+  out->observer_ = observer;
+  if (observer) observer->on_header(sealed);
   return out;
 }
 
 Status RunOutput::write_frame(const idl::FrameRecord& frame) {
   if (!write_sealed(record_, frame, kFrameChecksumField))
     return Error::io_error((dir_ / "record.pb").string() + ": write failed");
-  csv_ << accumulator_.add(frame);
+  const std::string row = accumulator_.add(frame);
+  csv_ << row;
+  if (observer_) observer_->on_frame(frame, row);
   if (!csv_) return Error::io_error((dir_ / "frames.csv").string() + ": write failed");
   return {};
 }
 
 Result<idl::RunSummary> RunOutput::finish(const idl::RunSummary& extra) {
+  if (observer_) observer_->on_end();
   record_.flush();
   csv_.flush();
   idl::RunSummary s = accumulator_.summary();
@@ -63,7 +69,7 @@ Result<idl::RunSummary> RunOutput::finish(const idl::RunSummary& extra) {
   return s;
 }
 
-Result<Replayed> replay(RecordReader& reader) {
+Result<Replayed> replay(RecordReader& reader, FrameObserver* observer) {
   const idl::RecordHeader& header = reader.header();
   const std::string& name = reader.name();
   auto scenario = agent::resolve_scenario(header.scenario(), header.seed());
@@ -71,6 +77,7 @@ Result<Replayed> replay(RecordReader& reader) {
     return Error::corruption(name + ": header scenario invalid: " + scenario.error().message);
   if (auto st = check_header(header, *scenario); !st) return st.error().with_context(name);
   RunAccumulator acc(*scenario, header);
+  if (observer) observer->on_header(header);
   Replayed out;
   out.csv = RunAccumulator::csv_header();
   uint32_t expected = 1;
@@ -84,16 +91,20 @@ Result<Replayed> replay(RecordReader& reader) {
                                std::to_string(expected) + " was expected");
     if (auto st = check_frame(f, *scenario, header); !st) return st.error().with_context(name);
     ++expected;
-    out.csv += acc.add(f);
+    const std::string row = acc.add(f);
+    out.csv += row;
+    if (observer) observer->on_frame(f, row);
   }
+  if (observer) observer->on_end();
   out.summary = acc.summary();
   return out;
 }
 
-Result<idl::RunSummary> replay_record(const fs::path& record, const fs::path& out_dir) {
+Result<idl::RunSummary> replay_record(const fs::path& record, const fs::path& out_dir,
+                                      FrameObserver* observer) {
   auto reader = RecordReader::open(record);
   if (!reader) return reader.error();
-  auto replayed = replay(**reader);
+  auto replayed = replay(**reader, observer);
   if (!replayed) return replayed.error();
   std::error_code ec;
   fs::create_directories(out_dir, ec);

@@ -9,15 +9,18 @@
 
 #include "agent/common/status.hpp"
 #include "channel_emulator/metrics/run_accumulator.hpp"
+#include "channel_emulator/record/frame_observer.hpp"
 
 namespace tacc::channel {
 
 class RunOutput {
  public:
-  // Creates the directory and writes scenario.json and the record header.
+  // Creates the directory and writes scenario.json and the record header. `observer` (may be
+  // null; it must outlive the output) is told the header and then every frame written.
   static Result<std::unique_ptr<RunOutput>> open(const std::filesystem::path& dir,
                                                  const agent::Scenario& scenario,
-                                                 const idl::RecordHeader& header);
+                                                 const idl::RecordHeader& header,
+                                                 FrameObserver* observer = nullptr);
   Status write_frame(const idl::FrameRecord& frame);
   // Writes summary.json from the accumulated frames plus `extra` (wall time, realtime figures,
   // start-up).
@@ -30,6 +33,7 @@ class RunOutput {
   std::filesystem::path dir_;
   RunAccumulator accumulator_;
   std::ofstream record_, csv_;
+  FrameObserver* observer_ = nullptr;
 };
 
 class RecordReader;
@@ -39,14 +43,16 @@ struct Replayed {
   std::string csv;
   idl::RunSummary summary;
 };
-// Replays an open record: every frame read, checked (record_check.hpp) and accumulated. Errors:
-// corruption naming the record, the frame and the field.
-Result<Replayed> replay(RecordReader& reader);
+// Replays an open record: every frame read, checked (record_check.hpp) and accumulated; each
+// checked frame is also given to `observer` (may be null) with its row. Errors: corruption naming
+// the record, the frame and the field.
+Result<Replayed> replay(RecordReader& reader, FrameObserver* observer = nullptr);
 
 // Re-reads DIR/record.pb; writes frames.csv and summary.json into out_dir, recomputed from the
 // record alone. Errors name the file and what is wrong (a corrupt record loses nothing written).
 Result<idl::RunSummary> replay_record(const std::filesystem::path& record,
-                                      const std::filesystem::path& out_dir);
+                                      const std::filesystem::path& out_dir,
+                                      FrameObserver* observer = nullptr);
 
 Status write_text_file(const std::filesystem::path& path, const std::string& text);
 
