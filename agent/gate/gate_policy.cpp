@@ -103,6 +103,7 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
   if (auto st = g.set_normalization(mean, var, n.count()); !st) return fail(st.message());
   g.checksum_ = p.checksum();
   g.provenance_ = p.provenance();
+  g.learning_ = p.learning();
   return g;
 }
 
@@ -144,6 +145,7 @@ idl::Policy GatePolicy::to_proto(uint64_t version, const std::string& trained_by
   p.set_version(version);
   p.set_trained_by(trained_by);
   *p.mutable_provenance() = provenance_;
+  if (learning_.ByteSizeLong() > 0) *p.mutable_learning() = learning_;
   p.set_checksum(policy_checksum(p));
   return p;
 }

@@ -85,6 +85,9 @@ class GatePolicy {
   // What made the policy: read from its file, written by to_proto and save (empty unless set).
   const idl::Provenance& provenance() const { return provenance_; }
   void set_provenance(const idl::Provenance& p) { provenance_ = p; }
+  // The trainer's settings that made the policy (read and written like the provenance).
+  const idl::LearningSettings& learning() const { return learning_; }
+  void set_learning(const idl::LearningSettings& s) { learning_ = s; }
   const Observation& mean() const { return mean_; }
   const Observation& inv_std() const { return inv_std_; }
   // Sets the normalisation (variance > 0 everywhere).
@@ -109,6 +112,7 @@ class GatePolicy {
   uint64_t revision_ = next_revision();
   std::string checksum_;
   idl::Provenance provenance_;
+  idl::LearningSettings learning_;
 };
 
 // FNV-1a 64 of bytes, as 16 hex digits.

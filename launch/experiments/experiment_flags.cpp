@@ -27,6 +27,8 @@ const ToolFlags& experiment_tool_flags() {
                    "all"),
         flag_value("reward", "eq3|conflicts", "the training reward", "conflicts"),
         flag_value("cost-limit-bytes", "B", "the cost limit c_sup in bytes per decision", "150"),
+        flag_value("threads", "T",
+                   "episode threads of each tacc_trainer and tacc_eval run, 1 to 256", "2"),
         flag_switch("smoke",
                     "a check of the pipeline in minutes: 3 iterations x 2 episodes, "
                     "evaluation on seeds 1-3")};

@@ -36,7 +36,9 @@ Result<ExperimentOptions> experiment_options(const Flags& flags) {
   auto episodes = flags.get_int("episodes-per-iteration", smoke ? 2 : 4, 1, 64);
   auto seed = flags.get_uint64("seed", 1);
   auto limit = flags.get_double("cost-limit-bytes", 150, 0, 1e9);
-  if (auto e = first_error(iterations, episodes, seed, limit)) return Error::invalid_argument(*e);
+  auto threads = flags.get_int("threads", 2, 1, 256);
+  if (auto e = first_error(iterations, episodes, seed, limit, threads))
+    return Error::invalid_argument(*e);
   ExperimentOptions o;
   o.eval_seeds = flags.get_or("eval-seeds", smoke ? "1-3" : "1-20");
   // Checked here, not after the training.
@@ -53,6 +55,7 @@ Result<ExperimentOptions> experiment_options(const Flags& flags) {
   o.episodes_per_iteration = *episodes;
   o.seed = *seed;
   o.cost_limit_bytes = *limit;
+  o.threads = *threads;
   return o;
 }
 
@@ -121,6 +124,8 @@ Status ExperimentRun::run(const std::atomic<int>* interrupted) {
                                   options_.reward,
                                   "--cost-limit-bytes",
                                   format_fixed(options_.cost_limit_bytes, 3),
+                                  "--threads",
+                                  std::to_string(options_.threads),
                                   "--force",  // each method is trained anew in its folder
                                   "--quiet"};
     args.insert(args.end(), m.trainer_flags.begin(), m.trainer_flags.end());
@@ -175,7 +180,9 @@ Status ExperimentRun::run(const std::atomic<int>* interrupted) {
                                        "--seeds",
                                        options_.eval_seeds,
                                        "--out",
-                                       dir.string()};
+                                       dir.string(),
+                                       "--threads",
+                                       std::to_string(options_.threads)};
     if (gates[k].greedy) eval_args.push_back("--greedy");
     const fs::path log = out_ / "eval" / (name + ".log");
     const int code = run_step(eval_args, log);

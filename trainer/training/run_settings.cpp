@@ -1,7 +1,9 @@
 #include "trainer/training/run_settings.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace tacc::trainer {
 namespace {
@@ -36,6 +38,47 @@ Error contradiction(const std::string& flag, const std::string& given, const std
 
 std::string seeds(uint64_t a, uint64_t b) { return std::to_string(a) + "-" + std::to_string(b); }
 
+// The learning flags (training_flags.hpp's kLearningFlags) and the recorded setting each sets.
+struct LearningFlag {
+  const char* flag;
+  double (*value)(const idl::LearningSettings&);
+};
+constexpr LearningFlag kLearningSettingOf[] = {
+    {"actor-hidden", [](const idl::LearningSettings& s) { return double(s.actor_hidden()); }},
+    {"actor-layers", [](const idl::LearningSettings& s) { return double(s.actor_layers()); }},
+    {"critic-hidden", [](const idl::LearningSettings& s) { return double(s.critic_hidden()); }},
+    {"critic-layers", [](const idl::LearningSettings& s) { return double(s.critic_layers()); }},
+    {"actor-lr", [](const idl::LearningSettings& s) { return s.actor_adam().learning_rate(); }},
+    {"critic-lr", [](const idl::LearningSettings& s) { return s.critic_adam().learning_rate(); }},
+    {"clip", [](const idl::LearningSettings& s) { return s.clip(); }},
+    {"entropy", [](const idl::LearningSettings& s) { return s.entropy_coef(); }},
+    {"gae-lambda", [](const idl::LearningSettings& s) { return s.gae_lambda(); }},
+    {"gamma", [](const idl::LearningSettings& s) { return s.gamma(); }},
+    {"epochs", [](const idl::LearningSettings& s) { return double(s.epochs()); }},
+    {"minibatch", [](const idl::LearningSettings& s) { return double(s.minibatch()); }},
+};
+
+// The first learning flag in `given` whose value is not the checkpoint's. The network sizes of a
+// checkpoint written before they were recorded are its weights' shapes.
+std::optional<Error> learning_contradiction(const TrainingOptions& given,
+                                            const idl::TrainerCheckpoint& p) {
+  idl::LearningSettings saved = p.run().learning();
+  if (saved.actor_hidden() == 0) {
+    saved.set_actor_hidden(p.policy().actor().hidden());
+    saved.set_actor_layers(p.policy().actor().layers());
+    saved.set_critic_hidden(p.critic().hidden());
+    saved.set_critic_layers(p.critic().layers());
+  }
+  const idl::LearningSettings wanted = learning_settings(given.learner);
+  for (const LearningFlag& f : kLearningSettingOf) {
+    if (!given.given_flags.count(f.flag)) continue;
+    const double a = f.value(wanted), b = f.value(saved);
+    if (std::fabs(a - b) > 1e-12 * std::max({1.0, std::fabs(a), std::fabs(b)}))
+      return contradiction(f.flag, format("%g", a), format("%g", b));
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 idl::LearningSettings learning_settings(const MocpoOptions& o) {
@@ -64,6 +107,10 @@ idl::LearningSettings learning_settings(const MocpoOptions& o) {
   s.set_baseline_line_search_steps(static_cast<uint32_t>(b.line_search_steps));
   s.set_baseline_backtrack(b.backtrack);
   s.set_baseline_fvp_samples(b.fvp_samples);
+  s.set_actor_hidden(static_cast<uint32_t>(o.actor.hidden));
+  s.set_actor_layers(static_cast<uint32_t>(o.actor.layers));
+  s.set_critic_hidden(static_cast<uint32_t>(o.critic.hidden));
+  s.set_critic_layers(static_cast<uint32_t>(o.critic.layers));
   return s;
 }
 
@@ -92,6 +139,10 @@ void apply_learning_settings(const idl::LearningSettings& s, MocpoOptions& o) {
   b.line_search_steps = static_cast<int>(s.baseline_line_search_steps());
   b.backtrack = s.baseline_backtrack();
   b.fvp_samples = static_cast<size_t>(s.baseline_fvp_samples());
+  if (s.actor_hidden() > 0) o.actor = {o.actor.inputs, static_cast<int>(s.actor_hidden()),
+                                       static_cast<int>(s.actor_layers())};
+  if (s.critic_hidden() > 0) o.critic = {o.critic.inputs, static_cast<int>(s.critic_hidden()),
+                                         static_cast<int>(s.critic_layers())};
 }
 
 Status check_run_settings(const idl::TrainerRunSettings& r) {
@@ -129,6 +180,12 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
   if (s.baseline_cg_iterations() > 1000 || s.baseline_line_search_steps() > 1000 ||
       s.baseline_fvp_samples() > (uint64_t{1} << 24))
     return bad("learning: a baseline count beyond its bound");
+  // Network sizes: 0 in checkpoints from before they were recorded (their weights' shapes).
+  for (const auto& [hidden, layers] :
+       {std::pair{s.actor_hidden(), s.actor_layers()}, {s.critic_hidden(), s.critic_layers()}})
+    if ((hidden != 0 || layers != 0) && (hidden < 1 || hidden > 4096 || layers < 1 || layers > 8))
+      return bad("learning: a network of " + std::to_string(layers) + " x " +
+                 std::to_string(hidden) + " units, not within 1..8 x 1..4096");
   return {};
 }
 
@@ -201,6 +258,7 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
                            seeds(r.select_first_seed(), r.select_last_seed()));
     o.select_first_seed = r.select_first_seed();
     o.select_last_seed = r.select_last_seed();
+    if (auto e = learning_contradiction(given, p)) return *e;
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
     if (!has("scenario")) o.scenario_path = r.scenario_file();
   }

@@ -3,7 +3,9 @@
 // with another value than the checkpoint's is refused with both values. Shaping: the scenario
 // (its digest), --seed, --reward, --aggregation, --algorithm, --episodes-per-iteration,
 // --unconstrained, --cost-limit-bytes (c_sup), --select-every, --select-seeds and the learner's
-// hyperparameters (no flags; a resumed run keeps the checkpoint's). --iterations is the run's
+// hyperparameters (the learning flags: --actor-hidden, --actor-layers, --critic-hidden,
+// --critic-layers, --actor-lr, --critic-lr, --clip, --entropy, --gae-lambda, --gamma, --epochs,
+// --minibatch; the other hyperparameters have no flags and a resumed run keeps the checkpoint's). --iterations is the run's
 // total: not given, the checkpoint's; given, at least the iterations done. The other flags
 // (--threads, --checkpoint-every, --mode and the DDS flags, --quiet) do not change the run's
 // outcome and may differ.

@@ -1,11 +1,87 @@
 #include "trainer/training/training_flags.hpp"
 
+#include <cstdio>
+
 #include "agent/common/cli_flags.hpp"
 
 namespace tacc::trainer {
 
+namespace {
+
+std::string g(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+// The learning flags' rows of the table, their defaults MocpoOptions' (trainer/rl/mocpo.hpp).
+std::vector<FlagSpec> learning_flags() {
+  const MocpoOptions d;
+  return {
+      flag_value("actor-hidden", "N", "the gate's units per hidden layer, 1 to 4096",
+                 std::to_string(d.actor.hidden)),
+      flag_value("actor-layers", "L", "the gate's hidden layers, 1 to 8",
+                 std::to_string(d.actor.layers)),
+      flag_value("critic-hidden", "N",
+                 "units per hidden layer of the critic and the penalty network, 1 to 4096",
+                 std::to_string(d.critic.hidden)),
+      flag_value("critic-layers", "L", "hidden layers of the critic and the penalty network, 1 to 8",
+                 std::to_string(d.critic.layers)),
+      flag_value("actor-lr", "R", "the gate's Adam learning rate, (0, 1]", g(d.actor_adam.learning_rate)),
+      flag_value("critic-lr", "R", "the critic's and penalty network's Adam learning rate, (0, 1]",
+                 g(d.critic_adam.learning_rate)),
+      flag_value("clip", "E", "PPO's clip range epsilon, (0, 1]", g(d.clip)),
+      flag_value("entropy", "C", "the entropy bonus coefficient, 0 to 10", g(d.entropy_coef)),
+      flag_value("gae-lambda", "L", "GAE's lambda, 0 to 1", g(d.gae_lambda)),
+      flag_value("gamma", "G", "the discount per decision, 0 to 1", g(d.gamma)),
+      flag_value("epochs", "K", "passes over each iteration's samples, 1 to 1000",
+                 std::to_string(d.epochs)),
+      flag_value("minibatch", "M", "samples per gradient step, 1 to 16777216",
+                 std::to_string(d.minibatch))};
+}
+
+// The learning flags into `o` (its defaults where not given). Errors: invalid argument naming
+// the flag.
+Status parse_learning_flags(const Flags& flags, MocpoOptions& o) {
+  auto actor_hidden = flags.get_int("actor-hidden", o.actor.hidden, 1, 4096);
+  auto actor_layers = flags.get_int("actor-layers", o.actor.layers, 1, 8);
+  auto critic_hidden = flags.get_int("critic-hidden", o.critic.hidden, 1, 4096);
+  auto critic_layers = flags.get_int("critic-layers", o.critic.layers, 1, 8);
+  auto actor_lr = flags.get_double("actor-lr", o.actor_adam.learning_rate, 0, 1);
+  auto critic_lr = flags.get_double("critic-lr", o.critic_adam.learning_rate, 0, 1);
+  auto clip = flags.get_double("clip", o.clip, 0, 1);
+  auto entropy = flags.get_double("entropy", o.entropy_coef, 0, 10);
+  auto gae_lambda = flags.get_double("gae-lambda", o.gae_lambda, 0, 1);
+  auto gamma = flags.get_double("gamma", o.gamma, 0, 1);
+  auto epochs = flags.get_int("epochs", o.epochs, 1, 1000);
+  auto minibatch = flags.get_int("minibatch", o.minibatch, 1, 1 << 24);
+  if (auto e = first_error(actor_hidden, actor_layers, critic_hidden, critic_layers, actor_lr,
+                           critic_lr, clip, entropy, gae_lambda, gamma, epochs, minibatch))
+    return Error::invalid_argument(*e);
+  for (const auto& [name, value] :
+       {std::pair{"actor-lr", *actor_lr}, {"critic-lr", *critic_lr}, {"clip", *clip}})
+    if (value <= 0)
+      return Error::invalid_argument(std::string("--") + name + ": must be > 0, got " + g(value));
+  o.actor.hidden = static_cast<int>(*actor_hidden);
+  o.actor.layers = static_cast<int>(*actor_layers);
+  o.critic.hidden = static_cast<int>(*critic_hidden);
+  o.critic.layers = static_cast<int>(*critic_layers);
+  o.actor_adam.learning_rate = *actor_lr;
+  o.critic_adam.learning_rate = *critic_lr;
+  o.clip = *clip;
+  o.entropy_coef = *entropy;
+  o.gae_lambda = *gae_lambda;
+  o.gamma = *gamma;
+  o.epochs = static_cast<int>(*epochs);
+  o.minibatch = static_cast<int>(*minibatch);
+  return {};
+}
+
+}  // namespace
+
 const ToolFlags& trainer_tool_flags() {
-  static const ToolFlags tool{
+  static const ToolFlags tool = [] {
+    ToolFlags t{
       "tacc_trainer",
       "Trains the communication gate with MOCPO (or a baseline) from spliced asynchronous\n"
       "experience; writes DIR/training.csv, DIR/policy.pb and DIR/checkpoint.pb.",
@@ -53,6 +129,9 @@ const ToolFlags& trainer_tool_flags() {
                   "60"),
        flag_switch("quiet", "no progress lines")},
       "Exit codes: 0 done, 2 bad input, 1 failure, 130 interrupted (after checkpointing)."};
+    for (FlagSpec& f : learning_flags()) t.flags.push_back(std::move(f));
+    return t;
+  }();
   return tool;
 }
 
@@ -116,6 +195,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   for (const char* name :
        {"scenario", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained"})
+    if (flags->has(name)) t.given_flags.insert(name);
+  if (auto st = parse_learning_flags(*flags, t.learner); !st) return st.error();
+  for (const char* name : kLearningFlags)
     if (flags->has(name)) t.given_flags.insert(name);
   t.select_every = static_cast<int>(*select_every);
   std::tie(t.select_first_seed, t.select_last_seed) = *select_seeds;

@@ -21,6 +21,13 @@ struct TrainerCommand {
   bool help = false;          // -h/--help: nothing to run
 };
 
+// The learning flags (network sizes and the learner's hyperparameters, into
+// TrainingOptions::learner), recorded in the checkpoint and the policy; a resume refuses one that
+// contradicts the checkpoint (run_settings.hpp).
+inline constexpr const char* kLearningFlags[] = {
+    "actor-hidden", "actor-layers", "critic-hidden", "critic-layers", "actor-lr", "critic-lr",
+    "clip",         "entropy",      "gae-lambda",    "gamma",         "epochs",   "minibatch"};
+
 // Errors: invalid argument, the message naming the flag ("--mode: must be inprocess or dds, got
 // 'x'"); the first one in the order of the flags' checks. training.trained_by is left empty.
 // --version sets `version`, -h/--help `help`, and neither checks anything else.

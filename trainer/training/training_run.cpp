@@ -27,7 +27,7 @@ std::string format(const char* fmt, Args... args) {
 }
 
 MocpoOptions learner_options(const TrainingOptions& o) {
-  MocpoOptions mo;
+  MocpoOptions mo = o.learner;
   mo.algorithm = o.algorithm;
   mo.seed = o.seed;
   mo.constrained = o.constrained;
@@ -130,6 +130,7 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
   mocpo_.set_cost_limit(cost_limit_kb_);
   // After a restore: the policies this run writes are this run's.
   mocpo_.policy().set_provenance(provenance_);
+  mocpo_.policy().set_learning(learning_settings(mocpo_.options()));
   return {};
 }
 

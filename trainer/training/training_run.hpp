@@ -60,6 +60,10 @@ struct TrainingOptions {
   // On resume every setting that shapes the run and is not given comes from the checkpoint; one
   // given must agree with it (trainer/training/run_settings.hpp).
   std::set<std::string> given_flags;
+  // The learner's hyperparameters as the learning flags set them (network sizes, learning rates,
+  // clip, entropy, GAE lambda, epochs, ...: training_flags.hpp's kLearningFlags). Its algorithm,
+  // seed, constrained, cost_scale and cost_limit are not read: they come from the fields above.
+  MocpoOptions learner;
 };
 
 // Where the run's user-facing lines go (without a newline); the program decides how they look.

@@ -110,6 +110,40 @@ TEST(TrainingFlags, EveryFlagReachesItsOption) {
   EXPECT_FALSE(t.given_flags.count("threads"));  // does not shape the run
 }
 
+TEST(TrainingFlags, LearningFlagsReachTheLearner) {
+  const MocpoOptions d;
+  auto plain = parse({"--scenario", "s.json", "--out", "dir"});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->training.learner.actor, d.actor);
+  EXPECT_EQ(plain->training.learner.critic, d.critic);
+  EXPECT_EQ(plain->training.learner.clip, d.clip);
+  EXPECT_EQ(plain->training.learner.epochs, d.epochs);
+  auto c = parse({"--scenario", "s.json", "--out", "dir", "--actor-hidden", "16", "--actor-layers",
+                  "3", "--critic-hidden", "48", "--critic-layers", "1", "--actor-lr", "0.001",
+                  "--critic-lr", "0.002", "--clip", "0.1", "--entropy", "0", "--gae-lambda", "0.9",
+                  "--gamma", "0.95", "--epochs", "2", "--minibatch", "64"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  const MocpoOptions& m = c->training.learner;
+  EXPECT_EQ(m.actor, (agent::MlpShape{d.actor.inputs, 16, 3}));
+  EXPECT_EQ(m.critic, (agent::MlpShape{d.critic.inputs, 48, 1}));
+  EXPECT_DOUBLE_EQ(m.actor_adam.learning_rate, 0.001);
+  EXPECT_DOUBLE_EQ(m.critic_adam.learning_rate, 0.002);
+  EXPECT_DOUBLE_EQ(m.clip, 0.1);
+  EXPECT_DOUBLE_EQ(m.entropy_coef, 0);
+  EXPECT_DOUBLE_EQ(m.gae_lambda, 0.9);
+  EXPECT_DOUBLE_EQ(m.gamma, 0.95);
+  EXPECT_EQ(m.epochs, 2);
+  EXPECT_EQ(m.minibatch, 64);
+  for (const char* flag : kLearningFlags) EXPECT_TRUE(c->training.given_flags.count(flag)) << flag;
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--clip", "0"}, {"--actor-layers", "9"}, {"--gae-lambda", "1.5"}, {"--epochs", "x"},
+           {"--actor-lr", "-1"}}) {
+    auto bad = parse({"--scenario", "s.json", "--out", "dir", flag, value});
+    ASSERT_FALSE(bad.ok()) << flag;
+    EXPECT_EQ(bad.error().message.rfind(flag + ":", 0), 0u) << bad.error().message;
+  }
+}
+
 TEST(TrainingFlags, EqThreeStaysANamedReward) {
   auto c = parse({"--scenario", "s.json", "--out", "dir", "--reward", "eq3"});
   ASSERT_TRUE(c.ok()) << c.error().message;

@@ -298,6 +298,50 @@ TEST_F(TrainingRunTest, AResumeTakesEverySettingThatShapesTheRunFromTheCheckpoin
   EXPECT_EQ((*run)->learner().options().seed, 3u);
 }
 
+// The learning flags: the networks of the sizes given, the settings recorded in the policy and
+// the checkpoint, and a bare --resume continuing with them.
+TEST_F(TrainingRunTest, LearningSettingsAreRecordedAndKeptByAResume) {
+  o_.learner.actor.hidden = 8;
+  o_.learner.actor.layers = 1;
+  o_.learner.critic.hidden = 16;
+  o_.learner.clip = 0.3;
+  o_.learner.entropy_coef = 0.05;
+  o_.learner.gae_lambda = 0.9;
+  o_.learner.epochs = 2;
+  o_.learner.actor_adam.learning_rate = 1e-3;
+  ASSERT_TRUE(train().ok());
+  auto policy = agent::GatePolicy::load((dir_ / "policy.pb").string());
+  ASSERT_TRUE(policy.ok()) << policy.error().message;
+  EXPECT_EQ(policy->actor().shape().hidden, 8);
+  EXPECT_EQ(policy->actor().shape().layers, 1);
+  const idl::LearningSettings& l = policy->learning();
+  EXPECT_EQ(l.actor_hidden(), 8u);
+  EXPECT_EQ(l.critic_hidden(), 16u);
+  EXPECT_DOUBLE_EQ(l.clip(), 0.3);
+  EXPECT_DOUBLE_EQ(l.entropy_coef(), 0.05);
+  EXPECT_DOUBLE_EQ(l.gae_lambda(), 0.9);
+  EXPECT_EQ(l.epochs(), 2u);
+  EXPECT_DOUBLE_EQ(l.actor_adam().learning_rate(), 1e-3);
+  auto checkpoint = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(checkpoint.ok());
+  EXPECT_EQ(checkpoint->proto().run().learning().SerializeAsString(), l.SerializeAsString());
+
+  TrainingOptions defaults;  // a bare --resume
+  defaults.out_dir = o_.out_dir;
+  defaults.trained_by = o_.trained_by;
+  defaults.iterations = 3;
+  o_ = defaults;
+  resume_with({"iterations"});
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  const MocpoOptions& m = (*run)->learner().options();
+  EXPECT_EQ(m.actor.hidden, 8);
+  EXPECT_EQ(m.actor.layers, 1);
+  EXPECT_EQ(m.critic.hidden, 16);
+  EXPECT_DOUBLE_EQ(m.clip, 0.3);
+  EXPECT_EQ(m.epochs, 2);
+}
+
 TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues) {
   o_.select_every = 2;
   o_.select_first_seed = 900001;
@@ -325,6 +369,14 @@ TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues
            "--select-every 5 contradicts the checkpoint's 2"},
           {"select-seeds", [](auto& o) { o.select_last_seed = 900004; },
            "--select-seeds 900001-900004 contradicts the checkpoint's 900001-900001"},
+          {"clip", [](auto& o) { o.learner.clip = 0.3; },
+           "--clip 0.3 contradicts the checkpoint's 0.2"},
+          {"actor-hidden", [](auto& o) { o.learner.actor.hidden = 16; },
+           "--actor-hidden 16 contradicts the checkpoint's 32"},
+          {"critic-lr", [](auto& o) { o.learner.critic_adam.learning_rate = 0.01; },
+           "--critic-lr 0.01 contradicts the checkpoint's 0.001"},
+          {"epochs", [](auto& o) { o.learner.epochs = 7; },
+           "--epochs 7 contradicts the checkpoint's 4"},
       };
   const std::string checkpoint = read_file(dir_ / "checkpoint.pb");
   for (const auto& [flag, change, message] : cases) {
