@@ -4,7 +4,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <charconv>
+#include <initializer_list>
+#include <string_view>
 
 #include "agent/scenario/scenario.hpp"
 
@@ -36,14 +38,32 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
+// Appends without temporaries: the snapshot is built on the frame loop's thread.
+void put(std::string& out, uint64_t v) {
+  char buf[24];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
 template <typename Range>
-std::string int_array(const Range& values) {
-  std::string out = "[";
+void put_array(std::string& out, const Range& values) {
+  out += '[';
+  bool first = true;
   for (const auto v : values) {
-    if (out.size() > 1) out += ',';
-    out += std::to_string(v);
+    if (!first) out += ',';
+    first = false;
+    put(out, v);
   }
-  return out + "]";
+  out += ']';
+}
+
+// The values, comma-separated (no brackets).
+void put_array_items(std::string& out, std::initializer_list<uint64_t> values) {
+  bool first = true;
+  for (const uint64_t v : values) {
+    if (!first) out += ',';
+    first = false;
+    put(out, v);
+  }
 }
 
 std::string point(const agent::Vec2& p) { return "[" + num(p.x) + "," + num(p.y) + "]"; }
@@ -51,13 +71,17 @@ std::string point(const agent::Vec2& p) { return "[" + num(p.x) + "," + num(p.y)
 // frames.csv's row as a curve point: [frame, conflicted_tasks, conflict_ratio, bytes,
 // deliveries, link_losses] (columns 0, 1, 2, 4, 8 and 9 of RunAccumulator::csv_header()).
 std::string curve_point(const std::string& row) {
-  std::vector<std::string> cells;
-  std::stringstream in(row.substr(0, row.find('\n')));
-  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  std::vector<std::string_view> cells;
+  const std::string_view line(row.data(), std::min(row.find('\n'), row.size()));
+  for (size_t start = 0; start <= line.size();) {
+    const size_t end = std::min(line.find(',', start), line.size());
+    cells.push_back(line.substr(start, end - start));
+    start = end + 1;
+  }
   std::string out = "[";
   for (const size_t c : {0u, 1u, 2u, 4u, 8u, 9u}) {
     if (out.size() > 1) out += ',';
-    const std::string v = c < cells.size() ? cells[c] : "";
+    const std::string_view v = c < cells.size() ? cells[c] : std::string_view();
     const bool numeric = !v.empty() && (std::isdigit(static_cast<unsigned char>(v[0])) ||
                                         (v[0] == '-' && v.size() > 1 && std::isdigit(v[1])));
     out += numeric ? v : "null";
@@ -134,28 +158,45 @@ void LiveFeed::on_frame(const idl::FrameRecord& f, const std::string& csv_row) {
   }
   for (const uint32_t n : f.went_down())
     if (n < static_cast<uint32_t>(agents_)) down_[n] = true;
-  std::string snap = "{\"frame\":" + std::to_string(f.frame()) + ",\"uavs\":[";
-  for (int a = 0; a < agents_; ++a)
-    snap += std::string(a ? "," : "") + "{\"id\":" + std::to_string(a) +
-            ",\"path\":" + int_array(path_[a]) + ",\"bundle\":" + int_array(bundle_[a]) +
-            ",\"status\":" + std::to_string(status[a]) + ",\"tx\":" + std::to_string(transmit[a]) +
-            ",\"down\":" + (down_[a] ? "true" : "false") + "}";
+  std::string snap;
+  snap.reserve(64 + 80 * static_cast<size_t>(agents_) + 16 * f.grants_size() +
+               14 * static_cast<size_t>(f.deliveries_size()));
+  snap += "{\"frame\":";
+  put(snap, f.frame());
+  snap += ",\"uavs\":[";
+  for (int a = 0; a < agents_; ++a) {
+    snap += a ? ",{\"id\":" : "{\"id\":";
+    put(snap, static_cast<uint64_t>(a));
+    snap += ",\"path\":";
+    put_array(snap, path_[a]);
+    snap += ",\"bundle\":";
+    put_array(snap, bundle_[a]);
+    snap += status[a] < 0 ? ",\"status\":-1" : ",\"status\":";
+    if (status[a] >= 0) put(snap, static_cast<uint64_t>(status[a]));
+    snap += transmit[a] ? ",\"tx\":1" : ",\"tx\":0";
+    snap += down_[a] ? ",\"down\":true}" : ",\"down\":false}";
+  }
   snap += "],\"grants\":[";
   for (int g = 0; g < f.grants_size(); ++g) {
     const auto& gr = f.grants(g);
-    snap += std::string(g ? "," : "") + "[" + std::to_string(gr.sender()) + "," +
-            std::to_string(gr.first_slot()) + "," + std::to_string(gr.num_slots()) + "," +
-            std::to_string(gr.bytes()) + "]";
+    snap += g ? ",[" : "[";
+    put_array_items(snap, {gr.sender(), gr.first_slot(), gr.num_slots(), gr.bytes()});
+    snap += ']';
   }
   snap += "],\"deliveries\":[";
   for (int d = 0; d < f.deliveries_size(); ++d) {
     const auto& dl = f.deliveries(d);
-    snap += std::string(d ? "," : "") + "[" + std::to_string(dl.source()) + "," +
-            std::to_string(dl.receiver()) + "," + std::to_string(dl.slot()) + "]";
+    snap += d ? ",[" : "[";
+    put_array_items(snap, {dl.source(), dl.receiver(), dl.slot()});
+    snap += ']';
   }
-  snap += "],\"missing\":" + int_array(f.missing()) +
-          ",\"link_losses\":" + std::to_string(f.link_losses()) +
-          ",\"queue_drops\":" + std::to_string(f.queue_drops()) + "}";
+  snap += "],\"missing\":";
+  put_array(snap, f.missing());
+  snap += ",\"link_losses\":";
+  put(snap, f.link_losses());
+  snap += ",\"queue_drops\":";
+  put(snap, f.queue_drops());
+  snap += '}';
   std::string pt = curve_point(csv_row);
   std::lock_guard<std::mutex> lock(mu_);
   frames_.push_back(std::move(snap));

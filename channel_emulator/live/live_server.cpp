@@ -5,7 +5,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <thread>
 #include <httplib.h>
@@ -34,6 +36,15 @@ std::string bind_problem(int port) {
     problem = std::strerror(errno);
   ::close(fd);
   return problem;
+}
+
+// The request's parameter `name` as a non-negative integer; 0 if absent or not one.
+uint64_t int_param(const httplib::Request& req, const char* name) {
+  if (!req.has_param(name)) return 0;
+  const std::string v = req.get_param_value(name);
+  uint64_t out = 0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), out);
+  return ec == std::errc() && end == v.data() + v.size() ? out : 0;
 }
 
 }  // namespace
@@ -98,13 +109,7 @@ void LiveServer::routes() {
     json(res, *scene);
   });
   server_->Get("/frame", [this, json](const Request& req, Response& res) {
-    int n = 0;
-    try {
-      n = req.has_param("n") ? std::stoi(req.get_param_value("n")) : 0;
-    } catch (...) {
-      n = 0;
-    }
-    auto f = feed_.frame(n);
+    auto f = feed_.frame(static_cast<int>(std::min<uint64_t>(int_param(req, "n"), 1u << 30)));
     if (!f) {
       res.status = 404;
       return json(res, "{\"error\":\"no such frame\"}");
@@ -112,17 +117,13 @@ void LiveServer::routes() {
     json(res, *f);
   });
   server_->Get("/points", [this, json](const Request& req, Response& res) {
-    size_t from = 0;
-    try {
-      from = req.has_param("from") ? std::stoul(req.get_param_value("from")) : 0;
-    } catch (...) {
-      from = 0;
-    }
-    json(res, feed_.points(from));
+    json(res, feed_.points(static_cast<size_t>(int_param(req, "from"))));
   });
-  server_->Get("/events", [this](const Request&, Response& res) {
+  server_->Get("/events", [this](const Request& req, Response& res) {
     res.set_header("Cache-Control", "no-store");
-    auto seen = std::make_shared<int>(0);
+    // ?from=N: the reader has frames 1..N already (their points from /points).
+    auto seen = std::make_shared<int>(
+        static_cast<int>(std::min<uint64_t>(int_param(req, "from"), 1u << 30)));
     res.set_chunked_content_provider(
         "text/event-stream", [this, seen](size_t, httplib::DataSink& sink) {
           if (stopping_) return false;

@@ -6,8 +6,8 @@
 //   /scene        the map, UAVs, tasks and TDMA frame (503 before the run's header)
 //   /frame?n=N    frame N's snapshot (404 if not recorded yet)
 //   /points?from=I  the curves' points from index I
-//   /events       server-sent events: "frame" events ({"frame":snapshot,"points":[new points]}),
-//                 then "done" when the run is over
+//   /events?from=N  server-sent events: "frame" events ({"frame":snapshot,"points":[the points
+//                 after frame N, then after the last event]}), then "done" when the run is over
 //
 // The server runs on threads of its own; the frame loop only appends to the feed. A browser that
 // reads slowly holds one server thread, never the frame loop: it is sent the newest frame and

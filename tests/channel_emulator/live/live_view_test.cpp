@@ -188,6 +188,26 @@ TEST(LiveServer, APortInUseIsRefusedNamingIt) {
   EXPECT_NE(second.error().message.find("in use"), std::string::npos) << second.error().message;
 }
 
+// The event stream of a live run: the newest frame with the points after ?from=, then "done".
+TEST(LiveServer, TheEventStreamSendsTheNewestFrameThenDone) {
+  LiveFeed feed(LiveMode::kLive);
+  auto server = LiveServer::start(0, feed);
+  ASSERT_TRUE(server);
+  feed.on_header(sar_header());
+  for (uint32_t f = 1; f <= 3; ++f) feed.on_frame(frame_with(f, f, f), row(static_cast<int>(f)));
+  std::thread end([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    feed.on_end();
+  });
+  const std::string stream = http_get((*server)->port(), "/events?from=1");
+  end.join();
+  EXPECT_NE(stream.find("text/event-stream"), std::string::npos) << stream;
+  const size_t frame = stream.find("event: frame\ndata: {\"frame\":{\"frame\":3,");
+  ASSERT_NE(frame, std::string::npos) << stream;
+  EXPECT_NE(stream.find("\"points\":[[2,3,0.150000,120,1,0],[3,", frame), std::string::npos);
+  EXPECT_NE(stream.find("event: done", frame), std::string::npos) << stream;
+}
+
 // A browser that opens the event stream and never reads: the frames keep being recorded (the
 // feed's writer never waits on it; were it to, this test would hang) and another client is
 // still served all of them.
