@@ -41,14 +41,16 @@ TEST(ReplayFlags, EveryErrorIsFollowedByTheUsage) {
            {{"--record", "r.pb"}, "--record and --out are required"},
            {{"--out", "o"}, "--record and --out are required"},
            {{"--record", "r.pb", "--out", "o", "--bogus"}, "unknown flag --bogus"},
-           {{"--record"}, "--record needs a value"}}) {
+           {{"--record"}, "--record needs a value"},
+           {{"--record", "r.pb", "--out", "o", "--serve", "65536"},
+            "--serve: must be in [0, 65535], got 65536"}}) {
     auto o = parse(args);
     ASSERT_FALSE(o) << what;
     EXPECT_EQ(o.error().code, Code::kInvalidArgument);
     EXPECT_EQ(o.error().message,
               what +
-                  "\nusage: tacc_replay --record DIR/record.pb --out OUT_DIR [-h|--help] "
-                  "[--version]");
+                  "\nusage: tacc_replay --record DIR/record.pb --out OUT_DIR [--serve PORT] "
+                  "[-h|--help] [--version]");
   }
 }
 
