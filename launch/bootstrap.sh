@@ -15,6 +15,8 @@ packages=(
   gnuplot-nox  # tacc_experiment and the search-and-rescue pictures
   # The Python package (trainer/python), built and tested against Debian's /usr/bin/python3.
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
+  libcpp-httplib-dev  # the live view's web server (tacc_channel/tacc_replay --serve)
+  chromium  # the live view's test: the page in headless Chromium (tests/channel_emulator/live)
 )
 
 missing=()
