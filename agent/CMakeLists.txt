@@ -28,7 +28,7 @@ set_source_files_properties(common/version.cpp PROPERTIES INCLUDE_DIRECTORIES ${
 
 # The scenario model (section V, Table I): files, validation, resolution per seed, generator.
 tacc_library(tacc_scenario scenario/bounded_file.cpp scenario/json_keys.cpp scenario/parameters.cpp
-  scenario/scenario.cpp scenario/scenario_generator.cpp)
+  scenario/scenario.cpp scenario/scenario_family.cpp scenario/scenario_generator.cpp)
 target_link_libraries(tacc_scenario PUBLIC tacc_common tacc_idl)
 
 # Task allocation (eq. 1-2, 22-24): scoring, bundles, CBBA/ACBBA consensus, bid messages, SGA.

@@ -1,6 +1,6 @@
 # Protobuf schemas (scenario, run summary and record, policy, evaluation) and the DDS wire types.
 add_library(tacc_idl STATIC scenario.proto provenance.proto run_summary.proto run_record.proto policy.proto
-  eval_summary.proto eval_matrix.proto)
+  eval_summary.proto eval_matrix.proto scenario_family.proto)
 protobuf_generate(TARGET tacc_idl LANGUAGE cpp
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})

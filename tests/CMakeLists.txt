@@ -22,6 +22,7 @@ tacc_test(agent_common_tests LIBS tacc_common SOURCES
   agent/common/version_test.cpp)
 tacc_test(agent_scenario_tests LIBS tacc_scenario SOURCES
   agent/scenario/parameters_test.cpp
+  agent/scenario/scenario_family_test.cpp
   agent/scenario/scenario_input_test.cpp
   agent/scenario/scenario_test.cpp)
 tacc_test(agent_allocation_tests LIBS tacc_allocation SOURCES

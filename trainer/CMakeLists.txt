@@ -13,7 +13,7 @@ tacc_library(tacc_rl
 target_link_libraries(tacc_rl PUBLIC tacc_gate)
 
 # The in-process environment: episodes of the frame engine with every node virtual.
-tacc_library(tacc_env env/inprocess.cpp)
+tacc_library(tacc_env env/episode_scenarios.cpp env/inprocess.cpp)
 target_link_libraries(tacc_env PUBLIC tacc_rl tacc_engine)
 
 # The actor-learner deployment over DDS: agent processes, experience and weights topics.

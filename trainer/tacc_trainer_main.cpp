@@ -14,6 +14,9 @@
 // cost limit the one with the highest episode reward, else the cheapest (DIR/selection.csv has
 // every candidate). The final iterate is not always the best. The closing line names the policy
 // to use and warns when it never converged or never transmitted.
+// --family FILE instead of --scenario: every episode draws its scenario from the family
+// (agent/scenario/scenario_family.hpp) by its seed, the selection seeds too (held-out draws);
+// selection every 10 iterations is then the default.
 // inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
 // (trainer/dds/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
 // DDS, episodes one after another; the same seeds give the same experience as inprocess.
@@ -93,8 +96,8 @@ int main(int argc, char** argv) {
     source = std::make_unique<trainer::RemoteEpisodes<trainer::DdsActorLearner>>(
         std::move(*actors), settled.seed, settled.reward, &g_stop);
   } else {
-    source = std::make_unique<trainer::InProcessEpisodes>((*run)->scenario(), settled.seed,
-                                                          settled.threads, settled.reward);
+    source = std::make_unique<trainer::InProcessEpisodes>(
+        (*run)->episode_scenarios(), settled.seed, settled.threads, settled.reward);
   }
   return finish((*run)->run(*source));
 }

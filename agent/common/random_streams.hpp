@@ -11,6 +11,9 @@ namespace tacc::streams {
 // Scenario resolution (agent/scenario): placements drawn from regions, keys (seed, index).
 inline constexpr uint64_t kAgentStart = 0xA6E27;
 inline constexpr uint64_t kTaskPosition = 0x7A5C;
+// Scenario families (agent/scenario/scenario_family): the values drawn for one episode's
+// scenario, keys (episode seed); one sequential stream per draw.
+inline constexpr uint64_t kScenarioFamily = 0xFA5A1;
 // A node's computation round length (agent/node), keys (episode seed, agent, round).
 inline constexpr uint64_t kComputeFrames = 0xC0FFEE;
 // A node's gate draws (agent/node), keys (episode seed, agent): one sequential stream per node.
@@ -27,7 +30,7 @@ inline constexpr uint64_t kDelivery = 0xDE11;
 inline constexpr uint64_t kLossyReorderSalt = 0x5EED0FDE11FULL;
 
 inline constexpr uint64_t kAll[] = {kAgentStart, kTaskPosition, kComputeFrames, kGate,
-                                    kShadowing,  kOutage,       kDelivery};
+                                    kShadowing,  kOutage,       kDelivery,      kScenarioFamily};
 consteval bool all_distinct() {
   for (uint64_t a : kAll) {
     int same = 0;

@@ -2,6 +2,13 @@
 // each in [0, 1], in the order of `Feature`. Their definitions, and how ObservationTracker
 // computes them, are in agent/gate/observation.hpp. The same order is the network's input order
 // and the Policy file's observation_spec (GatePolicy refuses a file that lists other names).
+//
+// Two feature sets exist, of the same size (so the network, the experience and the wire format
+// keep one shape): FeatureSet::kV1, the first releases' (every policy file written before the
+// set was recorded, e.g. launch/policies/swarm_30uav.pb), and FeatureSet::kV2, which replaces
+// three features whose meaning changed with the swarm's size or the episode's length by ones that
+// tell a gate a repair is due (observation.hpp says which and why). A policy file records its set
+// (idl/policy.proto feature_set; absent: kV1) and is observed with it.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,7 +33,16 @@ enum class Feature : int {
   kRefreshProgress = 9,
   kChangedEntriesShare = 10,
   kOutgoingShare = 11,
+  // Feature set kV2's replacements (the same positions as the kV1 features they replace).
+  kCliqueHeardShare = 0,  // replaces kBkCliqueShare
+  kFloorProgress = 4,     // replaces kTime
+  kSilence = 10,          // replaces kChangedEntriesShare
 };
+
+// Which definitions the observation's positions carry. The numbers are those recorded in policy
+// files (idl/policy.proto feature_set; 0 there means kV1).
+enum class FeatureSet : int { kV1 = 1, kV2 = 2 };
+inline constexpr FeatureSet kLatestFeatureSet = FeatureSet::kV2;
 
 inline constexpr int kObservationSize = 12;
 using Observation = Eigen::Matrix<double, kObservationSize, 1>;
@@ -45,6 +61,29 @@ inline constexpr std::array<std::string_view, kObservationSize> kFeatureNames = 
     "refresh_progress",
     "changed_entries_share",
     "outgoing_share"};
+
+// Feature set kV2's names: kV1's with positions 0, 4 and 10 replaced.
+inline constexpr std::array<std::string_view, kObservationSize> kFeatureNamesV2 = {
+    "clique_heard_share",
+    "disagree_share",
+    "vom_change_share",
+    "staleness",
+    "floor_progress",
+    "queue_fill",
+    "slot_occupancy",
+    "last_delivered",
+    "changed_since_send",
+    "refresh_progress",
+    "silence",
+    "outgoing_share"};
+
+// The names of a feature set, in input order; its size is kObservationSize for every set.
+constexpr const std::array<std::string_view, kObservationSize>& feature_names(FeatureSet s) {
+  return s == FeatureSet::kV1 ? kFeatureNames : kFeatureNamesV2;
+}
+constexpr int feature_count(FeatureSet s) { return static_cast<int>(feature_names(s).size()); }
+static_assert(feature_count(FeatureSet::kV1) == kObservationSize);
+static_assert(feature_count(FeatureSet::kV2) == kObservationSize);
 
 constexpr int feature_index(Feature f) { return static_cast<int>(f); }
 constexpr std::string_view feature_name(Feature f) { return kFeatureNames[feature_index(f)]; }

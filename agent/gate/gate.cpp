@@ -50,7 +50,8 @@ Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint6
       refresh_rounds_(refresh_rounds),
       floor_rounds_(scenario.nodes.floor_rounds) {
   if (o_.kind == GateKind::kPolicy)
-    tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames);
+    tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames,
+                     20, o_.policy ? o_.policy->feature_set() : FeatureSet::kV1);
 }
 
 void Gate::on_delivered(const BidMessage& m, int frame) {
@@ -77,7 +78,7 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
     case GateKind::kPolicy: {
       agent.pending_entries(frame, &outgoing_);
       const SendState send{agent.revision() != revision_at_send_, rounds_since_send_,
-                           refresh_rounds_};
+                           refresh_rounds_, held_rounds_, floor_rounds_};
       d.observation = tracker_->observe(agent, outgoing_, frame, feedback, send);
       const double p = o_.policy->transmit_probability(d.observation, inference_);
       d.action = bernoulli::draw(p, rng_, o_.greedy);

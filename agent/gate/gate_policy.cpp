@@ -29,9 +29,21 @@ std::string fnv1a_hex(const std::string& bytes) {
   return out;
 }
 
-GatePolicy GatePolicy::initial(const MlpShape& shape, uint64_t seed) {
+GatePolicy GatePolicy::initial(const MlpShape& shape, uint64_t seed, FeatureSet set) {
   GatePolicy g(shape);
+  g.feature_set_ = set;
   g.actor_.initialize(seed, 0.01);
+  return g;
+}
+
+GatePolicy GatePolicy::without_feature(int index) const {
+  GatePolicy g = *this;
+  const int hidden = actor_.shape().hidden;
+  // Layer 0's weights come first, hidden x inputs in column-major order: column `index` is
+  // the feature's.
+  if (index >= 0 && index < actor_.shape().inputs)
+    g.mutable_actor().mutable_parameters().segment(static_cast<Eigen::Index>(index) * hidden,
+                                                   hidden).setZero();
   return g;
 }
 
@@ -56,13 +68,20 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
     return fail("architecture '" + p.architecture() + "'");
   if (p.checksum() != policy_checksum(p))
     return fail("checksum mismatch (corrupted or edited file)");
-  if (p.observation_spec_size() != kObservationSize)
+  if (p.feature_set() > static_cast<uint32_t>(kLatestFeatureSet))
+    return fail("feature_set " + std::to_string(p.feature_set()) + ", this build reads 1 to " +
+                std::to_string(static_cast<int>(kLatestFeatureSet)));
+  const FeatureSet set =
+      p.feature_set() == 2 ? FeatureSet::kV2 : FeatureSet::kV1;  // 0 (absent) and 1: the first
+  const auto& names = feature_names(set);
+  if (p.observation_spec_size() != feature_count(set))
     return fail("observation_spec has " + std::to_string(p.observation_spec_size()) +
-                " features, expected " + std::to_string(kObservationSize));
-  for (int i = 0; i < kObservationSize; ++i)
-    if (p.observation_spec(i) != kFeatureNames[i])
+                " features, expected " + std::to_string(feature_count(set)));
+  for (int i = 0; i < feature_count(set); ++i)
+    if (p.observation_spec(i) != names[i])
       return fail("observation_spec[" + std::to_string(i) + "] is '" + p.observation_spec(i) +
-                  "', expected '" + std::string(kFeatureNames[i]) + "'");
+                  "', expected '" + std::string(names[i]) + "' (feature set " +
+                  std::to_string(static_cast<int>(set)) + ")");
   const auto& a = p.actor();
   if (a.inputs() != static_cast<uint32_t>(kObservationSize) || a.hidden() < 1 ||
       a.hidden() > kMaxPolicyHidden || a.layers() < 1 || a.layers() > kMaxPolicyLayers)
@@ -81,6 +100,7 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
                   ", beyond +-1e6");
   }
   GatePolicy g(shape);
+  g.feature_set_ = set;
   Eigen::VectorXd params =
       Eigen::Map<const Eigen::VectorXd>(a.parameters().data(), a.parameters_size());
   if (auto st = g.actor_.set_parameters(params); !st) return fail(st.message());
@@ -130,7 +150,9 @@ idl::Policy GatePolicy::to_proto(uint64_t version, const std::string& trained_by
   idl::Policy p;
   p.set_format_version(kPolicyFormatVersion);
   p.set_architecture(kPolicyArchitecture);
-  for (auto name : kFeatureNames) p.add_observation_spec(std::string(name));
+  for (auto name : feature_names(feature_set_)) p.add_observation_spec(std::string(name));
+  // Files of the first set stay as they were written before the field existed.
+  if (feature_set_ != FeatureSet::kV1) p.set_feature_set(static_cast<uint32_t>(feature_set_));
   for (int i = 0; i < kObservationSize; ++i) {
     p.mutable_normalization()->add_mean(mean_(i));
     p.mutable_normalization()->add_variance(variance_(i));

@@ -51,7 +51,9 @@ class GatePolicy {
 
   // A fresh policy with seeded weights (P(transmit) close to 0.5 everywhere) and identity
   // normalisation.
-  static GatePolicy initial(const MlpShape& shape, uint64_t seed);
+  // `set`: the observation's feature set the policy reads (features.hpp).
+  static GatePolicy initial(const MlpShape& shape, uint64_t seed,
+                            FeatureSet set = FeatureSet::kV1);
   static Result<GatePolicy> from_proto(const idl::Policy& p);
   // A policy file's bytes (at most kMaxPolicyFileBytes): parsed, then from_proto's checks.
   static Result<GatePolicy> parse(const std::string& bytes);
@@ -61,6 +63,10 @@ class GatePolicy {
   idl::Policy to_proto(uint64_t version = 0, const std::string& trained_by = "") const;
   Status save(const std::string& path, uint64_t version = 0,
               const std::string& trained_by = "") const;
+
+  // The same policy with feature `index` cut off (its first-layer weights zeroed): it then acts
+  // as if the feature always read its normalisation mean (an ablation; a new revision).
+  GatePolicy without_feature(int index) const;
 
   // P(transmit | observation).
   double transmit_probability(const Observation& o, Workspace& ws) const;
@@ -72,6 +78,8 @@ class GatePolicy {
   bool decide(const Observation& o, Rng& rng, bool greedy) const;
 
   const Mlp& actor() const { return actor_; }
+  // The feature set its observations must be computed with (the file's; kV1 for older files).
+  FeatureSet feature_set() const { return feature_set_; }
   // Gives the policy a new revision, so that workspaces refill their single-precision copy of
   // the weights; call again after every change made through an earlier reference.
   Mlp& mutable_actor() {
@@ -102,6 +110,7 @@ class GatePolicy {
   void fill(Workspace& ws) const;
 
   Mlp actor_;
+  FeatureSet feature_set_ = FeatureSet::kV1;
   Observation mean_ = Observation::Zero();
   Observation variance_ = Observation::Ones();
   Observation inv_std_ = Observation::Ones();

@@ -18,12 +18,13 @@ bool same_claim(const TaskBelief& a, const TaskBelief& b) {
 }  // namespace
 
 ObservationTracker::ObservationTracker(int num_agents, int num_tasks, int self, int episode_frames,
-                                       int window)
+                                       int window, FeatureSet set)
     : n_(num_agents),
       m_(num_tasks),
       self_(self),
       episode_frames_(std::max(1, episode_frames)),
       window_(window),
+      set_(set),
       fast_(num_agents <= 64),
       heard_at_(num_agents, 0),
       relayed_at_(static_cast<size_t>(num_agents) * num_agents, 0),
@@ -46,6 +47,7 @@ void ObservationTracker::on_message(const BidMessage& m, int frame) {
   if (m.sender < 0 || m.sender >= n_ || m.sender == self_) return;
   const int k = m.sender;
   heard_at_[k] = frame;
+  last_heard_ = std::max(last_heard_, frame);
   for (const BidEntry& e : m.entries) {
     if (e.task < 0 || e.task >= m_) continue;
     TaskBelief& kn = known(k, e.task);
@@ -118,10 +120,22 @@ void ObservationTracker::expire_relays(int k, int frame) {
   oldest_relay_[k] = oldest;
 }
 
+double ObservationTracker::clique_share(int clique, int num_heard) const {
+  return static_cast<double>(clique) / (set_ == FeatureSet::kV1 ? n_ : 1 + num_heard);
+}
+
 void ObservationTracker::fill_local(Observation& o, size_t outgoing, int frame,
                                     const ChannelFeedback& fb, const SendState& send) const {
   feature(o, Feature::kStaleness) = std::min(1.0, (frame - last_sent_) / 50.0);
-  feature(o, Feature::kTime) = std::min(1.0, static_cast<double>(frame) / episode_frames_);
+  if (set_ == FeatureSet::kV1) {
+    feature(o, Feature::kTime) = std::min(1.0, static_cast<double>(frame) / episode_frames_);
+  } else {
+    feature(o, Feature::kFloorProgress) =
+        send.floor_rounds > 0
+            ? std::min(1.0, static_cast<double>(send.held_rounds) / send.floor_rounds)
+            : 0.0;
+    feature(o, Feature::kSilence) = std::min(1.0, (frame - last_heard_) / 50.0);
+  }
   feature(o, Feature::kQueueFill) =
       fb.queue_capacity > 0
           ? std::min(1.0, static_cast<double>(fb.queue_length) / fb.queue_capacity)
@@ -168,7 +182,7 @@ Observation ObservationTracker::observe(const AllocationAgent& agent,
     graph_clique_ = max_clique_size(adjacency_.data(), heard);
     graph_vertices_ = heard;
   }
-  feature(o, Feature::kBkCliqueShare) = static_cast<double>(1 + graph_clique_) / n_;
+  feature(o, Feature::kBkCliqueShare) = clique_share(1 + graph_clique_, num_heard);
   feature(o, Feature::kDisagreeShare) =
       num_heard > 0 ? static_cast<double>(std::popcount(disagreeing_ & heard)) / num_heard : 0.0;
 
@@ -187,8 +201,9 @@ Observation ObservationTracker::observe(const AllocationAgent& agent,
     pairs += num_heard;
   }
   feature(o, Feature::kVomChangeShare) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
-  feature(o, Feature::kChangedEntriesShare) =
-      m_ > 0 ? static_cast<double>(changed_since_sent_) / m_ : 0.0;
+  if (set_ == FeatureSet::kV1)
+    feature(o, Feature::kChangedEntriesShare) =
+        m_ > 0 ? static_cast<double>(changed_since_sent_) / m_ : 0.0;
   fill_local(o, outgoing.size(), frame, fb, send);
   return o;
 }
@@ -213,7 +228,7 @@ Observation ObservationTracker::observe_reference(const AllocationAgent& agent,
   for_each_maximal_clique(g, [&](const std::vector<int>& c) {
     if (!c.empty() && c.front() == 0) largest = std::max(largest, static_cast<int>(c.size()));
   });
-  feature(o, Feature::kBkCliqueShare) = static_cast<double>(largest) / n_;
+  feature(o, Feature::kBkCliqueShare) = clique_share(largest, v - 1);
 
   const auto& mine = agent.beliefs();
   int disagree = 0;
@@ -240,7 +255,8 @@ Observation ObservationTracker::observe_reference(const AllocationAgent& agent,
   feature(o, Feature::kVomChangeShare) = pairs > 0 ? static_cast<double>(changes) / pairs : 0.0;
   int changed = 0;
   for (int t = 0; t < m_; ++t) changed += !same_claim(mine[t], sent_[t]);
-  feature(o, Feature::kChangedEntriesShare) = m_ > 0 ? static_cast<double>(changed) / m_ : 0.0;
+  if (set_ == FeatureSet::kV1)
+    feature(o, Feature::kChangedEntriesShare) = m_ > 0 ? static_cast<double>(changed) / m_ : 0.0;
   fill_local(o, outgoing.size(), frame, fb, send);
   return o;
 }

@@ -26,6 +26,27 @@
 //                           its last send (before any send: from no winner), over m;
 // 11 outgoing_share         the entries it would send now, over m (the message's size).
 //
+// Feature set kV2 (features.hpp; what policies trained since issue 12 use) keeps 1-3, 5-9 and 11
+// and replaces three features whose meaning depended on the swarm's size or the episode's length,
+// and which did not tell a gate that a repair is due:
+//
+//  0 clique_heard_share     the same largest clique, over 1 + the recently heard neighbours
+//                           instead of over n: how connected the neighbourhood the agent hears
+//                           is, whatever the swarm's size (over n, 5 neighbours in a clique read
+//                           0.2 at n = 30 and 0.1 at n = 60);
+//  4 floor_progress         rounds in a row the gate has held back what the protocol had to send,
+//                           over the safety floor's K (nodes.floor_rounds), capped at 1 (1: the
+//                           floor sends at this decision whatever the gate says); 0 when the floor
+//                           is off. Replaces time t / T, which depends on the episode length the
+//                           policy was trained with and has no meaning in an open-ended mission;
+//                           the floor's progress is what says "a repair is due";
+// 10 silence                frames since the agent last heard any neighbour (from the start when
+//                           it never did), over 50, capped at 1: an isolated agent's messages are
+//                           lost or unanswered, so it should repeat rather than wait for news.
+//                           Replaces changed_entries_share, a count over m that shrinks with the
+//                           number of tasks (3 changed tasks read 0.15 at m = 20 and 0.017 at
+//                           m = 180) and repeats changed_since_send's information.
+//
 // (Feature 1 used to be "of the disagreeing neighbours, the share in a maximal clique with the
 // agent"; since the agent has an edge to every neighbour it knows, every maximal clique contains
 // it and that share was always 1 or 0.)
@@ -63,12 +84,16 @@ struct SendState {
   bool changed = false;       // beliefs or bundle changed since the last send
   int rounds_since_send = 0;  // computation rounds since the last send
   int refresh_rounds = 0;     // the staleness refresh period in rounds (0: none)
+  int held_rounds = 0;        // rounds in a row the gate held back (the safety floor's count)
+  int floor_rounds = 0;       // the safety floor's K (0: off)
 };
 
 class ObservationTracker {
  public:
   ObservationTracker(int num_agents, int num_tasks, int self, int episode_frames,
-                     int window_frames = 20);
+                     int window_frames = 20, FeatureSet set = FeatureSet::kV1);
+
+  FeatureSet feature_set() const { return set_; }
 
   // A message from m.sender received at `frame` (frames never decrease between calls).
   void on_message(const BidMessage& m, int frame);
@@ -102,9 +127,14 @@ class ObservationTracker {
   // Drops the relay edges of row k that are no longer recent; refreshes oldest_relay_[k].
   void expire_relays(int k, int frame);
 
+  // The share the largest clique (agent included) makes of n (kV1) or of the heard (kV2).
+  double clique_share(int clique, int num_heard) const;
+
   int n_, m_, self_, episode_frames_, window_;
+  FeatureSet set_;
   bool fast_;  // n <= 64: bitset state below is maintained
   int last_sent_ = 0;
+  int last_heard_ = 0;             // last frame a message came from any neighbour (0: never)
   std::vector<int> heard_at_;      // last frame a message came from each agent
   std::vector<int> relayed_at_;    // [k * n + j]: last frame k carried a claim of j's
   std::vector<TaskBelief> known_;  // [k * m + task]: what k last said about task

@@ -72,6 +72,7 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
                                std::vector<std::unique_ptr<channel::NodeHost>> hosts,
                                RewardKind reward_kind) {
   EpisodeOutcome out;
+  out.num_agents = s.num_agents();
   channel::EngineOptions eo;
   eo.seed = episode_seed;
   channel::FrameEngine engine(s, eo, std::move(hosts));

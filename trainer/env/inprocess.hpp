@@ -15,6 +15,7 @@
 namespace tacc::trainer {
 
 struct EpisodeOutcome {
+  int num_agents = 0;               // of the episode's scenario
   std::vector<Decision> decisions;  // every gate decision of every agent (value fields unset)
   std::vector<double> reward;       // reward[f], f = 1..frames (eq. 3); reward[0] = 0
   int frames = 0;

@@ -41,10 +41,27 @@ Result<std::pair<uint64_t, uint64_t>> parse_seeds(const std::string& text) {
 
 Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool sampled) {
   std::string spec = name == "acbba" ? "full" : name;
+  // "ablate:FEATURE:policy:FILE": the policy with one feature cut off (GatePolicy::without_feature).
+  std::string ablated;
+  if (spec.rfind("ablate:", 0) == 0) {
+    const size_t colon = spec.find(':', 7);
+    if (colon == std::string::npos || spec.compare(colon + 1, 7, "policy:") != 0)
+      return Error::invalid_argument("'" + name + "': must be ablate:FEATURE:policy:FILE");
+    ablated = spec.substr(7, colon - 7);
+    spec = spec.substr(colon + 1);
+  }
   if (spec.rfind("policy:", 0) == 0) spec = "policy:" + resolve(base, spec.substr(7));
   if (spec == "policy:topic") return Error::invalid_argument("policy:topic needs the trainer");
   auto g = agent::parse_gate(spec);
   if (!g) return g.error();
+  if (!ablated.empty()) {
+    const auto& names = agent::feature_names(g->policy->feature_set());
+    const auto at = std::find(names.begin(), names.end(), ablated);
+    if (at == names.end())
+      return Error::invalid_argument("'" + name + "': the policy has no feature '" + ablated + "'");
+    g->policy = std::make_shared<const agent::GatePolicy>(
+        g->policy->without_feature(static_cast<int>(at - names.begin())));
+  }
   MatrixGate out{name, *g};
   out.gate.greedy = !sampled;
   return out;

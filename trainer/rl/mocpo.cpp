@@ -31,7 +31,7 @@ agent::Mlp::Workspace& scratch() {
 
 Mocpo::Mocpo(const MocpoOptions& o)
     : o_(o),
-      policy_(agent::GatePolicy::initial(o.actor, o.seed)),
+      policy_(agent::GatePolicy::initial(o.actor, o.seed, o.feature_set)),
       critic_(o.critic),
       penalty_(o.critic),
       actor_opt_(o.actor.num_parameters(), o.actor_adam),

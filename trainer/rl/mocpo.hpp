@@ -37,6 +37,8 @@ struct MocpoOptions {
   // 1 us budget for features plus inference; the gate's decision rule is simple enough.
   agent::MlpShape actor{agent::kObservationSize, 32, 2};
   agent::MlpShape critic{agent::kObservationSize, 64, 2};
+  // The observation's feature set of the policy trained (a resumed run keeps its checkpoint's).
+  agent::FeatureSet feature_set = agent::kLatestFeatureSet;
   double gamma = 0.99;
   double gae_lambda = 0.95;
   double clip = 0.2;

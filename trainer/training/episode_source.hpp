@@ -12,6 +12,7 @@
 
 #include "agent/common/status.hpp"
 #include "agent/gate/gate_policy.hpp"
+#include "trainer/env/episode_scenarios.hpp"
 #include "trainer/env/inprocess.hpp"
 
 namespace tacc::trainer {
@@ -42,13 +43,15 @@ class EpisodeSource {
 // an iteration short.
 class InProcessEpisodes final : public EpisodeSource {
  public:
-  // `scenario` must outlive this object.
+  // Every episode on `scenario`.
   InProcessEpisodes(const idl::Scenario& scenario, uint64_t seed, int threads, RewardKind reward);
+  // Each episode on its own scenario (a family's draw for the episode's seed).
+  InProcessEpisodes(EpisodeScenarios scenarios, uint64_t seed, int threads, RewardKind reward);
   Status run_iteration(const agent::GatePolicy& policy, int iteration,
                        std::vector<EpisodeOutcome>& episodes) override;
 
  private:
-  const idl::Scenario& scenario_;
+  EpisodeScenarios scenarios_;
   uint64_t seed_;
   int threads_;
   RewardKind reward_;

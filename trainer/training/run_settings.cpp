@@ -137,6 +137,7 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
   idl::TrainerRunSettings r;
   r.set_scenario_file(scenario_file);
   r.set_scenario_digest(scenario_digest);
+  r.set_scenario_is_family(o.family);
   r.set_episodes_per_iteration(static_cast<uint32_t>(o.episodes_per_iteration));
   r.set_constrained(o.constrained);
   r.set_select_every(static_cast<uint32_t>(o.select_every));
@@ -202,7 +203,16 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
     o.select_first_seed = r.select_first_seed();
     o.select_last_seed = r.select_last_seed();
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
-    if (!has("scenario")) o.scenario_path = r.scenario_file();
+    if (has("scenario") && r.scenario_is_family())
+      return contradiction("scenario", given.scenario_path,
+                           "a family, --family " + r.scenario_file());
+    if (has("family") && !r.scenario_is_family())
+      return contradiction("family", given.scenario_path, "a scenario, --scenario " +
+                                                              r.scenario_file());
+    if (!has("scenario") && !has("family")) {
+      o.scenario_path = r.scenario_file();
+      o.family = r.scenario_is_family();
+    }
   }
   if (o.scenario_path.empty())  // older checkpoints: their policy's provenance, if any
     o.scenario_path = p.policy().provenance().scenario_file();

@@ -51,8 +51,14 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
                                          const idl::Scenario& scenario,
                                          const SelectionOptions& options,
                                          const idl::SelectionState* resumed)
+    : CheckpointSelection(dir, EpisodeScenarios::fixed(scenario), options, resumed) {}
+
+CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
+                                         EpisodeScenarios scenarios,
+                                         const SelectionOptions& options,
+                                         const idl::SelectionState* resumed)
     : dir_(dir),
-      scenario_(scenario),
+      scenarios_(std::move(scenarios)),
       o_(options),
       best_(options.cost_limit_kb),
       csv_(dir / "selection.csv", resumed ? std::ios::app : std::ios::trunc) {
@@ -86,7 +92,8 @@ Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iterat
   const int n = static_cast<int>(o_.last_seed - o_.first_seed + 1);
   std::vector<EpisodeOutcome> episodes(n);
   parallel_for(n, o_.threads, [&](int e) {
-    episodes[e] = run_episode(scenario_, o_.first_seed + e, policy, true, e, o_.reward);
+    const uint64_t seed = o_.first_seed + e;
+    episodes[e] = run_episode(scenarios_.at(seed), seed, policy, true, e, o_.reward);
   });
   const SelectionScore score = score_episodes(episodes);
   const bool feasible = best_.feasible(score);

@@ -14,6 +14,7 @@
 #include "agent/common/status.hpp"
 #include "agent/gate/gate_policy.hpp"
 #include "idl/policy.pb.h"
+#include "trainer/env/episode_scenarios.hpp"
 #include "trainer/env/inprocess.hpp"
 
 namespace tacc::trainer {
@@ -69,9 +70,13 @@ class CheckpointSelection {
   // A fresh selection starts DIR/selection.csv afresh (header line). A resumed one (`resumed`:
   // the checkpoint's state) appends to it (the run has cut it back to the checkpoint) and puts
   // the checkpoint's best back into best_policy.pb (or removes a best_policy.pb from after the
-  // checkpoint, when none qualified by then). `scenario` must outlive this object. Errors are
-  // reported by status().
+  // checkpoint, when none qualified by then). Errors are reported by status(). With a family
+  // (`scenarios`), selection seed s runs the family's draw for s: held-out scenarios, since the
+  // selection seeds are never training seeds.
   CheckpointSelection(const std::filesystem::path& dir, const idl::Scenario& scenario,
+                      const SelectionOptions& options,
+                      const idl::SelectionState* resumed = nullptr);
+  CheckpointSelection(const std::filesystem::path& dir, EpisodeScenarios scenarios,
                       const SelectionOptions& options,
                       const idl::SelectionState* resumed = nullptr);
   Status status() const { return status_; }
@@ -86,7 +91,7 @@ class CheckpointSelection {
 
  private:
   std::filesystem::path dir_;
-  const idl::Scenario& scenario_;
+  EpisodeScenarios scenarios_;
   SelectionOptions o_;
   BestCandidate best_;
   idl::SelectionState state_;

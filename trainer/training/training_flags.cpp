@@ -11,7 +11,12 @@ const ToolFlags& trainer_tool_flags() {
       "experience; writes DIR/training.csv, DIR/policy.pb and DIR/checkpoint.pb.",
       {flag_value(
            "scenario", "FILE",
-           "the scenario file (JSON); required unless --resume (which takes the checkpoint's)"),
+           "the scenario file (JSON); required unless --family or --resume (which takes the "
+           "checkpoint's)"),
+       flag_value("family", "FILE",
+                  "a scenario family (JSON, idl/scenario_family.proto): every episode draws its "
+                  "scenario from it by its seed, the selection seeds too; instead of --scenario, "
+                  "in process only"),
        flag_required("out", "DIR", "the training directory"),
        flag_value("mode", "inprocess|dds",
                   "episodes in this process, or hosted by tacc_agent processes over DDS",
@@ -44,8 +49,7 @@ const ToolFlags& trainer_tool_flags() {
        flag_value("algorithm", "mocpo|a2po|hatrpo|macpo", "the learning algorithm", "mocpo"),
        flag_value("select-every", "K",
                   "every K iterations run the greedy policy on the selection seeds and keep the "
-                  "best in DIR/best_policy.pb; 0: never",
-                  "0"),
+                  "best in DIR/best_policy.pb; 0: never (default: 10 with --family, else 0)"),
        flag_value("select-seeds", "A-B", "the selection seeds (at most 1000)", "900001-900010"),
        flag_value("profile", "XML", "--mode dds: DDS participant profile file (default: loopback)"),
        flag_value("domain", "D", "--mode dds: DDS domain, 0 to 232; -1: a free one", "-1"),
@@ -65,8 +69,12 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     c.help = flags->help_requested();
     return c;
   }
-  if (!flags->has("out") || (!flags->has("scenario") && !flags->has("resume")))
+  if (flags->has("scenario") && flags->has("family"))
+    return Error::invalid_argument("--scenario and --family exclude each other");
+  if (!flags->has("out") ||
+      (!flags->has("scenario") && !flags->has("family") && !flags->has("resume")))
     return Error::invalid_argument("--scenario and --out are required");
+  const bool family = flags->has("family");
   if (flags->has("resume") && flags->has("force"))
     return Error::invalid_argument("--resume and --force exclude each other");
   const std::string mode = flags->get_or("mode", "inprocess");
@@ -80,7 +88,8 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto limit_bytes = flags->get_double("cost-limit-bytes", -1, -1, 1e9);
   auto domain = flags->get_int("domain", -1, -1, 232);
   auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
-  auto select_every = flags->get_int("select-every", 0, 0, 1'000'000);
+  // Checkpoint selection on held-out draws is the default of a family run.
+  auto select_every = flags->get_int("select-every", family ? 10 : 0, 0, 1'000'000);
   auto select_seeds = flags->get_seed_range("select-seeds", "900001-900010", 1000);
   if (!select_every) return select_every.error();
   if (!select_seeds) return select_seeds.error();
@@ -89,6 +98,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     return Error::invalid_argument(*e);
   TrainerCommand c;
   c.dds = mode == "dds";
+  if (c.dds && family)
+    return Error::invalid_argument(
+        "--family is for --mode inprocess (the agent processes of --mode dds are one swarm)");
   if (!c.dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s")))
     return Error::invalid_argument("--profile, --domain and --dds-timeout-s are for --mode dds");
   TrainingOptions& t = c.training;
@@ -102,7 +114,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto algorithm = parse_algorithm(flags->get_or("algorithm", "mocpo"));
   if (!algorithm) return algorithm.error().with_context("--algorithm");
   t.algorithm = *algorithm;
-  t.scenario_path = flags->get_or("scenario", "");  // with --resume: the checkpoint's
+  // with --resume: the checkpoint's
+  t.scenario_path = family ? *flags->get("family") : flags->get_or("scenario", "");
+  t.family = family;
   t.out_dir = *flags->get("out");
   t.iterations = static_cast<int>(*iterations);
   t.seed = *seed;
@@ -114,7 +128,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   t.resume = flags->has("resume");
   t.force = flags->has("force");
   for (const char* name :
-       {"scenario", "iterations", "seed", "aggregation", "episodes-per-iteration",
+       {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained"})
     if (flags->has(name)) t.given_flags.insert(name);
   t.select_every = static_cast<int>(*select_every);

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "agent/common/version.hpp"
+#include "agent/scenario/scenario_family.hpp"
 #include "trainer/training/cost_limit.hpp"
 #include "trainer/training/run_files.hpp"
 #include "trainer/training/run_settings.hpp"
@@ -54,11 +55,13 @@ Result<RewardKind> parse_reward(const std::string& text) {
 }
 
 TrainingRun::TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,
-                         TrainingOutput output, const std::atomic<bool>* stop,
-                         const MocpoOptions& learner)
+                         EpisodeScenarios scenarios, std::string digest, TrainingOutput output,
+                         const std::atomic<bool>* stop, const MocpoOptions& learner)
     : o_(options),
       file_(std::move(file)),
       probe_(std::move(probe)),
+      scenarios_(std::move(scenarios)),
+      digest_(std::move(digest)),
       output_(std::move(output)),
       stop_(stop),
       mocpo_(learner) {}
@@ -78,12 +81,23 @@ Result<std::unique_ptr<TrainingRun>> TrainingRun::open(const TrainingOptions& op
     o = std::move(*resolved);
     checkpoint = std::move(*c);
   }
-  auto file = agent::load_scenario_file(o.scenario_path);
-  if (!file) return file.error();
+  Result<idl::Scenario> file = idl::Scenario{};
+  std::string digest;
+  std::optional<EpisodeScenarios> scenarios;
+  if (o.family) {
+    auto family = agent::load_family_file(o.scenario_path);
+    if (!family) return family.error().with_context("--family");
+    digest = agent::fnv1a_hex(family->SerializeAsString());
+    file = agent::sample_family(*family, o.seed);
+    scenarios = EpisodeScenarios::drawn_from(std::move(*family));
+  } else {
+    file = agent::load_scenario_file(o.scenario_path);
+    if (!file) return file.error();
+    digest = agent::fnv1a_hex(file->SerializeAsString());
+    scenarios = EpisodeScenarios::fixed(*file);
+  }
   if (checkpoint)
-    if (auto st = check_resumed_scenario(*checkpoint, o.scenario_path,
-                                         agent::fnv1a_hex(file->SerializeAsString()));
-        !st)
+    if (auto st = check_resumed_scenario(*checkpoint, o.scenario_path, digest); !st)
       return st.error().with_context("--resume");
   auto probe = agent::resolve_scenario(*file, o.seed);
   if (!probe) return Error{probe.error().code, "invalid scenario:\n" + probe.error().message};
@@ -95,8 +109,9 @@ Result<std::unique_ptr<TrainingRun>> TrainingRun::open(const TrainingOptions& op
   MocpoOptions learner = learner_options(o);
   if (checkpoint && checkpoint->proto().has_run())
     apply_learning_settings(checkpoint->proto().run().learning(), learner);
-  std::unique_ptr<TrainingRun> run(
-      new TrainingRun(o, std::move(*file), std::move(*probe), std::move(output), stop, learner));
+  std::unique_ptr<TrainingRun> run(new TrainingRun(o, std::move(*file), std::move(*probe),
+                                                   std::move(*scenarios), std::move(digest),
+                                                   std::move(output), stop, learner));
   if (auto st = run->prepare(checkpoint ? &*checkpoint : nullptr); !st) return st.error();
   return run;
 }
@@ -105,7 +120,7 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
   provenance_ = tool_provenance("tacc_trainer", o_.command_line);
   std::error_code ec;
   provenance_.set_scenario_file(fs::absolute(o_.scenario_path, ec).string());
-  provenance_.set_scenario_digest(agent::fnv1a_hex(file_.SerializeAsString()));
+  provenance_.set_scenario_digest(digest_);
   provenance_.set_seed(o_.seed);
   double limit_kb = o_.cost_limit_bytes >= 0 ? o_.cost_limit_bytes / 1000.0 : -1.0;
   if (checkpoint) {
@@ -172,7 +187,7 @@ Status TrainingRun::run(EpisodeSource& source) {
   std::ofstream csv(out / "training.csv", fresh ? std::ios::trunc : std::ios::app);
   if (fresh) csv << training_csv_preamble(provenance_) << kTrainingCsvHeader;
   if (o_.select_every > 0) {
-    selection_.emplace(out, file_,
+    selection_.emplace(out, scenarios_,
                        SelectionOptions{o_.select_first_seed, o_.select_last_seed, o_.threads,
                                         o_.reward, cost_limit_kb_},
                        resumed_selection_ ? &*resumed_selection_ : nullptr);
@@ -272,7 +287,9 @@ IterationRecord TrainingRun::learn(std::vector<EpisodeOutcome>& episodes, int it
       ++decisions;
     }
     auto part =
-        mocpo_.prepare(aggregate(ep.decisions, ep.reward, probe_.num_agents(), o_.aggregation));
+        mocpo_.prepare(aggregate(ep.decisions, ep.reward,
+                                 ep.num_agents > 0 ? ep.num_agents : probe_.num_agents(),
+                                 o_.aggregation));
     samples.insert(samples.end(), part.begin(), part.end());
     r.episode_reward += ep.mean_reward / episodes.size();
     r.conflict_ratio += ep.conflict_ratio / episodes.size();

@@ -34,7 +34,8 @@ const char* to_string(RewardKind r);
 Result<RewardKind> parse_reward(const std::string& text);
 
 struct TrainingOptions {
-  std::string scenario_path;
+  std::string scenario_path;       // a scenario file, or with `family` a family file
+  bool family = false;             // --family: each episode draws its scenario from the family
   std::filesystem::path out_dir;
   int iterations = 100;            // the run's total, also when resuming (not this many more)
   uint64_t seed = 1;               // the networks' initialisation and the episodes' seeds
@@ -92,7 +93,10 @@ class TrainingRun {
 
   // The options the run goes by: as given, or, resuming, with the checkpoint's settings.
   const TrainingOptions& options() const { return o_; }
+  // The scenario file (with a family: its draw for the run's seed, which c_sup is derived on).
   const idl::Scenario& scenario() const { return file_; }
+  // Where the episodes' scenarios come from (the file, or the family).
+  const EpisodeScenarios& episode_scenarios() const { return scenarios_; }
   const agent::Scenario& resolved_scenario() const { return probe_; }
   int start_iteration() const { return start_; }  // iterations done before this run
   double cost_limit_kb() const { return cost_limit_kb_; }
@@ -102,8 +106,8 @@ class TrainingRun {
 
  private:
   TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,
-              TrainingOutput output, const std::atomic<bool>* stop,
-              const MocpoOptions& learner_options);
+              EpisodeScenarios scenarios, std::string digest, TrainingOutput output,
+              const std::atomic<bool>* stop, const MocpoOptions& learner_options);
   Status prepare(const Checkpoint* checkpoint);
   Status resume_files(const Checkpoint& checkpoint);
   // Values and GAE of the episodes, one update: the record without its clock and loss fields,
@@ -119,6 +123,8 @@ class TrainingRun {
   TrainingOptions o_;
   idl::Scenario file_;
   agent::Scenario probe_;
+  EpisodeScenarios scenarios_;
+  std::string digest_;  // of the scenario or family message
   TrainingOutput output_;
   const std::atomic<bool>* stop_;
   Mocpo mocpo_;

@@ -112,6 +112,40 @@ TEST(GatePolicy, SaveAndLoadRoundTrip) {
   fs::remove(file);
 }
 
+TEST(GatePolicy, AFileRecordsItsFeatureSetAndOlderFilesReadAsTheFirst) {
+  const GatePolicy v1 = GatePolicy::initial({kObservationSize, 4, 1}, 3);
+  const GatePolicy v2 = GatePolicy::initial({kObservationSize, 4, 1}, 3, FeatureSet::kV2);
+  EXPECT_EQ(v1.feature_set(), FeatureSet::kV1);
+  const idl::Policy p1 = v1.to_proto(1), p2 = v2.to_proto(1);
+  // The first set's files stay as they were written before the field existed.
+  EXPECT_EQ(p1.feature_set(), 0u);
+  EXPECT_EQ(p1.observation_spec(4), "time");
+  EXPECT_EQ(p2.feature_set(), 2u);
+  EXPECT_EQ(p2.observation_spec(4), "floor_progress");
+  EXPECT_EQ(p2.observation_spec_size(), feature_count(FeatureSet::kV2));
+  auto back = GatePolicy::from_proto(p2);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->feature_set(), FeatureSet::kV2);
+  auto old = GatePolicy::from_proto(p1);
+  ASSERT_TRUE(old.ok());
+  EXPECT_EQ(old->feature_set(), FeatureSet::kV1);
+  // A set's names must match the set recorded; an unknown set is refused.
+  idl::Policy mixed = p2;
+  mixed.set_feature_set(1);
+  mixed.set_checksum(policy_checksum(mixed));
+  auto r = GatePolicy::from_proto(mixed);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("expected 'bk_clique_share' (feature set 1)"),
+            std::string::npos)
+      << r.error().message;
+  idl::Policy future = p2;
+  future.set_feature_set(3);
+  future.set_checksum(policy_checksum(future));
+  r = GatePolicy::from_proto(future);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("feature_set 3"), std::string::npos) << r.error().message;
+}
+
 TEST(GatePolicy, CorruptOrMismatchedPoliciesAreRefusedWithTheReason) {
   const idl::Policy good = trained_like().to_proto(1);
   ASSERT_TRUE(GatePolicy::from_proto(good).ok());

@@ -94,7 +94,9 @@ TEST(Observation, IncrementalFeaturesEqualTheReferenceDefinitions) {
     const Scenario s = line(n, m);
     std::vector<AllocationAgent> agents;
     for (int a = 0; a < n; ++a) agents.emplace_back(s, a, AllocationOptions{});
-    ObservationTracker tr(n, m, 0, 300, 8);
+    // Both feature sets, alternating over the seeds.
+    const FeatureSet set = seed % 2 ? FeatureSet::kV1 : FeatureSet::kV2;
+    ObservationTracker tr(n, m, 0, 300, 8, set);
     int frame = 1;
     for (int step = 0; step < 120; ++step) {
       frame += 1 + static_cast<int>(rng.below(rng.bernoulli(0.1) ? 15 : 3));
@@ -114,7 +116,8 @@ TEST(Observation, IncrementalFeaturesEqualTheReferenceDefinitions) {
       agents[0].pending_entries(frame, &pending);
       const ChannelFeedback fb{static_cast<int>(rng.below(5)), 4, rng.uniform(),
                                rng.bernoulli(0.5)};
-      const SendState send{rng.bernoulli(0.5), static_cast<int>(rng.below(20)), 10};
+      const SendState send{rng.bernoulli(0.5), static_cast<int>(rng.below(20)), 10,
+                           static_cast<int>(rng.below(25)), 20};
       const Observation fast = tr.observe(agents[0], pending, frame, fb, send);
       ASSERT_EQ(fast, tr.observe_reference(agents[0], pending, frame, fb, send))
           << "seed " << seed << " step " << step << "\n"
@@ -131,6 +134,41 @@ TEST(Observation, IncrementalFeaturesEqualTheReferenceDefinitions) {
       }
     }
   }
+}
+
+TEST(Observation, FeatureSetTwoReplacesTheSizeAndLengthDependentFeatures) {
+  const Scenario s = line(5, 4);
+  AllocationAgent me(s, 0, {});
+  ObservationTracker v1(5, 4, 0, 100, 20, FeatureSet::kV1);
+  ObservationTracker v2(5, 4, 0, 100, 20, FeatureSet::kV2);
+  EXPECT_EQ(v2.feature_set(), FeatureSet::kV2);
+  for (ObservationTracker* tr : {&v1, &v2}) {
+    tr->on_message(msg(1, {{1, 1, 0.5f, 3}, {2, 2, 0.4f, 3}}), 5);
+    tr->on_message(msg(2, {{2, 2, 0.4f, 3}, {1, 1, 0.5f, 3}}), 5);
+    tr->on_message(msg(3, {{3, 3, 0.3f, 4}}), 6);
+  }
+  const ChannelFeedback fb{2, 4, 0.25, true};
+  const SendState send{true, 4, 10, 5, 20};
+  const Observation a = v1.observe(me, {}, 10, fb, send);
+  const Observation b = v2.observe(me, {}, 10, fb, send);
+  EXPECT_EQ(b, v2.observe_reference(me, {}, 10, fb, send));
+  // The clique {0, 1, 2} over n = 5 (kV1) and over the 4 heard-or-self vertices (kV2).
+  EXPECT_DOUBLE_EQ(feature(a, Feature::kBkCliqueShare), 3.0 / 5.0);
+  EXPECT_DOUBLE_EQ(feature(b, Feature::kCliqueHeardShare), 3.0 / 4.0);
+  // Time 10 / 100 (kV1); 5 of the floor's 20 rounds held back (kV2).
+  EXPECT_DOUBLE_EQ(feature(a, Feature::kTime), 0.1);
+  EXPECT_DOUBLE_EQ(feature(b, Feature::kFloorProgress), 0.25);
+  // Nothing changed since the last send (kV1); last heard at frame 6: 4 frames / 50 (kV2).
+  EXPECT_DOUBLE_EQ(feature(a, Feature::kChangedEntriesShare), 0.0);
+  EXPECT_DOUBLE_EQ(feature(b, Feature::kSilence), 4.0 / 50.0);
+  // The other positions are the same in both sets.
+  for (int i : {1, 2, 3, 5, 6, 7, 8, 9, 11}) EXPECT_EQ(a(i), b(i)) << i;
+  // The floor off: no progress; never heard: silence counts from the start and saturates.
+  ObservationTracker alone(5, 4, 0, 100, 20, FeatureSet::kV2);
+  const Observation c = alone.observe(me, {}, 80, {}, {true, 30, 10, 30, 0});
+  EXPECT_DOUBLE_EQ(feature(c, Feature::kFloorProgress), 0.0);
+  EXPECT_DOUBLE_EQ(feature(c, Feature::kSilence), 1.0);
+  EXPECT_DOUBLE_EQ(feature(c, Feature::kCliqueHeardShare), 1.0);
 }
 
 TEST(Observation, ValueOfMessageCountsWhatTheRulesWouldChange) {

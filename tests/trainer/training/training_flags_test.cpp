@@ -133,6 +133,28 @@ TEST(TrainingFlags, AResumeMayLeaveTheScenarioToTheCheckpoint) {
   EXPECT_FALSE(parse({"--out", "dir"}).ok());
 }
 
+TEST(TrainingFlags, AFamilyReplacesTheScenarioAndSelectsByDefault) {
+  auto c = parse({"--family", "f.json", "--out", "dir"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_TRUE(c->training.family);
+  EXPECT_EQ(c->training.scenario_path, "f.json");
+  EXPECT_EQ(c->training.select_every, 10);  // selection on held-out draws is the default
+  EXPECT_TRUE(c->training.given_flags.count("family"));
+  auto off = parse({"--family", "f.json", "--out", "dir", "--select-every", "0"});
+  ASSERT_TRUE(off.ok());
+  EXPECT_EQ(off->training.select_every, 0);
+  auto plain = parse({"--scenario", "s.json", "--out", "dir"});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain->training.family);
+  EXPECT_EQ(plain->training.select_every, 0);
+  auto both = parse({"--scenario", "s.json", "--family", "f.json", "--out", "dir"});
+  ASSERT_FALSE(both.ok());
+  EXPECT_EQ(both.error().message, "--scenario and --family exclude each other");
+  auto dds = parse({"--family", "f.json", "--out", "dir", "--mode", "dds"});
+  ASSERT_FALSE(dds.ok());
+  EXPECT_NE(dds.error().message.find("--family is for --mode inprocess"), std::string::npos);
+}
+
 TEST(TrainingFlags, HelpNeedsNothingElse) {  // it answered "unknown flag --help"
   for (const char* h : {"-h", "--help"}) {
     auto c = parse({h});

@@ -251,6 +251,59 @@ TEST_F(TrainingRunTest, SelectionKeepsTheBestPolicyAndListsEveryCandidate) {
   EXPECT_TRUE(fs::exists(dir_ / "best_policy.pb"));
 }
 
+// A family run: episodes (and the selection's) draw their scenarios, the policy is of the latest
+// feature set, and a resume continues on the family without being told.
+TEST_F(TrainingRunTest, AFamilyRunDrawsItsEpisodesAndResumesOnTheFamily) {
+  fs::create_directories(dir_);
+  const fs::path family = dir_ / "family.json";
+  std::ofstream(family) << R"({"agents": {"min": 3, "max": 6}, "tasks_per_agent": {"min": 1,
+      "max": 2}, "side_m": {"min": 1500, "max": 2500}, "path_loss_exponent": {"min": 2,
+      "max": 2.2}, "shadowing_sigma_db": {"min": 0, "max": 4}, "outage_p_good_to_bad": {"min": 0,
+      "max": 0.01}, "interference_zones": {"min": 0, "max": 1}, "zone_radius_share": {"min": 0.1,
+      "max": 0.2}, "zone_noise_rise_db": {"min": 0, "max": 10}, "obstacles": {"min": 0, "max": 1},
+      "obstacle_size_share": {"min": 0.1, "max": 0.2}, "compute_frames_min": {"min": 1, "max": 1},
+      "compute_frames_span": {"min": 0, "max": 2}, "slots_per_frame": {"min": 32, "max": 64},
+      "queue_capacity": {"min": 2, "max": 4}, "episode_frames_base": 40,
+      "episode_frames_per_agent": 5})";
+  o_.scenario_path = family.string();
+  o_.family = true;
+  o_.out_dir = dir_ / "run";
+  o_.episodes_per_iteration = 3;
+  o_.select_every = 1;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900002;
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  InProcessEpisodes source((*run)->episode_scenarios(), o_.seed, o_.threads, o_.reward);
+  std::vector<EpisodeOutcome> episodes(3);
+  ASSERT_TRUE(source.run_iteration((*run)->learner().policy(), 0, episodes).ok());
+  std::set<int> sizes;
+  for (const auto& e : episodes) sizes.insert(e.num_agents);
+  EXPECT_GT(sizes.size(), 1u);  // three draws, not one scenario
+  ASSERT_TRUE((*run)->run(source).ok()) << notes_;
+  EXPECT_EQ(row_iterations(o_.out_dir / "selection.csv"), one_to(2));
+  auto policy = agent::GatePolicy::load((o_.out_dir / "policy.pb").string());
+  ASSERT_TRUE(policy.ok()) << policy.error().message;
+  EXPECT_EQ(policy->feature_set(), agent::kLatestFeatureSet);
+  EXPECT_EQ(policy->provenance().scenario_file(), fs::absolute(family).string());
+
+  resume_with({"iterations"});
+  o_.family = false;
+  o_.scenario_path.clear();
+  o_.iterations = 3;
+  auto again = open();
+  ASSERT_TRUE(again.ok()) << again.error().message;
+  EXPECT_TRUE((*again)->options().family);
+  EXPECT_TRUE((*again)->episode_scenarios().is_family());
+  resume_with({"scenario"});
+  o_.scenario_path = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+  auto contradicted = open();
+  ASSERT_FALSE(contradicted.ok());
+  EXPECT_NE(contradicted.error().message.find("contradicts the checkpoint's a family"),
+            std::string::npos)
+      << contradicted.error().message;
+}
+
 TEST_F(TrainingRunTest, AMissingScenarioIsBadInput) {
   o_.scenario_path = (dir_ / "none.json").string();
   auto run = open();
