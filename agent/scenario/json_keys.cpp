@@ -1,5 +1,7 @@
 #include "agent/scenario/json_keys.hpp"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <cctype>
 #include <map>
 #include <string>
@@ -92,6 +94,18 @@ Status check_duplicate_keys(std::string_view json) {
       ++i;
     }
   }
+  return {};
+}
+
+Status parse_json_strictly(const std::string& json, google::protobuf::Message* message,
+                           std::string_view what) {
+  const std::string prefix = "invalid " + std::string(what) + " JSON: ";
+  google::protobuf::util::JsonParseOptions opts;
+  opts.ignore_unknown_fields = false;
+  if (auto st = google::protobuf::util::JsonStringToMessage(json, message, opts); !st.ok())
+    return Error::invalid_argument(prefix + std::string(st.message()));
+  if (auto dup = check_duplicate_keys(json); !dup)
+    return Error::invalid_argument(prefix + dup.error().message);
   return {};
 }
 

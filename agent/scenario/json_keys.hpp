@@ -7,6 +7,10 @@
 
 #include "agent/common/status.hpp"
 
+namespace google::protobuf {
+class Message;
+}
+
 namespace tacc::agent {
 
 // Checks `json` (already accepted by the JSON parser: the scan is not a validator, it only has to
@@ -14,5 +18,10 @@ namespace tacc::agent {
 // Protobuf field they set (lowerCamelCase and snake_case alike). kInvalidArgument
 // "duplicate key 'speed_mps' in agents[2] (also given as 'speedMps')" on the first one found.
 Status check_duplicate_keys(std::string_view json);
+
+// Parses `json` into `message` strictly: an unknown field or a key given twice is refused.
+// Errors: kInvalidArgument "invalid WHAT JSON: ..." (what: "scenario", "family").
+Status parse_json_strictly(const std::string& json, google::protobuf::Message* message,
+                           std::string_view what);
 
 }  // namespace tacc::agent

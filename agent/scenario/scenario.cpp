@@ -177,13 +177,7 @@ Result<idl::Scenario> parse_scenario_json(const std::string& json) {
     return Error::invalid_argument("scenario JSON larger than the limit of " +
                                    std::to_string(kMaxScenarioFileBytes) + " bytes");
   idl::Scenario s;
-  google::protobuf::util::JsonParseOptions opts;
-  opts.ignore_unknown_fields = false;
-  auto st = google::protobuf::util::JsonStringToMessage(json, &s, opts);
-  if (!st.ok())
-    return Error::invalid_argument("invalid scenario JSON: " + std::string(st.message()));
-  if (auto dup = check_duplicate_keys(json); !dup)
-    return Error::invalid_argument("invalid scenario JSON: " + dup.error().message);
+  if (auto st = parse_json_strictly(json, &s, "scenario"); !st) return st.error();
   return s;
 }
 

@@ -1,7 +1,5 @@
 #include "agent/scenario/scenario_family.hpp"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -80,12 +78,7 @@ Result<idl::ScenarioFamily> parse_family_json(const std::string& json) {
     return Error::invalid_argument("family JSON larger than the limit of " +
                                    std::to_string(kMaxFamilyFileBytes) + " bytes");
   idl::ScenarioFamily f;
-  google::protobuf::util::JsonParseOptions opts;
-  opts.ignore_unknown_fields = false;
-  if (auto st = google::protobuf::util::JsonStringToMessage(json, &f, opts); !st.ok())
-    return Error::invalid_argument("invalid family JSON: " + std::string(st.message()));
-  if (auto dup = check_duplicate_keys(json); !dup)
-    return Error::invalid_argument("invalid family JSON: " + dup.error().message);
+  if (auto st = parse_json_strictly(json, &f, "family"); !st) return st.error();
   if (auto st = check_family(f); !st)
     return Error::invalid_argument("invalid family:\n" + st.error().message);
   return f;

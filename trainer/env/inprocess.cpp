@@ -81,7 +81,9 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
   double last_ratio = 0.0;
   while (!engine.done()) {
     const channel::FrameTruth& t = metrics.add(engine.step()).truth;
-    const double r = reward_kind == RewardKind::kEq3 ? t.reward : -t.summed_conflicts;
+    const double r = reward_kind == RewardKind::kEq3          ? t.reward
+                     : reward_kind == RewardKind::kConflicts ? -t.summed_conflicts
+                                                             : -t.conflict_ratio;
     out.reward.push_back(r);
     out.mean_reward += r;
     last_ratio = t.conflict_ratio;

@@ -33,8 +33,10 @@ struct EpisodeOutcome {
 // shared by several threads (`policy` must outlive the call). The per-frame reward: eq3 is the
 // paper's (the decrease of sum_j Delta p_j); conflicts is -sum_j Delta p_j itself, which charges
 // every frame spent in conflict (so that time to convergence counts; eq. 3's episode sum telescopes
-// to zero).
-enum class RewardKind { kEq3, kConflicts };
+// to zero); conflict-share is minus eq. 19's conflict ratio, the conflicts as a share, so that
+// episodes of a scenario family weigh alike whatever their swarm's size (with counts, the
+// largest swarms' rewards dominate every batch).
+enum class RewardKind { kEq3, kConflicts, kConflictShare };
 
 // The same episode under any gate (the gate's decisions are recorded only if gate.record).
 // Thread-safe: a const policy is shared, never written (each node has its own workspace).

@@ -42,9 +42,10 @@ const ToolFlags& trainer_tool_flags() {
                   "-1"),
        flag_switch("unconstrained", "no cost constraint (the Lagrangian term off)"),
        flag_value("checkpoint-every", "K", "checkpoint every K iterations", "10"),
-       flag_value("reward", "conflicts|eq3",
-                  "conflicts: minus the conflicts every frame; eq3: the shared reward of eq. 3 "
-                  "(its episode sum telescopes to 0)",
+       flag_value("reward", "conflicts|conflict-share|eq3",
+                  "conflicts: minus the conflicts every frame; conflict-share: minus the "
+                  "conflict ratio (eq. 19) every frame, alike for every swarm size (for "
+                  "--family); eq3: the shared reward of eq. 3 (its episode sum telescopes to 0)",
                   "conflicts"),
        flag_value("algorithm", "mocpo|a2po|hatrpo|macpo", "the learning algorithm", "mocpo"),
        flag_value("select-every", "K",

@@ -172,7 +172,7 @@ TEST(TrainingFlags, BadFlagsAreNamed) {
       {{"--scenario", "s", "--out", "d", "--domain", "3"},
        "--profile, --domain and --dds-timeout-s are for --mode dds"},
       {{"--scenario", "s", "--out", "d", "--reward", "wins"},
-       "--reward: must be eq3 or conflicts, got 'wins'"},
+       "--reward: must be eq3, conflicts or conflict-share, got 'wins'"},
       {{"--scenario", "s", "--out", "d", "--aggregation", "mix"},
        "--aggregation: must be splice, pad or discard, got 'mix'"},
       {{"--scenario", "s", "--out", "d", "--algorithm", "dqn"},
