@@ -51,7 +51,9 @@ Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint6
       refresh_rounds_(refresh_rounds),
       floor_rounds_(scenario.nodes.floor_rounds) {
   if (o_.kind == GateKind::kPolicy || o_.kind == GateKind::kExternal)
-    tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames);
+    tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames,
+                     20, o_.kind == GateKind::kPolicy && o_.policy ? o_.policy->feature_set()
+                                                                  : o_.feature_set);
 }
 
 void Gate::on_delivered(const BidMessage& m, int frame) {
@@ -92,7 +94,8 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
 Observation Gate::observe(const AllocationAgent& agent, int frame,
                           const ChannelFeedback& feedback) {
   agent.pending_entries(frame, &outgoing_);
-  const SendState send{agent.revision() != revision_at_send_, rounds_since_send_, refresh_rounds_};
+  const SendState send{agent.revision() != revision_at_send_, rounds_since_send_,
+                       refresh_rounds_, held_rounds_, floor_rounds_};
   return tracker_->observe(agent, outgoing_, frame, feedback, send);
 }
 

@@ -50,6 +50,8 @@ struct GateOptions {
   std::shared_ptr<const GatePolicy> policy;  // policy (shared read-only, by any threads)
   bool greedy = false;                       // policy: the more likely action instead of a draw
   bool record = false;                       // keep every decision (for training)
+  // external: the feature set the node observes (a policy gate observes its policy's set)
+  FeatureSet feature_set = kLatestFeatureSet;
 };
 
 // "always" | "full" | "event" | "random:P" | "policy:FILE" (loads and validates FILE) |

@@ -23,7 +23,8 @@ def drive(env, choose, seed):
 
 def test_policy_episode_reproduces_the_cpp_tools_byte_for_byte(channel_run, eval_run):
     policy = tacc.read_policy(SWARM_POLICY)
-    env = tacc.ParallelEnv(SWARM, seed=SEED, frames_csv=True)
+    assert policy.feature_set == 1  # the shipped file predates feature set 2
+    env = tacc.ParallelEnv(SWARM, seed=SEED, frames_csv=True, feature_set=policy.feature_set)
     drive(env, lambda a, o: policy.decide(o), SEED)
     # tacc_channel's frames.csv (virtual nodes, the same policy, greedy).
     assert env.frames_csv() == (channel_run / "frames.csv").read_text()
@@ -76,7 +77,12 @@ def test_the_parallel_api_shape():
     assert env.possible_agents == [f"uav_{i}" for i in range(10)]
     space = env.observation_space("uav_3")
     assert space["shape"] == (tacc.observation_size,)
-    assert space["features"] == list(tacc.feature_names)
+    assert space["features"] == list(tacc.feature_names)  # the latest set by default
+    assert space["feature_set"] == tacc.latest_feature_set == 2
+    old = tacc.ParallelEnv(SAR, feature_set=1).observation_space("uav_0")
+    assert old["features"] == tacc.feature_names_of(1) != tacc.feature_names_of(2)
+    with pytest.raises(ValueError, match="feature_set: must be 1 or 2"):
+        tacc.ParallelEnv(SAR, feature_set=3)
     assert len(tacc.feature_names) == tacc.observation_size
     assert env.action_space("uav_3")["n"] == 2
     with pytest.raises(KeyError, match="unknown agent"):

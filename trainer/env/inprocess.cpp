@@ -73,6 +73,7 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
                                std::vector<std::unique_ptr<channel::NodeHost>> hosts,
                                RewardKind reward_kind) {
   EpisodeOutcome out;
+  out.num_agents = s.num_agents();
   channel::EngineOptions eo;
   eo.seed = episode_seed;
   channel::FrameEngine engine(s, eo, std::move(hosts));
@@ -81,7 +82,9 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
   double last_ratio = 0.0;
   while (!engine.done()) {
     const channel::FrameTruth& t = metrics.add(engine.step()).truth;
-    const double r = reward_kind == RewardKind::kEq3 ? t.reward : -t.summed_conflicts;
+    const double r = reward_kind == RewardKind::kEq3          ? t.reward
+                     : reward_kind == RewardKind::kConflicts ? -t.summed_conflicts
+                                                             : -t.conflict_ratio;
     out.reward.push_back(r);
     out.mean_reward += r;
     last_ratio = t.conflict_ratio;

@@ -10,6 +10,7 @@ SteppedEpisode::SteppedEpisode(const agent::Scenario& scenario, const SteppedOpt
   agent::GateOptions gate;
   gate.kind = agent::GateKind::kExternal;
   gate.record = true;
+  gate.feature_set = options.feature_set;
   host_ = std::make_unique<channel::VirtualHost>(s, ids, options.seed, gate);
   std::vector<std::unique_ptr<channel::NodeHost>> hosts;
   hosts.push_back(std::make_unique<channel::BorrowedHost>(*host_));

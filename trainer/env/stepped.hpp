@@ -40,6 +40,8 @@ struct SteppedOptions {
   int frames = 0;     // 0: the scenario's episode_frames
   RewardKind reward = RewardKind::kEq3;
   bool frames_csv = false;  // keep frames.csv's text (RunAccumulator, as tacc_channel writes it)
+  // The feature set the agents observe (a policy driving them must read the same set).
+  agent::FeatureSet feature_set = agent::kLatestFeatureSet;
 };
 
 class SteppedEpisode {

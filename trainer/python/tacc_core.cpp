@@ -75,7 +75,16 @@ ScenarioFile load_scenario(const std::string& path) {
 trainer::RewardKind reward_kind(const std::string& name) {
   if (name == "eq3") return trainer::RewardKind::kEq3;
   if (name == "conflicts") return trainer::RewardKind::kConflicts;
-  raise(Error::invalid_argument("reward: must be eq3 or conflicts, got '" + name + "'"));
+  if (name == "conflict-share") return trainer::RewardKind::kConflictShare;
+  raise(Error::invalid_argument("reward: must be eq3, conflicts or conflict-share, got '" + name +
+                                "'"));
+}
+
+// An observation feature set by its number (1 or 2; features.hpp); ValueError otherwise.
+agent::FeatureSet feature_set_arg(int set) {
+  if (set == static_cast<int>(agent::FeatureSet::kV1)) return agent::FeatureSet::kV1;
+  if (set == static_cast<int>(agent::FeatureSet::kV2)) return agent::FeatureSet::kV2;
+  raise(Error::invalid_argument("feature_set: must be 1 or 2, got " + std::to_string(set)));
 }
 
 py::dict outcome_dict(const trainer::EpisodeOutcome& o) {
@@ -115,10 +124,10 @@ py::array_t<double, py::array::c_style | py::array::forcecast> observations_arg(
 class Episode {
  public:
   Episode(const ScenarioFile& scenario, uint64_t seed, int frames, const std::string& reward,
-          bool frames_csv)
-      : episode_(scenario.resolve(seed), trainer::SteppedOptions{seed, frames,
-                                                                 reward_kind(reward), frames_csv}) {
-  }
+          bool frames_csv, int feature_set)
+      : episode_(scenario.resolve(seed),
+                 trainer::SteppedOptions{seed, frames, reward_kind(reward), frames_csv,
+                                         feature_set_arg(feature_set)}) {}
 
   py::array_t<int> deciding() const {
     const auto& d = episode_.deciding();
@@ -170,13 +179,15 @@ class Policy {
   static Policy load(const std::filesystem::path& path) {
     return Policy(take(agent::GatePolicy::load(path.string())));
   }
-  static Policy initial(int hidden, int layers, uint64_t seed) {
+  static Policy initial(int hidden, int layers, uint64_t seed, int feature_set) {
+    const agent::FeatureSet set = feature_set_arg(feature_set);
     if (hidden < 1 || hidden > static_cast<int>(agent::kMaxPolicyHidden) || layers < 1 ||
         layers > static_cast<int>(agent::kMaxPolicyLayers))
       raise(Error::invalid_argument("Policy.initial: hidden must be in [1, " +
                                     std::to_string(agent::kMaxPolicyHidden) + "], layers in [1, " +
                                     std::to_string(agent::kMaxPolicyLayers) + "]"));
-    return Policy(agent::GatePolicy::initial({agent::kObservationSize, hidden, layers}, seed));
+    return Policy(
+        agent::GatePolicy::initial({agent::kObservationSize, hidden, layers}, seed, set));
   }
 
   py::object probability(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) const {
@@ -385,8 +396,19 @@ PYBIND11_MODULE(_core, m) {
   format_error = fe.ptr();
   m.attr("observation_size") = agent::kObservationSize;
   py::list names;
-  for (std::string_view n : agent::kFeatureNames) names.append(std::string(n));
-  m.attr("feature_names") = names;
+  for (std::string_view n : agent::feature_names(agent::kLatestFeatureSet))
+    names.append(std::string(n));
+  m.attr("feature_names") = names;  // the latest set's; feature_names_of(set) for another
+  m.attr("latest_feature_set") = static_cast<int>(agent::kLatestFeatureSet);
+  m.def(
+      "feature_names_of",
+      [](int set) {
+        py::list l;
+        for (std::string_view n : agent::feature_names(feature_set_arg(set)))
+          l.append(std::string(n));
+        return l;
+      },
+      py::arg("feature_set"), "The names of feature set 1 or 2, in input order.");
 
   py::class_<ScenarioFile>(m, "ScenarioFile")
       .def_static("load", &load_scenario, py::arg("path"))
@@ -396,9 +418,10 @@ PYBIND11_MODULE(_core, m) {
       .def("tasks", [](const ScenarioFile& s, uint64_t seed) { return s.resolve(seed).num_tasks(); });
 
   py::class_<Episode>(m, "Episode")
-      .def(py::init<const ScenarioFile&, uint64_t, int, const std::string&, bool>(),
+      .def(py::init<const ScenarioFile&, uint64_t, int, const std::string&, bool, int>(),
            py::arg("scenario"), py::arg("seed"), py::arg("frames") = 0,
-           py::arg("reward") = "eq3", py::arg("frames_csv") = false)
+           py::arg("reward") = "eq3", py::arg("frames_csv") = false,
+           py::arg("feature_set") = static_cast<int>(agent::kLatestFeatureSet))
       .def("deciding", &Episode::deciding)
       .def("observations", &Episode::observations)
       .def("act", &Episode::act, py::arg("actions"))
@@ -416,7 +439,10 @@ PYBIND11_MODULE(_core, m) {
   py::class_<Policy>(m, "Policy")
       .def_static("load", &Policy::load, py::arg("path"))
       .def_static("initial", &Policy::initial, py::arg("hidden") = 64, py::arg("layers") = 2,
-                  py::arg("seed") = 1)
+                  py::arg("seed") = 1,
+                  py::arg("feature_set") = static_cast<int>(agent::kLatestFeatureSet))
+      .def_property_readonly(
+          "feature_set", [](const Policy& p) { return static_cast<int>(p.get().feature_set()); })
       .def("probability", &Policy::probability, py::arg("observation"))
       .def("decide", &Policy::decide, py::arg("observation"))
       .def_property_readonly("layers", &Policy::layers)

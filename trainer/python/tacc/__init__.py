@@ -5,7 +5,8 @@ tools (tacc_channel's virtual nodes, tacc_eval, tacc_trainer); the readers use t
 their checks. See trainer/python/README.md.
 """
 
-from tacc._core import FormatError, Policy, feature_names, observation_size
+from tacc._core import (FormatError, Policy, feature_names, feature_names_of, latest_feature_set,
+                        observation_size)
 from tacc.env import ParallelEnv
 from tacc.readers import read_policy, read_record, read_summary, run_cpp_episode
 
@@ -14,6 +15,8 @@ __all__ = [
     "ParallelEnv",
     "Policy",
     "feature_names",
+    "feature_names_of",
+    "latest_feature_set",
     "observation_size",
     "read_policy",
     "read_record",

@@ -22,22 +22,28 @@ ACTIONS = ("hold", "transmit")
 
 
 class ParallelEnv:
-    """ParallelEnv(scenario, seed=None, frames=0, reward="eq3", frames_csv=False).
+    """ParallelEnv(scenario, seed=None, frames=0, reward="eq3", frames_csv=False, feature_set=None).
 
     scenario: a scenario file (launch/scenarios/*.json); seed: the episode seed (None: the file's
     own), as tacc_channel --seed and tacc_eval's seeds use it; frames: the episode length (0: the
-    scenario's episode_frames); reward: "eq3" (the paper's eq. 3) or "conflicts" (minus the summed
-    conflicts of every frame, as tacc_trainer --reward conflicts); frames_csv: keep frames.csv's
-    text as tacc_channel writes it (frames_csv())."""
+    scenario's episode_frames); reward: "eq3" (the paper's eq. 3), "conflicts" (minus the summed
+    conflicts of every frame, as tacc_trainer --reward conflicts) or "conflict-share" (minus eq.
+    19's conflict ratio per frame); frames_csv: keep frames.csv's
+    text as tacc_channel writes it (frames_csv()); feature_set: the observation's feature set, 1
+    or 2 (None: the latest, tacc.latest_feature_set); a policy that drives the agents must read the
+    same set (Policy.feature_set: the shipped swarm_30uav.pb and sar_10uav_20tasks.pb read set 1)."""
 
     metadata = {"name": "tacc_gate_v0", "is_parallelizable": True}
 
-    def __init__(self, scenario, seed=None, frames=0, reward="eq3", frames_csv=False):
+    def __init__(self, scenario, seed=None, frames=0, reward="eq3", frames_csv=False,
+                 feature_set=None):
         self._file = _core.ScenarioFile.load(os.fspath(scenario))
         self._seed = self._file.seed if seed is None else int(seed)
         self._frames = int(frames)
         self._reward = reward
         self._frames_csv = bool(frames_csv)
+        self._feature_set = _core.latest_feature_set if feature_set is None else int(feature_set)
+        names = _core.feature_names_of(self._feature_set)  # ValueError for an unknown set
         n = self._file.agents(self._seed)
         self.possible_agents = [f"uav_{i}" for i in range(n)]
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
@@ -49,7 +55,8 @@ class ParallelEnv:
             "dtype": "float64",
             "low": 0.0,
             "high": 1.0,
-            "features": list(_core.feature_names),
+            "feature_set": self._feature_set,
+            "features": list(names),
         }
         self._action_space = {"kind": "discrete", "n": 2, "actions": ACTIONS}
 
@@ -84,7 +91,7 @@ class ParallelEnv:
         if seed is not None:
             self._seed = int(seed)
         self._episode = _core.Episode(self._file, self._seed, self._frames, self._reward,
-                                      self._frames_csv)
+                                      self._frames_csv, self._feature_set)
         observations = self._observations()
         figures = self._episode.figures()
         return observations, self._infos(figures)
