@@ -17,7 +17,7 @@ EpisodeOutcome drive(const idl::Scenario& file, uint64_t seed, const agent::Gate
                      std::vector<Decision>* decisions, int* steps) {
   auto s = agent::resolve_scenario(file, seed);
   EXPECT_TRUE(s.ok());
-  SteppedEpisode e(*s, {seed, 0, RewardKind::kEq3, false});
+  SteppedEpisode e(*s, {seed, 0, RewardKind::kEq3, false, policy.feature_set()});
   *steps = 0;
   while (!e.done()) {
     std::vector<bool> act;
@@ -41,31 +41,33 @@ EpisodeOutcome drive(const idl::Scenario& file, uint64_t seed, const agent::Gate
 TEST(SteppedEpisode, ExternalActionsReproduceTheInProcessEpisodeOfTheSameGate) {
   const auto file = agent::load_scenario_file(kSar);
   ASSERT_TRUE(file.ok());
-  const auto policy = agent::GatePolicy::initial({agent::kObservationSize, 16, 2}, 3);
-  for (uint64_t seed : {5u, 9u}) {
-    std::vector<Decision> got;
-    int steps = 0;
-    const EpisodeOutcome stepped = drive(*file, seed, policy, &got, &steps);
-    const EpisodeOutcome cpp = run_episode(*file, seed, policy, /*greedy=*/true);
-    EXPECT_EQ(stepped.frames, cpp.frames);
-    EXPECT_EQ(stepped.mean_reward, cpp.mean_reward);
-    EXPECT_EQ(stepped.total_reward, cpp.total_reward);
-    EXPECT_EQ(stepped.bytes_per_frame, cpp.bytes_per_frame);
-    EXPECT_EQ(stepped.convergence_frame, cpp.convergence_frame);
-    EXPECT_EQ(stepped.mean_conflict_ratio, cpp.mean_conflict_ratio);
-    // The same decisions: run_episode lists them by agent, then frame.
-    std::vector<Decision> want = cpp.decisions;
-    std::stable_sort(want.begin(), want.end(),
-                     [](const Decision& a, const Decision& b) { return a.frame < b.frame; });
-    ASSERT_EQ(got.size(), want.size());
-    for (size_t i = 0; i < got.size(); ++i) {
-      EXPECT_EQ(got[i].frame, want[i].frame);
-      EXPECT_EQ(got[i].agent, want[i].agent);
-      EXPECT_EQ(got[i].observation, want[i].observation);
-      EXPECT_EQ(got[i].action, want[i].action);
+  for (const agent::FeatureSet set : {agent::FeatureSet::kV1, agent::FeatureSet::kV2}) {
+    for (uint64_t seed : {5u, 9u}) {
+      const auto policy = agent::GatePolicy::initial({agent::kObservationSize, 16, 2}, 3, set);
+      std::vector<Decision> got;
+      int steps = 0;
+      const EpisodeOutcome stepped = drive(*file, seed, policy, &got, &steps);
+      const EpisodeOutcome cpp = run_episode(*file, seed, policy, /*greedy=*/true);
+      EXPECT_EQ(stepped.frames, cpp.frames);
+      EXPECT_EQ(stepped.mean_reward, cpp.mean_reward);
+      EXPECT_EQ(stepped.total_reward, cpp.total_reward);
+      EXPECT_EQ(stepped.bytes_per_frame, cpp.bytes_per_frame);
+      EXPECT_EQ(stepped.convergence_frame, cpp.convergence_frame);
+      EXPECT_EQ(stepped.mean_conflict_ratio, cpp.mean_conflict_ratio);
+      // The same decisions: run_episode lists them by agent, then frame.
+      std::vector<Decision> want = cpp.decisions;
+      std::stable_sort(want.begin(), want.end(),
+                       [](const Decision& a, const Decision& b) { return a.frame < b.frame; });
+      ASSERT_EQ(got.size(), want.size());
+      for (size_t i = 0; i < got.size(); ++i) {
+        EXPECT_EQ(got[i].frame, want[i].frame);
+        EXPECT_EQ(got[i].agent, want[i].agent);
+        EXPECT_EQ(got[i].observation, want[i].observation);
+        EXPECT_EQ(got[i].action, want[i].action);
+      }
+      EXPECT_GT(steps, 10);
+      EXPECT_LE(steps, stepped.frames);
     }
-    EXPECT_GT(steps, 10);
-    EXPECT_LE(steps, stepped.frames);
   }
 }
 
