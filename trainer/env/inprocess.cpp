@@ -12,6 +12,23 @@
 
 namespace tacc::trainer {
 
+const char* to_string(RewardKind r) {
+  switch (r) {
+    case RewardKind::kEq3: return "eq3";
+    case RewardKind::kConflicts: return "conflicts";
+    case RewardKind::kConflictShare: return "conflict-share";
+  }
+  return "conflicts";
+}
+
+Result<RewardKind> parse_reward(const std::string& text) {
+  if (text == "eq3") return RewardKind::kEq3;
+  if (text == "conflicts") return RewardKind::kConflicts;
+  if (text == "conflict-share") return RewardKind::kConflictShare;
+  return Error::invalid_argument("must be eq3, conflicts or conflict-share, got '" + text + "'");
+}
+
+
 namespace {
 // The episode with a gate whose policy this call owns.
 EpisodeOutcome run_private_gate(const idl::Scenario& file, uint64_t episode_seed,

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <functional>
+#include <string>
 #include <vector>
 
+#include "agent/common/status.hpp"
 #include "agent/gate/gate_policy.hpp"
 #include "agent/node/agent_node.hpp"
 #include "agent/scenario/scenario.hpp"
@@ -37,6 +39,11 @@ struct EpisodeOutcome {
 // episodes of a scenario family weigh alike whatever their swarm's size (with counts, the
 // largest swarms' rewards dominate every batch).
 enum class RewardKind { kEq3, kConflicts, kConflictShare };
+
+// "eq3" | "conflicts" | "conflict-share" (the --reward names); parse_reward's error names the
+// given text.
+const char* to_string(RewardKind r);
+Result<RewardKind> parse_reward(const std::string& text);
 
 // The same episode under any gate (the gate's decisions are recorded only if gate.record).
 // Thread-safe: a const policy is shared, never written (each node has its own workspace).

@@ -73,11 +73,9 @@ ScenarioFile load_scenario(const std::string& path) {
 }
 
 trainer::RewardKind reward_kind(const std::string& name) {
-  if (name == "eq3") return trainer::RewardKind::kEq3;
-  if (name == "conflicts") return trainer::RewardKind::kConflicts;
-  if (name == "conflict-share") return trainer::RewardKind::kConflictShare;
-  raise(Error::invalid_argument("reward: must be eq3, conflicts or conflict-share, got '" + name +
-                                "'"));
+  auto r = trainer::parse_reward(name);
+  if (!r) raise(r.error().with_context("reward"));
+  return *r;
 }
 
 // An observation feature set by its number (1 or 2; features.hpp); ValueError otherwise.

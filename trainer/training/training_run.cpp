@@ -46,22 +46,6 @@ bool every_row(const std::vector<int>& rows, int n, int every) {
 
 }  // namespace
 
-const char* to_string(RewardKind r) {
-  switch (r) {
-    case RewardKind::kEq3: return "eq3";
-    case RewardKind::kConflicts: return "conflicts";
-    case RewardKind::kConflictShare: return "conflict-share";
-  }
-  return "conflicts";
-}
-
-Result<RewardKind> parse_reward(const std::string& text) {
-  if (text == "eq3") return RewardKind::kEq3;
-  if (text == "conflicts") return RewardKind::kConflicts;
-  if (text == "conflict-share") return RewardKind::kConflictShare;
-  return Error::invalid_argument("must be eq3, conflicts or conflict-share, got '" + text + "'");
-}
-
 TrainingRun::TrainingRun(const TrainingOptions& options, idl::Scenario file, agent::Scenario probe,
                          EpisodeScenarios scenarios, std::string digest, TrainingOutput output,
                          const std::atomic<bool>* stop, const MocpoOptions& learner)

@@ -29,10 +29,6 @@
 
 namespace tacc::trainer {
 
-// "eq3" | "conflicts" (the --reward names).
-const char* to_string(RewardKind r);
-Result<RewardKind> parse_reward(const std::string& text);
-
 struct TrainingOptions {
   std::string scenario_path;       // a scenario file, or with `family` a family file
   bool family = false;             // --family: each episode draws its scenario from the family
