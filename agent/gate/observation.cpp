@@ -48,28 +48,37 @@ void ObservationTracker::on_message(const BidMessage& m, int frame) {
   const int k = m.sender;
   heard_at_[k] = frame;
   last_heard_ = std::max(last_heard_, frame);
+  uint64_t relayed = 0;  // fast path: the agents whose claims k carried
   for (const BidEntry& e : m.entries) {
     if (e.task < 0 || e.task >= m_) continue;
     TaskBelief& kn = known(k, e.task);
-    if (fast_) {
-      const int mine = mine_[e.task].winner;
-      const int delta = (e.time > 0 && e.winner != mine) - (kn.time > 0 && kn.winner != mine);
-      if (delta != 0) {
-        disagreements_[k] += delta;
-        set_bit(disagreeing_, k, disagreements_[k] > 0);
-      }
-      dirty_[e.task] |= bit(k);
+    const bool relay = e.winner >= 0 && e.winner < n_ && e.winner != k;
+    if (!fast_) {
+      kn = {e.winner, e.bid, e.time};
+      if (relay) relayed_at(k, e.winner) = frame;
+      continue;
     }
+    if (relay) relayed |= bit(e.winner);
+    // An entry k repeats leaves its disagreement count and the rules' verdict on it as they were
+    // (both depend only on the agent's belief and k's entry): nothing to update.
+    if (kn.winner == e.winner && kn.bid == e.bid && kn.time == e.time) continue;
+    const int mine = mine_[e.task].winner;
+    const int delta = (e.time > 0 && e.winner != mine) - (kn.time > 0 && kn.winner != mine);
+    if (delta != 0) {
+      disagreements_[k] += delta;
+      set_bit(disagreeing_, k, disagreements_[k] > 0);
+    }
+    dirty_[e.task] |= bit(k);
     kn = {e.winner, e.bid, e.time};
-    if (e.winner >= 0 && e.winner < n_ && e.winner != k) {
-      relayed_at(k, e.winner) = frame;
-      if (fast_) {
-        relays_[k] |= bit(e.winner);
-        relayed_by_[e.winner] |= bit(k);
-        oldest_relay_[k] = std::min(oldest_relay_[k], frame);
-      }
-    }
   }
+  if (relayed == 0) return;
+  for (uint64_t v = relayed; v; v &= v - 1) {
+    const int j = std::countr_zero(v);
+    relayed_at(k, j) = frame;
+    relayed_by_[j] |= bit(k);
+  }
+  relays_[k] |= relayed;
+  oldest_relay_[k] = std::min(oldest_relay_[k], frame);
 }
 
 void ObservationTracker::on_sent(const AllocationAgent& agent, int frame) {
