@@ -357,6 +357,18 @@ std::string holders_of(const fs::path& record, uint32_t n, int slots) {
   return out;
 }
 
+// The slot grid's holders as a page's DOM shows them, in the form of holders_of; `cells` counts
+// the grid's cells.
+std::string shown_holders(const std::string& dom, int* cells) {
+  const std::regex cell_re("data-slot=\"([0-9]+)\" data-holder=\"([0-9]*)\"");
+  std::string shown;
+  *cells = 0;
+  for (auto it = std::sregex_iterator(dom.begin(), dom.end(), cell_re);
+       it != std::sregex_iterator(); ++it, ++*cells)
+    shown += (*cells ? "," : "") + (*it)[2].str();
+  return shown;
+}
+
 std::vector<std::string> chromium(const fs::path& profile) {
   return {"/usr/bin/chromium", "--headless", "--no-sandbox", "--disable-gpu",
           "--no-first-run", "--disable-extensions", "--disable-dev-shm-usage",
@@ -382,12 +394,8 @@ TEST_F(LiveTools, ChromiumShowsFrameNOfAReplay) {
   auto scenario = agent::load_scenario_file(kSar);
   ASSERT_TRUE(scenario);
   const int slots = static_cast<int>(scenario->channel().slots_per_frame());
-  const std::regex cell_re("data-slot=\"([0-9]+)\" data-holder=\"([0-9]*)\"");
-  std::string shown;
   int cells = 0;
-  for (auto it = std::sregex_iterator(dom.output.begin(), dom.output.end(), cell_re);
-       it != std::sregex_iterator(); ++it, ++cells)
-    shown += (cells ? "," : "") + (*it)[2].str();
+  const std::string shown = shown_holders(dom.output, &cells);
   EXPECT_EQ(cells, slots);
   const std::string expected = holders_of(dir_ / "run" / "record.pb", n, slots);
   EXPECT_EQ(shown, expected);
@@ -406,6 +414,55 @@ TEST_F(LiveTools, ChromiumShowsFrameNOfAReplay) {
   EXPECT_EQ(read_file(shot).substr(1, 3), "PNG");
   EXPECT_GT(fs::file_size(shot), 20000u);
   EXPECT_EQ(stop(s), 0) << read_file(s.err);
+}
+
+// Follow mode: a page opened during a running tacc_channel --serve follows its frames over the
+// event stream to the end. The run is paced by the realtime clock (200 frames of 200.7 ms, 40 s)
+// so that Chromium loads the page while it runs; Chromium's dump waits for the stream to close
+// (the run's end). A page that follows shows the last frame; one opened after the run would open
+// at frame 1.
+TEST_F(LiveTools, ChromiumFollowsARunningChannel) {
+  if (!fs::exists("/usr/bin/chromium")) GTEST_FAIL() << "needs Debian's chromium (launch/bootstrap.sh)";
+  const uint32_t last = 200;
+  Served s = start_served(testing::with(channel(dir_ / "live"),
+                                        {"--clock", "realtime", "--scale", "0.11", "--frames",
+                                         std::to_string(last), "--serve", "0"}),
+                          dir_ / "live.err");
+  ASSERT_FALSE(s.url.empty());
+  ASSERT_NE(http_get(port_of(s.url), "/state").find("\"done\":false"), std::string::npos);
+  // The screenshot of the page following the run, kept in the build tree, taken beside the dump.
+  const fs::path shot = fs::path(TACC_BUILD_DIR) / "live_view" / "live_follow.png";
+  fs::create_directories(shot.parent_path());
+  fs::remove(shot);
+  launch::ProcessOptions po;
+  po.stdout_file = dir_ / "shot.out";
+  po.stderr_file = dir_ / "shot.err";
+  po.timeout = std::chrono::seconds(180);
+  auto screenshot = launch::Process::start(
+      testing::with(chromium(dir_ / "profile_shot"), {"--screenshot=" + shot.string(), s.url}), po);
+  ASSERT_TRUE(screenshot) << screenshot.error().message;
+  auto dom = run_command(testing::with(chromium(dir_ / "profile"), {"--dump-dom", s.url}));
+  ASSERT_EQ(dom.exit_code, 0) << dom.output;
+  EXPECT_EQ(screenshot->wait().exit_code(), 0) << read_file(dir_ / "shot.err");
+  EXPECT_NE(dom.output.find("[live, realtime clock]"), std::string::npos) << dom.output;
+  EXPECT_NE(dom.output.find("data-ready=\"1\""), std::string::npos) << dom.output;
+  EXPECT_NE(dom.output.find("data-frame=\"" + std::to_string(last) + "\""), std::string::npos)
+      << dom.output;
+  EXPECT_NE(dom.output.find("<b id=\"frame-number\">" + std::to_string(last) + "</b>"),
+            std::string::npos);
+  EXPECT_NE(dom.output.find("<span id=\"status\">run over</span>"), std::string::npos);
+  ASSERT_TRUE(wait_for_text(s.err, "the run is over")) << read_file(s.err);
+  EXPECT_EQ(stop(s), 0) << read_file(s.err);
+  // The slot grid the page shows is the record's last frame.
+  auto scenario = agent::load_scenario_file(kSar);
+  ASSERT_TRUE(scenario);
+  const int slots = static_cast<int>(scenario->channel().slots_per_frame());
+  int cells = 0;
+  const std::string grid = shown_holders(dom.output, &cells);
+  EXPECT_EQ(cells, slots);
+  EXPECT_EQ(grid, holders_of(dir_ / "live" / "record.pb", last, slots));
+  ASSERT_TRUE(fs::exists(shot)) << read_file(dir_ / "shot.err");
+  EXPECT_EQ(read_file(shot).substr(1, 3), "PNG");
 }
 
 }  // namespace
