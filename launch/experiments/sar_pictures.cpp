@@ -1,5 +1,6 @@
 #include "launch/experiments/sar_pictures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -131,13 +132,15 @@ void write_sar_pictures(const agent::Scenario& s, const fs::path& out, double bu
      << ": task time schedule, budget " << b << " s'\n"
      << "set xlabel 'time since the start of the mission (s)'\nset ylabel 'UAV'\nset yrange [-1:"
      << s.num_agents()
-     << "]\nset ytics 1\nset key outside bottom center horizontal\nset style fill solid 0.6\n";
+     << "]\nset ytics 0,1," << std::max(0, s.num_agents() - 1) << "\nset key outside bottom center horizontal\nset style fill solid 0.6\n";
   for (const SarOutcome* r : runs) {
     const std::string base = (out / (r->gate + "_" + b + "s")).string();
+    std::snprintf(overhead, sizeof overhead, "%.0f B/frame", r->overhead);
     gp << "set title '" << r->gate
-       << (r->failed  ? ": NOT A RESULT"
-           : r->valid ? ""
-                      : " (invalid run)")
+       << (r->failed ? ": NOT A RESULT"
+                     : ": " + std::to_string(r->served_by_deadline) + "/" +
+                           std::to_string(r->with_deadline) + " by deadline, " + overhead +
+                           (r->valid ? "" : " (invalid run)"))
        << "'\n"
        << "plot '" << base << "/schedule.dat' using (($2+$3)/2):1:(($3-$2)/2):(0.3):7 "
        << "with boxxyerror lc rgb variable title 'service, in the UAV colour (red: conflict)', "
