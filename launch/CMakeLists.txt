@@ -23,7 +23,7 @@ tacc_library(tacc_experiments
   experiments/sar_pictures.cpp
   experiments/sar_report.cpp
   experiments/sar_study.cpp)
-target_link_libraries(tacc_experiments PUBLIC tacc_node tacc_process)
+target_link_libraries(tacc_experiments PUBLIC tacc_node tacc_process tacc_training)
 
 add_executable(tacc_experiment experiments/tacc_experiment_main.cpp)
 target_link_libraries(tacc_experiment PRIVATE tacc_experiments)

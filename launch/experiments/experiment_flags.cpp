@@ -1,6 +1,7 @@
 #include "launch/experiments/experiment_flags.hpp"
 
 #include "launch/experiments/experiment_methods.hpp"
+#include "trainer/training/training_flags.hpp"
 
 namespace tacc::launch {
 
@@ -32,7 +33,13 @@ const ToolFlags& experiment_tool_flags() {
         flag_switch("smoke",
                     "a check of the pipeline in minutes: 3 iterations x 2 episodes, "
                     "evaluation on seeds 1-3")};
-    t.footer = "Exit codes: 0 done, 2 bad input, 1 a step failed (named), 130 interrupted.";
+    // The learning flags (network sizes, learning rates, clip, ...), passed on to every trainer.
+    for (FlagSpec& f : trainer::learning_flags()) t.flags.push_back(std::move(f));
+    t.footer =
+        "The learning flags (--actor-hidden to --minibatch) are passed on to every tacc_trainer "
+        "run, which\nrecords them in its checkpoint and policy; not given: the trainer's "
+        "defaults.\n"
+        "Exit codes: 0 done, 2 bad input, 1 a step failed (named), 130 interrupted.";
     return t;
   }();
   return tool;

@@ -12,6 +12,7 @@
 #include "agent/scenario/scenario.hpp"
 #include "launch/experiments/comparison_writer.hpp"
 #include "launch/process/processes.hpp"
+#include "trainer/training/training_flags.hpp"
 
 namespace tacc::launch {
 
@@ -40,6 +41,12 @@ Result<ExperimentOptions> experiment_options(const Flags& flags) {
   if (auto e = first_error(iterations, episodes, seed, limit, threads))
     return Error::invalid_argument(*e);
   ExperimentOptions o;
+  // Checked as tacc_trainer checks them, before any training starts.
+  trainer::MocpoOptions learner;
+  if (auto st = trainer::parse_learning_flags(flags, learner); !st) return st.error();
+  for (const char* name : trainer::kLearningFlags)
+    if (flags.has(name)) o.learning_args.insert(o.learning_args.end(),
+                                                {std::string("--") + name, *flags.get(name)});
   o.eval_seeds = flags.get_or("eval-seeds", smoke ? "1-3" : "1-20");
   // Checked here, not after the training.
   if (auto r = flags.get_seed_range("eval-seeds", o.eval_seeds); !r) return r.error();
@@ -128,6 +135,7 @@ Status ExperimentRun::run(const std::atomic<int>* interrupted) {
                                   std::to_string(options_.threads),
                                   "--force",  // each method is trained anew in its folder
                                   "--quiet"};
+    args.insert(args.end(), options_.learning_args.begin(), options_.learning_args.end());
     args.insert(args.end(), m.trainer_flags.begin(), m.trainer_flags.end());
     double per = 0;
     for (const auto& [name, s] : train_seconds) per += s / train_seconds.size();

@@ -35,6 +35,9 @@ struct ExperimentOptions {
   std::string reward = "conflicts";  // eq3 | conflicts
   double cost_limit_bytes = 150;
   int64_t threads = 2;  // --threads of every tacc_trainer and tacc_eval run
+  // The learning flags given (--actor-hidden N, --clip E, ...; trainer/training/training_flags.hpp),
+  // checked, passed on to every tacc_trainer run as they were written.
+  std::vector<std::string> learning_args;
   // Where tacc_trainer and tacc_eval are; empty: next to the running program.
   std::filesystem::path bin_dir;
   // Progress and problems, one line each; empty: log::info("experiment", ...).
@@ -42,7 +45,7 @@ struct ExperimentOptions {
 };
 
 // tacc_experiment's flags (scenario, out, iterations, episodes-per-iteration, seed, eval-seeds,
-// methods, reward, cost-limit-bytes, threads; smoke: 3 x 2 episodes, seeds 1-3 unless given) as options,
+// methods, reward, cost-limit-bytes, threads, the learning flags; smoke: 3 x 2 episodes, seeds 1-3 unless given) as options,
 // every flag checked. Errors are the flags'; --scenario and --out are required. `report` is left
 // empty.
 Result<ExperimentOptions> experiment_options(const Flags& flags);

@@ -21,7 +21,8 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
   fs::remove_all(dir);
   const std::string sar = tacc::testing::kSar;
   auto r = run_command({tacc::testing::kBin + "/tacc_experiment", "--smoke", "--methods",
-                        "mocpo,a2po,mocpo-padding", "--scenario", sar, "--out", dir.string()});
+                        "mocpo,a2po,mocpo-padding", "--scenario", sar, "--out", dir.string(),
+                        "--actor-hidden", "12", "--clip", "0.15", "--epochs", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::stringstream csv(read_file(dir / "comparison.csv"));
   std::string line;
@@ -41,6 +42,13 @@ TEST(Experiment, SmokeRunWritesTheComparisonForEveryMethodAndTheReferences) {
   auto policy = tacc::agent::GatePolicy::load((dir / "train" / "a2po" / "policy.pb").string());
   ASSERT_TRUE(policy.ok()) << policy.error().message;
   EXPECT_EQ(policy->provenance().tool(), "tacc_trainer");
+  // The learning flags reached every trainer, which recorded them.
+  EXPECT_EQ(policy->learning().actor_hidden(), 12u);
+  EXPECT_EQ(policy->learning().clip(), 0.15);
+  EXPECT_EQ(policy->learning().epochs(), 2u);
+  auto mocpo = tacc::agent::GatePolicy::load((dir / "train" / "mocpo" / "policy.pb").string());
+  ASSERT_TRUE(mocpo.ok()) << mocpo.error().message;
+  EXPECT_EQ(mocpo->learning().actor_hidden(), 12u);
   ASSERT_EQ(policy->provenance().launched_by_size(), 1);
   EXPECT_NE(policy->provenance().launched_by(0).find("/tacc_experiment --smoke "),
             std::string::npos);

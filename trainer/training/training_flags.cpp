@@ -14,7 +14,8 @@ std::string g(double v) {
   return text;
 }
 
-// The learning flags' rows of the table, their defaults MocpoOptions' (trainer/rl/mocpo.hpp).
+}  // namespace
+
 std::vector<FlagSpec> learning_flags() {
   const MocpoOptions d;
   return {
@@ -40,8 +41,6 @@ std::vector<FlagSpec> learning_flags() {
                  std::to_string(d.minibatch))};
 }
 
-// The learning flags into `o` (its defaults where not given). Errors: invalid argument naming
-// the flag.
 Status parse_learning_flags(const Flags& flags, MocpoOptions& o) {
   auto actor_hidden = flags.get_int("actor-hidden", o.actor.hidden, 1, 4096);
   auto actor_layers = flags.get_int("actor-layers", o.actor.layers, 1, 8);
@@ -76,8 +75,6 @@ Status parse_learning_flags(const Flags& flags, MocpoOptions& o) {
   o.minibatch = static_cast<int>(*minibatch);
   return {};
 }
-
-}  // namespace
 
 const ToolFlags& trainer_tool_flags() {
   static const ToolFlags tool = [] {

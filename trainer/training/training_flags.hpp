@@ -28,6 +28,13 @@ inline constexpr const char* kLearningFlags[] = {
     "actor-hidden", "actor-layers", "critic-hidden", "critic-layers", "actor-lr", "critic-lr",
     "clip",         "entropy",      "gae-lambda",    "gamma",         "epochs",   "minibatch"};
 
+// The learning flags' rows of a tool's flag table, their defaults MocpoOptions'
+// (trainer/rl/mocpo.hpp); tacc_experiment has them too and passes them on to its trainers.
+std::vector<FlagSpec> learning_flags();
+// The learning flags into `o` (its defaults where not given). Errors: invalid argument naming
+// the flag.
+Status parse_learning_flags(const Flags& flags, MocpoOptions& o);
+
 // Errors: invalid argument, the message naming the flag ("--mode: must be inprocess or dds, got
 // 'x'"); the first one in the order of the flags' checks. training.trained_by is left empty.
 // --version sets `version`, -h/--help `help`, and neither checks anything else.

@@ -86,6 +86,28 @@ TEST(ExperimentOptions, BadFlagsAreNamed) {
   }
 }
 
+// The learning flags go to every trainer as written; a bad one is refused before any training.
+TEST(ExperimentOptions, LearningFlagsArePassedOnToTheTrainers) {
+  auto o = experiment_options(*experiment_flags({"--scenario", "s", "--out", "o"}));
+  ASSERT_TRUE(o) << o.error().message;
+  EXPECT_TRUE(o->learning_args.empty());
+  o = experiment_options(*experiment_flags({"--scenario", "s", "--out", "o", "--actor-hidden",
+                                            "16", "--clip", "0.1", "--epochs", "3",
+                                            "--gae-lambda", "0.9"}));
+  ASSERT_TRUE(o) << o.error().message;
+  // In the order of the trainer's list of learning flags.
+  EXPECT_EQ(o->learning_args,
+            (std::vector<std::string>{"--actor-hidden", "16", "--clip", "0.1", "--gae-lambda",
+                                      "0.9", "--epochs", "3"}));
+  EXPECT_NE(experiment_tool_flags().help().find("--minibatch"), std::string::npos);
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--clip", "0"}, {"--actor-layers", "9"}, {"--entropy", "x"}}) {
+    auto bad = experiment_options(*experiment_flags({"--scenario", "s", "--out", "o", flag, value}));
+    ASSERT_FALSE(bad) << flag;
+    EXPECT_EQ(bad.error().message.rfind(flag, 0), 0u) << bad.error().message;
+  }
+}
+
 TEST(SarOptions, BudgetsAreSecondsInRange) {
   auto b = parse_budgets("0.5,1,3600");
   ASSERT_TRUE(b);
