@@ -67,7 +67,7 @@ install(TARGETS ${tacc_libraries} tacc_idl tacc_dds_types EXPORT taccTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS tacc_agent tacc_channel tacc_allocate tacc_replay tacc_trainer tacc_eval
-  tacc_launch tacc_experiment tacc_sar RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  tacc_launch tacc_experiment tacc_sar tacc_security RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(dir agent channel_emulator trainer launch)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir}
     FILES_MATCHING PATTERN "*.hpp")

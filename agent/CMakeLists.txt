@@ -72,7 +72,8 @@ tacc_library(tacc_agent_dds
   dds/contract.cpp
   dds/dds_participant.cpp
   dds/discovery.cpp
-  dds/dds_wire.cpp)
+  dds/dds_wire.cpp
+  dds/security.cpp)
 target_link_libraries(tacc_agent_dds PUBLIC tacc_node tacc_dds_types)
 # The DDS profiles, where data_dir() finds them: build/share/tacc mirrors <prefix>/share/tacc.
 add_custom_target(tacc_data ALL
@@ -83,3 +84,7 @@ add_dependencies(tacc_agent_dds tacc_data)
 
 add_executable(tacc_agent tacc_agent_main.cpp)
 target_link_libraries(tacc_agent PRIVATE tacc_agent_dds)
+
+# A run's DDS Security directory (CA, certificates, signed permissions), for tacc_launch and by hand.
+add_executable(tacc_security tacc_security_main.cpp)
+target_link_libraries(tacc_security PRIVATE tacc_agent_dds)

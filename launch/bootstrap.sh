@@ -17,6 +17,7 @@ packages=(
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
   libcpp-httplib-dev  # the live view's web server (tacc_channel/tacc_replay --serve)
   chromium  # the live view's test: the page in headless Chromium (tests/channel_emulator/live)
+  openssl  # DDS Security: the per-run CA, certificates and signed documents (launch/dds/make_run_security.sh)
 )
 
 missing=()

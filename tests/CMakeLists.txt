@@ -116,13 +116,14 @@ tacc_test(launch_experiments_tests LIBS tacc_experiments tacc_engine SOURCES
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
   integration/remote_node_test.cpp integration/hostile_uplink_test.cpp
   integration/dds_training_test.cpp integration/experiment_test.cpp integration/sar_study_test.cpp
-  integration/run_verdict_test.cpp integration/command_line_test.cpp)
+  integration/run_verdict_test.cpp integration/command_line_test.cpp
+  integration/dds_security_test.cpp)
 # The tools' flag tables (command_line_test.cpp) come from their libraries.
 target_link_libraries(integration_tests PRIVATE tacc_trainer_dds tacc_training tacc_evaluation
   tacc_launch_run tacc_experiments GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TACC_ALLOCATE_BIN="$<TARGET_FILE:tacc_allocate>" TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval tacc_experiment tacc_sar)
+add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval tacc_experiment tacc_sar tacc_security)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 120)
 # Start-up: a launch that cannot connect every node, and the discovery star in a network namespace
 # of its own (label integration). A hundred agent processes running a whole episode is its own
@@ -158,6 +159,15 @@ target_compile_definitions(tacc_bench_startup PRIVATE TACC_SOURCE_DIR="${PROJECT
 add_dependencies(tacc_bench_startup tacc_channel tacc_agent tacc_launch)
 add_test(NAME bench_startup COMMAND tacc_bench_startup --agents 30,100,200 --tries 10)
 set_tests_properties(bench_startup PROPERTIES LABELS bench)
+
+# DDS Security's cost: frames/s, start-up and launch with --security off and on, interleaved.
+add_executable(tacc_bench_security bench/security_bench.cpp)
+target_link_libraries(tacc_bench_security PRIVATE tacc_process)
+target_compile_definitions(tacc_bench_security PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(tacc_bench_security tacc_channel tacc_agent tacc_launch tacc_security)
+add_test(NAME bench_security COMMAND tacc_bench_security --pairs 3 --frames 500)
+set_tests_properties(bench_security PROPERTIES LABELS bench)
 
 add_executable(tacc_bench_gate bench/gate_bench.cpp)
 target_link_libraries(tacc_bench_gate PRIVATE tacc_env)

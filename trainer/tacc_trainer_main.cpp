@@ -85,6 +85,7 @@ static int tool_main(int argc, char** argv) {
     ao.scenario_path = settled.scenario_path;
     ao.log_dir = o.out_dir / "logs";
     ao.profile = command->profile;
+    ao.security = command->security;
     ao.domain = command->domain;
     ao.timeout_s = command->dds_timeout_s;
     auto actors = trainer::DdsActorLearner::start((*run)->scenario(), settled.seed, ao, &g_stop);

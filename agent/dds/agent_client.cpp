@@ -11,6 +11,7 @@
 #include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "agent/dds/dds_wire.hpp"
+#include "agent/dds/security.hpp"
 #include "agent/scenario/scenario.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 
@@ -97,6 +98,8 @@ Status AgentClient::connect() {
   DdsConfig config;
   config.domain = options_.domain;
   config.profile_file = options_.profile;
+  config.security_dir = options_.security_dir;
+  config.identity = node_identity(id);
   auto participant = DdsParticipant::create(config, "tacc_agent_" + std::to_string(id));
   if (!participant) return participant.error();
   participant_ = std::move(*participant);
@@ -109,9 +112,10 @@ Status AgentClient::connect() {
   if (!ctl_t) return ctl_t.error();
   auto hb_t = make_topic<dds::HeartbeatPubSubType>(p, kHeartbeatTopic);
   if (!hb_t) return hb_t.error();
-  auto up_w = p.writer(*up_t, kFrameWriterProfile);
+  // This node's samples on the shared topics go in its own partition.
+  auto up_w = p.writer(*up_t, kFrameWriterProfile, node_partition(id));
   if (!up_w) return up_w.error();
-  auto hb_w = p.writer(*hb_t, kStateWriterProfile);
+  auto hb_w = p.writer(*hb_t, kStateWriterProfile, node_partition(id));
   if (!hb_w) return hb_w.error();
   auto down_r = p.reader(*down_t, kFrameReaderProfile);
   if (!down_r) return down_r.error();
@@ -136,7 +140,7 @@ Status AgentClient::connect_training() {
   if (options_.experience) {
     auto t = make_topic<dds::ExperiencePubSubType>(p, kExperienceTopic);
     if (!t) return t.error();
-    auto w = p.writer(*t, kExperienceWriterProfile);
+    auto w = p.writer(*t, kExperienceWriterProfile, node_partition(options_.node));
     if (!w) return w.error();
     experience_ = *w;
   }

@@ -34,6 +34,7 @@ struct AgentClientOptions {
   int domain = 0;             // DDS domain, [0, 232]
   std::string profile;        // DDS profiles file; empty: the loopback-only default
   uint64_t run_id = 0;        // follow only this run's samples; 0: any run
+  std::string security_dir;   // DDS Security (agent/dds/security.hpp); empty: none
   double timeout_s = 30.0;    // discovery, a silent channel, policy weights (seconds, > 0)
   GateOptions gate;           // greedy and record are set from `greedy` and `experience`
   int episodes = 1;           // 0: as many as the channel starts, until it shuts the swarm down

@@ -1,6 +1,7 @@
 #include "agent/dds/agent_flags.hpp"
 
 #include "agent/common/cli_flags.hpp"
+#include "agent/dds/security.hpp"
 #include "agent/gate/gate_flags.hpp"
 #include "agent/scenario/scenario.hpp"
 
@@ -13,11 +14,14 @@ const ToolFlags& agent_tool_flags() {
       "Downlink\nwith one Uplink for the episode (tacc_launch starts one per process node).",
       {flag_required("node", "N", "this UAV's index in the scenario, 0 to agents-1"),
        flag_required("scenario", "FILE", "the scenario file (JSON), the channel's"),
-       flag_value("domain", "D", "DDS domain, 0 to 232", "0"),
+       flag_value("domain", "D", "DDS domain, 0 to 232 (default $TACC_DDS_DOMAIN, else 0)", "0"),
        flag_value("profile", "XML",
                   "DDS participant profile file (default: the loopback-only profile shipped in "
                   "share/tacc/dds)"),
        flag_value("run-id", "R", "follow only this run's samples; 0 follows any run", "0"),
+       flag_value("security", "DIR",
+                  "DDS Security: the run's security directory (its node_N identity; default "
+                  "$TACC_DDS_SECURITY, else none)"),
        flag_value("timeout-s", "S",
                   "how long to wait for the channel, a silent channel or policy weights, "
                   "0.1 to 86400 s",
@@ -68,6 +72,11 @@ Result<AgentClientOptions> parse_agent_flags(int argc, char** argv) {
   o.domain = static_cast<int>(*domain);
   o.profile = flags->get_or("profile", "");
   o.run_id = *run_id;
+  if (auto st =
+          run_from_environment(flags->has("domain"), &o.domain, flags->has("run-id"), &o.run_id);
+      !st)
+    return st.error();
+  o.security_dir = security_dir_from(flags->get_or("security", ""));
   o.timeout_s = *timeout;
   o.gate = std::move(gate->options);
   o.episodes = static_cast<int>(*episodes);

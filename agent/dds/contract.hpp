@@ -11,6 +11,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "agent/gate/gate_policy.hpp"
 #include "agent/scenario/scenario.hpp"
@@ -26,6 +27,24 @@ inline constexpr const char* kPolicyWeightsTopic = "tacc_policy_weights";  // tr
 inline constexpr const char* kExperienceTopic = "tacc_experience";         // agents -> trainer
 // Channel -> agent `node`, one topic per node ("tacc_downlink_<node>"), frame profiles.
 std::string downlink_topic(int node);
+
+// Node `node`'s samples on the topics the nodes share (uplink, heartbeat, experience) are
+// published in its own partition; the channel and the trainer read every node's partitions. With
+// DDS Security the permissions let only node j's identity publish in node_partition(j), and the
+// readers take a node's samples only from a writer in its partition (DdsParticipant).
+std::string node_partition(int node);  // "tacc_node_<node>"
+std::string node_partitions();         // a partition pattern matching every node's partition
+
+// Who writes each topic; the other side reads it. The DDS Security permissions of a run
+// (agent/dds/security.hpp) are made from this table and nothing else: a topic added or renamed
+// here is granted there.
+enum class TopicSide { kChannel, kNode };  // the channel (or the trainer hosting it), a tacc_agent
+struct TopicRoute {
+  std::string (*name)(int node);  // the topic's name (for `node` when it is per node)
+  bool per_node;     // one topic per node; otherwise shared, node j's samples in node_partition(j)
+  TopicSide writer;  // written by this side only; read by the other
+};
+const std::vector<TopicRoute>& topic_routes();
 
 // Endpoint QoS profiles (launch/dds/tacc_qos.xml) and the participant profile every profiles
 // file must define (launch/dds/tacc_profiles.xml).

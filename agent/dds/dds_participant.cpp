@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -10,6 +11,7 @@
 #include "agent/common/log.hpp"
 #include "agent/common/paths.hpp"
 #include "agent/dds/contract.hpp"
+#include "agent/dds/security.hpp"
 #include "agent/gate/gate_policy.hpp"
 
 namespace tacc::agent {
@@ -28,6 +30,42 @@ std::string default_dds_profile_file() {
 }
 
 std::string scenario_digest(const std::string& bytes) { return fnv1a_hex(bytes); }
+
+// The partitions of every writer the participant discovers, recorded before the writer is
+// matched (Fast DDS calls on_publisher_discovery before it pairs the writer with a reader), so
+// that a sample is never read before its writer's partitions are known.
+class DdsParticipant::WriterPartitions : public DomainParticipantListener {
+ public:
+  void on_publisher_discovery(DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
+    const auto guid = info.info.guid();
+    std::vector<std::string> names;
+    for (auto it = info.info.m_qos.m_partition.begin(); it != info.info.m_qos.m_partition.end();
+         ++it)
+      names.emplace_back(it->name());
+    std::lock_guard<std::mutex> lock(mu_);
+    if (info.status == Status::REMOVED_WRITER)
+      partitions_.erase(guid);
+    else
+      partitions_[guid] = std::move(names);
+  }
+  void onParticipantAuthentication(
+      DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status ==
+        eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT)
+      log::warning("dds", "DDS Security: refused a participant that did not authenticate");
+  }
+  bool only(const eprosima::fastrtps::rtps::GUID_t& guid, const std::string& partition) const {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = partitions_.find(guid);
+    return it != partitions_.end() && it->second.size() == 1 && it->second[0] == partition;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::map<eprosima::fastrtps::rtps::GUID_t, std::vector<std::string>> partitions_;
+};
 
 namespace {
 
@@ -69,25 +107,69 @@ Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& 
   if (!mode) return mode.error();
   std::unique_ptr<DdsParticipant> p(new DdsParticipant());
   p->mode_ = *mode;
+  if (!config.security_dir.empty()) {
+    if (auto st = apply_security(config.security_dir, config.identity, qos); !st) return st.error();
+    p->secured_ = true;
+  }
   if (*mode == DiscoveryMode::kServer) {
     // Fast DDS would add the servers this variable lists (as a server) or become their client
     // (simple discovery): the run's star is all there is.
     unsetenv("ROS_DISCOVERY_SERVER");
-    apply_discovery_server(config.discovery, config.domain, config.timing, qos);
+    if (p->secured_)
+      apply_unicast_star(config.discovery, config.domain, config.timing, qos);
+    else
+      apply_discovery_server(config.discovery, config.domain, config.timing, qos);
   }
-  p->participant_ = factory->create_participant(config.domain, qos);
+  p->writer_partitions_ = std::make_unique<WriterPartitions>();
+  p->participant_ = factory->create_participant(config.domain, qos, p->writer_partitions_.get(),
+                                                StatusMask::none());
   if (!p->participant_) {
     std::string why = "cannot create DDS participant on domain " + std::to_string(config.domain);
     if (*mode == DiscoveryMode::kServer && config.discovery == DiscoveryRole::kServer)
       why += " (as its discovery server on 127.0.0.1:" +
              std::to_string(discovery_server_port(config.domain)) + ": port in use?)";
+    if (p->secured_)
+      why += " with DDS Security (identity " + config.identity + " in " + config.security_dir +
+             ": certificate, key or signed documents refused?)";
     return Error::unavailable(why);
   }
-  p->publisher_ = p->participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
-  p->subscriber_ = p->participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
-  if (!p->publisher_ || !p->subscriber_)
-    return Error::unavailable("cannot create DDS publisher/subscriber");
   return p;
+}
+
+namespace {
+
+// The publisher or subscriber of `partition` (empty: the default one), made once.
+template <typename Entity, typename Qos, typename Create>
+Result<Entity*> in_partition(std::map<std::string, Entity*>& made, const std::string& partition,
+                             Qos qos, Create create, const char* what) {
+  if (auto it = made.find(partition); it != made.end()) return it->second;
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  Entity* e = create(qos);
+  if (!e)
+    return Error::unavailable(std::string("cannot create DDS ") + what + " (partition '" +
+                              partition + "')");
+  made[partition] = e;
+  return e;
+}
+
+}  // namespace
+
+Result<Publisher*> DdsParticipant::publisher(const std::string& partition) {
+  return in_partition(
+      publishers_, partition, PUBLISHER_QOS_DEFAULT,
+      [this](const PublisherQos& q) { return participant_->create_publisher(q); }, "publisher");
+}
+
+Result<Subscriber*> DdsParticipant::subscriber(const std::string& partition) {
+  return in_partition(
+      subscribers_, partition, SUBSCRIBER_QOS_DEFAULT,
+      [this](const SubscriberQos& q) { return participant_->create_subscriber(q); }, "subscriber");
+}
+
+bool DdsParticipant::from_node(const InstanceHandle_t& publication, int node) const {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  eprosima::fastrtps::rtps::iHandle2GUID(guid, publication);
+  return writer_partitions_->only(guid, node_partition(node));
 }
 
 DdsParticipant::~DdsParticipant() {
@@ -107,19 +189,29 @@ Result<Topic*> DdsParticipant::topic(const std::string& name, TypeSupport type) 
   return t;
 }
 
-Result<DataWriter*> DdsParticipant::writer(Topic* topic, const std::string& profile) {
-  DataWriter* w = publisher_->create_datawriter_with_profile(topic, profile);
+Result<DataWriter*> DdsParticipant::writer(Topic* topic, const std::string& profile,
+                                           const std::string& partition) {
+  auto pub = publisher(partition);
+  if (!pub) return pub.error();
+  DataWriter* w = (*pub)->create_datawriter_with_profile(topic, profile);
   if (!w)
     return Error::unavailable("cannot create DDS writer with profile " + profile + " on " +
-                              topic->get_name());
+                              topic->get_name() +
+                              (partition.empty() ? "" : " in partition " + partition) +
+                              (secured_ ? " (not permitted to this identity?)" : ""));
   return w;
 }
 
-Result<DataReader*> DdsParticipant::reader(Topic* topic, const std::string& profile) {
-  DataReader* r = subscriber_->create_datareader_with_profile(topic, profile);
+Result<DataReader*> DdsParticipant::reader(Topic* topic, const std::string& profile,
+                                           const std::string& partition) {
+  auto sub = subscriber(partition);
+  if (!sub) return sub.error();
+  DataReader* r = (*sub)->create_datareader_with_profile(topic, profile);
   if (!r)
     return Error::unavailable("cannot create DDS reader with profile " + profile + " on " +
-                              topic->get_name());
+                              topic->get_name() +
+                              (partition.empty() ? "" : " in partition " + partition) +
+                              (secured_ ? " (not permitted to this identity?)" : ""));
   return r;
 }
 

@@ -11,6 +11,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -26,6 +27,10 @@ struct DdsConfig {
   // or one of its clients (everyone else). A profile of the user's decides for itself.
   DiscoveryRole discovery = DiscoveryRole::kClient;
   DiscoveryTiming timing;
+  // DDS Security (agent/dds/security.hpp): the run's security directory and this participant's
+  // identity in it (channel_identity(), node_identity(j)); an empty directory: none.
+  std::string security_dir;
+  std::string identity;
 };
 
 // $TACC_DDS_PROFILE if set, else dds/tacc_profiles.xml in data_dir() (agent/common/paths.hpp):
@@ -56,17 +61,33 @@ class DdsParticipant {
   DiscoveryMode discovery_mode() const { return mode_; }
   // `profile`: an endpoint profile of tacc_qos.xml (the k...Profile names of
   // agent/dds/contract.hpp).
+  // `partition`: the publisher's or subscriber's partition (agent/dds/contract.hpp's
+  // node_partition(j) for node j's samples on a shared topic, node_partitions() to read them all);
+  // empty: the default partition.
   Result<eprosima::fastdds::dds::DataWriter*> writer(eprosima::fastdds::dds::Topic* topic,
-                                                     const std::string& profile);
+                                                     const std::string& profile,
+                                                     const std::string& partition = "");
   Result<eprosima::fastdds::dds::DataReader*> reader(eprosima::fastdds::dds::Topic* topic,
-                                                     const std::string& profile);
+                                                     const std::string& profile,
+                                                     const std::string& partition = "");
+  // Whether the sample (SampleInfo::publication_handle) came from a writer of node `node`: one
+  // discovered in node_partition(node) and no other partition. With DDS Security only node j's
+  // identity may publish there, so a node's samples cannot come from anyone else; without it,
+  // only what the writer declared is checked.
+  bool from_node(const eprosima::fastdds::dds::InstanceHandle_t& publication, int node) const;
+  bool secured() const { return secured_; }
 
  private:
   DdsParticipant() = default;
+  Result<eprosima::fastdds::dds::Publisher*> publisher(const std::string& partition);
+  Result<eprosima::fastdds::dds::Subscriber*> subscriber(const std::string& partition);
   DiscoveryMode mode_ = DiscoveryMode::kProfile;
+  bool secured_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
-  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
-  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;    // by partition
+  std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;  // by partition
+  class WriterPartitions;  // the partitions of every writer discovered, by its GUID
+  std::unique_ptr<WriterPartitions> writer_partitions_;
 };
 
 }  // namespace tacc::agent

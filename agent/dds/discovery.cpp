@@ -3,6 +3,7 @@
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -70,6 +71,31 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(self);
   }
   config.discoveryServer_client_syncperiod = duration(timing.client_sync_s);
+  config.leaseDuration_announcementperiod = duration(timing.announcement_s);
+  config.leaseDuration = duration(timing.lease_s);
+}
+
+void apply_unicast_star(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
+                        eprosima::fastdds::dds::DomainParticipantQos& qos) {
+  auto& builtin = qos.wire_protocol().builtin;
+  auto& config = builtin.discovery_config;
+  config.discoveryProtocol = DiscoveryProtocol_t::SIMPLE;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  builtin.avoid_builtin_multicast = true;
+  if (role == DiscoveryRole::kServer) {
+    builtin.metatrafficUnicastLocatorList.push_back(server_locator(domain));
+  } else {
+    Locator_t self;  // port 0: the one Fast DDS computes for the participant
+    IPLocator::setIPv4(self, 127, 0, 0, 1);
+    self.port = 0;
+    builtin.metatrafficUnicastLocatorList.push_back(self);
+    builtin.initialPeersList.push_back(server_locator(domain));
+    config.initial_announcements.period = duration(timing.client_sync_s);
+    config.initial_announcements.count =
+        static_cast<uint32_t>(std::ceil(10.0 / std::max(timing.client_sync_s, 0.01)));
+  }
   config.leaseDuration_announcementperiod = duration(timing.announcement_s);
   config.leaseDuration = duration(timing.lease_s);
 }

@@ -61,4 +61,15 @@ struct DiscoveryTiming {
 void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
                             eprosima::fastdds::dds::DomainParticipantQos& qos);
 
+// The run's star with DDS Security. Fast DDS 2.9.1's discovery server does not authenticate
+// its clients (a secure discovery server came with 2.10: measured, no client of a secured server
+// was ever matched), so a secured run's star is Fast DDS's simple discovery over unicast only:
+// the channel listens on 127.0.0.1:discovery_server_port(domain) and announces itself to no one
+// until a participant announces itself there; every other participant announces itself to that
+// address only (every client_sync for the first 10 s, so a late channel is found quickly). The
+// channel answers each newcomer at once; clients never hear of each other, so each one
+// authenticates with the channel only (N handshakes, not N^2). No multicast at all.
+void apply_unicast_star(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
+                        eprosima::fastdds::dds::DomainParticipantQos& qos);
+
 }  // namespace tacc::agent

@@ -9,6 +9,7 @@
 #include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "agent/dds/dds_wire.hpp"
+#include "agent/dds/security.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 
 namespace tacc::channel {
@@ -45,6 +46,8 @@ class DdsHost::Impl {
     config.domain = options_.domain;
     config.profile_file = options_.profile;
     config.discovery = agent::DiscoveryRole::kServer;  // every agent of the run is its client
+    config.security_dir = options_.security_dir;
+    config.identity = agent::channel_identity();
     auto p = agent::DdsParticipant::create(config, "tacc_channel");
     if (!p) return p.error();
     participant_ = std::move(*p);
@@ -56,8 +59,9 @@ class DdsHost::Impl {
                                     TypeSupport(new tacc::dds::HeartbeatPubSubType()));
     if (!up_t || !ctl_t || !hb_t)
       return (!up_t ? up_t.error() : !ctl_t ? ctl_t.error() : hb_t.error());
-    auto up_r = participant_->reader(*up_t, agent::kFrameReaderProfile);
-    auto hb_r = participant_->reader(*hb_t, agent::kStateReaderProfile);
+    // Every node's partition; a node's samples are taken only from a writer in its own.
+    auto up_r = participant_->reader(*up_t, agent::kFrameReaderProfile, agent::node_partitions());
+    auto hb_r = participant_->reader(*hb_t, agent::kStateReaderProfile, agent::node_partitions());
     auto ctl_w = participant_->writer(*ctl_t, agent::kStateWriterProfile);
     if (!up_r || !hb_r || !ctl_w)
       return (!up_r ? up_r.error() : !hb_r ? hb_r.error() : ctl_w.error());
@@ -87,7 +91,8 @@ class DdsHost::Impl {
       tacc::dds::Heartbeat hb;
       SampleInfo info;
       while (heartbeats_->take_next_sample(&hb, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data && (options_.run_id == 0 || hb.run_id() == options_.run_id))
+        if (info.valid_data && (options_.run_id == 0 || hb.run_id() == options_.run_id) &&
+            participant_->from_node(info.publication_handle, hb.node()))
           hello.insert(hb.node());
       SubscriptionMatchedStatus sm;
       uplinks_->get_subscription_matched_status(sm);
@@ -144,7 +149,8 @@ class DdsHost::Impl {
       while (heartbeats_->take_next_sample(&hb, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data || (options_.run_id != 0 && hb.run_id() != options_.run_id) ||
             hb.node() >= n_ || hb.state() != agent::kHeartbeatReady || hb.episode() != episode ||
-            hb.scenario_digest().to_string() != digest)
+            hb.scenario_digest().to_string() != digest ||
+            !participant_->from_node(info.publication_handle, hb.node()))
           continue;
         // A node set up with other weights than the episode needs (weights from another writer)
         // is not ready: its experience would be off-policy.
@@ -271,6 +277,17 @@ class DdsHost::Impl {
                        "DDS writer",
                        frame, id);
           ++result.invalid;
+          continue;
+        }
+        // Until then, only a writer in the node's partition may speak for it (with DDS Security
+        // only the node's identity may publish there).
+        if (writer_of_[id] == InstanceHandle_t() &&
+            !participant_->from_node(info.publication_handle, id)) {
+          log::warning("channel_dds",
+                       "frame %d: dropped uplink claiming node %d: its writer is not in the "
+                       "node's partition",
+                       frame, id);
+          ++result.invalid;  // the genuine uplink is still awaited
           continue;
         }
         const int f = static_cast<int>(up_.frame());

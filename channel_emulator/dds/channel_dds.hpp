@@ -35,6 +35,9 @@ struct DdsHostOptions {
   std::chrono::duration<double> discovery_timeout{20.0};
   uint64_t seed = 1;
   uint64_t run_id = 0;  // 0: accept any (agents started by hand)
+  // DDS Security (agent/dds/security.hpp): the run's security directory, the channel's identity
+  // in it; empty: none.
+  std::string security_dir;
   int frames = 0;
   bool realtime = false;
   // Lookahead: skip the round trip to a node in the frames its last uplink's claim covers

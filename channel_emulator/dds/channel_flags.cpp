@@ -2,6 +2,7 @@
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/version.hpp"
+#include "agent/dds/security.hpp"
 #include "agent/gate/gate_flags.hpp"
 #include "channel_emulator/engine/run_flags.hpp"
 
@@ -25,11 +26,18 @@ const ToolFlags& channel_tool_flags() {
                flag_value("clock", "virtual|realtime",
                           "a barrier per frame, or frames paced by the wall clock", "virtual")};
     for (FlagSpec& f : forwarded_run_flags()) t.flags.push_back(std::move(f));
-    t.flags.push_back(flag_value("domain", "D", "DDS domain, 0 to 232", "0"));
+    t.flags.push_back(
+        flag_value("domain", "D", "DDS domain, 0 to 232 (default $TACC_DDS_DOMAIN, else 0)", "0"));
     t.flags.push_back(flag_value("profile", "XML",
                                  "DDS participant profile file (default: the loopback-only "
                                  "profile shipped in share/tacc/dds)"));
-    t.flags.push_back(flag_value("run-id", "R", "accept only this run's samples; 0: any", "0"));
+    t.flags.push_back(flag_value("run-id", "R",
+                                 "accept only this run's samples; 0: any (default $TACC_RUN_ID, "
+                                 "else 0)",
+                                 "0"));
+    t.flags.push_back(flag_value("security", "DIR",
+                                 "DDS Security: the run's security directory (its channel "
+                                 "identity; default $TACC_DDS_SECURITY, else none)"));
     t.flags.push_back(agent::gate_flag("always"));
     t.flags.push_back(flag_switch("greedy",
                                   "a policy gate of the virtual nodes takes its more likely "
@@ -89,6 +97,11 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   o.discovery_timeout_s = forwarded->discovery_timeout_s.value_or(o.discovery_timeout_s);
   o.lookahead = forwarded->lookahead.value_or(o.lookahead);
   o.run_id = *run_id;
+  if (auto st = agent::run_from_environment(flags->has("domain"), &o.domain, flags->has("run-id"),
+                                            &o.run_id);
+      !st)
+    return channel_usage_error(st.message());
+  o.security_dir = agent::security_dir_from(flags->get_or("security", ""));
   if (flags->has("greedy") && gate->options.kind != agent::GateKind::kPolicy)
     return channel_usage_error("--greedy: needs --gate policy:FILE");
   o.gate = std::move(gate->options);

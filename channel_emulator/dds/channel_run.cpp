@@ -81,6 +81,7 @@ Result<idl::RunSummary> ChannelRun::run() {
       ho.frames = options_.frames;
       ho.realtime = options_.clock == ClockMode::kRealtime;
       ho.run_id = options_.run_id;
+      ho.security_dir = options_.security_dir;
       ho.lookahead = options_.lookahead;
       auto mode = agent::discovery_mode(options_.profile);
       if (!mode) return mode.error();
@@ -90,7 +91,10 @@ Result<idl::RunSummary> ChannelRun::run() {
       if (auto st = (*host)->begin_episode(s, 0, seed); !st) return st.error();
       eo.startup.set_ready_s(seconds_since(started));
       eo.startup.set_dds_nodes(static_cast<int>(dds_nodes.size()));
-      eo.startup.set_discovery(*mode == agent::DiscoveryMode::kServer ? "server" : "profile");
+      // With DDS Security the star is simple discovery over unicast (agent/dds/discovery.hpp).
+      eo.startup.set_discovery(*mode != agent::DiscoveryMode::kServer ? "profile"
+                               : options_.security_dir.empty()        ? "server"
+                                                                      : "unicast-star");
       hosts.push_back(std::move(*host));
     }
     if (!virtual_nodes.empty()) {

@@ -29,6 +29,7 @@ struct ChannelRunOptions {
   int barrier_timeout_ms = 2000;      // virtual clock: how long a frame waits for DDS nodes
   double discovery_timeout_s = 20.0;  // for the DDS nodes' hello and their episode set-up
   uint64_t run_id = 0;                // 0: accept any (agents started by hand)
+  std::string security_dir;           // DDS Security (agent/dds/security.hpp); empty: none
   bool lookahead = true;              // DdsHostOptions::lookahead (--lookahead on|off)
   agent::GateOptions gate;            // of the virtual nodes
   std::string gate_spec = "always";   // --gate as given (recorded in the provenance)

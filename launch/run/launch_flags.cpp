@@ -33,6 +33,10 @@ const ToolFlags& launch_tool_flags() {
                                  "profile shipped in share/tacc/dds)"));
     t.flags.push_back(
         flag_value("domain", "D", "DDS domain, 1 to 232; -1: the first free one", "-1"));
+    t.flags.push_back(flag_value(
+        "security", "on|off",
+        "DDS Security: a CA, certificates and signed permissions made for the run (tacc_security); "
+        "default: on when the scenario has remote nodes (--nodes scenario), else off"));
     t.flags.push_back(agent::gate_flag("always"));
     t.flags.push_back(flag_switch("quiet", "no progress line and no table"));
     t.footer =

@@ -76,6 +76,11 @@ Result<LaunchOptions> launch_options(const Flags& flags) {
   auto domain = flags.get_int("domain", o.domain, -1, 232);
   if (!domain) return domain.error();
   o.domain = static_cast<int>(*domain);
+  if (auto security = flags.get("security")) {
+    if (*security != "on" && *security != "off")
+      return Error::invalid_argument("--security: must be on or off, got '" + *security + "'");
+    o.security = *security == "on";
+  }
   return o;
 }
 
@@ -117,10 +122,14 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
   run->run_id_ = new_run_id();
 
   const fs::path bin = options.bin_dir.empty() ? tacc::self_dir() : options.bin_dir;
+  bool remote = false;
+  for (agent::NodeKind k : run->kinds_) remote = remote || k == agent::NodeKind::kRemote;
+  run->security_ = options.security.value_or(remote);
+  run->bin_ = bin;
+  // The domain and the run id are not on the children's command lines (ps shows those to every
+  // local user): run() passes them in the environment (agent/dds/security.hpp).
   std::vector<std::string>& common = run->common_args_;
-  common = {"--scenario", scenario_path,
-            "--domain",   std::to_string(run->lock_.domain()),
-            "--run-id",   std::to_string(run->run_id_)};
+  common = {"--scenario", scenario_path};
   if (options.profile) {
     common.push_back("--profile");
     common.push_back(fs::absolute(*options.profile, ec).string());
@@ -147,6 +156,40 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
   return run;
 }
 
+Status LaunchRun::make_security() {
+  std::error_code ec;
+  bool remote = false;
+  for (agent::NodeKind k : kinds_) remote = remote || k == agent::NodeKind::kRemote;
+  if (remote) {
+    security_dir_ = out_ / "security";
+    fs::remove_all(security_dir_, ec);  // an earlier run's CA is not this run's
+  } else {
+    char tmpl[] = "/tmp/tacc-security-XXXXXX";
+    if (!mkdtemp(tmpl)) return Error::io_error("cannot create a security directory in /tmp");
+    security_dir_ = tmpl;
+    security_dir_temporary_ = true;
+  }
+  const std::vector<std::string> args{(bin_ / "tacc_security").string(), "--out",
+                                      security_dir_.string(), "--agents",
+                                      std::to_string(scenario_.num_agents())};
+  const fs::path log = out_ / "logs" / "security.log";
+  const int status = run_to_completion(args, log);
+  if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+    std::ifstream in(log);
+    std::stringstream text;
+    text << in.rdbuf();
+    return Error::unavailable("--security on: tacc_security " + describe_status(status) + ": " +
+                              text.str());
+  }
+  setenv("TACC_DDS_SECURITY", security_dir_.c_str(), 1);
+  if (remote)
+    report("DDS Security: the run's CA, certificates and permissions are in " +
+           quoted(security_dir_) +
+           "; a remote node N needs ca.cert.pem, governance.p7s, node_N.cert.pem, node_N.key.pem "
+           "and permissions_node_N.p7s (tacc_agent --security DIR)");
+  return {};
+}
+
 void LaunchRun::report(const std::string& line) const {
   if (options_.report)
     options_.report(line);
@@ -160,6 +203,21 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
   // A summary left by an earlier run in this directory must not pass for this run's.
   std::error_code ec;
   fs::remove(summary_path(), ec);
+  setenv("TACC_DDS_DOMAIN", std::to_string(lock_.domain()).c_str(), 1);
+  setenv("TACC_RUN_ID", std::to_string(run_id_).c_str(), 1);
+  unsetenv("TACC_DDS_SECURITY");
+  struct RemoveTemporary {
+    const LaunchRun* run;
+    ~RemoveTemporary() {
+      std::error_code e;
+      if (run->security_dir_temporary_) fs::remove_all(run->security_dir_, e);
+    }
+  } remove_temporary{this};
+  if (security_)
+    if (auto st = make_security(); !st) {
+      report(st.message());
+      return st;
+    }
   Supervisor children;
   if (!options_.command_line.empty()) announce_launcher(options_.command_line);
   // The run starts now: the channel measures its start-up (summary.json's startup_s) from here.
@@ -194,9 +252,9 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
   if (!options_.quiet) {
     char line[256];
     std::snprintf(line, sizeof line,
-                  "run %016llx on DDS domain %d: channel + %d agent processes, %s clock",
+                  "run %016llx on DDS domain %d: channel + %d agent processes, %s clock%s",
                   static_cast<unsigned long long>(run_id_), lock_.domain(), process_nodes,
-                  options_.clock.c_str());
+                  options_.clock.c_str(), security_ ? ", DDS Security on" : "");
     report(line);
   }
 

@@ -39,6 +39,10 @@ struct LaunchOptions {
   // tacc_channel's own flags, passed on as given ("frames", "200"): frames, scale,
   // barrier-timeout-ms, discovery-timeout-s, lookahead.
   std::vector<std::pair<std::string, std::string>> channel_flags;
+  // DDS Security (--security on|off); empty: on when a node is remote. A local run's security
+  // directory is a temporary one, removed at the end; with remote nodes it is DIR/security, kept
+  // for the remote hosts' agents.
+  std::optional<bool> security;
   bool quiet = false;  // no progress line (and tacc_channel --quiet)
   // Where tacc_channel and tacc_agent are; empty: next to the running program.
   std::filesystem::path bin_dir;
@@ -86,6 +90,12 @@ class LaunchRun {
   uint64_t run_id_ = 0;
   std::vector<std::string> channel_args_;
   std::vector<std::string> common_args_;  // what the channel and every agent are given
+  bool security_ = false;
+  std::filesystem::path security_dir_;  // the run's DDS Security directory; empty: none
+  bool security_dir_temporary_ = false;
+  std::filesystem::path bin_;
+  // Makes the security directory (tacc_security) and tells the children where it is.
+  Status make_security();
   std::filesystem::path agent_exe_;
 };
 

@@ -29,10 +29,10 @@ using tacc::testing::run_command;
 using tacc::testing::kBin;
 using tacc::testing::kSar;
 
-// tacc_agent processes still running on DDS domain `d` (each run holds a domain of its own).
+// tacc_agent processes still running on DDS domain `d` (each run holds a domain of its own; the
+// trainer tells its agents in their environment, not on their command lines).
 std::vector<pid_t> agents_of_domain(int d) {
-  return tacc::testing::processes_with(
-      {"/tacc_agent ", " --domain " + std::to_string(d) + " --run-id "});
+  return tacc::testing::processes_with({"/tacc_agent "}, "TACC_DDS_DOMAIN=" + std::to_string(d));
 }
 int agents_on_domain(int d) { return static_cast<int>(agents_of_domain(d).size()); }
 
@@ -159,7 +159,9 @@ TEST_F(DdsTraining, HostileExperienceAndWeightsAreRefusedAndChangeNothing) {
   auto wt = (*intruder)->topic(tacc::agent::kPolicyWeightsTopic,
                                TypeSupport(new tacc::dds::PolicyWeightsPubSubType()));
   ASSERT_TRUE(xt && wt);
-  auto xw = (*intruder)->writer(*xt, tacc::agent::kFrameWriterProfile);  // any node id it likes
+  // In node 3's partition (without DDS Security anyone may publish there), any node id it likes.
+  auto xw =
+      (*intruder)->writer(*xt, tacc::agent::kFrameWriterProfile, tacc::agent::node_partition(3));
   auto ww = (*intruder)->writer(*wt, tacc::agent::kWeightsWriterProfile);
   ASSERT_TRUE(xw && ww);
   PublicationMatchedStatus pm;
@@ -276,8 +278,8 @@ TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       const int d = domain_in(read_file(log));
       if (d > 0 && fs::exists(dir / "training.csv")) {
-        for (pid_t pid : tacc::testing::processes_with(
-                 {"/tacc_agent --node 4 ", " --domain " + std::to_string(d) + " --run-id "}))
+        for (pid_t pid : tacc::testing::processes_with({"/tacc_agent --node 4 "},
+                                                       "TACC_DDS_DOMAIN=" + std::to_string(d)))
           kill(pid, SIGKILL);
         return;
       }

@@ -75,7 +75,10 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
   auto down_t =
       (*p)->topic(tacc::agent::downlink_topic(1), TypeSupport(new tacc::dds::DownlinkPubSubType()));
   ASSERT_TRUE(up_t.ok() && down_t.ok());
-  auto writer = (*p)->writer(*up_t, tacc::agent::kFrameWriterProfile);
+  // In node 0's partition (without DDS Security anyone may publish there); the samples claiming
+  // node 1 are refused for their writer's partition.
+  auto writer =
+      (*p)->writer(*up_t, tacc::agent::kFrameWriterProfile, tacc::agent::node_partition(0));
   auto spy = (*p)->reader(*down_t, tacc::agent::kFrameReaderProfile);  // learns the current frame
   ASSERT_TRUE(writer.ok() && spy.ok());
 
@@ -141,7 +144,8 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
   ASSERT_EQ(channel.exit_code, 0) << channel.output;
   for (const auto& r : agent_runs) EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_GT(sent.load(), 50);
-  // The forged identities are refused by writer pinning (logged with the reason).
+  // The forged identities are refused by writer pinning or the writer's partition (logged with
+  // the reason).
   EXPECT_NE(channel.output.find("claiming node 1: sent by another DDS writer"), std::string::npos)
       << channel.output;
   EXPECT_NE(channel.output.find("claiming node 0: sent by another DDS writer"), std::string::npos)

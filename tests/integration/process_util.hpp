@@ -1,6 +1,8 @@
 // Helpers for tests that start the project's executables as real processes.
 #pragma once
 
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,9 +16,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <google/protobuf/util/json_util.h>
-#include <gtest/gtest.h>
 
 #include "idl/run_summary.pb.h"
 #include "launch/process/process_runner.hpp"
@@ -115,7 +114,11 @@ inline bool alive(pid_t pid) { return kill(pid, 0) == 0; }
 // Live processes whose command line (arguments joined by spaces) contains every one of `parts`
 // (read from /proc: no procps needed, which a minimal Debian does not have). Zombies have an empty
 // command line and never match.
-inline std::vector<pid_t> processes_with(const std::vector<std::string>& parts) {
+// With `env` not empty, only those whose environment holds that entry ("NAME=value"): how a run's
+// processes are told their domain and run id (agent/dds/security.hpp), which are not on their
+// command lines.
+inline std::vector<pid_t> processes_with(const std::vector<std::string>& parts,
+                                         const std::string& env = {}) {
   std::vector<pid_t> out;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
@@ -127,6 +130,12 @@ inline std::vector<pid_t> processes_with(const std::vector<std::string>& parts) 
       if (c == '\0') c = ' ';
     bool all = !cmd.empty();
     for (const auto& p : parts) all = all && cmd.find(p) != std::string::npos;
+    if (all && !env.empty()) {
+      std::ifstream ein(e.path() / "environ", std::ios::binary);
+      std::string entries((std::istreambuf_iterator<char>(ein)), std::istreambuf_iterator<char>());
+      const std::string nul(1, '\0');
+      all = (nul + entries).find(nul + env + nul) != std::string::npos;
+    }
     if (all) out.push_back(static_cast<pid_t>(std::stol(name)));
   }
   return out;

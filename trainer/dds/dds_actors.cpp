@@ -10,6 +10,7 @@
 #include "agent/common/paths.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "agent/dds/dds_wire.hpp"
+#include "agent/dds/security.hpp"
 #include "channel_emulator/dds/channel_dds.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 #include "launch/process/processes.hpp"
@@ -37,6 +38,10 @@ class DdsActorLearner::Impl {
       log::warning("dds_actors", "%zu agent processes did not exit; killing them",
                    children_.running());
     children_.stop();
+    if (!security_dir_.empty()) {
+      std::error_code ec;
+      fs::remove_all(security_dir_, ec);
+    }
   }
 
   Status start() {
@@ -53,16 +58,25 @@ class DdsActorLearner::Impl {
     const fs::path agent_exe = bin / "tacc_agent";  // every executable is built into one directory
     if (!fs::exists(agent_exe))
       return Error::not_found("tacc_agent not found next to " + bin.string());
+    // The domain and run id reach the agents in their environment, not on their command lines
+    // (agent/dds/security.hpp: run_from_environment), with the security directory if any.
+    setenv("TACC_DDS_DOMAIN", std::to_string(lock_.domain()).c_str(), 1);
+    setenv("TACC_RUN_ID", std::to_string(run_id_).c_str(), 1);
+    unsetenv("TACC_DDS_SECURITY");
+    if (options_.security) {
+      char tmpl[] = "/tmp/tacc-security-XXXXXX";
+      if (!mkdtemp(tmpl)) return Error::io_error("cannot create a security directory in /tmp");
+      security_dir_ = tmpl;
+      if (auto st = agent::make_security_directory(security_dir_, lock_.domain(), n_); !st)
+        return st;
+      setenv("TACC_DDS_SECURITY", security_dir_.c_str(), 1);
+    }
     for (int a = 0; a < n_; ++a) {
       std::vector<std::string> args{agent_exe.string(),
                                     "--node",
                                     std::to_string(a),
                                     "--scenario",
                                     fs::absolute(options_.scenario_path).string(),
-                                    "--domain",
-                                    std::to_string(lock_.domain()),
-                                    "--run-id",
-                                    std::to_string(run_id_),
                                     "--gate",
                                     "policy:topic",
                                     "--episodes",
@@ -89,6 +103,7 @@ class DdsActorLearner::Impl {
         options_.barrier_timeout_ms, static_cast<int64_t>(options_.timeout_s * 1000 / 4)));
     ho.discovery_timeout = std::chrono::duration<double>(options_.timeout_s);
     ho.run_id = run_id_;
+    ho.security_dir = security_dir_;
     std::vector<int> ids(n_);
     for (int a = 0; a < n_; ++a) ids[a] = a;
     auto host = channel::DdsHost::connect(probe_, ids, ho, stop_);
@@ -105,7 +120,7 @@ class DdsActorLearner::Impl {
     auto xt = p.topic(agent::kExperienceTopic, TypeSupport(new tacc::dds::ExperiencePubSubType()));
     if (!wt || !xt) return (!wt ? wt.error() : xt.error());
     auto w = p.writer(*wt, agent::kWeightsWriterProfile);
-    auto r = p.reader(*xt, agent::kExperienceReaderProfile);
+    auto r = p.reader(*xt, agent::kExperienceReaderProfile, agent::node_partitions());
     if (!w || !r) return (!w ? w.error() : r.error());
     weights_ = *w;
     experience_ = *r;
@@ -212,6 +227,10 @@ class DdsActorLearner::Impl {
                    ": a first sample that does not start its numbering or does not check");
             continue;
           }
+          if (!host_->participant().from_node(info.publication_handle, a)) {
+            reject("agent " + std::to_string(a) + ": a writer outside the agent's partition");
+            continue;
+          }
           writer_of_[a] = info.publication_handle;
         }
         if (writer_of_[a] != info.publication_handle) {
@@ -313,6 +332,7 @@ class DdsActorLearner::Impl {
   std::optional<agent::Scenario> scenario_;
   std::vector<uint64_t> next_sequence_;
   std::vector<InstanceHandle_t> writer_of_;
+  std::string security_dir_;  // the run's DDS Security directory (removed at the end); empty: none
   ExperienceCounters counters_;
 };
 

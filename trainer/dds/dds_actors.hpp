@@ -33,6 +33,9 @@ struct DdsActorOptions {
   double timeout_s = 60.0;          // discovery, episode set-up, experience arrival
   int barrier_timeout_ms = 10'000;  // per frame
   bool greedy = false;              // agents take the more likely action
+  // DDS Security (agent/dds/security.hpp): a per-run CA, certificates and permissions in a
+  // temporary directory (removed at the end); the learner holds the channel's identity.
+  bool security = false;
 };
 
 struct ExperienceCounters {

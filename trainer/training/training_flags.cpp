@@ -132,6 +132,9 @@ const ToolFlags& trainer_tool_flags() {
        flag_value("domain", "D", "--mode dds: DDS domain, 0 to 232; -1: a free one", "-1"),
        flag_value("dds-timeout-s", "S", "--mode dds: how long to wait for the agents, 1 to 3600",
                   "60"),
+       flag_value("security", "on|off",
+                  "--mode dds: DDS Security (a CA, certificates and permissions made for the run)",
+                  "off"),
        flag_switch("quiet", "no progress lines")},
       "Exit codes: 0 done, 2 bad input, 1 failure, 130 interrupted (after checkpointing)."};
     for (FlagSpec& f : learning_flags()) t.flags.push_back(std::move(f));
@@ -181,8 +184,14 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (c.dds && family)
     return Error::invalid_argument(
         "--family is for --mode inprocess (the agent processes of --mode dds are one swarm)");
-  if (!c.dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s")))
-    return Error::invalid_argument("--profile, --domain and --dds-timeout-s are for --mode dds");
+  if (!c.dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s") ||
+                 flags->has("security")))
+    return Error::invalid_argument(
+        "--profile, --domain, --dds-timeout-s and --security are for --mode dds");
+  const std::string security = flags->get_or("security", "off");
+  if (security != "on" && security != "off")
+    return Error::invalid_argument("--security: must be on or off, got '" + security + "'");
+  c.security = security == "on";
   TrainingOptions& t = c.training;
   const std::string reward = flags->get_or("reward", "conflicts");
   auto reward_kind = parse_reward(reward);

@@ -14,6 +14,7 @@ struct TrainerCommand {
   TrainingOptions training;
   bool dds = false;           // --mode dds: episodes hosted by tacc_agent processes over DDS
   std::string profile;        // --profile: DDS participant profile file ("": loopback default)
+  bool security = false;      // --security on: DDS Security for the agents and the learner
   int domain = -1;            // --domain (-1: a free one)
   double dds_timeout_s = 60;  // --dds-timeout-s
   bool quiet = false;         // --quiet: no progress lines
