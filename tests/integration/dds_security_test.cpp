@@ -398,3 +398,20 @@ TEST(DdsSecurityLaunch, SecuredEpisodeEqualsTheUnsecuredOne) {
 }
 
 }  // namespace
+
+namespace {
+
+// tacc_trainer --mode dds --security on: the learner holds the channel's identity, the agents
+// their nodes'; every decision arrives (no gap, nothing missing, nothing refused).
+TEST(DdsSecurityLaunch, TrainerOverSecuredDdsLosesNoExperience) {
+  TempDir out("tacc_security_trainer");
+  auto r = run_command({kBin + "/tacc_trainer", "--mode", "dds", "--security", "on", "--scenario",
+                        kSar, "--iterations", "2", "--episodes-per-iteration", "2", "--seed", "5",
+                        "--out", (out.path / "train").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("0 gaps, 0 missing, 0 repeats, 0 invalid"), std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::exists(out.path / "train" / "policy.pb"));
+}
+
+}  // namespace

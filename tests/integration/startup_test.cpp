@@ -200,16 +200,18 @@ class StartupNetwork : public Startup {
     return {read_number("/sys/class/net/" + veth_ + "/statistics/tx_packets"),
             read_number("/sys/class/net/lo/statistics/tx_packets"), multicast_out()};
   }
-  // A 10-process run of the SAR scenario inside the namespace, with TACC_DDS_DISCOVERY=`mode`.
-  Counters run_in_namespace(const std::string& name, const std::string& mode) {
+  // A 10-process run of the SAR scenario inside the namespace, with TACC_DDS_DISCOVERY=`mode`
+  // and tacc_launch --security `security`.
+  Counters run_in_namespace(const std::string& name, const std::string& mode,
+                            const std::string& security = "off") {
     const Counters before = counters();
     launched_.push_back(dir_ / name);
     auto r = run_command({"ip", "netns", "exec", ns_, "env", "TACC_DDS_DISCOVERY=" + mode,
                           kBin + "/tacc_launch", "--scenario", kSar, "--quiet", "--out",
-                          (dir_ / name).string()});
+                          (dir_ / name).string(), "--security", security});
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_EQ(summary_of(dir_ / name).startup().discovery(),
-              mode == "server" ? "server" : "profile");
+              mode != "server" ? "profile" : security == "on" ? "unicast-star" : "server");
     const Counters after = counters();
     return {after.veth_tx - before.veth_tx, after.lo_tx - before.lo_tx,
             after.multicast_out - before.multicast_out};
@@ -229,6 +231,16 @@ TEST_F(StartupNetwork, TheDiscoveryServerRunSendsNothingOffLoopbackAndNoMulticas
   EXPECT_EQ(simple.veth_tx, 0);
   EXPECT_GT(simple.lo_tx, 1000);
   EXPECT_GT(simple.multicast_out, 0);
+}
+
+// With DDS Security the star is simple discovery over unicast (agent/dds/discovery.hpp): still
+// nothing off loopback and no multicast.
+TEST_F(StartupNetwork, TheSecuredStarSendsNothingOffLoopbackAndNoMulticast) {
+  ASSERT_GE(counters().multicast_out, 0) << "no IpExt OutMcastPkts in /proc/net/netstat";
+  const Counters secured = run_in_namespace("secured", "server", "on");
+  EXPECT_EQ(secured.veth_tx, 0);
+  EXPECT_GT(secured.lo_tx, 1000);
+  EXPECT_EQ(secured.multicast_out, 0);
 }
 
 }  // namespace

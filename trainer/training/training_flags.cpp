@@ -184,10 +184,10 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (c.dds && family)
     return Error::invalid_argument(
         "--family is for --mode inprocess (the agent processes of --mode dds are one swarm)");
-  if (!c.dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s") ||
-                 flags->has("security")))
-    return Error::invalid_argument(
-        "--profile, --domain, --dds-timeout-s and --security are for --mode dds");
+  if (!c.dds && (flags->has("profile") || flags->has("domain") || flags->has("dds-timeout-s")))
+    return Error::invalid_argument("--profile, --domain and --dds-timeout-s are for --mode dds");
+  if (!c.dds && flags->has("security"))
+    return Error::invalid_argument("--security is for --mode dds");
   const std::string security = flags->get_or("security", "off");
   if (security != "on" && security != "off")
     return Error::invalid_argument("--security: must be on or off, got '" + security + "'");
