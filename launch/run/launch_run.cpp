@@ -122,9 +122,9 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
   run->run_id_ = new_run_id();
 
   const fs::path bin = options.bin_dir.empty() ? tacc::self_dir() : options.bin_dir;
-  bool remote = false;
-  for (agent::NodeKind k : run->kinds_) remote = remote || k == agent::NodeKind::kRemote;
-  run->security_ = options.security.value_or(remote);
+  for (agent::NodeKind k : run->kinds_)
+    run->remote_ = run->remote_ || k == agent::NodeKind::kRemote;
+  run->security_ = options.security.value_or(run->remote_);
   run->bin_ = bin;
   // The domain and the run id are not on the children's command lines (ps shows those to every
   // local user): run() passes them in the environment (agent/dds/security.hpp).
@@ -158,9 +158,7 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
 
 Status LaunchRun::make_security() {
   std::error_code ec;
-  bool remote = false;
-  for (agent::NodeKind k : kinds_) remote = remote || k == agent::NodeKind::kRemote;
-  if (remote) {
+  if (remote_) {
     security_dir_ = out_ / "security";
     fs::remove_all(security_dir_, ec);  // an earlier run's CA is not this run's
   } else {
@@ -182,7 +180,7 @@ Status LaunchRun::make_security() {
                               text.str());
   }
   setenv("TACC_DDS_SECURITY", security_dir_.c_str(), 1);
-  if (remote)
+  if (remote_)
     report("DDS Security: the run's CA, certificates and permissions are in " +
            quoted(security_dir_) +
            "; a remote node N needs ca.cert.pem, governance.p7s, node_N.cert.pem, node_N.key.pem "

@@ -90,6 +90,7 @@ class LaunchRun {
   uint64_t run_id_ = 0;
   std::vector<std::string> channel_args_;
   std::vector<std::string> common_args_;  // what the channel and every agent are given
+  bool remote_ = false;  // a node is remote
   bool security_ = false;
   std::filesystem::path security_dir_;  // the run's DDS Security directory; empty: none
   bool security_dir_temporary_ = false;
