@@ -35,14 +35,15 @@ std::string downlink_topic(int node);
 std::string node_partition(int node);  // "tacc_node_<node>"
 std::string node_partitions();         // a partition pattern matching every node's partition
 
-// Who writes each topic; the other side reads it. The DDS Security permissions of a run
+// Who writes each topic; the other side reads it. What a node writes is published in its own
+// partition, what the channel writes in the default one. The DDS Security permissions of a run
 // (agent/dds/security.hpp) are made from this table and nothing else: a topic added or renamed
 // here is granted there.
 enum class TopicSide { kChannel, kNode };  // the channel (or the trainer hosting it), a tacc_agent
 struct TopicRoute {
   std::string (*name)(int node);  // the topic's name (for `node` when it is per node)
-  bool per_node;     // one topic per node; otherwise shared, node j's samples in node_partition(j)
-  TopicSide writer;  // written by this side only; read by the other
+  bool per_node;                  // one topic per node, or one shared by all (keyed by node)
+  TopicSide writer;               // written by this side only; read by the other
 };
 const std::vector<TopicRoute>& topic_routes();
 

@@ -106,23 +106,21 @@ std::string permissions_xml(const std::string& identity, int domain, int nodes,
   if (channel || self >= 0) {
     const TopicSide side = channel ? TopicSide::kChannel : TopicSide::kNode;
     for (const bool publish : {true, false}) {
-      std::vector<std::string> per_node, shared;
+      std::vector<std::string> topics;
       for (const TopicRoute& r : topic_routes()) {
         if ((r.writer == side) != publish) continue;
         if (!r.per_node)
-          shared.push_back(r.name(0));
+          topics.push_back(r.name(0));
         else if (channel)
-          for (int j = 0; j < nodes; ++j) per_node.push_back(r.name(j));
+          for (int j = 0; j < nodes; ++j) topics.push_back(r.name(j));
         else
-          per_node.push_back(r.name(self));
+          topics.push_back(r.name(self));
       }
-      const char* what = publish ? "publish" : "subscribe";
-      allow_rule(out, domain, what, per_node, {});
-      // Shared topics: a node writes in its own partition, the channel reads them all.
-      if (publish == channel)
-        allow_rule(out, domain, what, shared, {});
-      else
-        allow_rule(out, domain, what, shared, {channel ? node_partitions() : node_partition(self)});
+      // What a node writes is in its own partition, and the channel reads every node's; what the
+      // channel writes is in the default partition.
+      std::vector<std::string> partitions;
+      if (publish != channel) partitions = {channel ? node_partitions() : node_partition(self)};
+      allow_rule(out, domain, publish ? "publish" : "subscribe", topics, partitions);
     }
   }
   out << "      <default>DENY</default>\n    </grant>\n  </permissions>\n</dds>\n";

@@ -3,10 +3,11 @@
 // builtin plugins: PKI-DH authentication, Access-Permissions, AES-GCM-GMAC), every participant
 // of the run holds a certificate of the run's own CA, and signed permissions derived from the
 // topic table of agent/dds/contract.hpp: only the channel (tacc_channel, or tacc_trainer's
-// learner, which hosts it) writes the downlinks, the episode control and the policy weights; only
-// node j writes on its own downlink's reverse topics, in its partition (node_partition(j)), and
-// reads its own downlink; every payload is encrypted, every submessage signed. A participant
-// without a certificate of the run's CA is not matched at all.
+// learner, which hosts it) writes the downlinks, the episode control and the policy weights; node
+// j writes its uplinks, heartbeats and experience only in its own partition (node_partition(j)),
+// which nobody else may publish in, and reads only its own downlink; every payload is encrypted,
+// every submessage signed. A participant without a certificate of the run's CA is not matched at
+// all.
 //
 // A run's security directory (launch/dds/make_run_security.sh makes the CA, the certificates and
 // the signatures; write_security_documents() writes what it signs):
