@@ -2,6 +2,9 @@
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -22,12 +25,40 @@ Duration_t duration(double s) {
   return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>((s - whole) * 1e9));
 }
 
-Locator_t server_locator(int domain) {
+Locator_t loopback_locator(uint32_t port) {
   Locator_t loc;
   IPLocator::setIPv4(loc, 127, 0, 0, 1);
-  loc.port = static_cast<uint32_t>(discovery_server_port(domain));
+  loc.port = port;
   return loc;
 }
+
+Locator_t server_locator(int domain) {
+  return loopback_locator(static_cast<uint32_t>(discovery_server_port(domain)));
+}
+
+}  // namespace
+
+int free_loopback_udp_port() {
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return 0;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  socklen_t len = sizeof addr;
+  int port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0)
+    port = ntohs(addr.sin_port);
+  close(fd);
+  return port;
+}
+
+namespace {
+
+// A listening locator on 127.0.0.1 at a port the kernel has just found free (0, the port Fast
+// DDS computes, if it found none).
+Locator_t own_locator() { return loopback_locator(static_cast<uint32_t>(free_loopback_udp_port())); }
 
 }  // namespace
 
@@ -54,6 +85,8 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
     qos.wire_protocol().prefix = prefix;
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(server_locator(domain));
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator());
   } else {
     config.discoveryProtocol = DiscoveryProtocol_t::CLIENT;
     RemoteServerAttributes server;
@@ -61,17 +94,19 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
     server.metatrafficUnicastLocatorList.push_back(server_locator(domain));
     config.m_DiscoveryServers.clear();
     config.m_DiscoveryServers.push_back(server);
-    // A listening locator of its own (port 0: the one Fast DDS computes for the participant), so
-    // that Fast DDS adds no default ones, which would join the discovery multicast group.
-    Locator_t self;
-    IPLocator::setIPv4(self, 127, 0, 0, 1);
-    self.port = 0;
+    // Listening locators of its own, so that Fast DDS adds no default ones (which would join
+    // the discovery multicast group).
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
-    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(self);
+    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(own_locator());
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator());
   }
   config.discoveryServer_client_syncperiod = duration(timing.client_sync_s);
-  config.leaseDuration_announcementperiod = duration(timing.announcement_s);
-  config.leaseDuration = duration(timing.lease_s);
+  config.leaseDuration_announcementperiod = duration(
+      role == DiscoveryRole::kServer ? timing.server_announcement_s : timing.announcement_s);
+  if (role == DiscoveryRole::kServer) config.initial_announcements.count = 0;
+  config.leaseDuration =
+      duration(role == DiscoveryRole::kServer ? timing.lease_s : timing.client_lease_s);
 }
 
 }  // namespace tacc::agent

@@ -49,15 +49,44 @@ Result<DiscoveryMode> discovery_mode(const std::string& profile_file);
 // participant renews its lease every `announcement`, and one silent for `lease` is dropped:
 // Fast DDS's defaults, since the frame barrier, not the lease, detects a dead node, and a long
 // lease cannot drop a live one on a loaded machine.
+// The server announces itself only every `server_announcement_s`, with no burst of initial
+// announcements: Fast DDS 2.9.1's server sends that announcement straight to every client its
+// database knows, and its listener enters a new client in the database before it opens the
+// client's locators for sending (PDPServerListener::onNewCacheChangeAdded: discovery_db().update
+// before assignRemoteEndpoints); an announcement in between aborts the channel on the assertion
+// OutputTrafficManager.hpp:87 (Debian's build keeps assertions; Fast DDS fixed it upstream, issue
+// #5704). Clients arrive only during start-up, which this first announcement comes after; the
+// server's frames and acknowledgements renew its lease with the clients meanwhile (every message
+// does), and a period of half the lease keeps it alive when it is idle.
 struct DiscoveryTiming {
   double client_sync_s = 0.1;
   double announcement_s = 3.0;
   double lease_s = 20.0;
+  double server_announcement_s = 10.0;
+  // The lease a client announces (how long the server keeps a silent client): long, so that the
+  // server's lease check of a client (a timer per client) is not due during a run of up to two
+  // minutes. Fast DDS 2.9.1 can run that timer for a client it is removing at that moment
+  // (PDP::check_remote_participant_liveliness asserts the proxy still has its GUID, PDP.cpp:1140):
+  // with 200 agents leaving at the end of a run, seen in 1 of 10 launches with the 20 s lease.
+  // The server's own lease stays `lease_s`: agents notice a dead channel after it.
+  double client_lease_s = 120.0;
 };
+
+// A UDP port on 127.0.0.1 that the kernel has just found free (bound to port 0 and released);
+// 0 if it found none.
+int free_loopback_udp_port();
 
 // Turns `qos` (from the participant profile) into the run's server or its client on `domain`:
 // the server's locator 127.0.0.1:discovery_server_port(domain) and GUID prefix (Fast DDS's
 // default server prefix for id `domain`), the timing. Transports stay as the profile has them.
+// Every other listening port (a client's discovery port, every participant's data port) is one
+// the kernel picks (free_loopback_udp_port), not Fast DDS's 7410 + 250 * domain + 2 * k: each
+// process numbers its participants from 0, so Fast DDS's k is 0 in every agent and each one
+// probes k = 0, 1, 2, ... until a bind succeeds, giving up after 100 tries
+// (RTPSParticipantImpl::createReceiverResources, mutation_tries). Measured with 200 agents: 98
+// got both ports, 5 one, 97 none (deaf participants: "no channel found"), the ~100-participant
+// wall of start-up. A port taken between the kernel's pick and Fast DDS's bind falls back to
+// that probing.
 void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
                             eprosima::fastdds::dds::DomainParticipantQos& qos);
 

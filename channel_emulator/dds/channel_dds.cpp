@@ -76,8 +76,11 @@ class DdsHost::Impl {
 
     // Wait for every node's hello and for its downlink to be matched.
     std::set<int> hello;
-    const auto end =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    // The timeout counts from the last node that connected: a swarm that keeps connecting (a
+    // loaded machine starting hundreds of agents) is waited for, a silent one is not.
+    const auto timeout = std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    auto end = Clock::now() + timeout;
+    int connected = 0;
     auto ready = [&](int id) {
       PublicationMatchedStatus pm;
       downlinks_[id]->get_publication_matched_status(pm);
@@ -95,6 +98,10 @@ class DdsHost::Impl {
       for (int id : ids_) ok += ready(id);
       if (ok == static_cast<int>(ids_.size()) && sm.current_count >= static_cast<int>(ids_.size()))
         break;
+      if (ok > connected) {
+        connected = ok;
+        end = Clock::now() + timeout;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     std::string absent;
@@ -103,7 +110,9 @@ class DdsHost::Impl {
       if (!live_[id]) absent += " " + std::to_string(id);
     }
     if (!absent.empty())
-      log::warning("channel_dds", "nodes not connected after %.1f s:%s (they will be marked down)",
+      log::warning("channel_dds",
+                   "nodes not connected %.1f s after the last one that did:%s (they will be "
+                   "marked down)",
                    options_.discovery_timeout.count(), absent.c_str());
 
     start_.run_id(options_.run_id);  // a shutdown before the first episode must reach the agents
@@ -131,8 +140,9 @@ class DdsHost::Impl {
     // Every live node says when it is set up for this episode (scenario resolved, policy
     // weights in hand).
     std::vector<bool> ready(n_, false);
-    const auto end =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    // As in connect(): the timeout counts from the last node that said it is ready.
+    const auto timeout = std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    auto end = Clock::now() + timeout;
     auto all_ready = [&] {
       for (int id : ids_)
         if (live_[id] && !ready[id]) return false;
@@ -156,6 +166,7 @@ class DdsHost::Impl {
                        static_cast<unsigned long long>(policy_version));
           continue;
         }
+        if (!ready[hb.node()]) end = Clock::now() + timeout;
         ready[hb.node()] = true;
       }
       if (!all_ready())
@@ -169,8 +180,8 @@ class DdsHost::Impl {
       }
     if (!absent.empty())
       log::warning("channel_dds",
-                   "episode %u: nodes not ready after %.1f s:%s (they will be marked "
-                   "down)",
+                   "episode %u: nodes not ready %.1f s after the last one that was:%s (they "
+                   "will be marked down)",
                    episode, options_.discovery_timeout.count(), absent.c_str());
     return {};
   }

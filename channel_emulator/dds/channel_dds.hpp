@@ -32,6 +32,8 @@ struct DdsHostOptions {
   int domain = 0;
   std::string profile;  // empty: the loopback-only default
   std::chrono::milliseconds barrier_timeout{2000};
+  // How long connect() and begin_episode() wait after the last node that connected (was
+  // ready) for the others.
   std::chrono::duration<double> discovery_timeout{20.0};
   uint64_t seed = 1;
   uint64_t run_id = 0;  // 0: accept any (agents started by hand)
@@ -44,8 +46,8 @@ struct DdsHostOptions {
 
 class DdsHost : public NodeHost {
  public:
-  // Creates the participant and endpoints and waits for the nodes (discovery timeout); nodes
-  // that do not connect are reported and marked down. kInvalidArgument for a scenario whose
+  // Creates the participant and endpoints and waits for the nodes (up to the discovery timeout
+  // after the last one that connected); nodes that do not connect are reported and marked down. kInvalidArgument for a scenario whose
   // frames the wire types cannot carry (agent/dds/contract.hpp bounds), kUnavailable for DDS.
   static Result<std::unique_ptr<DdsHost>> connect(const agent::Scenario& scenario,
                                                   const std::vector<int>& nodes,
@@ -54,8 +56,8 @@ class DdsHost : public NodeHost {
   ~DdsHost() override;
 
   // Starts `episode` of `scenario` (resolved with `seed`; it must outlive the episode) and waits
-  // until every live node is ready for it (discovery timeout); the others are reported and
-  // marked down. `policy_version`: the PolicyWeights version the agents' policy gates must use.
+  // until every live node is ready for it (up to the discovery timeout after the last one that
+  // was); the others are reported and marked down. `policy_version`: the PolicyWeights version the agents' policy gates must use.
   Status begin_episode(const agent::Scenario& scenario, uint32_t episode, uint64_t seed,
                        uint64_t policy_version = 0);
   // Tells the agents that the episode is over.

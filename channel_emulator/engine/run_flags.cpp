@@ -15,7 +15,9 @@ std::vector<FlagSpec> forwarded_run_flags() {
                  "node down, 1 to 3600000",
                  "2000"),
       flag_value("discovery-timeout-s", "S",
-                 "how long the channel waits for the DDS nodes' hello, 0.1 to 3600", "20"),
+                 "how long the channel waits for the DDS nodes' hello (and their ready for an "
+                 "episode) after the last one that came, 0.1 to 3600",
+                 "20"),
       flag_value("lookahead", "on|off",
                  "skip the barrier round trip to a DDS node in the frames its last uplink says "
                  "it cannot act in (same frames.csv); off: every node every frame",

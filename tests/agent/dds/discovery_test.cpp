@@ -5,7 +5,9 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
 #include <sys/file.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
@@ -70,6 +73,13 @@ class HeldDomain {
  private:
   int fd_ = -1;
   int domain_ = -1;
+};
+
+// The shipped profile's star (no discovery or profile variable) on a domain of its own.
+struct ShippedStar {
+  ScopedEnv no_mode{"TACC_DDS_DISCOVERY", nullptr};
+  ScopedEnv no_profile{"TACC_DDS_PROFILE", nullptr};
+  HeldDomain held;
 };
 
 DdsConfig config_for(int domain, DiscoveryRole role) {
@@ -131,12 +141,29 @@ TEST(Discovery, AnUnknownModeIsBadInputThatNamesTheVariable) {
   EXPECT_EQ(p.error().code, Code::kInvalidArgument);
 }
 
+// A heartbeat written by `from` reaches a reader of `to` (the two match within 10 s).
+void expect_heartbeat_crosses(DdsParticipant& from, DdsParticipant& to) {
+  auto ft = from.topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
+  auto tt = to.topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
+  ASSERT_TRUE(ft && tt);
+  auto w = from.writer(*ft, kStateWriterProfile);
+  auto r = to.reader(*tt, kStateReaderProfile);
+  ASSERT_TRUE(w && r);
+  ASSERT_EQ(wait_matched(*w, 1), 1);
+  dds::Heartbeat hb;
+  hb.node(7);
+  ASSERT_TRUE((*w)->write(&hb));
+  ASSERT_TRUE((*r)->wait_for_unread_message(eprosima::fastrtps::Duration_t(10, 0)));
+  dds::Heartbeat got;
+  SampleInfo info;
+  ASSERT_EQ((*r)->take_next_sample(&got, &info), ReturnCode_t::RETCODE_OK);
+  EXPECT_EQ(got.node(), 7);
+}
+
 TEST(Discovery, AClientFindsItsDomainsServerAndNoOtherServerStarts) {
-  ScopedEnv no_mode("TACC_DDS_DISCOVERY", nullptr);
-  ScopedEnv no_profile("TACC_DDS_PROFILE", nullptr);
-  HeldDomain held;
-  ASSERT_GE(held.domain(), 0) << "no free DDS domain";
-  const int d = held.domain();
+  ShippedStar star;
+  ASSERT_GE(star.held.domain(), 0) << "no free DDS domain";
+  const int d = star.held.domain();
   // The client first: an agent may start before its channel; it keeps asking for the server.
   auto client = DdsParticipant::create(config_for(d, DiscoveryRole::kClient), "client");
   ASSERT_TRUE(client) << client.error().message;
@@ -151,21 +178,59 @@ TEST(Discovery, AClientFindsItsDomainsServerAndNoOtherServerStarts) {
             std::string::npos)
       << twin.error().message;
 
-  auto ct = (*client)->topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
-  auto st = (*server)->topic(kHeartbeatTopic, TypeSupport(new dds::HeartbeatPubSubType()));
-  ASSERT_TRUE(ct && st);
-  auto w = (*client)->writer(*ct, kStateWriterProfile);
-  auto r = (*server)->reader(*st, kStateReaderProfile);
-  ASSERT_TRUE(w && r);
-  EXPECT_EQ(wait_matched(*w, 1), 1);
-  dds::Heartbeat hb;
-  hb.node(7);
-  ASSERT_TRUE((*w)->write(&hb));
-  ASSERT_TRUE((*r)->wait_for_unread_message(eprosima::fastrtps::Duration_t(10, 0)));
-  dds::Heartbeat got;
-  SampleInfo info;
-  ASSERT_EQ((*r)->take_next_sample(&got, &info), ReturnCode_t::RETCODE_OK);
-  EXPECT_EQ(got.node(), 7);
+  expect_heartbeat_crosses(**client, **server);
+}
+
+// UDP sockets bound to 127.0.0.1 at the given ports (those already taken are skipped).
+class TakenPorts {
+ public:
+  explicit TakenPorts(const std::vector<int>& ports) {
+    for (int port : ports) {
+      const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+      sockaddr_in addr{};
+      addr.sin_family = AF_INET;
+      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      addr.sin_port = htons(static_cast<uint16_t>(port));
+      if (fd >= 0 && bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0)
+        fds_.push_back(fd);
+      else if (fd >= 0)
+        close(fd);
+    }
+  }
+  ~TakenPorts() {
+    for (int fd : fds_) close(fd);
+  }
+  size_t size() const { return fds_.size(); }
+
+ private:
+  std::vector<int> fds_;
+};
+
+TEST(Discovery, TheKernelPicksAFreeLoopbackPort) {
+  const int port = free_loopback_udp_port();
+  ASSERT_GT(port, 0);
+  TakenPorts taken({port});
+  EXPECT_EQ(taken.size(), 1u);  // it was free
+}
+
+// What 101 other processes of the run do to a participant's ports: each takes Fast DDS's port
+// for participant k = 0, 1, ... (every process numbers its participants from 0), and Fast DDS
+// probes only 100 more. A client and the server still find each other and exchange a sample.
+TEST(Discovery, ParticipantsBeyondAHundredOnADomainStillListen) {
+  ShippedStar star;
+  ASSERT_GE(star.held.domain(), 0) << "no free DDS domain";
+  const int d = star.held.domain();
+  std::vector<int> fast_dds_ports;
+  for (int k = 0; k <= 101; ++k)
+    for (int offset : {10, 11})  // discovery (metatraffic) and data unicast
+      if (const int p = 7400 + 250 * d + offset + 2 * k; p <= 65535) fast_dds_ports.push_back(p);
+  TakenPorts others(fast_dds_ports);
+  ASSERT_GT(others.size(), 150u);
+  auto server = DdsParticipant::create(config_for(d, DiscoveryRole::kServer), "server");
+  ASSERT_TRUE(server) << server.error().message;
+  auto client = DdsParticipant::create(config_for(d, DiscoveryRole::kClient), "client");
+  ASSERT_TRUE(client) << client.error().message;
+  expect_heartbeat_crosses(**client, **server);
 }
 
 TEST(Discovery, AClientOfAnotherDomainNeverMeetsTheServer) {
