@@ -24,17 +24,30 @@ Status AllocationAgent::receive(const BidMessage& m, int step) {
   for (const BidEntry& e : m.entries)
     if (e.task < 0 || e.task >= num_tasks || e.winner < kNoAgent || e.winner >= num_agents_)
       return Error::corruption("entry ids out of range");
-  if (m.sender == id_) return {};
+  merge(m, step);
+  return {};
+}
+
+Status AllocationAgent::receive_decoded(const BidMessage& m, int step) {
+  if (m.protocol != options_.protocol) return Error::corruption("message of the other protocol");
+  merge(m, step);
+  return {};
+}
+
+void AllocationAgent::merge(const BidMessage& m, int step) {
+  if (m.sender == id_) return;
   if (m.protocol == Protocol::kAcbba)
     receive_acbba(m, step);
   else
     receive_cbba(m, step);
-  return {};
 }
 
 void AllocationAgent::receive_acbba(const BidMessage& m, int step) {
   for (const BidEntry& e : m.entries) {
     TaskBelief& mine = beliefs_[e.task];
+    // Identical information: rows 5, 13, 22 or 32 (decide_acbba), leave and nothing to
+    // rebroadcast, so nothing changes. Most of a staleness refresh.
+    if (e.winner == mine.winner && e.bid == mine.bid && e.time == mine.time) continue;
     const TaskBelief theirs{e.winner, e.bid, e.time};
     const AcbbaDecision d = decide_acbba({m.sender, id_, theirs, mine}, options_.acbba_rules);
     switch (d.action) {

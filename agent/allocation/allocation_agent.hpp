@@ -33,6 +33,10 @@ class AllocationAgent {
   // A message of the other protocol, or one whose ids do not fit this swarm, is refused whole
   // (nothing of it is applied) with the reason.
   Status receive(const BidMessage& message, int step);
+  // receive() of a message that decode() accepted with this swarm's DecodeLimits
+  // (agent/allocation/bid_message.hpp): decode() has checked its ids (sender, tasks, winners,
+  // CBBA's timestamp count), so only the protocol is checked again.
+  Status receive_decoded(const BidMessage& message, int step);
   // Releases outbid tasks and grows the bundle to capacity.
   void compute(int step);
   // What the agent would transmit now: CBBA always sends its full state; ACBBA sends the entries
@@ -59,6 +63,7 @@ class AllocationAgent {
   Tick stamp(int step);
   // What a message would carry, into *out (cleared first).
   void select_entries(bool everything, std::vector<BidEntry>* out) const;
+  void merge(const BidMessage& m, int step);  // the checks done
   void receive_acbba(const BidMessage& m, int step);
   void receive_cbba(const BidMessage& m, int step);
 

@@ -122,13 +122,13 @@ bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& deliv
       ++out_.rejected_messages;  // undecodable, or claims another sender than the channel saw
       continue;
     }
-    inbox_.push_back(*msg);
+    inbox_.push_back(m.message);
     gate_.on_delivered(*msg, frame);
   }
   if (frame >= round_end_frame_) {
     // The agent's round counts as one ACBBA step; its timestamps are frame numbers.
-    for (const BidMessage& m : inbox_)
-      if (!agent_.receive(m, frame)) ++out_.rejected_messages;
+    for (const auto& m : inbox_)
+      if (!agent_.receive_decoded(*m->decoded(limits_), frame)) ++out_.rejected_messages;
     inbox_.clear();
     agent_.compute(frame);
     out_.status = NodeStatus::kDecided;

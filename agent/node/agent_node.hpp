@@ -123,7 +123,9 @@ class AgentNode {
   int compute_max_;
   int round_ = 0;
   int round_end_frame_ = 0;
-  std::vector<BidMessage> inbox_;
+  // The deliveries of the round, merged at its end: shared with the other receivers, each
+  // decoded once (WireMessage::decoded with limits_), never copied.
+  std::vector<std::shared_ptr<const WireMessage>> inbox_;
   Gate gate_;
   std::vector<GateDecision> decisions_;
   uint64_t gate_consultations_ = 0;  // round ends at which the gate was asked (or full sent)

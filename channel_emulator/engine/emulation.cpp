@@ -102,6 +102,7 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
   const auto period = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(s.channel.frame_duration_s() / o.realtime_scale));
   double max_lag = 0.0;
+  idl::FrameRecord rec;  // one for every frame: its memory is reused
   while (!engine.done() && !(stop && stop->load())) {
     const int f = engine.frame() + 1;
     if (o.clock == ClockMode::kRealtime) {
@@ -113,7 +114,7 @@ Result<idl::RunSummary> run_emulation(const agent::Scenario& s, const EmulationO
       std::this_thread::sleep_until(start);
       for (NodeHost* h : raw) h->set_deadline(deadline);
     }
-    const idl::FrameRecord rec = engine.step();
+    engine.step(&rec);
     if (stop && stop->load()) {  // interrupted during the frame: not recorded
       log::info("emulation", "interrupted during frame %d: the summary is of frames 1-%d", f,
                 f - 1);

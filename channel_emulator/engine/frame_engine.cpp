@@ -27,19 +27,35 @@ idl::FrameRecord FrameEngine::step() {
   return finish_frame();
 }
 
+void FrameEngine::step(idl::FrameRecord* rec) {
+  begin_frame();
+  finish_frame(rec);
+}
+
+idl::FrameRecord FrameEngine::finish_frame() {
+  idl::FrameRecord rec;
+  finish_frame(&rec);
+  return rec;
+}
+
 void FrameEngine::begin_frame() {
   ++frame_;
   for (auto& d : next_downlinks_) d.frame = frame_;
   for (auto& h : hosts_) h->send(frame_, next_downlinks_);
 }
 
-idl::FrameRecord FrameEngine::finish_frame() {
-  idl::FrameRecord rec;
+void FrameEngine::finish_frame(idl::FrameRecord* out) {
+  idl::FrameRecord& rec = *out;
+  rec.Clear();
   rec.set_frame(frame_);
   rec.set_lag_s(lag_s_);
   const int n = scenario_.num_agents();
-  CollectResult got;
+  CollectResult& got = got_;
   got.uplinks.resize(n);
+  for (auto& u : got.uplinks) u.reset();
+  got.late.clear();
+  got.invalid = 0;
+  got.rejected.clear();
   for (auto& h : hosts_) h->collect(frame_, got);
   for (int node : got.late) rec.add_late(node);
   int invalid = got.invalid;
@@ -92,7 +108,10 @@ idl::FrameRecord FrameEngine::finish_frame() {
 
   for (auto& d : next_downlinks_) d.deliveries.clear();
   int losses = 0, slots = 0;
-  std::vector<int> granted_to(n, 0), delivered_from(n, 0);
+  std::vector<int>& granted_to = granted_to_;
+  std::vector<int>& delivered_from = delivered_from_;
+  granted_to.assign(n, 0);
+  delivered_from.assign(n, 0);
   for (TdmaGrant& g : tdma_.schedule(frame_)) {
     slots += g.num_slots;
     ++granted_to[g.sender];
@@ -127,7 +146,6 @@ idl::FrameRecord FrameEngine::finish_frame() {
     if (granted_to[a] > 0) fb.last_delivered = delivered_from[a] > 0;
   }
   rec.set_queued_after(tdma_.total_queued());
-  return rec;
 }
 
 }  // namespace tacc::channel

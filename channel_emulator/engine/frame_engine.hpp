@@ -43,6 +43,10 @@ class FrameEngine {
   idl::FrameRecord step();
   void begin_frame();
   idl::FrameRecord finish_frame();
+  // The same into `rec` (cleared first): a caller that keeps one record for every frame reuses
+  // its memory (the emulation loop).
+  void step(idl::FrameRecord* rec);
+  void finish_frame(idl::FrameRecord* rec);
   int frame() const { return frame_; }
   int frames() const { return frames_; }
   bool done() const { return frame_ >= frames_; }
@@ -62,6 +66,9 @@ class FrameEngine {
   std::vector<int> consecutive_misses_;
   std::vector<Downlink> next_downlinks_;
   double lag_s_ = 0.0;
+  // Per frame, kept for their memory.
+  CollectResult got_;
+  std::vector<int> granted_to_, delivered_from_;
 };
 
 }  // namespace tacc::channel

@@ -10,7 +10,9 @@ Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
   if (u.node != node || u.frame != frame) return Error::corruption("wrong node or frame");
   if (static_cast<int>(u.bundle.size()) > scenario.agents[node].capacity)
     return Error::corruption("bundle larger than capacity");
-  std::vector<int> b = u.bundle, p = u.path;
+  thread_local std::vector<int> b, p;  // kept from one uplink to the next for their memory
+  b.assign(u.bundle.begin(), u.bundle.end());
+  p.assign(u.path.begin(), u.path.end());
   std::sort(b.begin(), b.end());
   std::sort(p.begin(), p.end());
   if (b != p) return Error::corruption("path is not a permutation of the bundle");

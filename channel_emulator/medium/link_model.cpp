@@ -69,6 +69,8 @@ LinkModel::LinkModel(const agent::Scenario& s, uint64_t seed, uint64_t episode)
         ber_[idx(tx, rx)] = ber_bpsk(snr_db_[idx(tx, rx)]);
       }
     }
+  log1m_ber_.resize(ber_.size());
+  for (size_t i = 0; i < ber_.size(); ++i) log1m_ber_[i] = std::log1p(-ber_[i]);
   for (int tx = 0; tx < n_; ++tx)
     for (int rx = 0; rx < n_; ++rx) {
       Outage& o = outage_[idx(tx, rx)];
@@ -78,7 +80,10 @@ LinkModel::LinkModel(const agent::Scenario& s, uint64_t seed, uint64_t episode)
 
 double LinkModel::packet_error_rate(int tx, int rx, int64_t bits) const {
   if (tx == rx || !in_range(tx, rx)) return 1.0;
-  return per_from_ber(ber_[idx(tx, rx)], bits);
+  // per_from_ber(ber, bits) with the link's log1p(-ber) computed once.
+  const size_t i = idx(tx, rx);
+  if (ber_[i] >= 0.5) return 1.0;
+  return -std::expm1(static_cast<double>(bits) * log1m_ber_[i]);
 }
 
 int LinkModel::draw_sojourn(int tx, int rx, uint64_t index, bool bad) const {

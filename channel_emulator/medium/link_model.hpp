@@ -59,6 +59,7 @@ class LinkModel {
   agent::GilbertElliottParams ge_;
   std::vector<double> dist_, snr_db_;
   std::vector<double> ber_;  // static per link for the episode: computed once
+  std::vector<double> log1m_ber_;  // log1p(-ber) of each link, for per_from_ber's formula
   std::vector<bool> occluded_;
   std::vector<Outage> outage_;
 };

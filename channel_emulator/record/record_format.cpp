@@ -53,11 +53,20 @@ std::string sealed_bytes(const google::protobuf::MessageLite& m, int checksum_fi
 }
 
 bool write_sealed(std::ostream& out, const google::protobuf::MessageLite& m, int checksum_field) {
-  const std::string bytes = sealed_bytes(m, checksum_field);
-  std::string entry;
-  put_varint(entry, bytes.size());
-  entry += bytes;
-  out.write(entry.data(), static_cast<std::streamsize>(entry.size()));
+  // The bytes of sealed_bytes(), written without building the entry: the buffers are kept from
+  // one entry to the next (a run writes one per frame).
+  thread_local std::string body, head;
+  body.clear();
+  if (!m.AppendToString(&body)) return false;
+  const uint64_t sum = fnv1a64(body);
+  head.clear();
+  put_varint(head, body.size() + kSealBytes);
+  out.write(head.data(), static_cast<std::streamsize>(head.size()));
+  out.write(body.data(), static_cast<std::streamsize>(body.size()));
+  char seal[kSealBytes];
+  seal[0] = seal_tag(checksum_field);
+  for (int i = 0; i < 8; ++i) seal[1 + i] = static_cast<char>((sum >> (8 * i)) & 0xff);
+  out.write(seal, static_cast<std::streamsize>(kSealBytes));
   return static_cast<bool>(out);
 }
 

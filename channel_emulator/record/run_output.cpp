@@ -29,6 +29,11 @@ Result<std::unique_ptr<RunOutput>> RunOutput::open(const fs::path& dir,
   if (auto st = write_text_file(dir / "scenario.json", to_json_file_text(header.scenario())); !st)
     return st.error();
   std::unique_ptr<RunOutput> out(new RunOutput(dir, scenario, header));
+  constexpr size_t kBuffer = 1 << 20;
+  out->record_buffer_ = std::make_unique<char[]>(kBuffer);
+  out->csv_buffer_ = std::make_unique<char[]>(kBuffer);
+  out->record_.rdbuf()->pubsetbuf(out->record_buffer_.get(), kBuffer);
+  out->csv_.rdbuf()->pubsetbuf(out->csv_buffer_.get(), kBuffer);
   out->record_.open(dir / "record.pb", std::ios::binary | std::ios::trunc);
   out->csv_.open(dir / "frames.csv", std::ios::binary | std::ios::trunc);
   if (!out->record_ || !out->csv_)

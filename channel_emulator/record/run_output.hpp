@@ -32,6 +32,9 @@ class RunOutput {
             const idl::RecordHeader& header);
   std::filesystem::path dir_;
   RunAccumulator accumulator_;
+  // The files' buffers (1 MiB each: one write per many frames), declared before the streams
+  // that use them.
+  std::unique_ptr<char[]> record_buffer_, csv_buffer_;
   std::ofstream record_, csv_;
   FrameObserver* observer_ = nullptr;
 };

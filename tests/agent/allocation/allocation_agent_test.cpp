@@ -74,6 +74,37 @@ TEST(AllocationAgent, RefusesMessagesThatDoNotFitWithoutApplyingAnything) {
   EXPECT_EQ(a.beliefs()[0].winner, kNoAgent);  // the valid first entry was not applied either
 }
 
+// A decoded message merges as receive() merges it; the other protocol is still refused, and a
+// message from the agent itself still ignored.
+TEST(AllocationAgent, ADecodedMessageMergesAsReceiveMergesIt) {
+  const Scenario s = duel();
+  AllocationAgent a0(s, 0, {}), by_receive(s, 1, {}), by_decoded(s, 1, {});
+  a0.compute(1);
+  by_receive.compute(1);
+  by_decoded.compute(1);
+  const auto m0 = a0.outgoing(1);
+  ASSERT_TRUE(m0);
+  const auto decoded = decode(encode(*m0), {s.num_agents(), s.num_tasks()});
+  ASSERT_TRUE(decoded.ok());
+  ASSERT_TRUE(by_receive.receive(*decoded, 2).ok());
+  ASSERT_TRUE(by_decoded.receive_decoded(*decoded, 2).ok());
+  EXPECT_EQ(by_decoded.beliefs()[0].winner, by_receive.beliefs()[0].winner);
+  EXPECT_EQ(by_decoded.beliefs()[0].bid, by_receive.beliefs()[0].bid);
+  EXPECT_EQ(by_decoded.beliefs()[0].time, by_receive.beliefs()[0].time);
+  EXPECT_EQ(by_decoded.outgoing(2)->entries.size(), by_receive.outgoing(2)->entries.size());
+  BidMessage cbba = *decoded;
+  cbba.protocol = Protocol::kCbba;
+  cbba.timestamps = {0, 1};
+  EXPECT_FALSE(by_decoded.receive_decoded(cbba, 3).ok());
+  BidMessage own = *decoded;
+  own.sender = 1;
+  own.entries[0].winner = 0;
+  own.entries[0].time = 3;
+  const TaskBelief before = by_decoded.beliefs()[0];
+  ASSERT_TRUE(by_decoded.receive_decoded(own, 3).ok());
+  EXPECT_EQ(by_decoded.beliefs()[0].time, before.time);
+}
+
 TEST(AllocationAgent, CbbaAlwaysSendsItsFullState) {
   const Scenario s = duel();
   AllocationOptions o;

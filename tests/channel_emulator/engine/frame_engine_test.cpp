@@ -55,6 +55,29 @@ TEST(FrameEngine, SplittingNodesOverHostsChangesNothing) {
     EXPECT_EQ(a[f].SerializeAsString(), b[f].SerializeAsString()) << f;
 }
 
+// The emulation loop keeps one record for every frame: a record filled over the previous
+// frame's (its repeated fields reused) is the fresh record of that frame, byte for byte.
+TEST(FrameEngine, AReusedRecordIsTheFreshRecordOfItsFrame) {
+  const auto s = sar();
+  std::vector<std::unique_ptr<NodeHost>> hosts;
+  hosts.push_back(std::make_unique<VirtualHost>(s, all_nodes(s), s.seed));
+  const auto fresh = run_frames(s, std::move(hosts), 120);
+  hosts.clear();
+  hosts.push_back(std::make_unique<VirtualHost>(s, all_nodes(s), s.seed));
+  EngineOptions o;
+  o.seed = s.seed;
+  o.frames = 120;
+  FrameEngine e(s, o, std::move(hosts));
+  idl::FrameRecord reused;
+  int deliveries = 0;
+  for (const auto& f : fresh) {
+    e.step(&reused);
+    deliveries += reused.deliveries_size();
+    EXPECT_EQ(reused.SerializeAsString(), f.SerializeAsString()) << f.frame();
+  }
+  EXPECT_GT(deliveries, 0);  // frames with and without traffic alternate in the run
+}
+
 // Wraps a virtual host and corrupts what some nodes answer.
 class HostileHost : public NodeHost {
  public:
