@@ -18,7 +18,8 @@ FrameEngine::FrameEngine(const agent::Scenario& s, const EngineOptions& o,
       frames_(o.frames > 0 ? o.frames : s.episode_frames),
       down_(s.num_agents(), false),
       consecutive_misses_(s.num_agents(), 0),
-      next_downlinks_(s.num_agents()) {
+      next_downlinks_(s.num_agents()),
+      queued_(s.num_agents()) {
   for (int a = 0; a < s.num_agents(); ++a) next_downlinks_[a].node = a;
 }
 
@@ -70,7 +71,11 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
   for (int node = 0; node < n; ++node) {
     if (down_[node]) continue;
     auto& slot = got.uplinks[node];
-    if (Status st = slot ? validate_uplink(scenario_, node, frame_, *slot) : Status(); !st) {
+    std::shared_ptr<const agent::WireMessage> wire;
+    if (slot && slot->transmit && !slot->message.empty())
+      wire = agent::make_wire_message(slot->message);
+    if (Status st = slot ? validate_uplink(scenario_, node, frame_, *slot, wire.get()) : Status();
+        !st) {
       log::warning("frame_engine", "frame %d: dropped uplink of node %d: %s", frame_, node,
                    st.message().c_str());
       ++invalid;
@@ -101,8 +106,12 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
     for (int t : u.bundle) ur->add_bundle(t);
     for (int t : u.path) ur->add_path(t);
     ur->set_rejected_messages(u.rejected_messages);
-    if (u.transmit && tdma_.enqueue(frame_, node, u.message) != EnqueueResult::kQueued)
-      rec.set_queue_drops(rec.queue_drops() + 1);
+    if (u.transmit) {
+      if (tdma_.enqueue(frame_, node, u.message) == EnqueueResult::kQueued)
+        queued_[node].push_back(std::move(wire));
+      else
+        rec.set_queue_drops(rec.queue_drops() + 1);
+    }
   }
   rec.set_invalid_uplinks(invalid);
 
@@ -122,7 +131,8 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
     gr->set_bytes(static_cast<uint32_t>(g.bytes.size()));
     gr->set_queue_delay_frames(g.queue_delay_frames);
     const int64_t bits = 8 * static_cast<int64_t>(g.bytes.size());
-    const auto shared = agent::make_wire_message(std::move(g.bytes));
+    const std::shared_ptr<const agent::WireMessage> shared = std::move(queued_[g.sender].front());
+    queued_[g.sender].pop_front();
     for (int r = 0; r < n; ++r) {
       if (r == g.sender || down_[r]) continue;
       if (!link_.delivered(g.sender, r, frame_, g.first_slot, bits)) {

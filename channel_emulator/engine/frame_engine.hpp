@@ -8,6 +8,7 @@
 // (realtime clock). Deterministic in (scenario, seed) whatever hosts the nodes.
 #pragma once
 
+#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -69,6 +70,9 @@ class FrameEngine {
   // Per frame, kept for their memory.
   CollectResult got_;
   std::vector<int> granted_to_, delivered_from_;
+  // Per sender, the messages queued in tdma_ (the same order: FIFO, whole messages), each
+  // decoded once when its uplink was checked and then shared by its receivers.
+  std::vector<std::deque<std::shared_ptr<const agent::WireMessage>>> queued_;
 };
 
 }  // namespace tacc::channel

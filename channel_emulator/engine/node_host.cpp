@@ -1,11 +1,17 @@
 #include "channel_emulator/engine/node_host.hpp"
 
 #include <algorithm>
+#include <optional>
 
 namespace tacc::channel {
 
 Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
                        const agent::NodeFrameOutput& u) {
+  return validate_uplink(scenario, node, frame, u, nullptr);
+}
+
+Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
+                       const agent::NodeFrameOutput& u, const agent::WireMessage* wire) {
   const int m = scenario.num_tasks();
   if (u.node != node || u.frame != frame) return Error::corruption("wrong node or frame");
   if (static_cast<int>(u.bundle.size()) > scenario.agents[node].capacity)
@@ -21,7 +27,10 @@ Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
     return Error::corruption("task id out of range");
   if (u.transmit) {
     if (u.message.empty()) return Error::corruption("transmit without a message");
-    auto msg = agent::decode(u.message, {scenario.num_agents(), m});
+    const agent::DecodeLimits limits{scenario.num_agents(), m};
+    std::optional<Result<agent::BidMessage>> own;
+    if (!wire) own = agent::decode(u.message, limits);
+    const Result<agent::BidMessage>& msg = wire ? wire->decoded(limits) : *own;
     if (!msg) return msg.error();
     if (msg->sender != node) return Error::corruption("message names another sender");
   }

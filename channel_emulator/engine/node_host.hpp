@@ -39,6 +39,10 @@ struct CollectResult {
 // reason otherwise.
 Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
                        const agent::NodeFrameOutput& u);
+// The same with the transmitted message's decoding taken from `wire` (made of the same bytes as
+// u.message; null: decoded here), so that the check and the message's receivers share one.
+Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
+                       const agent::NodeFrameOutput& u, const agent::WireMessage* wire);
 
 // How a host reached its nodes over a transport (the DDS host; zero for the others): frames,
 // downlinks that asked for an answer (barrier round trips), downlinks that did not (deliveries
