@@ -8,6 +8,7 @@
 // (realtime clock). Deterministic in (scenario, seed) whatever hosts the nodes.
 #pragma once
 
+#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -43,6 +44,10 @@ class FrameEngine {
   idl::FrameRecord step();
   void begin_frame();
   idl::FrameRecord finish_frame();
+  // The same into `rec` (cleared first): a caller that keeps one record for every frame reuses
+  // its memory (the emulation loop).
+  void step(idl::FrameRecord* rec);
+  void finish_frame(idl::FrameRecord* rec);
   int frame() const { return frame_; }
   int frames() const { return frames_; }
   bool done() const { return frame_ >= frames_; }
@@ -62,6 +67,12 @@ class FrameEngine {
   std::vector<int> consecutive_misses_;
   std::vector<Downlink> next_downlinks_;
   double lag_s_ = 0.0;
+  // Per frame, kept for their memory.
+  CollectResult got_;
+  std::vector<int> granted_to_, delivered_from_;
+  // Per sender, the messages queued in tdma_ (the same order: FIFO, whole messages), each
+  // decoded once when its uplink was checked and then shared by its receivers.
+  std::vector<std::deque<std::shared_ptr<const agent::WireMessage>>> queued_;
 };
 
 }  // namespace tacc::channel
