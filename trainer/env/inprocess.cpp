@@ -17,6 +17,7 @@ const char* to_string(RewardKind r) {
     case RewardKind::kEq3: return "eq3";
     case RewardKind::kConflicts: return "conflicts";
     case RewardKind::kConflictShare: return "conflict-share";
+    case RewardKind::kConflictTime: return "conflict-time";
   }
   return "conflicts";
 }
@@ -25,7 +26,9 @@ Result<RewardKind> parse_reward(const std::string& text) {
   if (text == "eq3") return RewardKind::kEq3;
   if (text == "conflicts") return RewardKind::kConflicts;
   if (text == "conflict-share") return RewardKind::kConflictShare;
-  return Error::invalid_argument("must be eq3, conflicts or conflict-share, got '" + text + "'");
+  if (text == "conflict-time") return RewardKind::kConflictTime;
+  return Error::invalid_argument("must be eq3, conflicts, conflict-share or conflict-time, got '" +
+                                 text + "'");
 }
 
 
@@ -99,9 +102,11 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
   double last_ratio = 0.0;
   while (!engine.done()) {
     const channel::FrameTruth& t = metrics.add(engine.step()).truth;
-    const double r = reward_kind == RewardKind::kEq3          ? t.reward
-                     : reward_kind == RewardKind::kConflicts ? -t.summed_conflicts
-                                                             : -t.conflict_ratio;
+    const double r = reward_kind == RewardKind::kEq3             ? t.reward
+                     : reward_kind == RewardKind::kConflicts    ? -t.summed_conflicts
+                     : reward_kind == RewardKind::kConflictTime ? -t.conflict_ratio -
+                                                                      (t.conflicted_tasks > 0)
+                                                                : -t.conflict_ratio;
     out.reward.push_back(r);
     out.mean_reward += r;
     last_ratio = t.conflict_ratio;

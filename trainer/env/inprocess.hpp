@@ -37,10 +37,13 @@ struct EpisodeOutcome {
 // every frame spent in conflict (so that time to convergence counts; eq. 3's episode sum telescopes
 // to zero); conflict-share is minus eq. 19's conflict ratio, the conflicts as a share, so that
 // episodes of a scenario family weigh alike whatever their swarm's size (with counts, the
-// largest swarms' rewards dominate every batch).
-enum class RewardKind { kEq3, kConflicts, kConflictShare };
+// largest swarms' rewards dominate every batch). conflict-time is conflict-share minus 1 more in
+// every frame with a conflict: its episode sum is about -(t* + the conflict share's sum), so a
+// gate that leaves the last conflict standing pays for every frame of it, whatever the swarm's
+// size (conflict-share charges a last conflict only 1/m per frame).
+enum class RewardKind { kEq3, kConflicts, kConflictShare, kConflictTime };
 
-// "eq3" | "conflicts" | "conflict-share" (the --reward names); parse_reward's error names the
+// "eq3" | "conflicts" | "conflict-share" | "conflict-time" (the --reward names); parse_reward's error names the
 // given text.
 const char* to_string(RewardKind r);
 Result<RewardKind> parse_reward(const std::string& text);

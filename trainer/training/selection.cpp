@@ -1,5 +1,7 @@
 #include "trainer/training/selection.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <system_error>
 
 namespace tacc::trainer {
@@ -16,11 +18,22 @@ SelectionScore score_episodes(const std::vector<EpisodeOutcome>& episodes) {
     s.episode_reward += e.mean_reward / n;
     s.convergence_frame += static_cast<double>(e.convergence_frame) / n;
     s.converged_share += e.converged ? 1.0 / n : 0.0;
+    s.convergence_frames.push_back(e.convergence_frame);
     for (const auto& d : e.decisions) cost += d.cost, sent += d.action, ++decided;
   }
   s.kb_per_decision = decided ? cost / decided / 1000.0 : 0.0;
   s.transmit_share = decided ? sent / decided : 0.0;
   return s;
+}
+
+const char* to_string(SelectRule r) {
+  return r == SelectRule::kEventTstar ? "event-tstar" : "reward";
+}
+
+Result<SelectRule> parse_select_rule(const std::string& text) {
+  if (text == "reward") return SelectRule::kReward;
+  if (text == "event-tstar") return SelectRule::kEventTstar;
+  return Error::invalid_argument("must be reward or event-tstar, got '" + text + "'");
 }
 
 // Every episode converged (a share summed from n terms of 1/n may fall a rounding short of 1).
@@ -30,8 +43,30 @@ bool BestCandidate::feasible(const SelectionScore& s) const {
   return s.kb_per_decision <= cost_limit_kb_;
 }
 
+double BestCandidate::excess(const SelectionScore& s) const {
+  if (rule_ != SelectRule::kEventTstar) return 0.0;
+  const std::vector<double>& ref = reference_.convergence_frames;
+  if (ref.empty() || ref.size() != s.convergence_frames.size())
+    return std::max(0.0, s.convergence_frame - reference_.convergence_frame);
+  double sum = 0.0;
+  for (size_t d = 0; d < ref.size(); ++d)
+    sum += std::max(0.0, s.convergence_frames[d] - (1.1 * ref[d] + 2.0)) / std::max(1.0, ref[d]);
+  return sum;
+}
+
 bool BestCandidate::offer(const SelectionScore& s) {
   if (!qualifies(s)) return false;
+  if (rule_ == SelectRule::kEventTstar) {
+    const double ex = excess(s);
+    const bool in = ex <= 1e-12, best_in = have_best_ && best_excess_ <= 1e-12;
+    const bool better =
+        !have_best_ || (in && !best_in) ||
+        (in == best_in && (in ? s.kb_per_decision < best_cost_kb_
+                              : ex < best_excess_ ||
+                                    (ex == best_excess_ && s.convergence_frame < best_tstar_)));
+    if (better) restore(s, feasible(s));
+    return better;
+  }
   const bool ok = feasible(s);
   const bool better = !have_best_ || (ok && !best_feasible_) ||
                       (ok == best_feasible_ &&
@@ -45,7 +80,28 @@ void BestCandidate::restore(const SelectionScore& s, bool feasible) {
   best_feasible_ = feasible;
   best_reward_ = s.episode_reward;
   best_cost_kb_ = s.kb_per_decision;
+  best_tstar_ = s.convergence_frame;
+  best_excess_ = excess(s);
 }
+
+namespace {
+
+// The event gate on the selection seeds (their scenarios as the candidates see them).
+SelectionScore event_score(const EpisodeScenarios& scenarios, const SelectionOptions& o) {
+  const int n = static_cast<int>(o.last_seed - o.first_seed + 1);
+  std::vector<EpisodeOutcome> episodes(n);
+  agent::GateOptions gate;
+  gate.kind = agent::GateKind::kEvent;
+  gate.record = true;  // for its bytes per decision
+  parallel_for(n, o.threads, [&](int e) {
+    const uint64_t seed = o.first_seed + e;
+    episodes[e] = run_gated_episode(scenarios.at(seed), seed, gate, e, o.reward);
+    for (auto& d : episodes[e].decisions) d.action = d.cost > 0;
+  });
+  return score_episodes(episodes);
+}
+
+}  // namespace
 
 CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
                                          const idl::Scenario& scenario,
@@ -60,7 +116,10 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
     : dir_(dir),
       scenarios_(std::move(scenarios)),
       o_(options),
-      best_(options.cost_limit_kb),
+      reference_(options.rule == SelectRule::kEventTstar ? event_score(scenarios_, options)
+                                                         : SelectionScore{}),
+      reference_tstar_(reference_.convergence_frame),
+      best_(options.cost_limit_kb, options.rule, reference_),
       csv_(dir / "selection.csv", resumed ? std::ios::app : std::ios::trunc) {
   if (!resumed) {
     csv_ << kSelectionCsvHeader;
@@ -71,6 +130,7 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
       SelectionScore s;
       s.episode_reward = state_.best_reward();
       s.kb_per_decision = state_.best_cost_kb();
+      s.convergence_frame = state_.best_convergence_frame();
       best_.restore(s, state_.best_feasible());
       auto policy = agent::GatePolicy::from_proto(state_.best_policy());
       if (!policy)
@@ -87,33 +147,74 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
     status_ = Error::io_error((dir / "selection.csv").string() + ": cannot write");
 }
 
+agent::GatePolicy with_greedy_threshold(const agent::GatePolicy& policy, double threshold) {
+  agent::GatePolicy g = policy;
+  // The output layer's bias is the last parameter (agent/gate/mlp.hpp): adding log((1-t)/t) to
+  // the logit moves the greedy rule "logit > 0" to "P(transmit) > t".
+  if (threshold != 0.5) {
+    Eigen::VectorXd& p = g.mutable_actor().mutable_parameters();
+    p(p.size() - 1) += std::log((1.0 - threshold) / threshold);
+  }
+  return g;
+}
+
 Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iteration,
                                      const std::string& trained_by) {
   const int n = static_cast<int>(o_.last_seed - o_.first_seed + 1);
-  std::vector<EpisodeOutcome> episodes(n);
-  parallel_for(n, o_.threads, [&](int e) {
-    const uint64_t seed = o_.first_seed + e;
-    episodes[e] = run_episode(scenarios_.at(seed), seed, policy, true, e, o_.reward);
-  });
-  const SelectionScore score = score_episodes(episodes);
-  const bool feasible = best_.feasible(score);
-  const bool better = best_.offer(score);
-  if (better) {
-    if (auto st = policy.save((dir_ / "best_policy.pb").string(), iteration, trained_by); !st)
-      return st;
-    state_.set_has_best(true);
-    state_.set_best_iteration(static_cast<uint32_t>(iteration));
-    state_.set_best_feasible(feasible);
-    state_.set_best_reward(score.episode_reward);
-    state_.set_best_cost_kb(score.kb_per_decision);
-    state_.set_best_convergence_frame(score.convergence_frame);
-    state_.set_best_transmit_share(score.transmit_share);
-    *state_.mutable_best_policy() = policy.to_proto(iteration, trained_by);
+  const std::vector<double> thresholds = o_.thresholds.empty() ? std::vector<double>{0.5}
+                                                                : o_.thresholds;
+  // selection.csv has one row per round: the round's best candidate by the rule.
+  BestCandidate round(o_.cost_limit_kb, o_.rule, reference_);
+  SelectionScore round_score;
+  bool any_better = false;
+  for (double threshold : thresholds) {
+    const agent::GatePolicy candidate = with_greedy_threshold(policy, threshold);
+    std::vector<EpisodeOutcome> episodes(n);
+    parallel_for(n, o_.threads, [&](int e) {
+      const uint64_t seed = o_.first_seed + e;
+      episodes[e] = run_episode(scenarios_.at(seed), seed, candidate, true, e, o_.reward);
+    });
+    const SelectionScore score = score_episodes(episodes);
+    const bool feasible = best_.feasible(score);
+    const bool better = best_.offer(score);
+    if (round.offer(score) || threshold == thresholds.front()) round_score = score;
+    any_better = any_better || better;
+    if (better) {
+      if (auto st = candidate.save((dir_ / "best_policy.pb").string(), iteration, trained_by);
+          !st)
+        return st;
+      state_.set_has_best(true);
+      state_.set_best_iteration(static_cast<uint32_t>(iteration));
+      state_.set_best_feasible(feasible);
+      state_.set_best_reward(score.episode_reward);
+      state_.set_best_cost_kb(score.kb_per_decision);
+      state_.set_best_convergence_frame(score.convergence_frame);
+      state_.set_best_transmit_share(score.transmit_share);
+      *state_.mutable_best_policy() = candidate.to_proto(iteration, trained_by);
+      best_threshold_ = threshold;
+      best_within_ = best_.within_reference(score);
+    }
+    if (thresholds.size() > 1) {
+      if (!thresholds_csv_.is_open()) {
+        thresholds_csv_.open(dir_ / "selection_thresholds.csv", std::ios::app);
+        if (std::filesystem::file_size(dir_ / "selection_thresholds.csv") == 0)
+          thresholds_csv_ << "iteration,threshold,convergence_frame,bytes_per_decision,"
+                             "converged_share,transmit_share,qualifies,within_reference,best,"
+                             "excess\n";
+      }
+      thresholds_csv_ << iteration << "," << threshold << "," << score.convergence_frame << ","
+                      << 1000 * score.kb_per_decision << "," << score.converged_share << ","
+                      << score.transmit_share << "," << (qualifies(score) ? 1 : 0) << ","
+                      << (best_.within_reference(score) ? 1 : 0) << "," << (better ? 1 : 0)
+                      << "," << best_.excess(score) << "\n";
+      thresholds_csv_.flush();
+    }
   }
+  const SelectionScore& score = round_score;
   csv_ << iteration << "," << score.episode_reward << "," << score.convergence_frame << ","
-       << 1000 * score.kb_per_decision << "," << (feasible ? 1 : 0) << "," << (better ? 1 : 0)
-       << "," << score.converged_share << "," << score.transmit_share << ","
-       << (qualifies(score) ? 1 : 0) << "\n";
+       << 1000 * score.kb_per_decision << "," << (best_.feasible(score) ? 1 : 0) << ","
+       << (any_better ? 1 : 0) << "," << score.converged_share << "," << score.transmit_share
+       << "," << (qualifies(score) ? 1 : 0) << "\n";
   csv_.flush();
   return {};
 }

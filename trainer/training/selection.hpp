@@ -26,6 +26,7 @@ struct SelectionScore {
   double kb_per_decision = 0.0;    // bytes per gate decision / 1000, over all the episodes
   double converged_share = 0.0;  // share of the episodes that converged (conflict-free at the end)
   double transmit_share = 0.0;   // share of the gate decisions that transmitted
+  std::vector<double> convergence_frames;  // t* of each episode, in order
 };
 
 SelectionScore score_episodes(const std::vector<EpisodeOutcome>& episodes);
@@ -34,26 +35,53 @@ SelectionScore score_episodes(const std::vector<EpisodeOutcome>& episodes);
 // never transmits where messages are needed leaves conflicts, so it does not qualify either.
 bool qualifies(const SelectionScore& score);
 
-// The rule, among the candidates that qualify (the others are never kept): one within the cost
-// limit (feasible) beats one over it; among the feasible the highest episode reward wins, among
-// the infeasible the cheapest. Ties keep the earlier one.
+// How the best candidate is chosen among those that qualify (tacc_trainer --select-rule).
+//   reward: one within the cost limit (feasible) beats one over it; among the feasible the
+//     highest episode reward wins, among the infeasible the cheapest.
+//   event-tstar: one no slower than the event gate on any selection seed (the reference: t* at
+//     most 1.1 x the event gate's + 2 frames on every seed, a single episode's noise) beats one
+//     slower; among those the cheapest (bytes per decision) wins, among the slower the one with
+//     the least excess (the sum over the seeds of the t* beyond that bound, each over the event
+//     gate's t*). Seed by seed, not the mean: a family's large swarms, where the event gate is
+//     slow, would hide a gate that is slower on every small one. What a gate is judged by: no
+//     slower than the hand-made rule, and as few bytes as possible. The cost limit is only
+//     reported. Without per-seed figures (a restored best) the means are compared.
+// Ties keep the earlier one.
+enum class SelectRule { kReward, kEventTstar };
+
+// "reward" | "event-tstar" (the --select-rule names); the error names the given text.
+const char* to_string(SelectRule r);
+Result<SelectRule> parse_select_rule(const std::string& text);
+
 class BestCandidate {
  public:
-  explicit BestCandidate(double cost_limit_kb) : cost_limit_kb_(cost_limit_kb) {}
+  explicit BestCandidate(double cost_limit_kb, SelectRule rule = SelectRule::kReward,
+                         double reference_tstar = 0.0)
+      : cost_limit_kb_(cost_limit_kb), rule_(rule) {
+    reference_.convergence_frame = reference_tstar;
+  }
+  BestCandidate(double cost_limit_kb, SelectRule rule, SelectionScore reference)
+      : cost_limit_kb_(cost_limit_kb), rule_(rule), reference_(std::move(reference)) {}
   // Whether `score` is within the cost limit.
   bool feasible(const SelectionScore& score) const;
   // Whether `score` qualifies and beats the best so far (the first qualifying candidate always
   // does); if so it becomes the best.
   bool offer(const SelectionScore& score);
-  // Puts back a best kept in a checkpoint (feasible as recorded).
+  // How far `score`'s t* is beyond the reference's (event-tstar, the rule above; 0 under
+  // reward), and whether it is not at all.
+  double excess(const SelectionScore& score) const;
+  bool within_reference(const SelectionScore& score) const { return excess(score) <= 1e-12; }
+  // Puts back a best kept in a checkpoint (feasible as recorded; its t* is the score's).
   void restore(const SelectionScore& best, bool feasible);
   bool has_best() const { return have_best_; }
   bool best_feasible() const { return best_feasible_; }
 
  private:
   double cost_limit_kb_;
+  SelectRule rule_;
+  SelectionScore reference_;
   bool have_best_ = false, best_feasible_ = false;
-  double best_reward_ = 0.0, best_cost_kb_ = 0.0;
+  double best_reward_ = 0.0, best_cost_kb_ = 0.0, best_tstar_ = 0.0, best_excess_ = 0.0;
 };
 
 struct SelectionOptions {
@@ -62,7 +90,17 @@ struct SelectionOptions {
   int threads = 2;
   RewardKind reward = RewardKind::kConflicts;
   double cost_limit_kb = 0.0;  // c_sup
+  SelectRule rule = SelectRule::kReward;
+  // The greedy thresholds tried on every candidate (tacc_trainer --select-thresholds): the
+  // greedy gate transmits iff P(transmit) > t; a trained policy whose probabilities are calibrated
+  // for sampling may hold back greedily at t = 0.5 where it would transmit at a lower t. Each t is
+  // a candidate of its own, saved with its output bias moved by log((1 - t) / t) (so that the
+  // deployed greedy rule, logit > 0, is the threshold). Empty: {0.5}.
+  std::vector<double> thresholds;
 };
+
+// `policy` whose greedy rule transmits iff its P(transmit) > `threshold` (in (0, 1)).
+agent::GatePolicy with_greedy_threshold(const agent::GatePolicy& policy, double threshold);
 
 // The selection rounds of one run, writing into `dir`. Not thread-safe.
 class CheckpointSelection {
@@ -84,18 +122,37 @@ class CheckpointSelection {
   // Scores `policy` (greedy, on the selection seeds, in this process), appends its row to
   // selection.csv and, if it qualifies and is the best so far, saves it as best_policy.pb with
   // `iteration` as its version. Errors: I/O (best_policy.pb).
+  // With several thresholds every one is a candidate; selection.csv gets the round's best by
+  // the rule (best = 1 if any of them became the best so far), and
+  // DIR/selection_thresholds.csv one row per threshold.
   Status consider(const agent::GatePolicy& policy, int iteration, const std::string& trained_by);
+  // The threshold of the best kept in this process (0.5 until one is; a resumed run's best keeps
+  // its moved bias but reads 0.5 here).
+  double best_threshold() const { return best_threshold_; }
+  // Whether the best kept in this process is within the reference (event-tstar).
+  bool best_within_reference() const { return best_within_; }
 
   // The best so far, with its policy, for the checkpoint.
   const idl::SelectionState& state() const { return state_; }
+  // event-tstar: the event gate's mean t* on the selection seeds (run once, at construction; a
+  // resumed run computes the same again); 0 under reward.
+  double reference_tstar() const { return reference_tstar_; }
+  // event-tstar: the event gate's whole score on the selection seeds (its bytes per decision,
+  // for comparison); zeros under reward.
+  const SelectionScore& reference() const { return reference_; }
 
  private:
   std::filesystem::path dir_;
   EpisodeScenarios scenarios_;
   SelectionOptions o_;
+  SelectionScore reference_;
+  double reference_tstar_ = 0.0;
   BestCandidate best_;
   idl::SelectionState state_;
   std::ofstream csv_;
+  std::ofstream thresholds_csv_;
+  double best_threshold_ = 0.5;
+  bool best_within_ = false;
   Status status_;
 };
 

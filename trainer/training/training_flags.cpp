@@ -1,6 +1,7 @@
 #include "trainer/training/training_flags.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "agent/common/cli_flags.hpp"
 
@@ -118,16 +119,30 @@ const ToolFlags& trainer_tool_flags() {
                   "-1"),
        flag_switch("unconstrained", "no cost constraint (the Lagrangian term off)"),
        flag_value("checkpoint-every", "K", "checkpoint every K iterations", "10"),
-       flag_value("reward", "conflicts|conflict-share|eq3",
+       flag_value("reward", "conflicts|conflict-share|conflict-time|eq3",
                   "conflicts: minus the conflicts every frame; conflict-share: minus the "
                   "conflict ratio (eq. 19) every frame, alike for every swarm size (for "
-                  "--family); eq3: the shared reward of eq. 3 (its episode sum telescopes to 0)",
+                  "--family); conflict-time: conflict-share minus 1 in every frame with a "
+                  "conflict (about -t*: values convergence time); eq3: the shared reward of eq. 3 (its episode sum telescopes to 0)",
                   "conflicts"),
        flag_value("algorithm", "mocpo|a2po|hatrpo|macpo", "the learning algorithm", "mocpo"),
        flag_value("select-every", "K",
                   "every K iterations run the greedy policy on the selection seeds and keep the "
                   "best in DIR/best_policy.pb; 0: never (default: 10 with --family, else 0)"),
        flag_value("select-seeds", "A-B", "the selection seeds (at most 1000)", "900001-900010"),
+       flag_value("select-rule", "reward|event-tstar",
+                  "reward: the highest reward within the cost limit; event-tstar: the fewest "
+                  "bytes among the candidates whose mean t* on the selection seeds is at most "
+                  "the event gate's (else the fastest) (default: event-tstar with --family, else "
+                  "reward)"),
+       flag_value("select-thresholds", "T1,T2",
+                  "greedy thresholds in (0, 1) tried on every selection candidate: the greedy "
+                  "gate transmits iff P(transmit) > T; the best is saved with its output bias "
+                  "moved so that greedy is that rule",
+                  "0.5"),
+       flag_value("drop-features", "A,B",
+                  "feature names the trained gate must not read: their first-layer weights stay "
+                  "zero (names of the latest feature set, as in the policy's observation_spec)"),
        flag_value("profile", "XML", "--mode dds: DDS participant profile file (default: loopback)"),
        flag_value("domain", "D", "--mode dds: DDS domain, 0 to 232; -1: a free one", "-1"),
        flag_value("dds-timeout-s", "S", "--mode dds: how long to wait for the agents, 1 to 3600",
@@ -216,6 +231,25 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     if (flags->has(name)) t.given_flags.insert(name);
   t.select_every = static_cast<int>(*select_every);
   std::tie(t.select_first_seed, t.select_last_seed) = *select_seeds;
+  auto select_rule = parse_select_rule(flags->get_or("select-rule", family ? "event-tstar" : "reward"));
+  if (!select_rule) return select_rule.error().with_context("--select-rule");
+  t.select_rule = *select_rule;
+  for (std::string rest = flags->get_or("select-thresholds", "0.5"); !rest.empty();) {
+    const size_t comma = rest.find(',');
+    const std::string item = rest.substr(0, comma);
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+    char* end = nullptr;
+    const double value = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !(value > 0 && value < 1))
+      return Error::invalid_argument("--select-thresholds: each must be a number in (0, 1), got '" +
+                                     item + "'");
+    t.select_thresholds.push_back(value);
+  }
+  for (std::string rest = flags->get_or("drop-features", ""); !rest.empty();) {
+    const size_t comma = rest.find(',');
+    t.dropped_features.push_back(rest.substr(0, comma));
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  }
   c.profile = flags->get_or("profile", "");
   c.domain = static_cast<int>(*domain);
   c.dds_timeout_s = *dds_timeout;

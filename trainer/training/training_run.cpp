@@ -1,6 +1,8 @@
 #include "trainer/training/training_run.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -135,6 +137,16 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
   note(limit.derivation);
   cost_limit_kb_ = limit.kb_per_decision;
   mocpo_.set_cost_limit(cost_limit_kb_);
+  const auto& names = agent::feature_names(mocpo_.policy().feature_set());
+  for (const std::string& name : o_.dropped_features) {
+    const auto at = std::find(names.begin(), names.end(), name);
+    if (at == names.end())
+      return Error::invalid_argument("--drop-features: feature set " +
+                                     std::to_string(static_cast<int>(mocpo_.policy().feature_set())) +
+                                     " has no feature '" + name + "'");
+    dropped_.push_back(static_cast<int>(at - names.begin()));
+  }
+  drop_features();
   // After a restore: the policies this run writes are this run's.
   mocpo_.policy().set_provenance(provenance_);
   mocpo_.policy().set_learning(learning_settings(mocpo_.options()));
@@ -182,9 +194,15 @@ Status TrainingRun::run(EpisodeSource& source) {
   if (o_.select_every > 0) {
     selection_.emplace(out, scenarios_,
                        SelectionOptions{o_.select_first_seed, o_.select_last_seed, o_.threads,
-                                        o_.reward, cost_limit_kb_},
+                                        o_.reward, cost_limit_kb_, o_.select_rule,
+                                        o_.select_thresholds},
                        resumed_selection_ ? &*resumed_selection_ : nullptr);
     if (auto st = selection_->status(); !st) return st;
+    if (o_.select_rule == SelectRule::kEventTstar)
+      note(format("selection (event-tstar): the event gate's mean t* on the selection seeds is "
+                  "%.2f frames (%.1f B per decision); the cheapest candidate no slower on any "
+                  "seed (t* <= 1.1 x the event gate's + 2) is kept",
+                  selection_->reference_tstar(), 1000 * selection_->reference().kb_per_decision));
   }
   const auto t0 = Clock::now();
   const int end = o_.iterations;
@@ -243,6 +261,14 @@ void TrainingRun::name_the_policy(const IterationRecord* last) const {
                (out / "best_policy.pb").c_str(), s.best_iteration(), s.best_reward(),
                s.best_convergence_frame(), 1000 * s.best_cost_kb(),
                s.best_feasible() ? "within" : "over"));
+    if (selection_->best_threshold() != 0.5)
+      note(format("  its greedy threshold: transmit iff P(transmit) > %g (the output bias moved "
+                  "by %.4f in best_policy.pb)",
+                  selection_->best_threshold(),
+                  std::log((1 - selection_->best_threshold()) / selection_->best_threshold())));
+    if (o_.select_rule == SelectRule::kEventTstar && !selection_->best_within_reference())
+      note("warning: no candidate was as fast as the event gate on every selection seed; the "
+           "one least beyond it is kept");
     if (s.best_transmit_share() <= 0)
       note("warning: the selected policy never transmits on the selection seeds");
     return;
@@ -291,6 +317,7 @@ IterationRecord TrainingRun::learn(std::vector<EpisodeOutcome>& episodes, int it
     r.converged_share += ep.converged ? 1.0 / episodes.size() : 0.0;
   }
   const UpdateStats st = mocpo_.update(std::move(samples));
+  drop_features();
   r.samples = st.samples;
   r.lambda = st.lambda;
   r.mean_cost_kb = st.mean_cost;
@@ -312,6 +339,10 @@ Status TrainingRun::save(int iteration) const {
   if (auto st = Checkpoint::of(mocpo_, iteration, run, o_.trained_by).save(o_.out_dir); !st)
     return st;
   return mocpo_.policy().save((o_.out_dir / "policy.pb").string(), iteration, o_.trained_by);
+}
+
+void TrainingRun::drop_features() {
+  for (int index : dropped_) mocpo_.policy() = mocpo_.policy().without_feature(index);
 }
 
 void TrainingRun::note(const std::string& text) const {

@@ -15,6 +15,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "agent/common/status.hpp"
 #include "agent/scenario/scenario.hpp"
@@ -49,6 +50,14 @@ struct TrainingOptions {
   int select_every = 0;                 // checkpoint selection every K iterations; 0: none
   uint64_t select_first_seed = 900001;  // the selection seeds, both included
   uint64_t select_last_seed = 900010;
+  // How selection chooses (selection.hpp; not recorded in the checkpoint: a resumed run uses the
+  // flag's, by default event-tstar for a family).
+  SelectRule select_rule = SelectRule::kReward;
+  std::vector<double> select_thresholds;  // --select-thresholds (selection.hpp); empty: 0.5
+  // --drop-features: names of the policy's feature set whose first-layer weights are kept at zero
+  // from the start and after every update, so the trained gate never reads them (the policy file
+  // keeps its set; the command line in its provenance names them). Not in the checkpoint.
+  std::vector<std::string> dropped_features;
   std::string trained_by;  // the command line, recorded in the policies written
   // The command line quoted for a shell (agent/common/version.hpp's command_line): the
   // provenance of the policies written and of training.csv.
@@ -118,6 +127,8 @@ class TrainingRun {
   // The closing notes: the policy to use, and what is wrong with it.
   void name_the_policy(const IterationRecord* last) const;
   void note(const std::string& text) const;
+  // Zeroes the first-layer weights of the dropped features (--drop-features).
+  void drop_features();
   bool stopped() const { return stop_ && stop_->load(); }
 
   TrainingOptions o_;
@@ -133,6 +144,7 @@ class TrainingRun {
   idl::Provenance provenance_;
   std::optional<idl::SelectionState> resumed_selection_;  // the checkpoint's, when resuming
   std::optional<CheckpointSelection> selection_;          // with --select-every, during run()
+  std::vector<int> dropped_;                              // --drop-features, as input indices
 };
 
 }  // namespace tacc::trainer

@@ -38,14 +38,20 @@ TEST(InProcess, EpisodesAreAPureFunctionOfSeedAndPolicy) {
   }
 }
 
-TEST(InProcess, AGreedyGateThatNeverTransmitsLeavesTheConflictsWithoutTheSafetyFloor) {
-  auto s = sar();
-  s.mutable_nodes()->set_floor_rounds(0);
+// A gate whose output bias is -20 whatever the observation: P(transmit) ~ 2e-9.
+agent::GatePolicy silent_policy() {
   auto policy = agent::GatePolicy::initial({agent::kObservationSize, 4, 1}, 1);
   Eigen::VectorXd p = policy.actor().parameters();
   p.setZero();
-  p(p.size() - 1) = -20.0;  // output bias: P(transmit) ~ 2e-9
-  ASSERT_TRUE(policy.mutable_actor().set_parameters(p).ok());
+  p(p.size() - 1) = -20.0;
+  EXPECT_TRUE(policy.mutable_actor().set_parameters(p).ok());
+  return policy;
+}
+
+TEST(InProcess, AGreedyGateThatNeverTransmitsLeavesTheConflictsWithoutTheSafetyFloor) {
+  auto s = sar();
+  s.mutable_nodes()->set_floor_rounds(0);
+  const auto policy = silent_policy();
   const auto silent = run_episode(s, 5, policy, true);
   EXPECT_EQ(silent.bytes_per_frame, 0.0);
   EXPECT_FALSE(silent.converged);
@@ -67,6 +73,27 @@ TEST(InProcess, AGreedyGateThatNeverTransmitsLeavesTheConflictsWithoutTheSafetyF
     cost += d.cost;
   }
   EXPECT_GT(cost, 0.0);
+}
+
+// conflict-time is conflict-share less 1 in every frame that ends with a conflict: a last
+// conflict that stands costs a whole unit per frame, however large the swarm.
+TEST(InProcess, TheConflictTimeRewardChargesEveryFrameInConflict) {
+  auto s = sar();
+  s.mutable_nodes()->set_floor_rounds(0);
+  const auto policy = silent_policy();
+  const auto share = run_episode(s, 5, policy, true, 0, RewardKind::kConflictShare);
+  const auto time = run_episode(s, 5, policy, true, 0, RewardKind::kConflictTime);
+  ASSERT_EQ(share.reward.size(), time.reward.size());
+  int in_conflict = 0;
+  for (size_t f = 0; f < share.reward.size(); ++f) {
+    const bool conflict = share.reward[f] < 0;  // a conflict ratio > 0
+    in_conflict += conflict;
+    EXPECT_DOUBLE_EQ(time.reward[f], share.reward[f] - (conflict ? 1.0 : 0.0)) << f;
+  }
+  EXPECT_GT(in_conflict, 0);
+  EXPECT_NEAR(time.mean_reward, share.mean_reward - in_conflict, 1e-9);
+  EXPECT_EQ(*parse_reward("conflict-time"), RewardKind::kConflictTime);
+  EXPECT_STREQ(to_string(RewardKind::kConflictTime), "conflict-time");
 }
 
 // Issue 12's deadlock: the gate trained on swarm_30uav, greedy, on 50 UAVs and 100 tasks

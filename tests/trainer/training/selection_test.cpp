@@ -75,6 +75,90 @@ TEST(Selection, AmongFeasibleCandidatesTheHighestRewardWins) {
   EXPECT_TRUE(best.offer(score(0, 40)));
 }
 
+SelectionScore timed(double tstar, double bytes_per_decision) {
+  SelectionScore s = score(0, bytes_per_decision);
+  s.convergence_frame = tstar;
+  return s;
+}
+
+TEST(Selection, EventTstarKeepsTheCheapestCandidateNoSlowerThanTheEventGate) {
+  BestCandidate best(0.040, SelectRule::kEventTstar, 50.0);
+  ASSERT_TRUE(best.offer(timed(80, 10)));   // the first, slower than the event gate
+  EXPECT_FALSE(best.offer(timed(90, 5)));   // slower still: cheaper does not help
+  EXPECT_TRUE(best.offer(timed(60, 200)));  // among the slower, the faster wins
+  EXPECT_TRUE(best.offer(timed(50, 300)));  // at the event gate's t* beats any slower one
+  EXPECT_FALSE(best.offer(timed(70, 1)));
+  EXPECT_FALSE(best.offer(timed(30, 300)));  // a tie in bytes keeps the earlier, however fast
+  EXPECT_TRUE(best.offer(timed(49, 100)));   // among those at or under it, the cheapest
+  EXPECT_FALSE(best.offer(timed(20, 120)));
+  EXPECT_FALSE(best.best_feasible());        // the cost limit is reported, not a rule
+  EXPECT_FALSE(best.offer(unconverged(0, 1, 0.9)));  // and one that fails to converge never
+  EXPECT_TRUE(best.within_reference(timed(50, 0)));
+  EXPECT_FALSE(best.within_reference(timed(50.1, 0)));
+  EXPECT_TRUE(BestCandidate(0.040).within_reference(timed(1e9, 0)));  // reward: no reference
+}
+
+SelectionScore per_seed(std::vector<double> tstars, double bytes_per_decision) {
+  double sum = 0;
+  for (double t : tstars) sum += t;
+  SelectionScore s = timed(sum / tstars.size(), bytes_per_decision);
+  s.convergence_frames = std::move(tstars);
+  return s;
+}
+
+// Seed by seed: a gate much faster on a large swarm but slower on a small one is not within,
+// whatever its mean; each seed allows 10% + 2 frames of noise.
+TEST(Selection, EventTstarComparesSeedBySeed) {
+  BestCandidate best(0.040, SelectRule::kEventTstar, per_seed({100, 20}, 300));
+  const SelectionScore fast_on_average = per_seed({60, 30}, 10);  // mean 45 < 60
+  EXPECT_FALSE(best.within_reference(fast_on_average));
+  EXPECT_DOUBLE_EQ(best.excess(fast_on_average), (30 - 24) / 20.0);
+  EXPECT_TRUE(best.within_reference(per_seed({112, 24}, 0)));  // at 1.1 x + 2 on both
+  EXPECT_FALSE(best.within_reference(per_seed({112.5, 24}, 0)));
+  ASSERT_TRUE(best.offer(fast_on_average));
+  EXPECT_FALSE(best.offer(per_seed({10, 40}, 1)));  // further beyond on the small one
+  EXPECT_TRUE(best.offer(per_seed({110, 21}, 200)));
+  EXPECT_FALSE(best.offer(per_seed({50, 10}, 201)));  // within too, but dearer
+  EXPECT_TRUE(best.offer(per_seed({111, 23}, 150)));
+}
+
+TEST(Selection, ARestoredBestUnderEventTstarKeepsItsT_Star) {
+  BestCandidate best(0.040, SelectRule::kEventTstar, 50.0);
+  best.restore(timed(40, 30), true);
+  EXPECT_FALSE(best.offer(timed(60, 1)));
+  EXPECT_FALSE(best.offer(timed(45, 31)));
+  EXPECT_TRUE(best.offer(timed(45, 29)));
+}
+
+// A threshold t moves the greedy rule to P(transmit) > t and leaves 0.5 as it is.
+TEST(Selection, AGreedyThresholdMovesTheRuleToTheGivenProbability) {
+  const agent::GatePolicy policy = agent::GatePolicy::initial({agent::kObservationSize, 8, 2}, 3);
+  Rng rng(1);
+  for (int i = 0; i < 50; ++i) {
+    agent::Observation o = agent::Observation::Random().cwiseAbs();
+    const double p = policy.transmit_probability(o);
+    for (double t : {0.1, 0.3, 0.5, 0.7}) {
+      const agent::GatePolicy g = with_greedy_threshold(policy, t);
+      // The logit moves by log((1-t)/t): p' = p / (p + (1-p) t / (1-t)).
+      const double moved = p / (p + (1 - p) * t / (1 - t));
+      EXPECT_NEAR(g.transmit_probability(o), moved, 1e-5) << t;
+      if (std::fabs(p - t) > 1e-6) {
+        EXPECT_EQ(g.decide(o, rng, true), p > t) << p << " " << t;
+      }
+    }
+  }
+  EXPECT_EQ(with_greedy_threshold(policy, 0.5).actor().parameters(), policy.actor().parameters());
+}
+
+TEST(Selection, SelectRuleNames) {
+  EXPECT_EQ(*parse_select_rule("reward"), SelectRule::kReward);
+  EXPECT_EQ(*parse_select_rule("event-tstar"), SelectRule::kEventTstar);
+  EXPECT_STREQ(to_string(SelectRule::kEventTstar), "event-tstar");
+  auto bad = parse_select_rule("fast");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "must be reward or event-tstar, got 'fast'");
+}
+
 TEST(Selection, FeasibleMeansWithinTheCostLimit) {
   const BestCandidate best(0.040);
   EXPECT_TRUE(best.feasible(score(0, 40)));
@@ -110,14 +194,24 @@ TEST(Selection, TheScoreIsTheMeanRewardAndT_StarAndTheCostPerDecisionOverAllEpis
 
 // The defect: after 30 iterations selection kept a policy that never transmits and never
 // converges. A greedy gate whose P(transmit) is e^-50 on the SAR scenario is such a policy.
-TEST(CheckpointSelection, APolicyThatNeverTransmitsAndNeverConvergesIsNotKept) {
-  namespace fs = std::filesystem;
-  const fs::path dir =
-      fs::temp_directory_path() / ("tacc_selection_unit_" + std::to_string(getpid()));
+namespace fs = std::filesystem;
+
+// A fresh temporary directory named `name` and this process.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / (name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  auto file = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
-                                        "/launch/scenarios/sar_10uav_20tasks.json");
+  return dir;
+}
+
+Result<idl::Scenario> sar_scenario() {
+  return agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
+                                   "/launch/scenarios/sar_10uav_20tasks.json");
+}
+
+TEST(CheckpointSelection, APolicyThatNeverTransmitsAndNeverConvergesIsNotKept) {
+  const fs::path dir = fresh_dir("tacc_selection_unit");
+  auto file = sar_scenario();
   ASSERT_TRUE(file.ok());
   agent::GatePolicy silent = agent::GatePolicy::initial({agent::kObservationSize, 8, 1}, 1);
   agent::Mlp& actor = silent.mutable_actor();
@@ -126,7 +220,7 @@ TEST(CheckpointSelection, APolicyThatNeverTransmitsAndNeverConvergesIsNotKept) {
   p(p.size() - 1) = -50;  // the output bias: logit -50 whatever the observation
   ASSERT_TRUE(actor.set_parameters(p).ok());
   CheckpointSelection selection(dir, *file,
-                                SelectionOptions{900001, 900002, 2, RewardKind::kConflicts, 1.0});
+                                SelectionOptions{900001, 900002, 2, RewardKind::kConflicts, 1.0, SelectRule::kReward, {}});
   ASSERT_TRUE(selection.status().ok());
   ASSERT_TRUE(selection.consider(silent, 10, "test").ok());
   EXPECT_FALSE(selection.state().has_best());
@@ -141,6 +235,29 @@ TEST(CheckpointSelection, APolicyThatNeverTransmitsAndNeverConvergesIsNotKept) {
   EXPECT_EQ(row.rfind("10,", 0), 0u) << row;
   ASSERT_GT(row.size(), 10u);
   EXPECT_EQ(row.substr(row.size() - 10), ",1,0,0,0,0") << row;
+  fs::remove_all(dir);
+}
+
+// event-tstar runs the event gate once on the selection seeds: its mean t* is the reference, and
+// the event gate itself as a candidate would just reach it.
+TEST(CheckpointSelection, EventTstarMeasuresTheEventGateOnTheSelectionSeeds) {
+  const fs::path dir = fresh_dir("tacc_selection_event");
+  auto file = sar_scenario();
+  ASSERT_TRUE(file.ok());
+  SelectionOptions o{900001, 900002, 2, RewardKind::kConflicts, 1.0, SelectRule::kEventTstar, {}};
+  CheckpointSelection selection(dir, *file, o);
+  ASSERT_TRUE(selection.status().ok());
+  agent::GateOptions event;
+  event.kind = agent::GateKind::kEvent;
+  const double expected =
+      (run_gated_episode(*file, 900001, event).convergence_frame +
+       run_gated_episode(*file, 900002, event).convergence_frame) / 2.0;
+  EXPECT_GT(expected, 0.0);
+  EXPECT_DOUBLE_EQ(selection.reference_tstar(), expected);
+  EXPECT_EQ(selection.reference().convergence_frames.size(), 2u);
+  EXPECT_GT(selection.reference().kb_per_decision, 0.0);
+  o.rule = SelectRule::kReward;
+  EXPECT_EQ(CheckpointSelection(dir, *file, o).reference_tstar(), 0.0);
   fs::remove_all(dir);
 }
 

@@ -173,6 +173,7 @@ TEST(TrainingFlags, AFamilyReplacesTheScenarioAndSelectsByDefault) {
   EXPECT_TRUE(c->training.family);
   EXPECT_EQ(c->training.scenario_path, "f.json");
   EXPECT_EQ(c->training.select_every, 10);  // selection on held-out draws is the default
+  EXPECT_EQ(c->training.select_rule, SelectRule::kEventTstar);  // judged against the event gate
   EXPECT_TRUE(c->training.given_flags.count("family"));
   auto off = parse({"--family", "f.json", "--out", "dir", "--select-every", "0"});
   ASSERT_TRUE(off.ok());
@@ -181,6 +182,21 @@ TEST(TrainingFlags, AFamilyReplacesTheScenarioAndSelectsByDefault) {
   ASSERT_TRUE(plain.ok());
   EXPECT_FALSE(plain->training.family);
   EXPECT_EQ(plain->training.select_every, 0);
+  EXPECT_EQ(plain->training.select_rule, SelectRule::kReward);
+  auto rule = parse({"--family", "f.json", "--out", "dir", "--select-rule", "reward"});
+  ASSERT_TRUE(rule.ok());
+  EXPECT_EQ(rule->training.select_rule, SelectRule::kReward);
+  auto time = parse({"--family", "f.json", "--out", "dir", "--reward", "conflict-time"});
+  ASSERT_TRUE(time.ok());
+  EXPECT_EQ(time->training.reward, RewardKind::kConflictTime);
+  EXPECT_TRUE(time->training.dropped_features.empty());
+  EXPECT_EQ(time->training.select_thresholds, std::vector<double>{0.5});
+  auto thresholds = parse({"--family", "f.json", "--out", "dir", "--select-thresholds", "0.5,0.2"});
+  ASSERT_TRUE(thresholds.ok());
+  EXPECT_EQ(thresholds->training.select_thresholds, (std::vector<double>{0.5, 0.2}));
+  auto drop = parse({"--family", "f.json", "--out", "dir", "--drop-features", "a,b_c"});
+  ASSERT_TRUE(drop.ok());
+  EXPECT_EQ(drop->training.dropped_features, (std::vector<std::string>{"a", "b_c"}));
   auto both = parse({"--scenario", "s.json", "--family", "f.json", "--out", "dir"});
   ASSERT_FALSE(both.ok());
   EXPECT_EQ(both.error().message, "--scenario and --family exclude each other");
@@ -206,7 +222,11 @@ TEST(TrainingFlags, BadFlagsAreNamed) {
       {{"--scenario", "s", "--out", "d", "--domain", "3"},
        "--profile, --domain and --dds-timeout-s are for --mode dds"},
       {{"--scenario", "s", "--out", "d", "--reward", "wins"},
-       "--reward: must be eq3, conflicts or conflict-share, got 'wins'"},
+       "--reward: must be eq3, conflicts, conflict-share or conflict-time, got 'wins'"},
+      {{"--scenario", "s", "--out", "d", "--select-rule", "fast"},
+       "--select-rule: must be reward or event-tstar, got 'fast'"},
+      {{"--scenario", "s", "--out", "d", "--select-thresholds", "0.5,1"},
+       "--select-thresholds: each must be a number in (0, 1), got '1'"},
       {{"--scenario", "s", "--out", "d", "--aggregation", "mix"},
        "--aggregation: must be splice, pad or discard, got 'mix'"},
       {{"--scenario", "s", "--out", "d", "--algorithm", "dqn"},

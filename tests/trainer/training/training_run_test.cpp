@@ -713,5 +713,29 @@ TEST_F(TrainingRunTest, AResumeKeepsTheCheckpointsLearnerSettings) {
   EXPECT_EQ((*run)->learner().options().cost_scale, 1000.0);
 }
 
+// --drop-features: the trained gate never reads the named features (their first-layer columns
+// stay zero through every update), the others it does; an unknown name is refused.
+TEST_F(TrainingRunTest, DroppedFeaturesKeepZeroWeightsThroughTraining) {
+  o_.dropped_features = {"last_delivered", "queue_fill"};
+  ASSERT_TRUE(train().ok()) << notes_;
+  auto policy = agent::GatePolicy::load((dir_ / "policy.pb").string());
+  ASSERT_TRUE(policy.ok()) << policy.error().message;
+  const agent::Mlp& actor = policy->actor();
+  const int hidden = actor.shape().hidden;
+  const auto& names = agent::feature_names(policy->feature_set());
+  for (int f = 0; f < agent::kObservationSize; ++f) {
+    const double norm = actor.parameters().segment(f * hidden, hidden).norm();
+    if (names[f] == "last_delivered" || names[f] == "queue_fill")
+      EXPECT_EQ(norm, 0.0) << names[f];
+    else
+      EXPECT_GT(norm, 0.0) << names[f];
+  }
+  fs::remove_all(dir_);
+  o_.dropped_features = {"time_of_day"};
+  auto bad = open();
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "--drop-features: feature set 2 has no feature 'time_of_day'");
+}
+
 }  // namespace
 }  // namespace tacc::trainer
