@@ -12,6 +12,7 @@
 #include "agent/node/agent_node.hpp"
 #include "agent/scenario/scenario.hpp"
 #include "channel_emulator/engine/node_host.hpp"
+#include "channel_emulator/metrics/ground_truth.hpp"
 #include "trainer/rl/experience.hpp"
 
 namespace tacc::trainer {
@@ -37,13 +38,22 @@ struct EpisodeOutcome {
 // every frame spent in conflict (so that time to convergence counts; eq. 3's episode sum telescopes
 // to zero); conflict-share is minus eq. 19's conflict ratio, the conflicts as a share, so that
 // episodes of a scenario family weigh alike whatever their swarm's size (with counts, the
-// largest swarms' rewards dominate every batch).
-enum class RewardKind { kEq3, kConflicts, kConflictShare };
+// largest swarms' rewards dominate every batch). conflict-time is conflict-share minus 1 more in
+// every frame with a conflict: its episode sum is about -(t* + the conflict share's sum), so a
+// gate that leaves the last conflict standing pays for every frame of it, whatever the swarm's
+// size (conflict-share charges a last conflict only 1/m per frame).
+enum class RewardKind { kEq3, kConflicts, kConflictShare, kConflictTime };
 
-// "eq3" | "conflicts" | "conflict-share" (the --reward names); parse_reward's error names the
+// "eq3" | "conflicts" | "conflict-share" | "conflict-time" (the --reward names); parse_reward's error names the
 // given text.
 const char* to_string(RewardKind r);
 Result<RewardKind> parse_reward(const std::string& text);
+
+// One frame's shared reward under `kind` (what every agent's experience accrues): eq. 3's
+// reward, minus the conflicts summed over agents, minus the conflict share, or minus the share
+// and 1 more while any task is conflicted. The in-process episodes and SteppedEpisode (the
+// Python env) both score through it.
+double frame_reward(RewardKind kind, const channel::FrameTruth& t);
 
 // The same episode under any gate (the gate's decisions are recorded only if gate.record).
 // Thread-safe: a const policy is shared, never written (each node has its own workspace).

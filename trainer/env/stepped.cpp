@@ -1,5 +1,7 @@
 #include "trainer/env/stepped.hpp"
 
+#include <algorithm>
+
 namespace tacc::trainer {
 
 SteppedEpisode::SteppedEpisode(const agent::Scenario& scenario, const SteppedOptions& options)
@@ -39,9 +41,14 @@ Status SteppedEpisode::act(const std::vector<bool>& transmit) {
                                    " actions (the deciding agents), got " +
                                    std::to_string(transmit.size()));
   for (size_t k = 0; k < who.size(); ++k) host_->set_action(who[k], transmit[k]);
+  // A new step's figures, the per-agent vectors kept (no allocation per step).
+  std::vector<int> sent = std::move(figures_.sent_bytes);
+  std::vector<char> forced = std::move(figures_.forced);
+  std::fill(sent.begin(), sent.end(), 0);
+  std::fill(forced.begin(), forced.end(), 0);
   figures_ = StepFigures{};
-  figures_.sent_bytes.assign(scenario_->num_agents(), 0);
-  figures_.forced.assign(scenario_->num_agents(), 0);
+  figures_.sent_bytes = std::move(sent);
+  figures_.forced = std::move(forced);
   figures_.first_frame = engine_->frame();
   finish_frame();
   run_to_decision();
@@ -61,10 +68,11 @@ void SteppedEpisode::run_to_decision() {
 }
 
 void SteppedEpisode::finish_frame() {
-  const idl::FrameRecord rec = engine_->finish_frame();
+  engine_->finish_frame(&record_);  // one record reused: no per-frame allocation
+  const idl::FrameRecord& rec = record_;
   const channel::FrameMetrics& m = metrics_->add(rec);
   if (accumulator_) csv_ += accumulator_->add(rec);
-  const double r = options_.reward == RewardKind::kEq3 ? m.truth.reward : -m.truth.summed_conflicts;
+  const double r = frame_reward(options_.reward, m.truth);
   reward_sum_ += r;
   last_ratio_ = m.truth.conflict_ratio;
   StepFigures& f = figures_;

@@ -80,6 +80,7 @@ class SteppedEpisode {
   std::unique_ptr<channel::RunAccumulator> accumulator_;
   std::string csv_;
   StepFigures figures_;
+  idl::FrameRecord record_;  // the frame just finished
   bool waiting_ = false;  // in a frame, between begin_frame and finish_frame
   const std::vector<int> none_;
   double reward_sum_ = 0.0;

@@ -14,10 +14,11 @@ const char* const kSar = TACC_SOURCE_DIR "/launch/scenarios/sar_10uav_20tasks.js
 // Drives a stepped episode with `policy`'s greedy actions; returns its decisions in (frame, agent)
 // order and the figures.
 EpisodeOutcome drive(const idl::Scenario& file, uint64_t seed, const agent::GatePolicy& policy,
-                     std::vector<Decision>* decisions, int* steps) {
+                     std::vector<Decision>* decisions, int* steps,
+                     RewardKind reward = RewardKind::kEq3) {
   auto s = agent::resolve_scenario(file, seed);
   EXPECT_TRUE(s.ok());
-  SteppedEpisode e(*s, {seed, 0, RewardKind::kEq3, false, policy.feature_set()});
+  SteppedEpisode e(*s, {seed, 0, reward, false, policy.feature_set()});
   *steps = 0;
   while (!e.done()) {
     std::vector<bool> act;
@@ -69,6 +70,25 @@ TEST(SteppedEpisode, ExternalActionsReproduceTheInProcessEpisodeOfTheSameGate) {
       EXPECT_LE(steps, stepped.frames);
     }
   }
+}
+
+TEST(SteppedEpisode, EveryRewardKindScoresAsTheInProcessEpisode) {
+  const auto file = agent::load_scenario_file(kSar);
+  ASSERT_TRUE(file.ok());
+  const auto policy = agent::GatePolicy::initial({agent::kObservationSize, 16, 2}, 3);
+  std::vector<double> rewards;
+  for (const RewardKind kind : {RewardKind::kEq3, RewardKind::kConflicts,
+                                RewardKind::kConflictShare, RewardKind::kConflictTime}) {
+    std::vector<Decision> got;
+    int steps = 0;
+    const EpisodeOutcome stepped = drive(*file, 4, policy, &got, &steps, kind);
+    const EpisodeOutcome cpp = run_episode(*file, 4, policy, /*greedy=*/true, 0, kind);
+    EXPECT_EQ(stepped.mean_reward, cpp.mean_reward) << to_string(kind);
+    rewards.push_back(stepped.mean_reward);
+  }
+  // The kinds score differently (the same episode: the conflicts come before convergence).
+  EXPECT_NE(rewards[1], rewards[2]);
+  EXPECT_NE(rewards[2], rewards[3]);
 }
 
 TEST(SteppedEpisode, StepFiguresAddUpToTheEpisode) {

@@ -105,14 +105,17 @@ class ParallelEnv:
         episode = self._live()
         if episode.done:
             raise ValueError("step: the episode is over (call reset)")
-        if len(actions) != len(self.agents) or any(a not in actions for a in self.agents):
+        try:
+            flags = [bool(actions[a]) for a in self.agents]
+        except KeyError:
+            flags = None
+        if flags is None or len(actions) != len(self.agents):
             missing = [a for a in self.agents if a not in actions]
             extra = [a for a in actions if a not in self.agents]
             raise ValueError(
                 f"step: needs an action for exactly the deciding agents {self.agents} "
                 f"(missing {missing}, not deciding now {extra})")
-        episode.act(np.fromiter((bool(actions[a]) for a in self.agents), dtype=bool,
-                                count=len(self.agents)))
+        episode.act(np.array(flags, dtype=bool))
         observations = self._observations()
         figures = episode.figures()
         done = episode.done
@@ -148,7 +151,7 @@ class ParallelEnv:
                            f"{len(self.possible_agents) - 1})")
 
     def _observations(self):
-        deciding = self._episode.deciding()
+        deciding = self._episode.deciding().tolist()
         rows = self._episode.observations()
         self.agents = [self.possible_agents[i] for i in deciding]
         return dict(zip(self.agents, rows))
@@ -162,7 +165,6 @@ class ParallelEnv:
             "slots": figures["slots"],
             "deliveries": figures["deliveries"],
         }
-        sent = figures["sent_bytes"].tolist()
-        forced = figures["forced"].tolist()
-        return {a: {**shared, "sent_bytes": sent[i], "forced": forced[i]}
-                for i, a in enumerate(self.possible_agents)}
+        return {a: dict(shared, sent_bytes=s, forced=f)
+                for a, s, f in zip(self.possible_agents, figures["sent_bytes"].tolist(),
+                                   figures["forced"].tolist())}
