@@ -103,7 +103,7 @@ class ParallelEnv:
         (the reward is shared). The episode ends at its frame limit: truncations are then all
         True (terminations stay False) and `agents` is empty."""
         episode = self._live()
-        if episode.done:
+        if not self.agents:  # nobody decides only once the episode is over
             raise ValueError("step: the episode is over (call reset)")
         try:
             flags = [bool(actions[a]) for a in self.agents]
@@ -118,7 +118,7 @@ class ParallelEnv:
         episode.act(np.array(flags, dtype=bool))
         observations = self._observations()
         figures = episode.figures()
-        done = episode.done
+        done = not self.agents
         reward = figures["reward"]
         rewards = dict.fromkeys(self.possible_agents, reward)
         terminations = dict.fromkeys(self.possible_agents, False)
