@@ -4,7 +4,9 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -170,10 +172,15 @@ Result<Flags> Flags::parse(int argc, char** argv, const ToolFlags& tool) {
 Result<Flags> Flags::parse(int argc, char** argv, const std::set<std::string>& known,
                            const std::set<std::string>& switches) {
   ToolFlags tool;
-  tool.program = argc > 0 ? argv[0] : "tool";
+  tool.program = argc > 0 ? std::filesystem::path(argv[0]).filename().string() : "tool";
   for (const std::string& name : known) tool.flags.push_back(flag_value(name, "VALUE", ""));
   for (const std::string& name : switches) tool.flags.push_back(flag_switch(name, ""));
-  return parse(argc, argv, tool);
+  auto flags = parse(argc, argv, tool);
+  if (flags && flags->help_requested()) {
+    std::fputs(tool.help().c_str(), stdout);
+    std::exit(0);
+  }
+  return flags;
 }
 
 std::optional<std::string> Flags::get(const std::string& name) const {

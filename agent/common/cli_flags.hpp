@@ -72,7 +72,8 @@ class Flags {
   // "--quiet takes no value", "unexpected argument 'x'"), without the usage (the tool adds it).
   static Result<Flags> parse(int argc, char** argv, const ToolFlags& tool);
   // The same for a tool without a table (benchmarks): `known` the flags that take a value,
-  // `switches` those that do not.
+  // `switches` those that do not. -h/--help prints the flags to stdout and exits 0 (the tool has
+  // nothing else to show), rather than running the tool with its defaults.
   static Result<Flags> parse(int argc, char** argv, const std::set<std::string>& known,
                              const std::set<std::string>& switches = {});
 

@@ -115,6 +115,20 @@ TEST(CommandLine, UnknownFlagsAndStrayArgumentsAreNamed) {
   }
 }
 
+// The benchmarks' short parsers answer --help with their flags instead of running a benchmark
+// of minutes with the defaults.
+TEST(CommandLine, BenchmarksAnswerHelpWithoutRunning) {
+  for (const char* bench : {"tacc_bench_emulation", "tacc_bench_startup", "tacc_bench_allocation",
+                            "tacc_bench_gate", "tacc_bench_training", "tacc_bench_security"}) {
+    const ProcessRun r = run_command({kBin + "/" + bench, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << bench << "\n" << r.output;
+    EXPECT_TRUE(has(r.output, std::string("usage: ") + bench)) << r.output;
+    EXPECT_FALSE(has(r.output, "frames/s")) << bench << " ran:\n" << r.output;
+  }
+  const ProcessRun r = run_command({kBin + "/tacc_bench_emulation", "--help"});
+  EXPECT_TRUE(has(r.output, "--agents")) << r.output;
+}
+
 // Into a pipe or a log, progress is plain lines: it redrew one line with '\r' wherever it went.
 TEST(CommandLine, ProgressIntoAPipeIsPlainLines) {
   const fs::path out =
