@@ -4,7 +4,8 @@ tacc_library(tacc_process process/processes.cpp process/process_runner.cpp proce
 target_link_libraries(tacc_process PUBLIC tacc_common)
 
 # One emulation run: the channel and the agent processes under supervision, the summary table.
-tacc_library(tacc_launch_run run/launch_flags.cpp run/launch_run.cpp run/summary_table.cpp)
+tacc_library(tacc_launch_run run/hosts_file.cpp run/launch_flags.cpp run/launch_run.cpp
+  run/summary_table.cpp)
 target_link_libraries(tacc_launch_run PUBLIC tacc_engine tacc_process)
 
 # The launcher only starts processes.

@@ -106,6 +106,7 @@ tacc_test(launch_process_tests LIBS tacc_process SOURCES
   launch/process/processes_test.cpp
   launch/process/supervisor_test.cpp)
 tacc_test(launch_run_tests LIBS tacc_launch_run SOURCES
+  launch/run/hosts_file_test.cpp
   launch/run/launch_run_test.cpp)
 tacc_test(launch_experiments_tests LIBS tacc_experiments tacc_engine SOURCES
   launch/experiments/comparison_writer_test.cpp
@@ -114,7 +115,7 @@ tacc_test(launch_experiments_tests LIBS tacc_experiments tacc_engine SOURCES
 
 # Integration tests start real processes; run them alone with `ctest -L integration`.
 add_executable(integration_tests integration/tacc_allocate_test.cpp integration/emulation_test.cpp
-  integration/remote_node_test.cpp integration/hostile_uplink_test.cpp
+  integration/remote_node_test.cpp integration/multi_host_test.cpp integration/hostile_uplink_test.cpp
   integration/dds_training_test.cpp integration/experiment_test.cpp integration/sar_study_test.cpp
   integration/run_verdict_test.cpp integration/command_line_test.cpp)
 # The tools' flag tables (command_line_test.cpp) come from their libraries.

@@ -5,6 +5,7 @@
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "agent/common/log.hpp"
@@ -38,6 +39,12 @@ Status validate(const AgentClientOptions& o) {
   if (o.experience && !policy_gate)
     return Error::invalid_argument("--experience needs a policy gate");
   if (o.greedy && !policy_gate) return Error::invalid_argument("--greedy needs a policy gate");
+  if (o.interface_address.empty() != o.server_address.empty())
+    return Error::invalid_argument("--interface and --server: one needs the other");
+  for (const auto& [flag, address] : {std::pair{"--interface", &o.interface_address},
+                                      std::pair{"--server", &o.server_address}})
+    if (!address->empty())
+      if (auto st = check_host_address(flag, *address); !st) return st;
   return {};
 }
 
@@ -97,6 +104,7 @@ Status AgentClient::connect() {
   DdsConfig config;
   config.domain = options_.domain;
   config.profile_file = options_.profile;
+  config.addresses = {options_.interface_address, options_.server_address};
   auto participant = DdsParticipant::create(config, "tacc_agent_" + std::to_string(id));
   if (!participant) return participant.error();
   participant_ = std::move(*participant);

@@ -33,6 +33,9 @@ struct AgentClientOptions {
   std::string scenario_path;  // scenario file (JSON); each episode resolves it with its seed
   int domain = 0;             // DDS domain, [0, 232]
   std::string profile;        // DDS profiles file; empty: the loopback-only default
+  // Multi-host runs (agent/dds/discovery.hpp): this host's address on the swarm network and the
+  // channel host's (its discovery server). Empty: 127.0.0.1.
+  std::string interface_address, server_address;
   uint64_t run_id = 0;        // follow only this run's samples; 0: any run
   double timeout_s = 30.0;    // discovery, a silent channel, policy weights (seconds, > 0)
   GateOptions gate;           // greedy and record are set from `greedy` and `experience`

@@ -17,6 +17,12 @@ const ToolFlags& agent_tool_flags() {
        flag_value("profile", "XML",
                   "DDS participant profile file (default: the loopback-only profile shipped in "
                   "share/tacc/dds)"),
+       flag_value("interface", "ADDR",
+                  "multi-host runs: this host's address on the swarm network, the only one DDS "
+                  "uses (default: 127.0.0.1)"),
+       flag_value("server", "ADDR",
+                  "multi-host runs: the channel host's address (its discovery server, port "
+                  "7100+D); with --interface"),
        flag_value("run-id", "R", "follow only this run's samples; 0 follows any run", "0"),
        flag_value("timeout-s", "S",
                   "how long to wait for the channel, a silent channel or policy weights, "
@@ -67,6 +73,8 @@ Result<AgentClientOptions> parse_agent_flags(int argc, char** argv) {
   o.scenario_path = *flags->get("scenario");
   o.domain = static_cast<int>(*domain);
   o.profile = flags->get_or("profile", "");
+  o.interface_address = flags->get_or("interface", "");
+  o.server_address = flags->get_or("server", "");
   o.run_id = *run_id;
   o.timeout_s = *timeout;
   o.gate = std::move(gate->options);

@@ -1,5 +1,9 @@
 #include "agent/dds/dds_participant.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -48,6 +52,26 @@ Status load_profiles(const std::string& path) {
   return {};
 }
 
+// kInvalidArgument unless `address` is one of this host's IPv4 addresses (Fast DDS would find no
+// interface to bind and fail without saying why).
+Status check_local_address(const std::string& address) {
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return {};  // cannot tell: Fast DDS will
+  std::string here;
+  bool found = false;
+  for (ifaddrs* i = list; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(i->ifa_addr)->sin_addr, text, sizeof text);
+    found = found || address == text;
+    here += std::string(here.empty() ? "" : ", ") + text + " (" + i->ifa_name + ")";
+  }
+  freeifaddrs(list);
+  if (found) return {};
+  return Error::invalid_argument("--interface: " + address +
+                                 " is not an address of this host (it has " + here + ")");
+}
+
 }  // namespace
 
 Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& config,
@@ -69,17 +93,35 @@ Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& 
   if (!mode) return mode.error();
   std::unique_ptr<DdsParticipant> p(new DdsParticipant());
   p->mode_ = *mode;
+  const DiscoveryAddresses& at = config.addresses;
+  if (!at.loopback()) {
+    if (*mode != DiscoveryMode::kServer)
+      return Error::invalid_argument(
+          "--interface / --server: need the shipped profile's discovery server (not a --profile "
+          "of your own, TACC_DDS_PROFILE or TACC_DDS_DISCOVERY=simple)");
+    if (at.interface.empty())
+      return Error::invalid_argument("--server: needs --interface (this host's address)");
+    if (auto st = check_host_address("--interface", at.interface); !st) return st.error();
+    if (config.discovery == DiscoveryRole::kClient) {
+      if (at.server.empty())
+        return Error::invalid_argument("--interface: needs --server (the channel host's address)");
+      if (auto st = check_host_address("--server", at.server); !st) return st.error();
+    }
+    if (auto st = check_local_address(at.interface); !st) return st.error();
+    if (auto st = restrict_transports(at.interface, qos); !st) return st.error();
+  }
   if (*mode == DiscoveryMode::kServer) {
     // Fast DDS would add the servers this variable lists (as a server) or become their client
     // (simple discovery): the run's star is all there is.
     unsetenv("ROS_DISCOVERY_SERVER");
-    apply_discovery_server(config.discovery, config.domain, config.timing, qos);
+    apply_discovery_server(config.discovery, config.domain, config.timing, qos, at);
   }
   p->participant_ = factory->create_participant(config.domain, qos);
   if (!p->participant_) {
     std::string why = "cannot create DDS participant on domain " + std::to_string(config.domain);
     if (*mode == DiscoveryMode::kServer && config.discovery == DiscoveryRole::kServer)
-      why += " (as its discovery server on 127.0.0.1:" +
+      why += " (as its discovery server on " +
+             (at.interface.empty() ? std::string("127.0.0.1") : at.interface) + ":" +
              std::to_string(discovery_server_port(config.domain)) + ": port in use?)";
     return Error::unavailable(why);
   }

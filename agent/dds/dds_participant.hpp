@@ -26,6 +26,8 @@ struct DdsConfig {
   // or one of its clients (everyone else). A profile of the user's decides for itself.
   DiscoveryRole discovery = DiscoveryRole::kClient;
   DiscoveryTiming timing;
+  // Multi-host runs: the star on the swarm network's addresses (empty: 127.0.0.1).
+  DiscoveryAddresses addresses;
 };
 
 // $TACC_DDS_PROFILE if set, else dds/tacc_profiles.xml in data_dir() (agent/common/paths.hpp):
@@ -42,7 +44,8 @@ class DdsParticipant {
   // to Fast DDS's defaults would send discovery traffic out of every interface. Every failure is
   // kUnavailable (the tools report a DDS that cannot be set up as a failure of the run, exit 1),
   // but a bad TACC_DDS_DISCOVERY (kInvalidArgument). A discovery server whose port is taken
-  // fails here, naming the port.
+  // fails here, naming the port. Addresses (config.addresses) need the shipped profile's star
+  // (kInvalidArgument with a profile of the user's or TACC_DDS_DISCOVERY=simple, or a bad address).
   static Result<std::unique_ptr<DdsParticipant>> create(const DdsConfig& config,
                                                         const std::string& name);
   ~DdsParticipant();

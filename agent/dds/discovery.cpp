@@ -1,6 +1,9 @@
 #include "agent/dds/discovery.hpp"
 
+#include <arpa/inet.h>
+
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <cmath>
@@ -22,16 +25,49 @@ Duration_t duration(double s) {
   return Duration_t(static_cast<int32_t>(whole), static_cast<uint32_t>((s - whole) * 1e9));
 }
 
-Locator_t server_locator(int domain) {
+// `address` (checked by the caller), or 127.0.0.1 if empty.
+Locator_t locator(const std::string& address, uint32_t port) {
   Locator_t loc;
-  IPLocator::setIPv4(loc, 127, 0, 0, 1);
-  loc.port = static_cast<uint32_t>(discovery_server_port(domain));
+  if (address.empty())
+    IPLocator::setIPv4(loc, 127, 0, 0, 1);
+  else
+    IPLocator::setIPv4(loc, address);
+  loc.port = port;
   return loc;
 }
 
 }  // namespace
 
 int discovery_server_port(int domain) { return kDiscoveryServerPortBase + domain; }
+
+Status check_host_address(const std::string& what, const std::string& address) {
+  in_addr a{};
+  if (inet_pton(AF_INET, address.c_str(), &a) != 1)
+    return Error::invalid_argument(what + ": '" + address +
+                                   "' is not an IPv4 address (four numbers, 10.77.0.2)");
+  const uint32_t h = ntohl(a.s_addr);
+  if (h == 0 || h == 0xffffffffu || (h >> 28) == 0xe)
+    return Error::invalid_argument(what + ": " + address +
+                                   " is not a host's unicast address (0.0.0.0, broadcast or "
+                                   "multicast)");
+  return {};
+}
+
+Status restrict_transports(const std::string& address,
+                           eprosima::fastdds::dds::DomainParticipantQos& qos) {
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  bool any = false;
+  for (auto& t : qos.transport().user_transports) {
+    auto udp = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(t);
+    if (!udp) continue;
+    auto copy = std::make_shared<UDPv4TransportDescriptor>(*udp);
+    copy->interfaceWhiteList = {address};
+    t = copy;
+    any = true;
+  }
+  if (!any) return Error::unavailable("the DDS profile has no UDPv4 transport to put on " + address);
+  return {};
+}
 
 Result<DiscoveryMode> discovery_mode(const std::string& profile_file) {
   std::string mode = "server";
@@ -45,7 +81,9 @@ Result<DiscoveryMode> discovery_mode(const std::string& profile_file) {
 }
 
 void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
-                            eprosima::fastdds::dds::DomainParticipantQos& qos) {
+                            eprosima::fastdds::dds::DomainParticipantQos& qos,
+                            const DiscoveryAddresses& addresses) {
+  const auto port = static_cast<uint32_t>(discovery_server_port(domain));
   auto& config = qos.wire_protocol().builtin.discovery_config;
   GuidPrefix_t prefix;
   eprosima::fastdds::rtps::get_server_client_default_guidPrefix(domain, prefix);
@@ -53,21 +91,20 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
     config.discoveryProtocol = DiscoveryProtocol_t::SERVER;
     qos.wire_protocol().prefix = prefix;
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
-    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(server_locator(domain));
+    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(
+        locator(addresses.interface, port));
   } else {
     config.discoveryProtocol = DiscoveryProtocol_t::CLIENT;
     RemoteServerAttributes server;
     server.guidPrefix = prefix;
-    server.metatrafficUnicastLocatorList.push_back(server_locator(domain));
+    server.metatrafficUnicastLocatorList.push_back(locator(addresses.server, port));
     config.m_DiscoveryServers.clear();
     config.m_DiscoveryServers.push_back(server);
     // A listening locator of its own (port 0: the one Fast DDS computes for the participant), so
     // that Fast DDS adds no default ones, which would join the discovery multicast group.
-    Locator_t self;
-    IPLocator::setIPv4(self, 127, 0, 0, 1);
-    self.port = 0;
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
-    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(self);
+    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(
+        locator(addresses.interface, 0));
   }
   config.discoveryServer_client_syncperiod = duration(timing.client_sync_s);
   config.leaseDuration_announcementperiod = duration(timing.announcement_s);

@@ -7,7 +7,10 @@
 // discovery (every participant matching every other: ~10,000 pairs at 100 agents, which did not
 // start). No multicast at all; nothing but 127.0.0.1.
 // A profile file of the user's (--profile, $TACC_DDS_PROFILE: the multi-host runs of
-// launch/dds/remote_example.xml) keeps the discovery it describes. TACC_DDS_DISCOVERY=simple keeps
+// launch/dds/remote_example.xml) keeps the discovery it describes.
+// Multi-host runs keep the shipped profile and the star, moved off loopback (DiscoveryAddresses):
+// the server on the channel host's address of the swarm network, every participant's sockets on
+// its own host's address there only; a client needs no address but the server's. TACC_DDS_DISCOVERY=simple keeps
 // the shipped profile's simple discovery (over loopback multicast), for comparisons.
 #pragma once
 
@@ -55,10 +58,31 @@ struct DiscoveryTiming {
   double lease_s = 20.0;
 };
 
+// Where the star is. Empty: 127.0.0.1 (one machine, the default). Set for multi-host runs
+// (tacc_launch --hosts, tacc_channel/tacc_agent --interface and --server): `interface` is this
+// host's address on the swarm network, the only one its participant binds and sends from (the
+// profile's UDPv4 transport restricted to it); `server` is the channel host's (clients only).
+struct DiscoveryAddresses {
+  std::string interface;
+  std::string server;
+  bool loopback() const { return interface.empty() && server.empty(); }
+};
+
+// An IPv4 unicast address of a host ("10.77.0.2"): not 0.0.0.0, multicast or broadcast.
+// kInvalidArgument naming `what` and the address otherwise.
+Status check_host_address(const std::string& what, const std::string& address);
+
+// Restricts the profile's UDPv4 transports to `address` (a copy of each descriptor: the profile's
+// own stays as loaded). kUnavailable if the profile has no UDPv4 transport.
+Status restrict_transports(const std::string& address,
+                           eprosima::fastdds::dds::DomainParticipantQos& qos);
+
 // Turns `qos` (from the participant profile) into the run's server or its client on `domain`:
-// the server's locator 127.0.0.1:discovery_server_port(domain) and GUID prefix (Fast DDS's
-// default server prefix for id `domain`), the timing. Transports stay as the profile has them.
+// the server's locator 127.0.0.1:discovery_server_port(domain) (or `addresses`': the server's on
+// `interface`, a client's to `server`) and GUID prefix (Fast DDS's default server prefix for id
+// `domain`), the timing. Transports stay as the profile has them (restrict_transports).
 void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
-                            eprosima::fastdds::dds::DomainParticipantQos& qos);
+                            eprosima::fastdds::dds::DomainParticipantQos& qos,
+                            const DiscoveryAddresses& addresses = {});
 
 }  // namespace tacc::agent

@@ -44,6 +44,7 @@ class DdsHost::Impl {
     agent::DdsConfig config;
     config.domain = options_.domain;
     config.profile_file = options_.profile;
+    config.addresses.interface = options_.interface_address;
     config.discovery = agent::DiscoveryRole::kServer;  // every agent of the run is its client
     auto p = agent::DdsParticipant::create(config, "tacc_channel");
     if (!p) return p.error();

@@ -31,6 +31,7 @@ namespace tacc::channel {
 struct DdsHostOptions {
   int domain = 0;
   std::string profile;  // empty: the loopback-only default
+  std::string interface_address;  // multi-host: the discovery server's address; empty: 127.0.0.1
   std::chrono::milliseconds barrier_timeout{2000};
   std::chrono::duration<double> discovery_timeout{20.0};
   uint64_t seed = 1;

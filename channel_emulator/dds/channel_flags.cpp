@@ -2,6 +2,7 @@
 
 #include "agent/common/cli_flags.hpp"
 #include "agent/common/version.hpp"
+#include "agent/dds/discovery.hpp"
 #include "agent/gate/gate_flags.hpp"
 #include "channel_emulator/engine/run_flags.hpp"
 
@@ -29,6 +30,10 @@ const ToolFlags& channel_tool_flags() {
     t.flags.push_back(flag_value("profile", "XML",
                                  "DDS participant profile file (default: the loopback-only "
                                  "profile shipped in share/tacc/dds)"));
+    t.flags.push_back(flag_value("interface", "ADDR",
+                                 "multi-host runs: this host's address on the swarm network, "
+                                 "the only one DDS uses; the run's discovery server listens on "
+                                 "ADDR:7100+D (default: 127.0.0.1)"));
     t.flags.push_back(flag_value("run-id", "R", "accept only this run's samples; 0: any", "0"));
     t.flags.push_back(agent::gate_flag("always"));
     t.flags.push_back(flag_switch("greedy",
@@ -85,6 +90,10 @@ Result<ChannelRunOptions> parse_channel_flags(int argc, char** argv) {
   o.frames = forwarded->frames.value_or(o.frames);
   o.domain = static_cast<int>(*domain);
   o.profile = flags->get_or("profile", "");
+  o.interface_address = flags->get_or("interface", "");
+  if (!o.interface_address.empty())
+    if (auto st = agent::check_host_address("--interface", o.interface_address); !st)
+      return channel_usage_error(st.error().message);
   o.barrier_timeout_ms = forwarded->barrier_timeout_ms.value_or(o.barrier_timeout_ms);
   o.discovery_timeout_s = forwarded->discovery_timeout_s.value_or(o.discovery_timeout_s);
   o.lookahead = forwarded->lookahead.value_or(o.lookahead);

@@ -75,6 +75,7 @@ Result<idl::RunSummary> ChannelRun::run() {
       DdsHostOptions ho;
       ho.domain = options_.domain;
       ho.profile = options_.profile;
+      ho.interface_address = options_.interface_address;
       ho.barrier_timeout = std::chrono::milliseconds(options_.barrier_timeout_ms);
       ho.discovery_timeout = std::chrono::duration<double>(options_.discovery_timeout_s);
       ho.seed = seed;

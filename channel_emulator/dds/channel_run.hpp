@@ -26,6 +26,7 @@ struct ChannelRunOptions {
   int frames = 0;                     // 0: the scenario's episode_frames
   int domain = 0;                     // DDS domain, [0, 232]
   std::string profile;                // DDS profiles file; empty: the loopback-only default
+  std::string interface_address;      // multi-host: the discovery server's address; empty: 127.0.0.1
   int barrier_timeout_ms = 2000;      // virtual clock: how long a frame waits for DDS nodes
   double discovery_timeout_s = 20.0;  // for the DDS nodes' hello and their episode set-up
   uint64_t run_id = 0;                // 0: accept any (agents started by hand)

@@ -31,6 +31,10 @@ const ToolFlags& launch_tool_flags() {
                                  "DDS participant profile file for every process; it must name "
                                  "the profile 'tacc_participant' (default: the loopback-only "
                                  "profile shipped in share/tacc/dds)"));
+    t.flags.push_back(flag_value("hosts", "FILE",
+                                 "multi-host runs: the hosts (JSON: each one's address on the "
+                                 "swarm network and the command that runs a program there) and "
+                                 "the agents each runs; the channel host serves discovery"));
     t.flags.push_back(
         flag_value("domain", "D", "DDS domain, 1 to 232; -1: the first free one", "-1"));
     t.flags.push_back(agent::gate_flag("always"));

@@ -23,6 +23,7 @@
 #include "channel_emulator/engine/run_flags.hpp"
 #include "channel_emulator/metrics/run_verdict.hpp"
 #include "idl/run_summary.pb.h"
+#include "launch/process/process_runner.hpp"
 #include "launch/process/supervisor.hpp"
 #include "launch/run/launch_flags.hpp"
 
@@ -59,6 +60,7 @@ Result<LaunchOptions> launch_options(const Flags& flags) {
   o.clock = flags.get_or("clock", o.clock);
   o.nodes = flags.get_or("nodes", o.nodes);
   o.profile = flags.get("profile");
+  o.hosts = flags.get("hosts");
   o.gate = flags.get("gate");
   o.quiet = flags.has("quiet");
   // The channel's own flags are checked here, with the channel's ranges, so that a bad one is
@@ -100,6 +102,23 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
                                    "'");
   if (options.profile)  // every process would refuse it, after the launcher started them all
     if (auto st = check_profile_file(*options.profile); !st) return st.error();
+  if (options.hosts) {
+    if (options.profile)
+      return Error::invalid_argument(
+          "--hosts: not with --profile (the hosts file gives every process its addresses)");
+    auto hosts = load_hosts_file(*options.hosts, run->kinds_);
+    if (!hosts) return hosts.error();
+    // The children are exec'd by path: each prefix's program is looked up in PATH now.
+    for (Host& h : hosts->hosts) {
+      if (h.prefix.empty()) continue;
+      auto exe = find_program(h.prefix[0]);
+      if (!exe)
+        return Error::invalid_argument("--hosts: " + *options.hosts + ": host " + h.name +
+                                       "'s prefix: " + exe.error().message);
+      h.prefix[0] = exe->string();
+    }
+    run->hosts_ = std::move(*hosts);
+  }
   std::optional<agent::GateFlag> gate;
   if (options.gate) {  // refuse a bad gate before starting anything
     auto parsed = agent::parse_gate_flag(*options.gate);
@@ -134,8 +153,11 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
     common.push_back(spec);
   }
   std::vector<std::string>& channel_args = run->channel_args_;
-  channel_args = {(bin / "tacc_channel").string()};
+  const Host* channel_host = run->hosts_ ? &run->hosts_->hosts[run->hosts_->channel_host] : nullptr;
+  if (channel_host) channel_args = channel_host->prefix;
+  channel_args.push_back((run->bin_dir(channel_host) / "tacc_channel").string());
   channel_args.insert(channel_args.end(), common.begin(), common.end());
+  if (channel_host) channel_args.insert(channel_args.end(), {"--interface", channel_host->address});
   for (const auto& [flag, value] : options.channel_flags) {
     channel_args.push_back("--" + flag);
     channel_args.push_back(value);
@@ -145,6 +167,24 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
   if (options.quiet) channel_args.push_back("--quiet");
   run->agent_exe_ = bin / "tacc_agent";
   return run;
+}
+
+fs::path LaunchRun::bin_dir(const Host* host) const {
+  if (host && !host->bin_dir.empty()) return host->bin_dir;
+  return options_.bin_dir.empty() ? tacc::self_dir() : options_.bin_dir;
+}
+
+std::vector<std::string> LaunchRun::agent_command(int a) const {
+  std::vector<std::string> args;
+  const Host* host = hosts_ ? &hosts_->hosts[hosts_->host_of[a]] : nullptr;
+  if (host) args = host->prefix;
+  args.insert(args.end(), {(host ? bin_dir(host) / "tacc_agent" : agent_exe_).string(), "--node",
+                           std::to_string(a)});
+  args.insert(args.end(), common_args_.begin(), common_args_.end());
+  if (host)
+    args.insert(args.end(), {"--interface", host->address, "--server",
+                             hosts_->hosts[hosts_->channel_host].address});
+  return args;
 }
 
 void LaunchRun::report(const std::string& line) const {
@@ -176,8 +216,7 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
   int process_nodes = 0;
   for (int a = 0; a < scenario_.num_agents(); ++a) {
     if (kinds_[a] != agent::NodeKind::kProcess) continue;
-    std::vector<std::string> args{agent_exe_.string(), "--node", std::to_string(a)};
-    args.insert(args.end(), common_args_.begin(), common_args_.end());
+    const std::vector<std::string> args = agent_command(a);
     const fs::path log = out_ / "logs" / ("agent_" + std::to_string(a) + ".log");
     const pid_t pid = children.start("agent " + std::to_string(a), args, log);
     if (pid < 0) {
@@ -191,13 +230,29 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
     std::ofstream pids(out_ / "logs" / "pids.txt");
     for (const auto& [name, pid] : started_children) pids << name << " " << pid << "\n";
   }
+  if (hosts_) {  // which process ran where (pids.txt has the pids of the commands started here)
+    std::ofstream where(out_ / "logs" / "hosts.txt");
+    const auto line = [&](const std::string& name, int h) {
+      where << name << " " << hosts_->hosts[h].name << " " << hosts_->hosts[h].address << "\n";
+    };
+    line("channel", hosts_->channel_host);
+    for (int a = 0; a < scenario_.num_agents(); ++a)
+      if (kinds_[a] == agent::NodeKind::kProcess) line("agent " + std::to_string(a), hosts_->host_of[a]);
+  }
   if (!options_.quiet) {
     char line[256];
     std::snprintf(line, sizeof line,
                   "run %016llx on DDS domain %d: channel + %d agent processes, %s clock",
                   static_cast<unsigned long long>(run_id_), lock_.domain(), process_nodes,
                   options_.clock.c_str());
-    report(line);
+    std::string text = line;
+    if (hosts_) {
+      const Host& ch = hosts_->hosts[hosts_->channel_host];
+      text += ", on " + std::to_string(hosts_->hosts.size()) + " hosts (discovery server " +
+              ch.address + ":" + std::to_string(7100 + lock_.domain()) +  // discovery.hpp
+              " on " + ch.name + ")";
+    }
+    report(text);
   }
 
   int channel_status = -1;

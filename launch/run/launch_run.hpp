@@ -21,6 +21,7 @@
 #include "agent/common/status.hpp"
 #include "agent/scenario/scenario.hpp"
 #include "launch/process/processes.hpp"
+#include "launch/run/hosts_file.hpp"
 
 namespace tacc::launch {
 
@@ -33,6 +34,8 @@ struct LaunchOptions {
   int domain = -1;                // -1: the first free one of 1-232
   // DDS participant profile XML; empty: the loopback default.
   std::optional<std::string> profile;
+  // The hosts file (launch/run/hosts_file.hpp); empty: everything on this machine, on loopback.
+  std::optional<std::string> hosts;
   // always | acbba | event | random:P | policy:FILE | policy:topic (agent/gate/gate_flags.hpp;
   // `full` is acbba's deprecated alias); empty: the agents' default.
   std::optional<std::string> gate;
@@ -56,8 +59,9 @@ Result<LaunchOptions> launch_options(const Flags& flags);
 
 class LaunchRun {
  public:
-  // Checks the options against the scenario, the --profile file (check_profile_file) and the
-  // --gate (its policy file loaded), then creates the run directory and takes the domain; starts
+  // Checks the options against the scenario, the --profile file (check_profile_file), the
+  // --hosts file (parse_hosts_file; not with --profile) and the --gate (its policy file loaded),
+  // then creates the run directory and takes the domain; starts
   // nothing.
   // Errors about a flag name it first ("--nodes: ..."); invalid argument, not found or
   // corruption for bad input; I/O or unavailable (no free domain) for the rest.
@@ -77,6 +81,10 @@ class LaunchRun {
  private:
   LaunchRun() = default;
   void report(const std::string& line) const;
+  // Where the tools are on `host` (null: this machine), and agent a's command line (its host's
+  // prefix first).
+  std::filesystem::path bin_dir(const Host* host) const;
+  std::vector<std::string> agent_command(int a) const;
 
   LaunchOptions options_;
   agent::Scenario scenario_;
@@ -87,6 +95,7 @@ class LaunchRun {
   std::vector<std::string> channel_args_;
   std::vector<std::string> common_args_;  // what the channel and every agent are given
   std::filesystem::path agent_exe_;
+  std::optional<HostsFile> hosts_;  // --hosts
 };
 
 }  // namespace tacc::launch

@@ -18,6 +18,9 @@
 #include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 namespace tacc::agent {
 namespace {
@@ -188,6 +191,104 @@ TEST(Discovery, AClientOfAnotherDomainNeverMeetsTheServer) {
   PublicationMatchedStatus pm;
   (*w)->get_publication_matched_status(pm);
   EXPECT_EQ(pm.current_count, 0);
+}
+
+// Multi-host runs: the star on the swarm network's addresses. Only QoS is inspected here (no
+// participant is created with them: that is the MultiHost integration test, in namespaces).
+TEST(Discovery, HostAddressesAreUnicastIPv4AndTheErrorNamesTheFlag) {
+  EXPECT_TRUE(check_host_address("--interface", "10.77.0.2"));
+  for (const char* bad : {"board1", "10.77.0", "10.77.0.256", "0.0.0.0", "255.255.255.255",
+                          "224.0.0.1", "239.255.0.1"}) {
+    auto st = check_host_address("--server", bad);
+    ASSERT_FALSE(st) << bad;
+    EXPECT_EQ(st.error().code, Code::kInvalidArgument);
+    EXPECT_EQ(st.error().message.rfind("--server: ", 0), 0u) << st.error().message;
+  }
+}
+
+std::string address_of(const eprosima::fastrtps::rtps::Locator_t& l) {
+  return eprosima::fastrtps::rtps::IPLocator::toIPv4string(l) + ":" + std::to_string(l.port);
+}
+
+TEST(Discovery, TheStarMovesToTheSwarmNetworksAddressesAndStaysOnLoopbackOtherwise) {
+  const int d = 17;
+  const std::string port = std::to_string(discovery_server_port(d));
+  DomainParticipantQos server, client, local;
+  apply_discovery_server(DiscoveryRole::kServer, d, {}, server, {"10.77.0.1", ""});
+  apply_discovery_server(DiscoveryRole::kClient, d, {}, client, {"10.77.0.2", "10.77.0.1"});
+  apply_discovery_server(DiscoveryRole::kClient, d, {}, local);
+  const auto& sb = server.wire_protocol().builtin;
+  ASSERT_EQ(sb.metatrafficUnicastLocatorList.size(), 1u);
+  EXPECT_EQ(address_of(*sb.metatrafficUnicastLocatorList.begin()), "10.77.0.1:" + port);
+  const auto& cb = client.wire_protocol().builtin;
+  ASSERT_EQ(cb.discovery_config.m_DiscoveryServers.size(), 1u);
+  const auto& remote = cb.discovery_config.m_DiscoveryServers.front();
+  ASSERT_EQ(remote.metatrafficUnicastLocatorList.size(), 1u);
+  EXPECT_EQ(address_of(*remote.metatrafficUnicastLocatorList.begin()), "10.77.0.1:" + port);
+  EXPECT_EQ(address_of(*cb.metatrafficUnicastLocatorList.begin()), "10.77.0.2:0");
+  const auto& lb = local.wire_protocol().builtin;
+  EXPECT_EQ(address_of(*lb.discovery_config.m_DiscoveryServers.front()
+                           .metatrafficUnicastLocatorList.begin()),
+            "127.0.0.1:" + port);
+  EXPECT_EQ(address_of(*lb.metatrafficUnicastLocatorList.begin()), "127.0.0.1:0");
+}
+
+TEST(Discovery, TheShippedTransportIsRestrictedToTheHostsAddressInACopy) {
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  auto* factory = DomainParticipantFactory::get_instance();
+  factory->load_XML_profiles_file(default_dds_profile_file());  // (again: Fast DDS keeps the first)
+  DomainParticipantQos qos;
+  ASSERT_EQ(factory->get_participant_qos_from_profile(kParticipantProfile, qos),
+            ReturnCode_t::RETCODE_OK);
+  ASSERT_TRUE(restrict_transports("10.77.0.2", qos));
+  ASSERT_EQ(qos.transport().user_transports.size(), 1u);
+  auto udp =
+      std::dynamic_pointer_cast<UDPv4TransportDescriptor>(qos.transport().user_transports[0]);
+  ASSERT_TRUE(udp);
+  EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"10.77.0.2"});
+  EXPECT_EQ(udp->receiveBufferSize, 4194304u);  // the profile's, kept
+  DomainParticipantQos again;  // the profile itself is as loaded
+  ASSERT_EQ(factory->get_participant_qos_from_profile(kParticipantProfile, again),
+            ReturnCode_t::RETCODE_OK);
+  auto shipped =
+      std::dynamic_pointer_cast<UDPv4TransportDescriptor>(again.transport().user_transports[0]);
+  ASSERT_TRUE(shipped);
+  EXPECT_EQ(shipped->interfaceWhiteList, std::vector<std::string>{"127.0.0.1"});
+  DomainParticipantQos none;
+  none.transport().user_transports.clear();
+  EXPECT_EQ(restrict_transports("10.77.0.2", none).error().code, Code::kUnavailable);
+}
+
+TEST(Discovery, AddressesNeedTheShippedStarAndBothOfAClientsAddresses) {
+  ScopedEnv no_mode("TACC_DDS_DISCOVERY", nullptr);
+  ScopedEnv no_profile("TACC_DDS_PROFILE", nullptr);
+  DdsConfig c = config_for(0, DiscoveryRole::kClient);
+  c.addresses = {"10.77.0.2", ""};
+  auto p = DdsParticipant::create(c, "no server");
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().code, Code::kInvalidArgument);
+  EXPECT_NE(p.error().message.find("needs --server"), std::string::npos) << p.error().message;
+  c.addresses = {"10.77.0.2", "10.77.0.999"};
+  p = DdsParticipant::create(c, "bad server");
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("--server: '10.77.0.999'"), std::string::npos);
+  // An address this host does not have (TEST-NET-3, never assigned) is named with the host's.
+  c.addresses = {"203.0.113.77", "10.77.0.1"};
+  p = DdsParticipant::create(c, "not here");
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().code, Code::kInvalidArgument);
+  EXPECT_NE(p.error().message.find("--interface: 203.0.113.77 is not an address of this host"),
+            std::string::npos)
+      << p.error().message;
+  EXPECT_NE(p.error().message.find("127.0.0.1 (lo)"), std::string::npos) << p.error().message;
+  {
+    ScopedEnv simple("TACC_DDS_DISCOVERY", "simple");
+    c.addresses = {"10.77.0.2", "10.77.0.1"};
+    p = DdsParticipant::create(c, "simple");
+    ASSERT_FALSE(p);
+    EXPECT_EQ(p.error().code, Code::kInvalidArgument);
+    EXPECT_NE(p.error().message.find("shipped profile's discovery server"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,171 @@
+#include "launch/run/hosts_file.hpp"
+
+#include <arpa/inet.h>
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace tacc::launch {
+
+namespace {
+
+using google::protobuf::Struct;
+using google::protobuf::Value;
+
+// The errors of one file: "--hosts: PATH: <where>: <what>".
+struct Errors {
+  std::string path;
+  Error at(const std::string& where, const std::string& what) const {
+    return Error::invalid_argument("--hosts: " + path + ": " + where + ": " + what);
+  }
+};
+
+// "" if `address` is an IPv4 address another host can reach, else why not.
+std::string address_problem(const std::string& address) {
+  in_addr a{};
+  if (inet_pton(AF_INET, address.c_str(), &a) != 1)
+    return "'" + address + "' is not an IPv4 address (four numbers, 10.77.0.2)";
+  const uint32_t h = ntohl(a.s_addr);
+  if (h == 0 || h == 0xffffffffu || (h >> 28) == 0xe)
+    return address + " is not a host's unicast address (0.0.0.0, broadcast or multicast)";
+  if ((h >> 24) == 127)
+    return address +
+           " is loopback, which no other host reaches (for one machine leave --hosts out)";
+  return "";
+}
+
+Result<std::vector<std::string>> strings(const Errors& e, const std::string& where,
+                                         const Value& v) {
+  if (v.kind_case() != Value::kListValue) return e.at(where, "must be a list of strings");
+  std::vector<std::string> out;
+  for (const Value& s : v.list_value().values()) {
+    if (s.kind_case() != Value::kStringValue || s.string_value().empty())
+      return e.at(where, "must be a list of non-empty strings");
+    out.push_back(s.string_value());
+  }
+  return out;
+}
+
+Result<Host> parse_host(const Errors& e, const std::string& where, const Value& v, int agents) {
+  if (v.kind_case() != Value::kStructValue)
+    return e.at(where, "must be an object with name, address, prefix, agents");
+  Host h;
+  const auto& fields = v.struct_value().fields();
+  for (const auto& [key, _] : fields)
+    if (key != "name" && key != "address" && key != "prefix" && key != "agents" &&
+        key != "bin_dir" && key != "channel")
+      return e.at(where, "unknown key '" + key +
+                             "' (name, address, prefix, agents, bin_dir, channel)");
+  auto text = [&](const char* key, std::string* out) -> Status {
+    auto it = fields.find(key);
+    if (it == fields.end()) return {};
+    if (it->second.kind_case() != Value::kStringValue || it->second.string_value().empty())
+      return e.at(where + "." + key, "must be a non-empty string");
+    *out = it->second.string_value();
+    return {};
+  };
+  if (auto st = text("name", &h.name); !st) return st.error();
+  if (h.name.empty()) return e.at(where, "has no name");
+  const std::string at = where + " (" + h.name + ")";
+  if (auto st = text("address", &h.address); !st) return st.error();
+  if (h.address.empty()) return e.at(at, "has no address (its IPv4 address on the swarm network)");
+  if (auto why = address_problem(h.address); !why.empty()) return e.at(at + ".address", why);
+  if (auto st = text("bin_dir", &h.bin_dir); !st) return st.error();
+  if (auto it = fields.find("prefix"); it != fields.end()) {
+    auto prefix = strings(e, at + ".prefix", it->second);
+    if (!prefix) return prefix.error();
+    h.prefix = std::move(*prefix);
+  }
+  if (auto it = fields.find("channel"); it != fields.end()) {
+    if (it->second.kind_case() != Value::kBoolValue)
+      return e.at(at + ".channel", "must be true or false");
+    h.channel = it->second.bool_value();
+  }
+  if (auto it = fields.find("agents"); it != fields.end()) {
+    if (it->second.kind_case() != Value::kListValue)
+      return e.at(at + ".agents", "must be a list of agent indices");
+    for (const Value& a : it->second.list_value().values()) {
+      const double x = a.kind_case() == Value::kNumberValue ? a.number_value() : -1.0;
+      if (x != std::floor(x) || x < 0 || x >= agents) {
+        std::ostringstream s;
+        s << "must list agent indices 0 to " << agents - 1 << " (the scenario has " << agents
+          << " agents)";
+        return e.at(at + ".agents", s.str());
+      }
+      h.agents.push_back(static_cast<int>(x));
+    }
+    std::sort(h.agents.begin(), h.agents.end());
+  }
+  return h;
+}
+
+}  // namespace
+
+Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& text,
+                                   const std::vector<agent::NodeKind>& kinds) {
+  const Errors e{path};
+  Struct root;
+  if (auto st = google::protobuf::util::JsonStringToMessage(text, &root); !st.ok())
+    return Error::invalid_argument("--hosts: " + path + ": not a JSON object: " +
+                                   std::string(st.message()));
+  for (const auto& [key, _] : root.fields())
+    if (key != "hosts") return e.at("top level", "unknown key '" + key + "' (only \"hosts\")");
+  auto it = root.fields().find("hosts");
+  if (it == root.fields().end() || it->second.kind_case() != Value::kListValue ||
+      it->second.list_value().values().empty())
+    return e.at("top level", "needs \"hosts\": a non-empty list of hosts");
+  HostsFile out;
+  const int agents = static_cast<int>(kinds.size());
+  std::map<std::string, std::string> names, addresses;  // -> where
+  std::map<int, std::string> owner;
+  int channels = 0;
+  const auto& list = it->second.list_value().values();
+  for (int i = 0; i < list.size(); ++i) {
+    const std::string where = "hosts[" + std::to_string(i) + "]";
+    auto h = parse_host(e, where, list[i], agents);
+    if (!h) return h.error();
+    if (!names.emplace(h->name, where).second)
+      return e.at(where, "name '" + h->name + "' is also " + names[h->name] + "'s");
+    if (!addresses.emplace(h->address, h->name).second)
+      return e.at(where + " (" + h->name + ")",
+                  "address " + h->address + " is also host " + addresses[h->address] + "'s");
+    for (int a : h->agents) {
+      if (auto [o, fresh] = owner.emplace(a, h->name); !fresh)
+        return e.at(where + " (" + h->name + ").agents",
+                    "agent " + std::to_string(a) + " is also on host " + o->second);
+      if (kinds[a] != agent::NodeKind::kProcess)
+        return e.at(where + " (" + h->name + ").agents",
+                    "agent " + std::to_string(a) + " is a " + agent::to_string(kinds[a]) +
+                        " node, not a process node (see --nodes)");
+    }
+    if (h->channel) {
+      ++channels;
+      out.channel_host = i;
+    }
+    out.hosts.push_back(std::move(*h));
+  }
+  if (channels != 1)
+    return e.at("hosts", channels == 0 ? "no host has \"channel\": true (the channel's host)"
+                                       : "more than one host has \"channel\": true");
+  out.host_of.assign(kinds.size(), out.channel_host);
+  for (int h = 0; h < static_cast<int>(out.hosts.size()); ++h)
+    for (int a : out.hosts[h].agents) out.host_of[a] = h;
+  return out;
+}
+
+Result<HostsFile> load_hosts_file(const std::string& path,
+                                  const std::vector<agent::NodeKind>& kinds) {
+  std::ifstream in(path);
+  if (!in) return Error::not_found("--hosts: " + path + ": cannot be read");
+  std::stringstream s;
+  s << in.rdbuf();
+  return parse_hosts_file(path, s.str(), kinds);
+}
+
+}  // namespace tacc::launch

@@ -1,0 +1,51 @@
+// tacc_launch --hosts FILE: the hosts of a multi-host run and which agents run where. A JSON file:
+//   {"hosts": [
+//     {"name": "ground", "address": "10.77.0.1", "channel": true},
+//     {"name": "board1", "address": "10.77.0.2", "prefix": ["ssh", "board1"], "agents": [0, 1]},
+//     {"name": "board2", "address": "10.77.0.3", "prefix": ["ssh", "board2"], "agents": [2, 3],
+//      "bin_dir": "/opt/tacc/bin"}]}
+// `address`: the host's IPv4 address on the swarm network (every DDS socket of its processes is
+// bound there only; the channel host's is the run's discovery server, ADDR:7100+D). `prefix`: the
+// command that runs a program there, the program's argv appended ([] or absent: this machine).
+// `agents`: the process nodes it runs; process nodes no host lists run on the channel's host.
+// `bin_dir`: where tacc_channel / tacc_agent are on that host (default: next to tacc_launch).
+// Exactly one host has "channel": true.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "agent/common/status.hpp"
+#include "agent/scenario/scenario.hpp"
+
+namespace tacc::launch {
+
+struct Host {
+  std::string name;
+  std::string address;              // IPv4, checked
+  std::vector<std::string> prefix;  // empty: runs here
+  std::vector<int> agents;          // as listed (ascending after parse_hosts_file)
+  std::string bin_dir;              // empty: the launcher's
+  bool channel = false;
+};
+
+struct HostsFile {
+  std::vector<Host> hosts;  // in the file's order
+  int channel_host = 0;     // index into hosts
+  // host_of[a]: the index of agent a's host, for every agent of the scenario (the channel's host
+  // for those no host lists; virtual nodes stay inside the channel, wherever it runs).
+  std::vector<int> host_of;
+};
+
+// Parses `text` (the file at `path`, named in the errors) against the run's node kinds.
+// kInvalidArgument for anything wrong, the message "--hosts: PATH: what and where" (not JSON, an
+// unknown key, a missing or mistyped field, an address that is not an IPv4 host address or is on
+// loopback, two hosts with one name or address, no or two channel hosts, an agent out of range,
+// on two hosts, or not a process node).
+Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& text,
+                                   const std::vector<agent::NodeKind>& kinds);
+// Reads and parses the file (kNotFound if it cannot be read).
+Result<HostsFile> load_hosts_file(const std::string& path,
+                                  const std::vector<agent::NodeKind>& kinds);
+
+}  // namespace tacc::launch

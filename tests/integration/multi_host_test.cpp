@@ -1,0 +1,238 @@
+// A multi-host run from a hosts file (tacc_launch --hosts): three "hosts" that are network
+// namespaces this test creates, a channel host and two agent hosts, each with one veth whose other
+// end is a port of a bridge inside a fourth namespace, with the addresses 10.77.0.1-3 that exist
+// only there. The launcher starts the channel and the agents through `ip netns exec NS`, the
+// hosts' command prefix; the channel host's address is the run's discovery server.
+// Nothing is sent on the machine's real interfaces, by construction: every link is created inside
+// the test's namespaces (veths are made in the bridge's namespace with their peer put straight
+// into a host's: none ever exists in the machine's own), every DDS socket of the run is bound to a
+// 10.77.0.x address, and the hosts' only route is the bridge, which has no port outside. The test
+// checks that the traffic went over the veths (their counters), that no process is left in any
+// namespace after the launcher returns, and that the namespaces are gone at the end.
+// Needs root and `ip netns` (CI runs as root); skipped with the reason otherwise.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/integration/process_util.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using tacc::testing::kBin;
+using tacc::testing::kSar;
+using tacc::testing::read_file;
+using tacc::testing::run_command;
+using tacc::testing::summary_of;
+using Argv = std::vector<std::string>;
+
+class MultiHost : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (geteuid() != 0) GTEST_SKIP() << "network namespaces need root";
+    if (run_command({"ip", "netns", "list"}).exit_code != 0) GTEST_SKIP() << "no 'ip netns' here";
+    tag_ = std::to_string(getpid());
+    bridge_ = "tacc_mh_br_" + tag_;
+    hosts_ = {"tacc_mh_ch_" + tag_, "tacc_mh_h1_" + tag_, "tacc_mh_h2_" + tag_};
+    if (auto r = run_command({"ip", "netns", "add", bridge_}); r.exit_code != 0)
+      GTEST_SKIP() << "cannot create network namespaces here: " << r.output;
+    made_.push_back(bridge_);
+    // Inside a chroot `ip netns add` works but entering the namespace does not (ip remounts /).
+    if (auto r = run_command({"ip", "netns", "exec", bridge_, "true"}); r.exit_code != 0)
+      GTEST_SKIP() << "cannot enter network namespaces here: " << r.output;
+    std::vector<Argv> setup{{"ip", "-n", bridge_, "link", "add", "br0", "type", "bridge"},
+                            {"ip", "-n", bridge_, "link", "set", "br0", "up"}};
+    for (size_t h = 0; h < hosts_.size(); ++h) {
+      const std::string port = veth(h), address = "10.77.0." + std::to_string(h + 1) + "/24";
+      setup.push_back({"ip", "netns", "add", hosts_[h]});
+      setup.push_back({"ip", "-n", bridge_, "link", "add", port, "type", "veth", "peer", "name",
+                       "eth0", "netns", hosts_[h]});
+      setup.push_back({"ip", "-n", bridge_, "link", "set", port, "master", "br0"});
+      setup.push_back({"ip", "-n", bridge_, "link", "set", port, "up"});
+      setup.push_back({"ip", "-n", hosts_[h], "addr", "add", address, "dev", "eth0"});
+      setup.push_back({"ip", "-n", hosts_[h], "link", "set", "eth0", "up"});
+      setup.push_back({"ip", "-n", hosts_[h], "link", "set", "lo", "up"});
+    }
+    for (const Argv& cmd : setup) {
+      auto r = run_command(cmd);
+      if (cmd[1] == "netns" && cmd[2] == "add" && r.exit_code == 0) made_.push_back(cmd[3]);
+      ASSERT_EQ(r.exit_code, 0) << tacc::testing::command_line(cmd) << ": " << r.output;
+    }
+    dir_ = fs::temp_directory_path() / ("tacc_multi_host_test_" + tag_);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "hosts.json") << R"({"hosts": [
+  {"name": "ground", "address": "10.77.0.1", "prefix": ["ip", "netns", "exec", ")" << hosts_[0]
+                                       << R"("], "channel": true},
+  {"name": "h1", "address": "10.77.0.2", "prefix": ["ip", "netns", "exec", ")" << hosts_[1]
+                                       << R"("], "agents": [0, 1, 2, 3, 4]},
+  {"name": "h2", "address": "10.77.0.3", "prefix": ["ip", "netns", "exec", ")" << hosts_[2]
+                                       << R"("], "agents": [5, 6, 7, 8, 9]}]})";
+  }
+  void TearDown() override {
+    for (const std::string& ns : made_) {  // whatever still runs inside (a failed test)
+      std::stringstream pids(run_command({"ip", "netns", "pids", ns}).output);
+      for (long pid; pids >> pid;) kill(static_cast<pid_t>(pid), SIGKILL);
+      run_command({"ip", "netns", "del", ns});
+    }
+    if (!made_.empty()) {
+      const std::string left = run_command({"ip", "netns", "list"}).output;
+      for (const std::string& ns : made_)
+        EXPECT_EQ(left.find(ns), std::string::npos) << "namespace " << ns << " left";
+      const std::string links = run_command({"ip", "-o", "link", "show"}).output;
+      for (size_t h = 0; h < hosts_.size(); ++h)
+        EXPECT_EQ(links.find(veth(h) + "@"), std::string::npos) << "link " << veth(h) << " left";
+    }
+    if (!dir_.empty()) fs::remove_all(dir_);
+  }
+  // The bridge's port to host h (named after the test's pid, inside the bridge's namespace).
+  std::string veth(size_t h) const {
+    return "tmh" + std::to_string(getpid() % 100000) + "p" + std::to_string(h);
+  }
+  // A counter of host h's eth0 (/sys as `ip netns exec` mounts it for the namespace).
+  long counter(size_t h, const std::string& name) {
+    auto r = run_command(
+        {"ip", "netns", "exec", hosts_[h], "cat", "/sys/class/net/eth0/statistics/" + name});
+    return r.exit_code == 0 ? std::stol(r.output) : -1;
+  }
+  // Every namespace of the test is empty of processes.
+  void expect_no_process_left() {
+    for (const std::string& ns : made_)
+      EXPECT_EQ(run_command({"ip", "netns", "pids", ns}).output, "") << "processes left in " << ns;
+  }
+  tacc::testing::ProcessRun launch(const fs::path& out, const Argv& more = {}) {
+    return run_command(tacc::testing::with(
+        {kBin + "/tacc_launch", "--scenario", kSar, "--hosts", (dir_ / "hosts.json").string(),
+         "--out", out.string(), "--quiet"},
+        more));
+  }
+  std::string tag_, bridge_;
+  std::vector<std::string> hosts_, made_;
+  fs::path dir_;
+};
+
+TEST_F(MultiHost, ChannelAndTwoAgentHostsRunTheEpisodeOfTheAllVirtualRun) {
+  // The construction that keeps the run off the machine's interfaces: the swarm's addresses are
+  // not the machine's, each host has lo and its veth only, the bridge its three ports only.
+  EXPECT_EQ(run_command({"ip", "-o", "addr", "show"}).output.find("10.77.0."), std::string::npos);
+  auto lines = [](const std::string& text) { return std::count(text.begin(), text.end(), '\n'); };
+  for (const std::string& ns : hosts_)
+    EXPECT_EQ(lines(run_command({"ip", "-n", ns, "-o", "link", "show"}).output), 2) << ns;
+  EXPECT_EQ(lines(run_command({"ip", "-n", bridge_, "-o", "link", "show"}).output), 5);
+  const auto run = launch(dir_ / "run");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_no_process_left();
+  const auto s = summary_of(dir_ / "run");
+  EXPECT_TRUE(s.converged());
+  EXPECT_EQ(s.lost_nodes_size(), 0);
+  EXPECT_EQ(s.startup().dds_nodes(), 10);
+  EXPECT_EQ(s.startup().discovery(), "server");
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(s.nodes(i).kind(), "process") << i;
+    EXPECT_EQ(s.nodes(i).status(), "ok") << i;
+    EXPECT_GT(s.nodes(i).rounds(), 0) << i;
+    // The agents' logs, collected through the prefix command, are in the run's logs.
+    EXPECT_NE(read_file(dir_ / "run" / "logs" / ("agent_" + std::to_string(i) + ".log")).size(), 0u)
+        << i;
+  }
+  const std::string where = read_file(dir_ / "run" / "logs" / "hosts.txt");
+  EXPECT_NE(where.find("channel ground 10.77.0.1\n"), std::string::npos) << where;
+  EXPECT_NE(where.find("agent 4 h1 10.77.0.2\n"), std::string::npos) << where;
+  EXPECT_NE(where.find("agent 5 h2 10.77.0.3\n"), std::string::npos) << where;
+  // The swarm's traffic crossed the bridge: every host sent and received on its veth.
+  for (size_t h = 0; h < hosts_.size(); ++h) {
+    EXPECT_GT(counter(h, "tx_packets"), 100) << hosts_[h];
+    EXPECT_GT(counter(h, "rx_packets"), 100) << hosts_[h];
+  }
+
+  auto ref = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual",
+                          "--quiet", "--out", (dir_ / "reference").string()});
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  EXPECT_EQ(read_file(dir_ / "run" / "frames.csv"), read_file(dir_ / "reference" / "frames.csv"));
+}
+
+TEST_F(MultiHost, AnAgentKilledOnItsHostIsNamedAndTheOthersConverge) {
+  const fs::path out = dir_ / "kill";
+  tacc::testing::ProcessRun run{};
+  std::atomic<bool> ended{false};
+  std::thread runner([&] {
+    run = launch(out, {"--frames", "4000"});
+    ended = true;
+  });
+  // Agent 3 runs on host h1: `ip netns exec` execs it, so the pid the launcher wrote is the agent.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  pid_t victim = 0;
+  while (std::chrono::steady_clock::now() < deadline && !ended) {
+    if (read_file(out / "logs" / "agent_3.log").find("started") != std::string::npos) {
+      const auto pids = tacc::testing::launched_pids(out);  // channel, then agents 0..9
+      if (pids.size() == 11) victim = pids[4];
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (victim == 0) {
+    runner.join();
+    FAIL() << "agent 3 never started: " << run.output;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_NE(run_command({"ip", "netns", "pids", hosts_[1]}).output.find(std::to_string(victim)),
+            std::string::npos)
+      << "agent 3 is not in " << hosts_[1];
+  ASSERT_EQ(kill(victim, SIGKILL), 0);
+  runner.join();
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  expect_no_process_left();
+  const auto s = summary_of(out);
+  ASSERT_EQ(s.lost_nodes_size(), 1);
+  EXPECT_EQ(s.lost_nodes(0), 3);
+  EXPECT_EQ(s.nodes(3).status(), "down");
+  EXPECT_TRUE(s.converged());
+  for (int i = 0; i < 10; ++i) {
+    if (i == 3) continue;
+    EXPECT_EQ(s.nodes(i).status(), "ok") << i;
+  }
+}
+
+// Without namespaces: a bad hosts file stops the launcher before any process starts.
+TEST(MultiHostFlags, ABadHostsFileIsRefusedWithExitCode2NamingTheProblem) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("tacc_multi_host_flags_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "hosts.json")
+      << R"({"hosts": [{"name": "a", "address": "10.77.0.1", "channel": true},
+                       {"name": "b", "address": "10.77.0.2", "agents": [12]}]})";
+  auto r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--hosts",
+                        (dir / "hosts.json").string(), "--out", (dir / "run").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("hosts[1] (b).agents: must list agent indices 0 to 9"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run" / "logs" / "pids.txt"));
+  r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--hosts",
+                   (dir / "hosts.json").string(), "--profile",
+                   std::string(TACC_SOURCE_DIR) + "/launch/dds/tacc_profiles.xml", "--out",
+                   (dir / "run").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--hosts: not with --profile"), std::string::npos) << r.output;
+  std::ofstream(dir / "hosts.json")
+      << R"({"hosts": [{"name": "a", "address": "10.77.0.1", "channel": true,
+                        "prefix": ["no-such-tacc-prefix", "x"]}]})";
+  r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--hosts",
+                   (dir / "hosts.json").string(), "--out", (dir / "run").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("host a's prefix: no-such-tacc-prefix: not found in PATH"),
+            std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace
