@@ -270,27 +270,10 @@ TEST_F(Emulation, ReplayReproducesTheSummaryFromTheRecordAlone) {
 tacc::Result<tacc::launch::Process> start_long_run(const fs::path& dir,
                                                    std::vector<fs::path>& launched) {
   launched.push_back(dir);
-  fs::create_directories(dir);
-  tacc::launch::ProcessOptions o;
-  o.merge_stderr = true;
-  o.stdout_file = dir.string() + ".log";
-  o.timeout = tacc::testing::kCommandTimeout;
-  auto launcher = tacc::launch::Process::start(
+  return tacc::testing::start_when_agents_started(
       {kBin + "/tacc_launch", "--scenario", kSar, "--out", dir.string(), "--clock", "realtime",
        "--frames", "100000", "--quiet"},
-      o);
-  if (!launcher) return launcher;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (std::chrono::steady_clock::now() < deadline) {
-    int started = 0;
-    for (int a = 0; a < 10; ++a)
-      started +=
-          read_file(dir / "logs" / ("agent_" + std::to_string(a) + ".log")).find("started") !=
-          std::string::npos;
-    if (started == 10) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return launcher;
+      dir, 10);
 }
 
 TEST_F(Emulation, CtrlCTearsTheWholeRunDown) {

@@ -203,6 +203,34 @@ TEST_F(MultiHost, AnAgentKilledOnItsHostIsNamedAndTheOthersConverge) {
   }
 }
 
+// A long realtime run on the three hosts, returned once every agent has started its episode.
+tacc::Result<tacc::launch::Process> start_long_run(const fs::path& hosts, const fs::path& out) {
+  return tacc::testing::start_when_agents_started(
+      {kBin + "/tacc_launch", "--scenario", kSar, "--hosts", hosts.string(), "--out", out.string(),
+       "--clock", "realtime", "--frames", "100000", "--quiet"},
+      out, 10);
+}
+
+TEST_F(MultiHost, CtrlCAndADeadChannelTearEveryHostDown) {
+  auto launcher = start_long_run(dir_ / "hosts.json", dir_ / "interrupted");
+  ASSERT_TRUE(launcher) << launcher.error().message;
+  EXPECT_NE(run_command({"ip", "netns", "pids", hosts_[2]}).output, "");  // agents 5-9 run there
+  ASSERT_EQ(kill(launcher->pid(), SIGINT), 0);
+  EXPECT_EQ(launcher->wait().exit_code(), 130);
+  expect_no_process_left();
+
+  const fs::path out = dir_ / "channel_killed";
+  launcher = start_long_run(dir_ / "hosts.json", out);
+  ASSERT_TRUE(launcher) << launcher.error().message;
+  const auto pids = tacc::testing::launched_pids(out);
+  ASSERT_EQ(pids.size(), 11u);
+  EXPECT_NE(run_command({"ip", "netns", "pids", hosts_[0]}).output.find(std::to_string(pids[0])),
+            std::string::npos);
+  ASSERT_EQ(kill(pids[0], SIGKILL), 0);  // the channel, on its host
+  EXPECT_EQ(launcher->wait().exit_code(), 1);
+  expect_no_process_left();
+}
+
 // Without namespaces: a bad hosts file stops the launcher before any process starts.
 TEST(MultiHostFlags, ABadHostsFileIsRefusedWithExitCode2NamingTheProblem) {
   const fs::path dir =

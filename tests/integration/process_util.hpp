@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <google/protobuf/util/json_util.h>
@@ -141,6 +142,31 @@ inline std::set<std::string> dds_shm_entries() {
       out.insert(name);
   }
   return out;
+}
+
+// Starts `argv` (a tacc_launch command line whose run directory is `out`) in the background, its
+// output to OUT.log; returns it once each of the scenario's `agents` agents has started its
+// episode (their logs in OUT/logs say so), or after 30 s.
+inline Result<launch::Process> start_when_agents_started(const std::vector<std::string>& argv,
+                                                          const std::filesystem::path& out,
+                                                          int agents) {
+  std::filesystem::create_directories(out);
+  launch::ProcessOptions o;
+  o.merge_stderr = true;
+  o.stdout_file = out.string() + ".log";
+  o.timeout = kCommandTimeout;
+  auto launcher = launch::Process::start(argv, o);
+  if (!launcher) return launcher;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline) {
+    int started = 0;
+    for (int a = 0; a < agents; ++a)
+      started += read_file(out / "logs" / ("agent_" + std::to_string(a) + ".log"))
+                     .find("started") != std::string::npos;
+    if (started == agents) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return launcher;
 }
 
 }  // namespace tacc::testing
