@@ -108,7 +108,8 @@ Result<Host> parse_host(const Errors& e, const std::string& where, const Value& 
 }  // namespace
 
 Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& text,
-                                   const std::vector<agent::NodeKind>& kinds) {
+                                   const std::vector<agent::NodeKind>& kinds,
+                                   const std::vector<std::string>& scenario_hosts) {
   const Errors e{path};
   Struct root;
   if (auto st = google::protobuf::util::JsonStringToMessage(text, &root); !st.ok())
@@ -156,16 +157,32 @@ Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& t
   out.host_of.assign(kinds.size(), out.channel_host);
   for (int h = 0; h < static_cast<int>(out.hosts.size()); ++h)
     for (int a : out.hosts[h].agents) out.host_of[a] = h;
+  for (int a = 0; a < std::min(agents, static_cast<int>(scenario_hosts.size())); ++a) {
+    const std::string& name = scenario_hosts[a];
+    if (name.empty()) continue;
+    const std::string what = "the scenario's agents[" + std::to_string(a) + "].host '" + name + "'";
+    auto h = std::find_if(out.hosts.begin(), out.hosts.end(),
+                          [&](const Host& x) { return x.name == name; });
+    if (h == out.hosts.end()) return e.at("hosts", what + " is not a host of this file");
+    if (auto o = owner.find(a); o != owner.end() && o->second != name)
+      return e.at("hosts", what + ", but the file puts agent " + std::to_string(a) + " on host " +
+                               o->second);
+    if (kinds[a] != agent::NodeKind::kProcess)
+      return e.at("hosts", what + ": agent " + std::to_string(a) + " is a " +
+                               agent::to_string(kinds[a]) + " node, not a process node (see --nodes)");
+    out.host_of[a] = static_cast<int>(h - out.hosts.begin());
+  }
   return out;
 }
 
 Result<HostsFile> load_hosts_file(const std::string& path,
-                                  const std::vector<agent::NodeKind>& kinds) {
+                                  const std::vector<agent::NodeKind>& kinds,
+                                  const std::vector<std::string>& scenario_hosts) {
   std::ifstream in(path);
   if (!in) return Error::not_found("--hosts: " + path + ": cannot be read");
   std::stringstream s;
   s << in.rdbuf();
-  return parse_hosts_file(path, s.str(), kinds);
+  return parse_hosts_file(path, s.str(), kinds, scenario_hosts);
 }
 
 }  // namespace tacc::launch

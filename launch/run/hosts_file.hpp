@@ -37,15 +37,20 @@ struct HostsFile {
   std::vector<int> host_of;
 };
 
-// Parses `text` (the file at `path`, named in the errors) against the run's node kinds.
+// Parses `text` (the file at `path`, named in the errors) against the run's node kinds and the
+// hosts the scenario names for its agents (`scenario_hosts[a]`, agent a's `host` field; empty
+// strings or a short vector: none).
 // kInvalidArgument for anything wrong, the message "--hosts: PATH: what and where" (not JSON, an
 // unknown key, a missing or mistyped field, an address that is not an IPv4 host address or is on
 // loopback, two hosts with one name or address, no or two channel hosts, an agent out of range,
-// on two hosts, or not a process node).
+// on two hosts, or not a process node; a scenario host the file does not have, or that the file
+// contradicts).
 Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& text,
-                                   const std::vector<agent::NodeKind>& kinds);
+                                   const std::vector<agent::NodeKind>& kinds,
+                                   const std::vector<std::string>& scenario_hosts = {});
 // Reads and parses the file (kNotFound if it cannot be read).
 Result<HostsFile> load_hosts_file(const std::string& path,
-                                  const std::vector<agent::NodeKind>& kinds);
+                                  const std::vector<agent::NodeKind>& kinds,
+                                  const std::vector<std::string>& scenario_hosts = {});
 
 }  // namespace tacc::launch

@@ -106,7 +106,9 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
     if (options.profile)
       return Error::invalid_argument(
           "--hosts: not with --profile (the hosts file gives every process its addresses)");
-    auto hosts = load_hosts_file(*options.hosts, run->kinds_);
+    std::vector<std::string> scenario_hosts;  // each agent's `host` field
+    for (const auto& a : file->agents()) scenario_hosts.push_back(a.host());
+    auto hosts = load_hosts_file(*options.hosts, run->kinds_, scenario_hosts);
     if (!hosts) return hosts.error();
     // The children are exec'd by path: each prefix's program is looked up in PATH now.
     for (Host& h : hosts->hosts) {

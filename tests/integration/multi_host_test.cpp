@@ -78,6 +78,20 @@ class MultiHost : public ::testing::Test {
                                        << R"("], "agents": [0, 1, 2, 3, 4]},
   {"name": "h2", "address": "10.77.0.3", "prefix": ["ip", "netns", "exec", ")" << hosts_[2]
                                        << R"("], "agents": [5, 6, 7, 8, 9]}]})";
+    // The same hosts, h2's agents named by the scenario (agents[5..9].host) instead.
+    std::string hosts = read_file(dir_ / "hosts.json");
+    hosts.replace(hosts.rfind(", \"agents\": [5, 6, 7, 8, 9]"),
+                  std::string(", \"agents\": [5, 6, 7, 8, 9]").size(), "");
+    std::ofstream(dir_ / "hosts_by_scenario.json") << hosts;
+    std::string json = read_file(kSar);
+    size_t at = 0;
+    for (int a = 0; a < 10; ++a) {
+      at = json.find("\"capacity\"", at);
+      ASSERT_NE(at, std::string::npos);
+      if (a >= 5) json.insert(at, "\"host\": \"h2\", ");
+      at += 20;
+    }
+    std::ofstream(dir_ / "sar_hosts.json") << json;
   }
   void TearDown() override {
     for (const std::string& ns : made_) {  // whatever still runs inside (a failed test)
@@ -116,11 +130,18 @@ class MultiHost : public ::testing::Test {
          "--out", out.string(), "--quiet"},
         more));
   }
+  // The scenario naming h2 for agents 5-9 and a hosts file that does not list them.
+  tacc::testing::ProcessRun launch_by_scenario(const fs::path& out) {
+    return run_command({kBin + "/tacc_launch", "--scenario", (dir_ / "sar_hosts.json").string(),
+                        "--hosts", (dir_ / "hosts_by_scenario.json").string(), "--out",
+                        out.string(), "--quiet"});
+  }
   std::string tag_, bridge_;
   std::vector<std::string> hosts_, made_;
   fs::path dir_;
 };
 
+// Agents 0-4 on h1 by the hosts file, 5-9 on h2 by the scenario's `host` fields.
 TEST_F(MultiHost, ChannelAndTwoAgentHostsRunTheEpisodeOfTheAllVirtualRun) {
   // The construction that keeps the run off the machine's interfaces: the swarm's addresses are
   // not the machine's, each host has lo and its veth only, the bridge its three ports only.
@@ -129,7 +150,7 @@ TEST_F(MultiHost, ChannelAndTwoAgentHostsRunTheEpisodeOfTheAllVirtualRun) {
   for (const std::string& ns : hosts_)
     EXPECT_EQ(lines(run_command({"ip", "-n", ns, "-o", "link", "show"}).output), 2) << ns;
   EXPECT_EQ(lines(run_command({"ip", "-n", bridge_, "-o", "link", "show"}).output), 5);
-  const auto run = launch(dir_ / "run");
+  const auto run = launch_by_scenario(dir_ / "run");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   expect_no_process_left();
   const auto s = summary_of(dir_ / "run");

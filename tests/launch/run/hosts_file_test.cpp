@@ -102,6 +102,30 @@ TEST(HostsFile, RefusesBadFilesNamingWhatIsWrong) {
             std::string::npos);
 }
 
+TEST(HostsFile, TheScenarioMayNameAnAgentsHostIfTheFileAgrees) {
+  const std::string file = R"({"hosts": [
+      {"name": "ground", "address": "10.77.0.1", "channel": true},
+      {"name": "b1", "address": "10.77.0.2", "agents": [0]},
+      {"name": "b2", "address": "10.77.0.3"}]})";
+  auto r = parse_hosts_file("h.json", file, kFourProcesses, {"b1", "", "b2", "ground"});
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->host_of, (std::vector<int>{1, 0, 2, 0}));
+  auto unknown = parse_hosts_file("h.json", file, kFourProcesses, {"", "b9"});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_EQ(unknown.error().message,
+            "--hosts: h.json: hosts: the scenario's agents[1].host 'b9' is not a host of this file");
+  auto contradicts = parse_hosts_file("h.json", file, kFourProcesses, {"b2"});
+  ASSERT_FALSE(contradicts.ok());
+  EXPECT_NE(contradicts.error().message.find(
+                "agents[0].host 'b2', but the file puts agent 0 on host b1"),
+            std::string::npos)
+      << contradicts.error().message;
+  auto virtual_node = parse_hosts_file("h.json", file, {NodeKind::kProcess, NodeKind::kVirtual},
+                                       {"", "b2"});
+  ASSERT_FALSE(virtual_node.ok());
+  EXPECT_NE(virtual_node.error().message.find("agent 1 is a virtual node"), std::string::npos);
+}
+
 TEST(HostsFile, AFileThatCannotBeReadIsNotFound) {
   auto r = load_hosts_file("/nonexistent/hosts.json", kFourProcesses);
   ASSERT_FALSE(r.ok());
