@@ -1,11 +1,14 @@
 #include "agent/dds/discovery.hpp"
 
 #include <arpa/inet.h>
-
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -36,9 +39,40 @@ Locator_t locator(const std::string& address, uint32_t port) {
   return loc;
 }
 
+Locator_t server_locator(int domain, const std::string& address) {
+  return locator(address, static_cast<uint32_t>(discovery_server_port(domain)));
+}
+
+// A UDP port the kernel has just found free on `address` (empty: 127.0.0.1); 0 if none.
+int free_udp_port(const std::string& address) {
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return 0;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (!address.empty() && inet_pton(AF_INET, address.c_str(), &addr.sin_addr) != 1) {
+    close(fd);
+    return 0;
+  }
+  addr.sin_port = 0;
+  socklen_t len = sizeof addr;
+  int port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0)
+    port = ntohs(addr.sin_port);
+  close(fd);
+  return port;
+}
+
+// A listening locator on `address` (empty: 127.0.0.1) at a port the kernel has just found free
+// (0, the port Fast DDS computes, if it found none).
+Locator_t own_locator(const std::string& address) {
+  return locator(address, static_cast<uint32_t>(free_udp_port(address)));
+}
+
 }  // namespace
 
-int discovery_server_port(int domain) { return kDiscoveryServerPortBase + domain; }
+int free_loopback_udp_port() { return free_udp_port(""); }
 
 Status check_host_address(const std::string& what, const std::string& address) {
   in_addr a{};
@@ -69,6 +103,8 @@ Status restrict_transports(const std::string& address,
   return {};
 }
 
+int discovery_server_port(int domain) { return kDiscoveryServerPortBase + domain; }
+
 Result<DiscoveryMode> discovery_mode(const std::string& profile_file) {
   std::string mode = "server";
   if (const char* env = std::getenv("TACC_DDS_DISCOVERY"); env && *env) mode = env;
@@ -83,7 +119,7 @@ Result<DiscoveryMode> discovery_mode(const std::string& profile_file) {
 void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
                             eprosima::fastdds::dds::DomainParticipantQos& qos,
                             const DiscoveryAddresses& addresses) {
-  const auto port = static_cast<uint32_t>(discovery_server_port(domain));
+  const std::string& self = addresses.interface;
   auto& config = qos.wire_protocol().builtin.discovery_config;
   GuidPrefix_t prefix;
   eprosima::fastdds::rtps::get_server_client_default_guidPrefix(domain, prefix);
@@ -92,21 +128,55 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
     qos.wire_protocol().prefix = prefix;
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(
-        locator(addresses.interface, port));
+        server_locator(domain, self));
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator(self));
   } else {
     config.discoveryProtocol = DiscoveryProtocol_t::CLIENT;
     RemoteServerAttributes server;
     server.guidPrefix = prefix;
-    server.metatrafficUnicastLocatorList.push_back(locator(addresses.server, port));
+    server.metatrafficUnicastLocatorList.push_back(server_locator(domain, addresses.server));
     config.m_DiscoveryServers.clear();
     config.m_DiscoveryServers.push_back(server);
-    // A listening locator of its own (port 0: the one Fast DDS computes for the participant), so
-    // that Fast DDS adds no default ones, which would join the discovery multicast group.
+    // Listening locators of its own, so that Fast DDS adds no default ones (which would join
+    // the discovery multicast group).
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
-    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(
-        locator(addresses.interface, 0));
+    qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(own_locator(self));
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator(self));
   }
   config.discoveryServer_client_syncperiod = duration(timing.client_sync_s);
+  config.leaseDuration_announcementperiod = duration(
+      role == DiscoveryRole::kServer ? timing.server_announcement_s : timing.announcement_s);
+  if (role == DiscoveryRole::kServer) config.initial_announcements.count = 0;
+  config.leaseDuration =
+      duration(role == DiscoveryRole::kServer ? timing.lease_s : timing.client_lease_s);
+}
+
+void apply_unicast_star(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
+                        eprosima::fastdds::dds::DomainParticipantQos& qos,
+                        const DiscoveryAddresses& addresses) {
+  const std::string& self = addresses.interface;
+  auto& builtin = qos.wire_protocol().builtin;
+  auto& config = builtin.discovery_config;
+  config.discoveryProtocol = DiscoveryProtocol_t::SIMPLE;
+  builtin.metatrafficMulticastLocatorList.clear();
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  builtin.avoid_builtin_multicast = true;
+  if (role == DiscoveryRole::kServer) {
+    builtin.metatrafficUnicastLocatorList.push_back(server_locator(domain, self));
+  } else {
+    // Ports the kernel picks, as for the discovery server's clients: Fast DDS's own probing
+    // gives up after about 100 participants on one domain.
+    builtin.metatrafficUnicastLocatorList.push_back(own_locator(self));
+    qos.wire_protocol().default_unicast_locator_list.clear();
+    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator(self));
+    builtin.initialPeersList.push_back(server_locator(domain, addresses.server));
+    config.initial_announcements.period = duration(timing.client_sync_s);
+    config.initial_announcements.count =
+        static_cast<uint32_t>(std::ceil(10.0 / std::max(timing.client_sync_s, 0.01)));
+  }
   config.leaseDuration_announcementperiod = duration(timing.announcement_s);
   config.leaseDuration = duration(timing.lease_s);
 }

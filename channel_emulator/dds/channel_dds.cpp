@@ -9,6 +9,7 @@
 #include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
 #include "agent/dds/dds_wire.hpp"
+#include "agent/dds/security.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 
 namespace tacc::channel {
@@ -46,6 +47,8 @@ class DdsHost::Impl {
     config.profile_file = options_.profile;
     config.addresses.interface = options_.interface_address;
     config.discovery = agent::DiscoveryRole::kServer;  // every agent of the run is its client
+    config.security_dir = options_.security_dir;
+    config.identity = agent::channel_identity();
     auto p = agent::DdsParticipant::create(config, "tacc_channel");
     if (!p) return p.error();
     participant_ = std::move(*p);
@@ -57,8 +60,9 @@ class DdsHost::Impl {
                                     TypeSupport(new tacc::dds::HeartbeatPubSubType()));
     if (!up_t || !ctl_t || !hb_t)
       return (!up_t ? up_t.error() : !ctl_t ? ctl_t.error() : hb_t.error());
-    auto up_r = participant_->reader(*up_t, agent::kFrameReaderProfile);
-    auto hb_r = participant_->reader(*hb_t, agent::kStateReaderProfile);
+    // Every node's partition; a node's samples are taken only from a writer in its own.
+    auto up_r = participant_->reader(*up_t, agent::kFrameReaderProfile, agent::node_partitions());
+    auto hb_r = participant_->reader(*hb_t, agent::kStateReaderProfile, agent::node_partitions());
     auto ctl_w = participant_->writer(*ctl_t, agent::kStateWriterProfile);
     if (!up_r || !hb_r || !ctl_w)
       return (!up_r ? up_r.error() : !hb_r ? hb_r.error() : ctl_w.error());
@@ -77,8 +81,11 @@ class DdsHost::Impl {
 
     // Wait for every node's hello and for its downlink to be matched.
     std::set<int> hello;
-    const auto end =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    // The timeout counts from the last node that connected: a swarm that keeps connecting (a
+    // loaded machine starting hundreds of agents) is waited for, a silent one is not.
+    const auto timeout = std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    auto end = Clock::now() + timeout;
+    int connected = 0;
     auto ready = [&](int id) {
       PublicationMatchedStatus pm;
       downlinks_[id]->get_publication_matched_status(pm);
@@ -88,7 +95,8 @@ class DdsHost::Impl {
       tacc::dds::Heartbeat hb;
       SampleInfo info;
       while (heartbeats_->take_next_sample(&hb, &info) == ReturnCode_t::RETCODE_OK)
-        if (info.valid_data && (options_.run_id == 0 || hb.run_id() == options_.run_id))
+        if (info.valid_data && (options_.run_id == 0 || hb.run_id() == options_.run_id) &&
+            participant_->from_node(info.publication_handle, hb.node()))
           hello.insert(hb.node());
       SubscriptionMatchedStatus sm;
       uplinks_->get_subscription_matched_status(sm);
@@ -96,6 +104,10 @@ class DdsHost::Impl {
       for (int id : ids_) ok += ready(id);
       if (ok == static_cast<int>(ids_.size()) && sm.current_count >= static_cast<int>(ids_.size()))
         break;
+      if (ok > connected) {
+        connected = ok;
+        end = Clock::now() + timeout;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     std::string absent;
@@ -104,7 +116,9 @@ class DdsHost::Impl {
       if (!live_[id]) absent += " " + std::to_string(id);
     }
     if (!absent.empty())
-      log::warning("channel_dds", "nodes not connected after %.1f s:%s (they will be marked down)",
+      log::warning("channel_dds",
+                   "nodes not connected %.1f s after the last one that did:%s (they will be "
+                   "marked down)",
                    options_.discovery_timeout.count(), absent.c_str());
 
     start_.run_id(options_.run_id);  // a shutdown before the first episode must reach the agents
@@ -132,8 +146,9 @@ class DdsHost::Impl {
     // Every live node says when it is set up for this episode (scenario resolved, policy
     // weights in hand).
     std::vector<bool> ready(n_, false);
-    const auto end =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    // As in connect(): the timeout counts from the last node that said it is ready.
+    const auto timeout = std::chrono::duration_cast<Clock::duration>(options_.discovery_timeout);
+    auto end = Clock::now() + timeout;
     auto all_ready = [&] {
       for (int id : ids_)
         if (live_[id] && !ready[id]) return false;
@@ -145,7 +160,8 @@ class DdsHost::Impl {
       while (heartbeats_->take_next_sample(&hb, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data || (options_.run_id != 0 && hb.run_id() != options_.run_id) ||
             hb.node() >= n_ || hb.state() != agent::kHeartbeatReady || hb.episode() != episode ||
-            hb.scenario_digest().to_string() != digest)
+            hb.scenario_digest().to_string() != digest ||
+            !participant_->from_node(info.publication_handle, hb.node()))
           continue;
         // A node set up with other weights than the episode needs (weights from another writer)
         // is not ready: its experience would be off-policy.
@@ -157,6 +173,7 @@ class DdsHost::Impl {
                        static_cast<unsigned long long>(policy_version));
           continue;
         }
+        if (!ready[hb.node()]) end = Clock::now() + timeout;
         ready[hb.node()] = true;
       }
       if (!all_ready())
@@ -170,8 +187,8 @@ class DdsHost::Impl {
       }
     if (!absent.empty())
       log::warning("channel_dds",
-                   "episode %u: nodes not ready after %.1f s:%s (they will be marked "
-                   "down)",
+                   "episode %u: nodes not ready %.1f s after the last one that was:%s (they "
+                   "will be marked down)",
                    episode, options_.discovery_timeout.count(), absent.c_str());
     return {};
   }
@@ -272,6 +289,17 @@ class DdsHost::Impl {
                        "DDS writer",
                        frame, id);
           ++result.invalid;
+          continue;
+        }
+        // Until then, only a writer in the node's partition may speak for it (with DDS Security
+        // only the node's identity may publish there).
+        if (writer_of_[id] == InstanceHandle_t() &&
+            !participant_->from_node(info.publication_handle, id)) {
+          log::warning("channel_dds",
+                       "frame %d: dropped uplink claiming node %d: its writer is not in the "
+                       "node's partition",
+                       frame, id);
+          ++result.invalid;  // the genuine uplink is still awaited
           continue;
         }
         const int f = static_cast<int>(up_.frame());

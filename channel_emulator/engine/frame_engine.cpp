@@ -18,7 +18,8 @@ FrameEngine::FrameEngine(const agent::Scenario& s, const EngineOptions& o,
       frames_(o.frames > 0 ? o.frames : s.episode_frames),
       down_(s.num_agents(), false),
       consecutive_misses_(s.num_agents(), 0),
-      next_downlinks_(s.num_agents()) {
+      next_downlinks_(s.num_agents()),
+      queued_(s.num_agents()) {
   for (int a = 0; a < s.num_agents(); ++a) next_downlinks_[a].node = a;
 }
 
@@ -27,19 +28,35 @@ idl::FrameRecord FrameEngine::step() {
   return finish_frame();
 }
 
+void FrameEngine::step(idl::FrameRecord* rec) {
+  begin_frame();
+  finish_frame(rec);
+}
+
+idl::FrameRecord FrameEngine::finish_frame() {
+  idl::FrameRecord rec;
+  finish_frame(&rec);
+  return rec;
+}
+
 void FrameEngine::begin_frame() {
   ++frame_;
   for (auto& d : next_downlinks_) d.frame = frame_;
   for (auto& h : hosts_) h->send(frame_, next_downlinks_);
 }
 
-idl::FrameRecord FrameEngine::finish_frame() {
-  idl::FrameRecord rec;
+void FrameEngine::finish_frame(idl::FrameRecord* out) {
+  idl::FrameRecord& rec = *out;
+  rec.Clear();
   rec.set_frame(frame_);
   rec.set_lag_s(lag_s_);
   const int n = scenario_.num_agents();
-  CollectResult got;
+  CollectResult& got = got_;
   got.uplinks.resize(n);
+  for (auto& u : got.uplinks) u.reset();
+  got.late.clear();
+  got.invalid = 0;
+  got.rejected.clear();
   for (auto& h : hosts_) h->collect(frame_, got);
   for (int node : got.late) rec.add_late(node);
   int invalid = got.invalid;
@@ -54,7 +71,11 @@ idl::FrameRecord FrameEngine::finish_frame() {
   for (int node = 0; node < n; ++node) {
     if (down_[node]) continue;
     auto& slot = got.uplinks[node];
-    if (Status st = slot ? validate_uplink(scenario_, node, frame_, *slot) : Status(); !st) {
+    std::shared_ptr<const agent::WireMessage> wire;
+    if (slot && slot->transmit && !slot->message.empty())
+      wire = agent::make_wire_message(slot->message);
+    if (Status st = slot ? validate_uplink(scenario_, node, frame_, *slot, wire.get()) : Status();
+        !st) {
       log::warning("frame_engine", "frame %d: dropped uplink of node %d: %s", frame_, node,
                    st.message().c_str());
       ++invalid;
@@ -85,14 +106,21 @@ idl::FrameRecord FrameEngine::finish_frame() {
     for (int t : u.bundle) ur->add_bundle(t);
     for (int t : u.path) ur->add_path(t);
     ur->set_rejected_messages(u.rejected_messages);
-    if (u.transmit && tdma_.enqueue(frame_, node, u.message) != EnqueueResult::kQueued)
-      rec.set_queue_drops(rec.queue_drops() + 1);
+    if (u.transmit) {
+      if (tdma_.enqueue(frame_, node, u.message) == EnqueueResult::kQueued)
+        queued_[node].push_back(std::move(wire));
+      else
+        rec.set_queue_drops(rec.queue_drops() + 1);
+    }
   }
   rec.set_invalid_uplinks(invalid);
 
   for (auto& d : next_downlinks_) d.deliveries.clear();
   int losses = 0, slots = 0;
-  std::vector<int> granted_to(n, 0), delivered_from(n, 0);
+  std::vector<int>& granted_to = granted_to_;
+  std::vector<int>& delivered_from = delivered_from_;
+  granted_to.assign(n, 0);
+  delivered_from.assign(n, 0);
   for (TdmaGrant& g : tdma_.schedule(frame_)) {
     slots += g.num_slots;
     ++granted_to[g.sender];
@@ -103,7 +131,8 @@ idl::FrameRecord FrameEngine::finish_frame() {
     gr->set_bytes(static_cast<uint32_t>(g.bytes.size()));
     gr->set_queue_delay_frames(g.queue_delay_frames);
     const int64_t bits = 8 * static_cast<int64_t>(g.bytes.size());
-    const auto shared = agent::make_wire_message(std::move(g.bytes));
+    const std::shared_ptr<const agent::WireMessage> shared = std::move(queued_[g.sender].front());
+    queued_[g.sender].pop_front();
     for (int r = 0; r < n; ++r) {
       if (r == g.sender || down_[r]) continue;
       if (!link_.delivered(g.sender, r, frame_, g.first_slot, bits)) {
@@ -127,7 +156,6 @@ idl::FrameRecord FrameEngine::finish_frame() {
     if (granted_to[a] > 0) fb.last_delivered = delivered_from[a] > 0;
   }
   rec.set_queued_after(tdma_.total_queued());
-  return rec;
 }
 
 }  // namespace tacc::channel
