@@ -182,6 +182,24 @@ TEST_F(MultiHost, ChannelAndTwoAgentHostsRunTheEpisodeOfTheAllVirtualRun) {
   EXPECT_EQ(read_file(dir_ / "run" / "frames.csv"), read_file(dir_ / "reference" / "frames.csv"));
 }
 
+// With DDS Security the star is unicast simple discovery (agent/dds/discovery.hpp), on the same
+// addresses; the security directory is on the launcher's machine, which the namespaces share.
+TEST_F(MultiHost, ASecuredRunAcrossTheHostsIsTheSameEpisode) {
+  const auto run = launch(dir_ / "secured", {"--security", "on"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_no_process_left();
+  const auto s = summary_of(dir_ / "secured");
+  EXPECT_EQ(s.startup().discovery(), "unicast-star");
+  EXPECT_EQ(s.lost_nodes_size(), 0);
+  EXPECT_EQ(s.startup().dds_nodes(), 10);
+  auto ref = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual",
+                          "--quiet", "--out", (dir_ / "reference").string()});
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  EXPECT_EQ(read_file(dir_ / "secured" / "frames.csv"),
+            read_file(dir_ / "reference" / "frames.csv"));
+  for (size_t h = 0; h < hosts_.size(); ++h) EXPECT_GT(counter(h, "tx_packets"), 100) << hosts_[h];
+}
+
 TEST_F(MultiHost, AnAgentKilledOnItsHostIsNamedAndTheOthersConverge) {
   const fs::path out = dir_ / "kill";
   tacc::testing::ProcessRun run{};
