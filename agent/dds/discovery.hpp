@@ -72,6 +72,26 @@ struct DiscoveryTiming {
   double client_lease_s = 120.0;
 };
 
+// Where the star is. Empty: 127.0.0.1 (one machine, the default). Set for multi-host runs
+// (tacc_launch --hosts, tacc_channel/tacc_agent --interface and --server): `interface` is this
+// host's address on the swarm network, the only one its participant binds and sends from (the
+// profile's UDPv4 transport restricted to it, its listening locators there); `server` is the
+// channel host's (clients only).
+struct DiscoveryAddresses {
+  std::string interface;
+  std::string server;
+  bool loopback() const { return interface.empty() && server.empty(); }
+};
+
+// An IPv4 unicast address of a host ("10.77.0.2"): not 0.0.0.0, multicast or broadcast.
+// kInvalidArgument naming `what` and the address otherwise.
+Status check_host_address(const std::string& what, const std::string& address);
+
+// Restricts the profile's UDPv4 transports to `address` (a copy of each descriptor: the profile's
+// own stays as loaded). kUnavailable if the profile has no UDPv4 transport.
+Status restrict_transports(const std::string& address,
+                           eprosima::fastdds::dds::DomainParticipantQos& qos);
+
 // A UDP port on 127.0.0.1 that the kernel has just found free (bound to port 0 and released);
 // 0 if it found none.
 int free_loopback_udp_port();
@@ -86,9 +106,11 @@ int free_loopback_udp_port();
 // (RTPSParticipantImpl::createReceiverResources, mutation_tries). Measured with 200 agents: 98
 // got both ports, 5 one, 97 none (deaf participants: "no channel found"), the ~100-participant
 // wall of start-up. A port taken between the kernel's pick and Fast DDS's bind falls back to
-// that probing.
+// that probing. With `addresses` (multi-host runs) the server is on interface:7100+D, a client
+// asks server:7100+D, and the listening ports are the kernel's on `interface`.
 void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
-                            eprosima::fastdds::dds::DomainParticipantQos& qos);
+                            eprosima::fastdds::dds::DomainParticipantQos& qos,
+                            const DiscoveryAddresses& addresses = {});
 
 // The run's star with DDS Security. Fast DDS 2.9.1's discovery server does not authenticate
 // its clients (a secure discovery server came with 2.10: measured, no client of a secured server
@@ -98,7 +120,9 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
 // address only (every client_sync for the first 10 s, so a late channel is found quickly). The
 // channel answers each newcomer at once; clients never hear of each other, so each one
 // authenticates with the channel only (N handshakes, not N^2). No multicast at all.
+// `addresses` as for apply_discovery_server.
 void apply_unicast_star(DiscoveryRole role, int domain, const DiscoveryTiming& timing,
-                        eprosima::fastdds::dds::DomainParticipantQos& qos);
+                        eprosima::fastdds::dds::DomainParticipantQos& qos,
+                        const DiscoveryAddresses& addresses = {});
 
 }  // namespace tacc::agent

@@ -45,6 +45,7 @@ class DdsHost::Impl {
     agent::DdsConfig config;
     config.domain = options_.domain;
     config.profile_file = options_.profile;
+    config.addresses.interface = options_.interface_address;
     config.discovery = agent::DiscoveryRole::kServer;  // every agent of the run is its client
     config.security_dir = options_.security_dir;
     config.identity = agent::channel_identity();
