@@ -213,4 +213,4 @@ target_compile_definitions(live_view_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SO
   TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" TACC_BUILD_DIR="${PROJECT_BINARY_DIR}")
 target_include_directories(live_view_tests PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(live_view_tests tacc_channel tacc_replay)
-gtest_discover_tests(live_view_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 180)
+gtest_discover_tests(live_view_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 300)

@@ -437,7 +437,10 @@ TEST_F(LiveTools, ChromiumFollowsARunningChannel) {
   launch::ProcessOptions po;
   po.stdout_file = dir_ / "shot.out";
   po.stderr_file = dir_ / "shot.err";
-  po.timeout = std::chrono::seconds(180);
+  // Bounded below the test's own limit, so that a Chromium that never finishes is killed and
+  // reported with its log instead of the whole test timing out without one (seen once in a full
+  // run under load; not reproduced in three concurrent runs).
+  po.timeout = std::chrono::seconds(100);
   auto screenshot = launch::Process::start(
       testing::with(chromium(dir_ / "profile_shot"), {"--screenshot=" + shot.string(), s.url}), po);
   ASSERT_TRUE(screenshot) << screenshot.error().message;
