@@ -40,7 +40,7 @@ const ToolFlags& launch_tool_flags() {
     t.flags.push_back(flag_value(
         "security", "on|off",
         "DDS Security: a CA, certificates and signed permissions made for the run (tacc_security); "
-        "default: on when the scenario has remote nodes (--nodes scenario), else off"));
+        "default: on when the scenario has remote nodes (--nodes scenario) or with --hosts, else off"));
     t.flags.push_back(agent::gate_flag("always"));
     t.flags.push_back(flag_switch("quiet", "no progress line and no table"));
     t.footer =

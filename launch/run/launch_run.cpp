@@ -145,7 +145,8 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
   const fs::path bin = options.bin_dir.empty() ? tacc::self_dir() : options.bin_dir;
   for (agent::NodeKind k : run->kinds_)
     run->remote_ = run->remote_ || k == agent::NodeKind::kRemote;
-  run->security_ = options.security.value_or(run->remote_);
+  // Secured by default wherever the swarm leaves this machine: remote nodes or other hosts.
+  run->security_ = options.security.value_or(run->remote_ || run->hosts_.has_value());
   run->bin_ = bin;
   // The domain and the run id are not on the children's command lines (ps shows those to every
   // local user): run() passes them in the environment (agent/dds/security.hpp).
@@ -201,7 +202,7 @@ std::vector<std::string> LaunchRun::agent_command(int a) const {
 
 Status LaunchRun::make_security() {
   std::error_code ec;
-  if (remote_) {
+  if (remote_ || hosts_) {  // other machines read it: kept with the run, at a path they share
     security_dir_ = out_ / "security";
     fs::remove_all(security_dir_, ec);  // an earlier run's CA is not this run's
   } else {

@@ -134,7 +134,7 @@ class MultiHost : public ::testing::Test {
   tacc::testing::ProcessRun launch_by_scenario(const fs::path& out) {
     return run_command({kBin + "/tacc_launch", "--scenario", (dir_ / "sar_hosts.json").string(),
                         "--hosts", (dir_ / "hosts_by_scenario.json").string(), "--out",
-                        out.string(), "--quiet"});
+                        out.string(), "--quiet", "--security", "off"});
   }
   std::string tag_, bridge_;
   std::vector<std::string> hosts_, made_;
@@ -182,11 +182,13 @@ TEST_F(MultiHost, ChannelAndTwoAgentHostsRunTheEpisodeOfTheAllVirtualRun) {
   EXPECT_EQ(read_file(dir_ / "run" / "frames.csv"), read_file(dir_ / "reference" / "frames.csv"));
 }
 
-// With DDS Security the star is unicast simple discovery (agent/dds/discovery.hpp), on the same
-// addresses; the security directory is on the launcher's machine, which the namespaces share.
+// --hosts is secured by default. With DDS Security the star is unicast simple discovery
+// (agent/dds/discovery.hpp), on the same addresses; the security directory is kept in the run's
+// output directory on the launcher's machine, which the namespaces share.
 TEST_F(MultiHost, ASecuredRunAcrossTheHostsIsTheSameEpisode) {
-  const auto run = launch(dir_ / "secured", {"--security", "on"});
+  const auto run = launch(dir_ / "secured");  // no --security: on by default with --hosts
   ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(dir_ / "secured" / "security" / "permissions_node_0.p7s"));
   expect_no_process_left();
   const auto s = summary_of(dir_ / "secured");
   EXPECT_EQ(s.startup().discovery(), "unicast-star");
@@ -246,7 +248,7 @@ TEST_F(MultiHost, AnAgentKilledOnItsHostIsNamedAndTheOthersConverge) {
 tacc::Result<tacc::launch::Process> start_long_run(const fs::path& hosts, const fs::path& out) {
   return tacc::testing::start_when_agents_started(
       {kBin + "/tacc_launch", "--scenario", kSar, "--hosts", hosts.string(), "--out", out.string(),
-       "--clock", "realtime", "--frames", "100000", "--quiet"},
+       "--clock", "realtime", "--frames", "100000", "--quiet", "--security", "off"},
       out, 10);
 }
 
