@@ -40,5 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     c.set_checksum(tacc::trainer::checkpoint_checksum(c));
     load_and_restore(file, c.SerializeAsString());
   }
+  std::error_code ec;
+  std::filesystem::remove(file, ec);  // nothing left in the temp directory when the run ends
   return 0;
 }
