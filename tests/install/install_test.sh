@@ -39,8 +39,15 @@ case "$out" in
 esac
 
 # The installed launcher, run from elsewhere, with the source tree out of reach of its paths.
-(cd "$work" && "$prefix/bin/tacc_launch" --scenario "$scenario" --out "$work/run" \
-  --nodes mixed:1 --seed 2 --quiet)
+if ! (cd "$work" && "$prefix/bin/tacc_launch" --scenario "$scenario" --out "$work/run" \
+  --nodes mixed:1 --seed 2 --quiet); then
+  # The run's logs go with the temporary directory: show them first.
+  for log in "$work"/run/logs/*; do
+    [ -f "$log" ] && { echo "--- $log" >&2; tail -n 40 "$log" >&2; }
+  done
+  echo "install_test: the installed tacc_launch run failed" >&2
+  exit 1
+fi
 grep -q '"converged": true' "$work/run/summary.json" ||
   { echo "install_test: the installed tacc_launch run did not converge" >&2; exit 1; }
 if [ -n "$python" ]; then
