@@ -78,7 +78,6 @@ class DdsParticipant {
   // identity may publish there, so a node's samples cannot come from anyone else; without it,
   // only what the writer declared is checked.
   bool from_node(const eprosima::fastdds::dds::InstanceHandle_t& publication, int node) const;
-  bool secured() const { return secured_; }
 
  private:
   DdsParticipant() = default;

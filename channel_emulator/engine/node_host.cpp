@@ -6,11 +6,6 @@
 namespace tacc::channel {
 
 Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
-                       const agent::NodeFrameOutput& u) {
-  return validate_uplink(scenario, node, frame, u, nullptr);
-}
-
-Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
                        const agent::NodeFrameOutput& u, const agent::WireMessage* wire) {
   const int m = scenario.num_tasks();
   if (u.node != node || u.frame != frame) return Error::corruption("wrong node or frame");

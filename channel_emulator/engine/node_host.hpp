@@ -36,13 +36,11 @@ struct CollectResult {
 // Checks an uplink before it may touch the environment: it answers `frame` for `node`, its
 // bundle fits the agent's capacity and its path is a permutation of it with valid task ids, and
 // a transmitted message decodes and names the node as its sender. A corruption error with the
-// reason otherwise.
+// reason otherwise. The message's decoding is taken from `wire` if given (made of the same bytes
+// as u.message), so that the check and the message's receivers share one; null: decoded here.
 Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
-                       const agent::NodeFrameOutput& u);
-// The same with the transmitted message's decoding taken from `wire` (made of the same bytes as
-// u.message; null: decoded here), so that the check and the message's receivers share one.
-Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
-                       const agent::NodeFrameOutput& u, const agent::WireMessage* wire);
+                       const agent::NodeFrameOutput& u,
+                       const agent::WireMessage* wire = nullptr);
 
 // How a host reached its nodes over a transport (the DDS host; zero for the others): frames,
 // downlinks that asked for an answer (barrier round trips), downlinks that did not (deliveries

@@ -177,13 +177,12 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
   channel_args.insert(channel_args.end(), {"--seed", std::to_string(seed), "--nodes", options.nodes,
                                            "--clock", options.clock, "--out", run->out_.string()});
   if (options.quiet) channel_args.push_back("--quiet");
-  run->agent_exe_ = bin / "tacc_agent";
   return run;
 }
 
 fs::path LaunchRun::bin_dir(const Host* host) const {
   if (host && !host->bin_dir.empty()) return host->bin_dir;
-  return options_.bin_dir.empty() ? tacc::self_dir() : options_.bin_dir;
+  return bin_;
 }
 
 std::vector<std::string> LaunchRun::agent_command(int a) const {
@@ -191,7 +190,7 @@ std::vector<std::string> LaunchRun::agent_command(int a) const {
   const Host* host = hosts_ ? &hosts_->hosts[hosts_->host_of[a]] : nullptr;
   if (host) args = host->prefix;
   if (host && !host->prefix.empty()) args.insert(args.end(), prefix_env_.begin(), prefix_env_.end());
-  args.insert(args.end(), {(host ? bin_dir(host) / "tacc_agent" : agent_exe_).string(), "--node",
+  args.insert(args.end(), {(bin_dir(host) / "tacc_agent").string(), "--node",
                            std::to_string(a)});
   args.insert(args.end(), common_args_.begin(), common_args_.end());
   if (host)

@@ -105,7 +105,6 @@ class LaunchRun {
   std::filesystem::path bin_;
   // Makes the security directory (tacc_security) and tells the children where it is.
   Status make_security();
-  std::filesystem::path agent_exe_;
   std::optional<HostsFile> hosts_;  // --hosts
   std::vector<std::string> prefix_env_;  // env(1) and the run's variables, after a host's prefix
 };

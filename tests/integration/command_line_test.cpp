@@ -124,9 +124,10 @@ TEST(CommandLine, BenchmarksAnswerHelpWithoutRunning) {
     EXPECT_EQ(r.exit_code, 0) << bench << "\n" << r.output;
     EXPECT_TRUE(has(r.output, std::string("usage: ") + bench)) << r.output;
     EXPECT_FALSE(has(r.output, "frames/s")) << bench << " ran:\n" << r.output;
+    if (std::string(bench) == "tacc_bench_emulation") {
+      EXPECT_TRUE(has(r.output, "--agents")) << r.output;
+    }
   }
-  const ProcessRun r = run_command({kBin + "/tacc_bench_emulation", "--help"});
-  EXPECT_TRUE(has(r.output, "--agents")) << r.output;
 }
 
 // Into a pipe or a log, progress is plain lines: it redrew one line with '\r' wherever it went.

@@ -349,10 +349,7 @@ TEST_F(DdsSecurity, ForgeriesNeverReachTheSwarmAndTheEpisodeIsUnchanged) {
               channel.output.find("claiming node 5: sent by another DDS writer") !=
                   std::string::npos)
       << channel.output;
-  tacc::idl::RunSummary s;
-  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(
-                  read_file(out.path / "secured" / "summary.json"), &s)
-                  .ok());
+  const tacc::idl::RunSummary s = tacc::testing::summary_of(out.path / "secured");
   EXPECT_EQ(s.lost_nodes_size(), 0);
   EXPECT_EQ(s.channel().missing_uplinks(), 0);
   EXPECT_GT(s.channel().invalid_uplinks(), 0);
@@ -360,16 +357,21 @@ TEST_F(DdsSecurity, ForgeriesNeverReachTheSwarmAndTheEpisodeIsUnchanged) {
   auto ref = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual",
                           "--frames", "400", "--quiet", "--out", (out.path / "virtual").string()});
   ASSERT_EQ(ref.exit_code, 0) << ref.output;
-  // The forged claims count as invalid uplinks: compare without that column (the 12th).
+  // The forged claims count as invalid uplinks: compare without that column (found by name in
+  // the header line).
   auto without_invalid = [](const std::string& csv) {
     std::stringstream in(csv), o;
+    int skip = -1;
     for (std::string line; std::getline(in, line);) {
       std::stringstream cells(line);
       std::string cell;
-      for (int col = 0; std::getline(cells, cell, ','); ++col)
-        if (col != 11) o << cell << ',';
+      for (int col = 0; std::getline(cells, cell, ','); ++col) {
+        if (skip < 0 && cell == "invalid_uplinks") skip = col;
+        if (col != skip) o << cell << ',';
+      }
       o << '\n';
     }
+    EXPECT_GE(skip, 0) << "no invalid_uplinks column";
     return o.str();
   };
   EXPECT_EQ(without_invalid(frames_of(out.path / "secured")),
@@ -394,7 +396,7 @@ TEST(DdsSecurityLaunch, SecuredEpisodeEqualsTheUnsecuredOne) {
   const std::string summary = read_file(out.path / "on" / "summary.json");
   EXPECT_EQ(summary.find("--run-id"), std::string::npos);
   EXPECT_EQ(summary.find("--domain"), std::string::npos);
-  EXPECT_NE(read_file(out.path / "on" / "logs" / "security.log").size(), 1u << 30);
+  EXPECT_TRUE(fs::is_regular_file(out.path / "on" / "logs" / "security.log"));
 }
 
 }  // namespace

@@ -109,8 +109,10 @@ EpisodeOutcome run_environment(const agent::Scenario& s, uint64_t episode_seed,
   channel::EpisodeMetrics metrics(s, engine.frames());
   out.reward.push_back(0.0);
   double last_ratio = 0.0;
+  idl::FrameRecord rec;  // one record reused: no per-frame allocation
   while (!engine.done()) {
-    const channel::FrameTruth& t = metrics.add(engine.step()).truth;
+    engine.step(&rec);
+    const channel::FrameTruth& t = metrics.add(rec).truth;
     const double r = frame_reward(reward_kind, t);
     out.reward.push_back(r);
     out.mean_reward += r;

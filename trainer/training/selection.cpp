@@ -118,7 +118,6 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
       o_(options),
       reference_(options.rule == SelectRule::kEventTstar ? event_score(scenarios_, options)
                                                          : SelectionScore{}),
-      reference_tstar_(reference_.convergence_frame),
       best_(options.cost_limit_kb, options.rule, reference_),
       csv_(dir / "selection.csv", resumed ? std::ios::app : std::ios::trunc) {
   if (!resumed) {

@@ -136,7 +136,7 @@ class CheckpointSelection {
   const idl::SelectionState& state() const { return state_; }
   // event-tstar: the event gate's mean t* on the selection seeds (run once, at construction; a
   // resumed run computes the same again); 0 under reward.
-  double reference_tstar() const { return reference_tstar_; }
+  double reference_tstar() const { return reference_.convergence_frame; }
   // event-tstar: the event gate's whole score on the selection seeds (its bytes per decision,
   // for comparison); zeros under reward.
   const SelectionScore& reference() const { return reference_; }
@@ -146,7 +146,6 @@ class CheckpointSelection {
   EpisodeScenarios scenarios_;
   SelectionOptions o_;
   SelectionScore reference_;
-  double reference_tstar_ = 0.0;
   BestCandidate best_;
   idl::SelectionState state_;
   std::ofstream csv_;

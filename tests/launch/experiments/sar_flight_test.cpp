@@ -191,45 +191,6 @@ TEST(SarReport, ARunThatIsNotAResultSaysSoInsteadOfItsFigures) {
 // The emulator's allocation of the shipped SAR scenario (virtual nodes, the path reading), flown
 // from time 0 by the study's flight model: every survivor on a path is reached by its deadline,
 // at the summary's arrival_s, and summary.json says late_tasks 0. Seeds 1-5.
-// The pictures' script: the overhead and deadlines met in both panels' titles, one labelled
-// colour per UAV, the interference zones drawn, the schedule ticking only the UAVs there are.
-TEST(SarPictures, EveryPanelSaysItsOverheadAndEachUavHasItsColourAndLabel) {
-  namespace fs = std::filesystem;
-  agent::Scenario s = two_uavs();
-  s.side_m = 600;
-  s.interference_zones.push_back({{200, 300}, 80, 12});
-  auto sum = allocation({{0, {0, 1}}, {1, {2, 0}}});
-  sum.set_valid(true);
-  SarOutcome o = fly_allocation(s, sum, 1.0);
-  o.gate = "acbba";
-  o.overhead = 812.4;
-  const fs::path dir = fs::temp_directory_path() / ("tacc_sar_pictures_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir / "acbba_0.5s");
-  write_sar_pictures(s, dir, 0.5, {&o});
-  std::ifstream in(pictures_script(dir, 0.5));
-  const std::string gp((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(gp.find("set title 'acbba: conflicts, 1 unassigned, 1/3 by deadline, 812 B/frame'"),
-            std::string::npos)
-      << gp;
-  EXPECT_NE(gp.find("set title 'acbba: 1/3 by deadline, 812 B/frame'"), std::string::npos) << gp;
-  EXPECT_NE(gp.find("set xlabel 'x (m)'"), std::string::npos);
-  EXPECT_NE(gp.find("set ytics 0,1,1\n"), std::string::npos) << gp;
-  EXPECT_NE(gp.find("title 'interference zone'"), std::string::npos);
-  std::ifstream zones(dir / "zones.dat");
-  double x = 0, y = 0, r = 0;
-  ASSERT_TRUE(zones >> x >> y >> r);
-  EXPECT_EQ(r, 80);
-  std::ifstream uavs(dir / "uavs.dat");
-  std::string label0, label1;
-  uint32_t colour0 = 0, colour1 = 0;
-  ASSERT_TRUE(uavs >> x >> y >> label0 >> colour0 >> x >> y >> label1 >> colour1);
-  EXPECT_EQ(label0, "UAV0");
-  EXPECT_EQ(label1, "UAV1");
-  EXPECT_NE(colour0, colour1);
-  fs::remove_all(dir);
-}
-
 TEST(SarFlight, TheEmulatorsPlanFlownFromTimeZeroIsOnTimeAtItsArrivalTimes) {
   namespace fs = std::filesystem;
   auto file = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
@@ -268,6 +229,45 @@ TEST(SarFlight, TheEmulatorsPlanFlownFromTimeZeroIsOnTimeAtItsArrivalTimes) {
         EXPECT_NEAR(flown.visits[v].arrive_s, as.arrival_s(i), 1e-9) << "seed " << seed;
       }
   }
+}
+
+// The pictures' script: the overhead and deadlines met in both panels' titles, one labelled
+// colour per UAV, the interference zones drawn, the schedule ticking only the UAVs there are.
+TEST(SarPictures, EveryPanelSaysItsOverheadAndEachUavHasItsColourAndLabel) {
+  namespace fs = std::filesystem;
+  agent::Scenario s = two_uavs();
+  s.side_m = 600;
+  s.interference_zones.push_back({{200, 300}, 80, 12});
+  auto sum = allocation({{0, {0, 1}}, {1, {2, 0}}});
+  sum.set_valid(true);
+  SarOutcome o = fly_allocation(s, sum, 1.0);
+  o.gate = "acbba";
+  o.overhead = 812.4;
+  const fs::path dir = fs::temp_directory_path() / ("tacc_sar_pictures_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "acbba_0.5s");
+  write_sar_pictures(s, dir, 0.5, {&o});
+  std::ifstream in(pictures_script(dir, 0.5));
+  const std::string gp((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(gp.find("set title 'acbba: conflicts, 1 unassigned, 1/3 by deadline, 812 B/frame'"),
+            std::string::npos)
+      << gp;
+  EXPECT_NE(gp.find("set title 'acbba: 1/3 by deadline, 812 B/frame'"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("set xlabel 'x (m)'"), std::string::npos);
+  EXPECT_NE(gp.find("set ytics 0,1,1\n"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("title 'interference zone'"), std::string::npos);
+  std::ifstream zones(dir / "zones.dat");
+  double x = 0, y = 0, r = 0;
+  ASSERT_TRUE(zones >> x >> y >> r);
+  EXPECT_EQ(r, 80);
+  std::ifstream uavs(dir / "uavs.dat");
+  std::string label0, label1;
+  uint32_t colour0 = 0, colour1 = 0;
+  ASSERT_TRUE(uavs >> x >> y >> label0 >> colour0 >> x >> y >> label1 >> colour1);
+  EXPECT_EQ(label0, "UAV0");
+  EXPECT_EQ(label1, "UAV1");
+  EXPECT_NE(colour0, colour1);
+  fs::remove_all(dir);
 }
 
 }  // namespace
