@@ -1,5 +1,6 @@
 #include "channel_emulator/record/record_format.hpp"
 
+#include <array>
 #include <fstream>
 #include <sstream>
 
@@ -14,6 +15,14 @@ namespace {
 constexpr size_t kSealBytes = 9;  // the field's one-byte tag and 8 bytes of checksum
 
 char seal_tag(int field) { return static_cast<char>((field << 3) | 1); }  // wire type fixed64
+
+// The seal appended to an entry: the checksum field's tag and the checksum, little-endian.
+std::array<char, kSealBytes> seal_of(uint64_t sum, int field) {
+  std::array<char, kSealBytes> seal{};
+  seal[0] = seal_tag(field);
+  for (int i = 0; i < 8; ++i) seal[1 + i] = static_cast<char>((sum >> (8 * i)) & 0xff);
+  return seal;
+}
 
 bool seal_holds(const std::string& bytes, int field) {
   if (bytes.size() < kSealBytes) return false;
@@ -46,9 +55,8 @@ uint64_t fnv1a64(const std::string& bytes) {
 
 std::string sealed_bytes(const google::protobuf::MessageLite& m, int checksum_field) {
   std::string bytes = m.SerializeAsString();
-  const uint64_t sum = fnv1a64(bytes);
-  bytes += seal_tag(checksum_field);
-  for (int i = 0; i < 8; ++i) bytes += static_cast<char>((sum >> (8 * i)) & 0xff);
+  const auto seal = seal_of(fnv1a64(bytes), checksum_field);
+  bytes.append(seal.data(), seal.size());
   return bytes;
 }
 
@@ -63,10 +71,8 @@ bool write_sealed(std::ostream& out, const google::protobuf::MessageLite& m, int
   put_varint(head, body.size() + kSealBytes);
   out.write(head.data(), static_cast<std::streamsize>(head.size()));
   out.write(body.data(), static_cast<std::streamsize>(body.size()));
-  char seal[kSealBytes];
-  seal[0] = seal_tag(checksum_field);
-  for (int i = 0; i < 8; ++i) seal[1 + i] = static_cast<char>((sum >> (8 * i)) & 0xff);
-  out.write(seal, static_cast<std::streamsize>(kSealBytes));
+  const auto seal = seal_of(sum, checksum_field);
+  out.write(seal.data(), static_cast<std::streamsize>(seal.size()));
   return static_cast<bool>(out);
 }
 
