@@ -20,6 +20,9 @@
 // inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
 // (trainer/dds/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
 // DDS, episodes one after another; the same seeds give the same experience as inprocess.
+// --swarms K: K such deployments in parallel, each on a DDS domain of its own, episode e of an
+// iteration on swarm e mod K (the same experience again); DIR/logs/swarm_S/agent_N.log and
+// DIR/swarms.csv (each swarm's experience counters per iteration) when K > 1.
 // Writes DIR/training.csv (one row per iteration), DIR/policy.pb and DIR/checkpoint.pb (every K
 // iterations, at the end and on Ctrl-C), and in dds mode DIR/logs/agent_N.log. Exit codes:
 // 0 done, 2 bad input, 1 failure, 130 interrupted (after checkpointing).
@@ -29,6 +32,8 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "agent/common/version.hpp"
 #include "trainer/dds/dds_actors.hpp"
@@ -81,21 +86,46 @@ static int tool_main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::unique_ptr<trainer::EpisodeSource> source;
   if (command->dds) {
+    const int k = command->swarms;
+    if (k > settled.episodes_per_iteration)  // resuming: the checkpoint's episodes per iteration
+      return finish(Error::invalid_argument(
+          "--swarms: " + std::to_string(k) + " swarms for the run's " +
+          std::to_string(settled.episodes_per_iteration) +
+          " episodes per iteration would leave swarms idle"));
+    if (k > 1)
+      if (auto st = trainer::check_swarm_capacity(k, (*run)->resolved_scenario().num_agents(),
+                                                  trainer::machine_limits());
+          !st)
+        return finish(st);
     trainer::DdsActorOptions ao;
     ao.scenario_path = settled.scenario_path;
-    ao.log_dir = o.out_dir / "logs";
     ao.profile = command->profile;
     ao.security = command->security;
-    ao.domain = command->domain;
     ao.timeout_s = command->dds_timeout_s;
-    auto actors = trainer::DdsActorLearner::start((*run)->scenario(), settled.seed, ao, &g_stop);
-    if (!actors)  // a deployment that does not come up is a failure of the run, not bad input
-      return finish(Error{g_stop ? Code::kInterrupted : Code::kUnavailable,
-                          "--mode dds: " + actors.error().message});
-    std::fprintf(stderr, "tacc_trainer: %d agent processes on DDS domain %d (logs in %s)\n",
-                 (*actors)->num_agents(), (*actors)->domain(), ao.log_dir.c_str());
-    source = std::make_unique<trainer::RemoteEpisodes<trainer::DdsActorLearner>>(
-        std::move(*actors), settled.seed, settled.reward, &g_stop);
+    // Each swarm on a DDS domain of its own (its own run id, security directory and logs); they
+    // start one after another (the agents learn their domain from the environment).
+    std::vector<std::unique_ptr<trainer::DdsActorLearner>> swarms;
+    for (int s = 0; s < k; ++s) {
+      ao.log_dir = k == 1 ? o.out_dir / "logs" : o.out_dir / "logs" / ("swarm_" + std::to_string(s));
+      ao.domain = command->domain < 0 ? -1 : command->domain + s;
+      auto actors = trainer::DdsActorLearner::start((*run)->scenario(), settled.seed, ao, &g_stop);
+      if (!actors)  // a deployment that does not come up is a failure of the run, not bad input
+        return finish(Error{g_stop ? Code::kInterrupted : Code::kUnavailable,
+                            "--mode dds: " +
+                                (k == 1 ? "" : "swarm " + std::to_string(s) + ": ") +
+                                actors.error().message});
+      std::fprintf(stderr, "tacc_trainer: %s%d agent processes on DDS domain %d (logs in %s)\n",
+                   k == 1 ? "" : ("swarm " + std::to_string(s) + ": ").c_str(),
+                   (*actors)->num_agents(), (*actors)->domain(), ao.log_dir.c_str());
+      swarms.push_back(std::move(*actors));
+    }
+    auto remote = std::make_unique<trainer::RemoteEpisodes<trainer::DdsActorLearner>>(
+        std::move(swarms), settled.seed, settled.reward, &g_stop);
+    if (auto st = remote->record_swarms(o.out_dir / "swarms.csv", settled.resume,
+                                        (*run)->start_iteration());
+        !st)
+      return finish(st);
+    source = std::move(remote);
   } else {
     source = std::make_unique<trainer::InProcessEpisodes>(
         (*run)->episode_scenarios(), settled.seed, settled.threads, settled.reward);

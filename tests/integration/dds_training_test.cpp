@@ -4,6 +4,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +21,8 @@
 #include "process_util.hpp"
 #include "trainer/dds/dds_actors.hpp"
 #include "trainer/env/inprocess.hpp"
+#include "trainer/training/checkpoint.hpp"
+#include "trainer/training/episode_source.hpp"
 
 namespace {
 
@@ -36,10 +40,33 @@ std::vector<pid_t> agents_of_domain(int d) {
 }
 int agents_on_domain(int d) { return static_cast<int>(agents_of_domain(d).size()); }
 
-// The domain tacc_trainer reported ("... agent processes on DDS domain D ...").
-int domain_in(const std::string& output) {
-  const auto at = output.find("on DDS domain ");
+// The domain tacc_trainer reported ("... agent processes on DDS domain D ..."), the first one
+// after `from`.
+int domain_in(const std::string& output, size_t from = 0) {
+  const auto at = output.find("on DDS domain ", from);
   return at == std::string::npos ? -1 : std::atoi(output.c_str() + at + 14);
+}
+// The domain of swarm `s` ("tacc_trainer: swarm S: N agent processes on DDS domain D").
+int swarm_domain_in(const std::string& output, int s) {
+  const auto at = output.find("tacc_trainer: swarm " + std::to_string(s) + ": ");
+  return at == std::string::npos ? -1 : domain_in(output, at);
+}
+
+// training.csv's rows without the columns that are clocks (wall_s, decisions_per_s).
+std::vector<std::string> rows_without_clocks(const fs::path& csv) {
+  auto lines = tacc::testing::csv_lines(read_file(csv));
+  std::vector<std::string> out;
+  std::vector<bool> clock;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    std::stringstream in(lines[i]);
+    std::string cell, kept;
+    for (size_t c = 0; std::getline(in, cell, ','); ++c) {
+      if (i == 0) clock.push_back(cell == "wall_s" || cell == "decisions_per_s");
+      if (c >= clock.size() || !clock[c]) kept += cell + ",";
+    }
+    out.push_back(kept);
+  }
+  return out;
 }
 
 class DdsTraining : public ::testing::Test {
@@ -266,6 +293,143 @@ TEST_F(DdsTraining, TrainerDdsModeWritesItsCurveAndReportsNoGaps) {
   EXPECT_TRUE(fs::exists(dir / "logs" / "agent_9.log"));
   ASSERT_GT(domain_in(r.output), 0) << r.output;
   EXPECT_EQ(agents_on_domain(domain_in(r.output)), 0);
+}
+
+// --swarms K: K swarms in parallel, episode e of each iteration on swarm e mod K with seed
+// training_episode_seed(seed, iteration, e): the run is the in-process one with the same episodes
+// per iteration, row for row and weight for weight, and so are the one-swarm run and the secured
+// two-swarm run. A small swarm
+// (4 UAVs, 8 tasks of the SAR scenario) keeps the three runs short.
+TEST_F(DdsTraining, TwoSwarmsTrainAsTheInProcessRunWithTheSameSeedsAndNoGaps) {
+  auto file = tacc::agent::load_scenario_file(kSar);
+  ASSERT_TRUE(file) << file.error().message;
+  file->set_name("sar_4uav_8tasks");
+  file->mutable_agents()->DeleteSubrange(4, file->agents_size() - 4);
+  file->mutable_tasks()->DeleteSubrange(8, file->tasks_size() - 8);
+  std::string json;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(*file, &json).ok());
+  const fs::path small = root_ / "sar_4uav_8tasks.json";
+  std::ofstream(small) << json;
+  const std::vector<std::string> common{kBin + "/tacc_trainer", "--scenario", small.string(),
+                                        "--iterations", "2", "--episodes-per-iteration", "4",
+                                        "--seed", "7", "--quiet"};
+  const fs::path local = root_ / "inprocess", one = root_ / "one", two = root_ / "two",
+                 secured = root_ / "secured";
+  auto r0 = run_command(tacc::testing::with(common, {"--out", local.string()}));
+  ASSERT_EQ(r0.exit_code, 0) << r0.output;
+  auto r1 = run_command(tacc::testing::with(common, {"--mode", "dds", "--out", one.string()}));
+  ASSERT_EQ(r1.exit_code, 0) << r1.output;
+  auto r2 = run_command(
+      tacc::testing::with(common, {"--mode", "dds", "--swarms", "2", "--out", two.string()}));
+  ASSERT_EQ(r2.exit_code, 0) << r2.output;
+  // Secured: each swarm its own CA and permissions for its domain.
+  auto r3 = run_command(tacc::testing::with(common, {"--mode", "dds", "--swarms", "2", "--security",
+                                                     "on", "--out", secured.string()}));
+  ASSERT_EQ(r3.exit_code, 0) << r3.output;
+  EXPECT_NE(r3.output.find("; 0 gaps, 0 missing, 0 repeats, 0 invalid (2 swarms)"),
+            std::string::npos)
+      << r3.output;
+  for (int s = 0; s < 2; ++s) EXPECT_EQ(agents_on_domain(swarm_domain_in(r3.output, s)), 0);
+
+  // The accounting: no loss in total or in either swarm.
+  EXPECT_NE(r2.output.find("experience over DDS: "), std::string::npos) << r2.output;
+  EXPECT_NE(r2.output.find("; 0 gaps, 0 missing, 0 repeats, 0 invalid (2 swarms)"),
+            std::string::npos)
+      << r2.output;
+  const int d0 = swarm_domain_in(r2.output, 0), d1 = swarm_domain_in(r2.output, 1);
+  ASSERT_GT(d0, 0) << r2.output;
+  ASSERT_GT(d1, 0) << r2.output;
+  EXPECT_NE(d0, d1);
+  for (int s = 0; s < 2; ++s) {
+    const std::string line = "  swarm " + std::to_string(s) + " (DDS domain " +
+                             std::to_string(s == 0 ? d0 : d1) + "): ";
+    const auto at = r2.output.find(line);
+    ASSERT_NE(at, std::string::npos) << r2.output;
+    EXPECT_NE(r2.output.find("in 4 episodes; 0 gaps, 0 missing, 0 repeats, 0 invalid", at),
+              std::string::npos)
+        << r2.output;
+    EXPECT_TRUE(fs::exists(two / "logs" / ("swarm_" + std::to_string(s)) / "agent_3.log"));
+  }
+  const auto swarm_rows = tacc::testing::csv_lines(read_file(two / "swarms.csv"));
+  ASSERT_EQ(swarm_rows.size(), 5u) << read_file(two / "swarms.csv");
+  EXPECT_EQ(swarm_rows[0] + "\n", tacc::trainer::kSwarmsCsvHeader);
+  for (size_t i = 1; i < swarm_rows.size(); ++i) {
+    const int s = static_cast<int>((i - 1) % 2);
+    const std::string head = std::to_string((i + 1) / 2) + "," + std::to_string(s) + "," +
+                             std::to_string(s == 0 ? d0 : d1) + "," + std::to_string((i + 1) / 2 * 2) +
+                             ",";
+    EXPECT_EQ(swarm_rows[i].rfind(head, 0), 0u) << swarm_rows[i] << " vs " << head;
+    EXPECT_EQ(swarm_rows[i].substr(swarm_rows[i].size() - 8), ",0,0,0,0") << swarm_rows[i];
+  }
+  EXPECT_FALSE(fs::exists(one / "swarms.csv"));  // one swarm: as before
+  EXPECT_EQ(agents_on_domain(d0), 0);
+  EXPECT_EQ(agents_on_domain(d1), 0);
+
+  // The same run three ways: every metric of every iteration, and the learner's weights.
+  const auto expected = rows_without_clocks(local / "training.csv");
+  ASSERT_EQ(expected.size(), 3u);
+  EXPECT_EQ(rows_without_clocks(one / "training.csv"), expected);
+  EXPECT_EQ(rows_without_clocks(two / "training.csv"), expected);
+  auto c0 = tacc::trainer::Checkpoint::load(local / "checkpoint.pb");
+  ASSERT_TRUE(c0) << c0.error().message;
+  EXPECT_EQ(rows_without_clocks(secured / "training.csv"), expected);
+  for (const fs::path& dir : {one, two, secured}) {
+    auto c = tacc::trainer::Checkpoint::load(dir / "checkpoint.pb");
+    ASSERT_TRUE(c) << c.error().message;
+    EXPECT_EQ(c->proto().policy().actor().SerializeAsString(),
+              c0->proto().policy().actor().SerializeAsString())
+        << dir;
+    EXPECT_EQ(c->proto().policy().normalization().SerializeAsString(),
+              c0->proto().policy().normalization().SerializeAsString())
+        << dir;
+    EXPECT_EQ(c->proto().critic().SerializeAsString(), c0->proto().critic().SerializeAsString());
+    EXPECT_EQ(c->proto().penalty().SerializeAsString(), c0->proto().penalty().SerializeAsString());
+    EXPECT_EQ(c->proto().lambda(), c0->proto().lambda());
+  }
+}
+
+TEST_F(DdsTraining, SwarmsFlagErrorsAreBadInput) {
+  const std::vector<std::string> base{kBin + "/tacc_trainer", "--scenario", kSar, "--iterations",
+                                      "1", "--out", (root_ / "bad").string()};
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--mode", "dds", "--swarms", "0"}, "--swarms: must be in [1, 64]"},
+      {{"--mode", "dds", "--swarms", "two"}, "--swarms: not an integer: 'two'"},
+      {{"--mode", "dds", "--swarms", "65", "--episodes-per-iteration", "64"},
+       "--swarms: must be in [1, 64]"},
+      {{"--swarms", "2"}, "--swarms is for --mode dds"},
+      {{"--mode", "dds", "--swarms", "5"},
+       "--swarms: 5 swarms for 4 episodes per iteration would leave swarms idle"},
+      {{"--mode", "dds", "--swarms", "3", "--domain", "231"},
+       "--swarms: 3 swarms from --domain 231 need domains up to 233, above 232"}};
+  for (const auto& [more, message] : cases) {
+    auto r = run_command(tacc::testing::with(base, more));
+    EXPECT_EQ(r.exit_code, 2) << tacc::testing::command_line(more) << "\n" << r.output;
+    EXPECT_NE(r.output.find("tacc_trainer: " + message), std::string::npos)
+        << tacc::testing::command_line(more) << "\n" << r.output;
+  }
+  EXPECT_FALSE(fs::exists(root_ / "bad" / "logs"));  // no swarm was started
+}
+
+TEST(SwarmCapacity, TooManyAgentProcessesForTheMachineAreRefusedNamingTheLimit) {
+  using tacc::trainer::check_swarm_capacity;
+  tacc::trainer::MachineLimits m;
+  m.available_bytes = int64_t{1} << 30;  // 1 GiB: 64 agent processes at 8 MB fit in half
+  m.user_threads = 1000;                 // 100 agent processes at 5 threads fit in half
+  EXPECT_TRUE(check_swarm_capacity(6, 10, m).ok());
+  const tacc::Status memory = check_swarm_capacity(7, 10, m);
+  ASSERT_FALSE(memory.ok());
+  EXPECT_EQ(exit_code(memory.error()), 2);
+  EXPECT_EQ(memory.message(),
+            "--swarms 7: 70 agent processes (10 per swarm) need about 560 MB (8 MB each), more "
+            "than half of the 1024 MB this machine has available");
+  m.available_bytes = 0;  // unknown: not checked
+  EXPECT_TRUE(check_swarm_capacity(10, 10, m).ok());
+  const tacc::Status threads = check_swarm_capacity(11, 10, m);
+  ASSERT_FALSE(threads.ok());
+  EXPECT_EQ(threads.message(),
+            "--swarms 11: 110 agent processes (10 per swarm) need 550 threads (5 each), more than "
+            "half of the user's limit of 1000 (ulimit -u)");
+  EXPECT_TRUE(check_swarm_capacity(64, 30, tacc::trainer::MachineLimits{}).ok());
 }
 
 TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {

@@ -1,8 +1,11 @@
 #include "trainer/dds/dds_actors.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <optional>
 #include <thread>
 
@@ -335,6 +338,41 @@ class DdsActorLearner::Impl {
   std::string security_dir_;  // the run's DDS Security directory (removed at the end); empty: none
   ExperienceCounters counters_;
 };
+
+MachineLimits machine_limits() {
+  MachineLimits m;
+  std::ifstream meminfo("/proc/meminfo");
+  for (std::string key; meminfo >> key;) {
+    int64_t kb = 0;
+    meminfo >> kb;
+    if (key == "MemAvailable:") m.available_bytes = kb * 1024;
+    meminfo.ignore(1 << 10, '\n');
+  }
+  rlimit r{};
+  if (getrlimit(RLIMIT_NPROC, &r) == 0 && r.rlim_cur != RLIM_INFINITY)
+    m.user_threads = static_cast<int64_t>(r.rlim_cur);
+  return m;
+}
+
+Status check_swarm_capacity(int swarms, int agents, const MachineLimits& limits) {
+  const int64_t processes = static_cast<int64_t>(swarms) * agents;
+  const std::string head = "--swarms " + std::to_string(swarms) + ": " +
+                           std::to_string(processes) + " agent processes (" +
+                           std::to_string(agents) + " per swarm) need ";
+  const int64_t bytes = processes * kAgentPrivateBytes;
+  if (limits.available_bytes > 0 && bytes > limits.available_bytes / 2)
+    return Error::invalid_argument(
+        head + "about " + std::to_string(bytes >> 20) + " MB (" +
+        std::to_string(kAgentPrivateBytes >> 20) + " MB each), more than half of the " +
+        std::to_string(limits.available_bytes >> 20) + " MB this machine has available");
+  const int64_t threads = processes * kAgentThreads;
+  if (limits.user_threads > 0 && threads > limits.user_threads / 2)
+    return Error::invalid_argument(head + std::to_string(threads) + " threads (" +
+                                   std::to_string(kAgentThreads) +
+                                   " each), more than half of the user's limit of " +
+                                   std::to_string(limits.user_threads) + " (ulimit -u)");
+  return {};
+}
 
 DdsActorLearner::DdsActorLearner(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 DdsActorLearner::~DdsActorLearner() = default;

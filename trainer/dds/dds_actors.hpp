@@ -48,6 +48,22 @@ struct ExperienceCounters {
   int64_t episodes = 0;   // episodes whose experience was complete
 };
 
+// What a machine gives a run of several swarms (tacc_trainer --swarms K), and what one agent
+// process takes of it, measured on the SAR swarm's tacc_agent over loopback UDP: 7.3 MB private
+// memory (RssAnon; the 19 MB of mapped files are shared), 5 threads, 14 file descriptors.
+struct MachineLimits {
+  int64_t available_bytes = 0;  // /proc/meminfo's MemAvailable; 0: unknown
+  int64_t user_threads = 0;     // RLIMIT_NPROC (threads of the user); 0: unlimited or unknown
+};
+inline constexpr int64_t kAgentPrivateBytes = 8 << 20;
+inline constexpr int kAgentThreads = 5;
+MachineLimits machine_limits();
+// Whether `swarms` swarms of `agents` agent processes fit `limits`: their private memory within
+// half the available memory (the rest for the trainer and everything else), their threads within
+// half the user's thread limit. Errors: invalid argument naming the limit
+// ("--swarms 64: 1920 agent processes need about 15360 MB ...").
+Status check_swarm_capacity(int swarms, int agents, const MachineLimits& limits);
+
 class DdsActorLearner {
  public:
   // Starts the agent processes and waits for them (options.timeout_s).

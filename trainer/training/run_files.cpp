@@ -12,7 +12,8 @@ namespace fs = std::filesystem;
 constexpr const char* kRunFiles[] = {"training.csv",       "checkpoint.pb", "checkpoint.pb.tmp",
                                      "policy.pb",          "policy.pb.tmp", "best_policy.pb",
                                      "best_policy.pb.tmp", "selection.csv", "selection.csv.tmp",
-                                     "training.csv.tmp",   "logs"};
+                                     "training.csv.tmp",   "logs",
+                                     "swarms.csv",         "swarms.csv.tmp"};
 
 std::string joined(const std::vector<std::string>& names) {
   std::string out;
@@ -44,7 +45,7 @@ Status claim_run_folder(const fs::path& dir, bool force) {
   return {};
 }
 
-Result<std::vector<int>> cut_rows_after(const fs::path& path, int iteration) {
+Result<std::vector<int>> cut_rows_after(const fs::path& path, int iteration, bool repeated) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error::not_found(path.string() + ": missing or unreadable");
   std::stringstream buf;
@@ -71,6 +72,10 @@ Result<std::vector<int>> cut_rows_after(const fs::path& path, int iteration) {
     if (ec != std::errc() || end_of_number != first.data() + first.size() || it < 1)
       return Error::corruption(path.string() + ": line " + std::to_string(line_no) +
                                " does not start with an iteration");
+    if (repeated && !rows.empty() && it == rows.back()) {
+      kept.append(line).push_back('\n');
+      continue;
+    }
     if (!rows.empty() && it <= rows.back())
       return Error::corruption(path.string() + ": line " + std::to_string(line_no) +
                                ": iteration " + std::to_string(it) + " after " +

@@ -1,5 +1,6 @@
 // The files a training run keeps in its folder, DIR: training.csv, checkpoint.pb, policy.pb,
-// best_policy.pb, selection.csv (and their .tmp while they are replaced) and logs/ (--mode dds).
+// best_policy.pb, selection.csv, swarms.csv (--swarms K > 1) (and their .tmp while they are
+// replaced) and logs/ (--mode dds).
 // A fresh run refuses a folder that holds any of them unless told to replace the run (--force),
 // so that no file of an old run is left beside a new one; a resumed run cuts its CSV files back
 // to the checkpoint's iteration, so that a crash between checkpoints never repeats or loses a row.
@@ -27,7 +28,9 @@ Status claim_run_folder(const std::filesystem::path& dir, bool force);
 // `iteration`, keeping its "#" lines and its header; a last line without its newline (a write cut
 // short) goes too. The file is replaced through `path`.tmp and a rename. Returns the iterations
 // of the rows kept, in order. Errors: not found, corruption (a row whose first column is not an
-// iteration, rows out of order), I/O.
-Result<std::vector<int>> cut_rows_after(const std::filesystem::path& path, int iteration);
+// iteration, rows out of order), I/O. `repeated`: several rows may have one iteration (swarms.csv
+// has a row per swarm), their iterations are listed once each.
+Result<std::vector<int>> cut_rows_after(const std::filesystem::path& path, int iteration,
+                                        bool repeated = false);
 
 }  // namespace tacc::trainer

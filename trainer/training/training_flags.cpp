@@ -142,6 +142,11 @@ const ToolFlags& trainer_tool_flags() {
                   "zero (names of the latest feature set, as in the policy's observation_spec)"),
        flag_value("profile", "XML", "--mode dds: DDS participant profile file (default: loopback)"),
        flag_value("domain", "D", "--mode dds: DDS domain, 0 to 232; -1: a free one", "-1"),
+       flag_value("swarms", "K",
+                  "--mode dds: K swarms in parallel, each its channel and agent processes on a DDS "
+                  "domain of its own (with --domain D: D to D+K-1); episode e of an iteration "
+                  "runs on swarm e mod K; 1 to 64 and at most --episodes-per-iteration",
+                  "1"),
        flag_value("dds-timeout-s", "S", "--mode dds: how long to wait for the agents, 1 to 3600",
                   "60"),
        flag_value("security", "on|off",
@@ -183,6 +188,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto limit_bytes = flags->get_double("cost-limit-bytes", -1, -1, 1e9);
   auto domain = flags->get_int("domain", -1, -1, 232);
   auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
+  auto swarms = flags->get_int("swarms", 1, 1, kMaxSwarms);
   // Checkpoint selection on held-out draws is the default of a family run.
   auto select_every = flags->get_int("select-every", family ? 10 : 0, 0, 1'000'000);
   auto select_seeds = flags->get_seed_range("select-seeds", "900001-900010", 1000);
@@ -191,6 +197,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (auto e =
           first_error(iterations, seed, episodes, threads, every, limit_bytes, domain, dds_timeout))
     return Error::invalid_argument(*e);
+  if (!swarms) return Error::invalid_argument(swarms.error().message);
   TrainerCommand c;
   c.dds = mode == "dds";
   if (c.dds && family)
@@ -200,6 +207,21 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     return Error::invalid_argument("--profile, --domain and --dds-timeout-s are for --mode dds");
   if (!c.dds && flags->has("security"))
     return Error::invalid_argument("--security is for --mode dds");
+  if (!c.dds && flags->has("swarms"))
+    return Error::invalid_argument("--swarms is for --mode dds (in process, --threads runs "
+                                   "episodes in parallel)");
+  // A swarm beyond the iteration's episodes would get none (resuming, the checkpoint's episodes
+  // per iteration are checked once known); each swarm holds a domain of its own.
+  if (*swarms > *episodes && (!flags->has("resume") || flags->has("episodes-per-iteration")))
+    return Error::invalid_argument(
+        "--swarms: " + std::to_string(*swarms) + " swarms for " + std::to_string(*episodes) +
+        " episodes per iteration would leave swarms idle: at most --episodes-per-iteration");
+  if (*domain >= 0 && *domain + *swarms - 1 > 232)
+    return Error::invalid_argument("--swarms: " + std::to_string(*swarms) +
+                                   " swarms from --domain " + std::to_string(*domain) +
+                                   " need domains up to " + std::to_string(*domain + *swarms - 1) +
+                                   ", above 232");
+  c.swarms = static_cast<int>(*swarms);
   const std::string security = flags->get_or("security", "off");
   if (security != "on" && security != "off")
     return Error::invalid_argument("--security: must be on or off, got '" + security + "'");

@@ -16,11 +16,15 @@ struct TrainerCommand {
   std::string profile;        // --profile: DDS participant profile file ("": loopback default)
   bool security = false;      // --security on: DDS Security for the agents and the learner
   int domain = -1;            // --domain (-1: a free one)
+  int swarms = 1;             // --swarms: swarms in parallel, each on a DDS domain of its own
   double dds_timeout_s = 60;  // --dds-timeout-s
   bool quiet = false;         // --quiet: no progress lines
   bool version = false;       // --version: nothing to run
   bool help = false;          // -h/--help: nothing to run
 };
+
+// --swarms at most: the episodes of an iteration are at most 64, one swarm runs at least one.
+inline constexpr int kMaxSwarms = 64;
 
 // The learning flags (network sizes and the learner's hyperparameters, into
 // TrainingOptions::learner), recorded in the checkpoint and the policy; a resume refuses one that

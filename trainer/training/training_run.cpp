@@ -243,7 +243,12 @@ Status TrainingRun::run(EpisodeSource& source) {
   }
   if (auto st = save(it); !st) return st;
   note(format("%d iterations; policy in %s", it, (out / "policy.pb").c_str()));
-  if (const std::string closing = source.closing_note(); !closing.empty()) note(closing);
+  // A note per line (several swarms give a line each).
+  for (std::string rest = source.closing_note(); !rest.empty();) {
+    const size_t newline = rest.find('\n');
+    note(rest.substr(0, newline));
+    rest = newline == std::string::npos ? "" : rest.substr(newline + 1);
+  }
   name_the_policy(last ? &*last : nullptr);
   if (interrupted || stopped())
     return Error::interrupted("interrupted after iteration " + std::to_string(it) +

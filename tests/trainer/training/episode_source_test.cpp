@@ -1,6 +1,11 @@
 #include "trainer/training/episode_source.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace tacc::trainer {
 namespace {
@@ -19,6 +24,7 @@ struct FakeLearner {
   Result<EpisodeOutcome> run_episode(uint64_t seed, int index, RewardKind) {
     if (static_cast<int>(seeds.size()) == fail_at) return Error::unavailable("agent 4 died");
     seeds.push_back(seed);
+    indices.push_back(index);
     if (stop_after && static_cast<int>(seeds.size()) == stop_after) *stop = true;
     EpisodeOutcome e;
     e.frames = index + 1;
@@ -26,13 +32,27 @@ struct FakeLearner {
     return e;
   }
   const FakeCounters& counters() const { return counters_; }
+  int domain() const { return domain_; }
 
   std::vector<uint64_t> versions, seeds;
+  std::vector<int> indices;
   bool refuse_policy = false;
   int fail_at = -1, stop_after = 0;
   std::atomic<bool>* stop = nullptr;
   FakeCounters counters_;
+  int domain_ = 0;
 };
+
+// K fake swarms, and pointers to them.
+std::vector<std::unique_ptr<FakeLearner>> fake_swarms(int k, std::vector<FakeLearner*>& view) {
+  std::vector<std::unique_ptr<FakeLearner>> out;
+  for (int s = 0; s < k; ++s) {
+    out.push_back(std::make_unique<FakeLearner>());
+    out.back()->domain_ = 40 + s;
+    view.push_back(out.back().get());
+  }
+  return out;
+}
 
 const agent::GatePolicy kPolicy = agent::GatePolicy::initial({agent::kObservationSize, 4, 1}, 1);
 
@@ -99,6 +119,121 @@ TEST(RemoteEpisodes, ReportsTheDeploymentsCounters) {
   EXPECT_EQ(source.closing_note(),
             "experience over DDS: 120 decisions in 6 episodes; 2 gaps, 5 missing, 3 repeats, 4 "
             "invalid");
+}
+
+TEST(RemoteEpisodes, SwarmsGetEveryPolicyAndEpisodeEModKWithItsSeedAndIndex) {
+  std::vector<FakeLearner*> f;
+  RemoteEpisodes<FakeLearner> source(fake_swarms(3, f), 5, RewardKind::kEq3, nullptr);
+  EXPECT_EQ(source.swarms(), 3);
+  std::vector<EpisodeOutcome> episodes(7);
+  ASSERT_TRUE(source.run_iteration(kPolicy, 4, episodes).ok());
+  for (int s = 0; s < 3; ++s) {
+    EXPECT_EQ(f[s]->versions, std::vector<uint64_t>{5}) << s;
+    std::vector<uint64_t> seeds;
+    std::vector<int> indices;
+    for (int e = s; e < 7; e += 3) {
+      seeds.push_back(training_episode_seed(5, 4, e));
+      indices.push_back(e);
+    }
+    EXPECT_EQ(f[s]->seeds, seeds) << s;  // in order within a swarm
+    EXPECT_EQ(f[s]->indices, indices) << s;
+  }
+  for (int e = 0; e < 7; ++e) EXPECT_EQ(episodes[e].frames, e + 1);  // each in its place
+}
+
+TEST(RemoteEpisodes, AFailedSwarmIsNamedAndStopsTheIteration) {
+  std::vector<FakeLearner*> f;
+  auto swarms = fake_swarms(2, f);
+  swarms[1]->fail_at = 0;
+  RemoteEpisodes<FakeLearner> source(std::move(swarms), 5, RewardKind::kEq3, nullptr);
+  std::vector<EpisodeOutcome> episodes(6);
+  const Status st = source.run_iteration(kPolicy, 0, episodes);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().code, Code::kUnavailable);
+  EXPECT_EQ(st.message(), "swarm 1: agent 4 died");
+  EXPECT_TRUE(f[1]->seeds.empty());
+}
+
+TEST(RemoteEpisodes, ARefusedPolicyOnAnySwarmRunsNoEpisode) {
+  std::vector<FakeLearner*> f;
+  auto swarms = fake_swarms(2, f);
+  swarms[1]->refuse_policy = true;
+  RemoteEpisodes<FakeLearner> source(std::move(swarms), 5, RewardKind::kEq3, nullptr);
+  std::vector<EpisodeOutcome> episodes(2);
+  EXPECT_EQ(source.run_iteration(kPolicy, 0, episodes).message(),
+            "swarm 1: policy version refused");
+  EXPECT_TRUE(f[0]->seeds.empty());
+  EXPECT_TRUE(f[1]->seeds.empty());
+}
+
+TEST(RemoteEpisodes, CountersAreSummedAndReportedPerSwarm) {
+  std::vector<FakeLearner*> f;
+  auto swarms = fake_swarms(2, f);
+  swarms[0]->counters_ = {120, 2, 3, 4, 5, 6};
+  swarms[1]->counters_ = {80, 1, 0, 1, 0, 4};
+  RemoteEpisodes<FakeLearner> source(std::move(swarms), 5, RewardKind::kEq3, nullptr);
+  const ExperienceLosses l = source.losses();
+  EXPECT_EQ(l.gaps, 3);
+  EXPECT_EQ(l.missing, 5);
+  EXPECT_EQ(l.invalid, 5);
+  EXPECT_EQ(source.progress_note(),
+            "  experience gaps 3 missing 5 (per swarm: gaps 2 1, missing 5 0)");
+  EXPECT_EQ(source.closing_note(),
+            "experience over DDS: 200 decisions in 10 episodes; 3 gaps, 5 missing, 3 repeats, 5 "
+            "invalid (2 swarms)\n"
+            "  swarm 0 (DDS domain 40): 120 decisions in 6 episodes; 2 gaps, 5 missing, 3 "
+            "repeats, 4 invalid\n"
+            "  swarm 1 (DDS domain 41): 80 decisions in 4 episodes; 1 gaps, 0 missing, 0 "
+            "repeats, 1 invalid");
+}
+
+TEST(RemoteEpisodes, SwarmsCsvHasARowPerSwarmAndIterationAndIsCutBackOnResume) {
+  const std::filesystem::path csv =
+      std::filesystem::temp_directory_path() /
+      ("tacc_swarms_csv_test_" + std::to_string(::getpid()) + ".csv");
+  {
+    std::vector<FakeLearner*> f;
+    RemoteEpisodes<FakeLearner> source(fake_swarms(2, f), 5, RewardKind::kEq3, nullptr);
+    ASSERT_TRUE(source.record_swarms(csv, false, 0).ok());
+    std::vector<EpisodeOutcome> episodes(2);  // one per swarm: each counts an episode
+    for (int it = 0; it < 3; ++it) {
+      f[0]->counters_.decisions += 10;
+      ASSERT_TRUE(source.run_iteration(kPolicy, it, episodes).ok());
+    }
+  }
+  std::ifstream in(csv);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), std::string(kSwarmsCsvHeader) +
+                            "1,0,40,1,10,0,0,0,0\n1,1,41,1,0,0,0,0,0\n"
+                            "2,0,40,2,20,0,0,0,0\n2,1,41,2,0,0,0,0,0\n"
+                            "3,0,40,3,30,0,0,0,0\n3,1,41,3,0,0,0,0,0\n");
+  {
+    std::vector<FakeLearner*> f;
+    RemoteEpisodes<FakeLearner> source(fake_swarms(2, f), 5, RewardKind::kEq3, nullptr);
+    ASSERT_TRUE(source.record_swarms(csv, true, 1).ok());  // resumed after iteration 1
+    std::vector<EpisodeOutcome> episodes(2);
+    ASSERT_TRUE(source.run_iteration(kPolicy, 1, episodes).ok());
+  }
+  std::ifstream again(csv);
+  std::stringstream resumed;
+  resumed << again.rdbuf();
+  EXPECT_EQ(resumed.str(), std::string(kSwarmsCsvHeader) +
+                               "1,0,40,1,10,0,0,0,0\n1,1,41,1,0,0,0,0,0\n"
+                               "2,0,40,1,0,0,0,0,0\n2,1,41,1,0,0,0,0,0\n");
+  std::filesystem::remove(csv);
+}
+
+TEST(RemoteEpisodes, OneSwarmWritesNoSwarmsCsv) {
+  const std::filesystem::path csv =
+      std::filesystem::temp_directory_path() /
+      ("tacc_swarms_csv_one_" + std::to_string(::getpid()) + ".csv");
+  RemoteEpisodes<FakeLearner> source(std::make_unique<FakeLearner>(), 5, RewardKind::kEq3,
+                                     nullptr);
+  ASSERT_TRUE(source.record_swarms(csv, false, 0).ok());
+  std::vector<EpisodeOutcome> episodes(2);
+  ASSERT_TRUE(source.run_iteration(kPolicy, 0, episodes).ok());
+  EXPECT_FALSE(std::filesystem::exists(csv));
 }
 
 TEST(InProcessEpisodes, GivesTheEpisodesOfTheTrainingSeedsWhateverTheThreads) {
