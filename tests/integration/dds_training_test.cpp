@@ -7,6 +7,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -459,6 +460,39 @@ TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
   EXPECT_TRUE(fs::exists(dir / "checkpoint.pb"));
   ASSERT_GT(domain_in(r.output), 0) << r.output;
   EXPECT_EQ(agents_on_domain(domain_in(r.output)), 0);
+}
+
+// With two swarms, an agent of swarm 1 killed mid-run: the run names the swarm and the agent,
+// checkpoints, exits 1, and no agent of either swarm is left.
+TEST_F(DdsTraining, AnAgentKilledInOneOfTwoSwarmsIsNamedAndBothSwarmsGo) {
+  const fs::path dir = root_ / "killed2";
+  const fs::path log = root_ / "killed2.log";
+  std::atomic<bool> ended{false};  // the trainer has exited (a start-up failure under load)
+  std::thread killer([&] {
+    for (int i = 0; i < 2000 && !ended; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const int d = swarm_domain_in(read_file(log), 1);
+      if (d > 0 && fs::exists(dir / "training.csv")) {
+        for (pid_t pid : tacc::testing::processes_with({"/tacc_agent --node 4 "},
+                                                       "TACC_DDS_DOMAIN=" + std::to_string(d)))
+          kill(pid, SIGKILL);
+        return;
+      }
+    }
+  });
+  auto r = run_command({kBin + "/tacc_trainer", "--mode", "dds", "--swarms", "2", "--scenario",
+                        kSar, "--iterations", "200", "--episodes-per-iteration", "2",
+                        "--dds-timeout-s", "10", "--out", dir.string()},
+                       log);
+  ended = true;
+  killer.join();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(": swarm 1: agent 4"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "checkpoint.pb"));
+  for (int s = 0; s < 2; ++s) {
+    ASSERT_GT(swarm_domain_in(r.output, s), 0) << r.output;
+    EXPECT_EQ(agents_on_domain(swarm_domain_in(r.output, s)), 0) << s;
+  }
 }
 
 TEST_F(DdsTraining, CtrlCCheckpointsAndShutsTheAgentsDown) {
