@@ -37,6 +37,7 @@
 
 #include "agent/common/version.hpp"
 #include "trainer/dds/dds_actors.hpp"
+#include "trainer/training/checkpoint.hpp"
 #include "trainer/training/training_flags.hpp"
 #include "trainer/training/training_run.hpp"
 
@@ -78,6 +79,15 @@ static int tool_main(int argc, char** argv) {
   output.note = [](const std::string& s) { std::fprintf(stderr, "tacc_trainer: %s\n", s.c_str()); };
   if (!command->quiet)
     output.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
+  // Resuming with --swarms: the checkpoint's episodes per iteration bound K, checked before the
+  // run's files are touched (open() cuts them back to the checkpoint).
+  if (o.resume && command->swarms > 1 && !o.given_flags.count("episodes-per-iteration"))
+    if (auto c = trainer::Checkpoint::load(o.out_dir / "checkpoint.pb"); c && c->proto().has_run())
+      if (const int e = static_cast<int>(c->proto().run().episodes_per_iteration());
+          command->swarms > e)
+        return usage_error("--swarms: " + std::to_string(command->swarms) +
+                           " swarms for the run's " + std::to_string(e) +
+                           " episodes per iteration would leave swarms idle");
   auto run = trainer::TrainingRun::open(o, output, &g_stop);
   if (!run) return finish(run.error());
   const trainer::TrainingOptions& settled = (*run)->options();  // the checkpoint's when resuming

@@ -409,6 +409,21 @@ TEST_F(DdsTraining, SwarmsFlagErrorsAreBadInput) {
         << tacc::testing::command_line(more) << "\n" << r.output;
   }
   EXPECT_FALSE(fs::exists(root_ / "bad" / "logs"));  // no swarm was started
+  // Resuming, the checkpoint's episodes per iteration bound K, before the run's files change.
+  const fs::path run = root_ / "resumed";
+  auto r = run_command({kBin + "/tacc_trainer", "--scenario", kSar, "--iterations", "1",
+                        "--episodes-per-iteration", "2", "--quiet", "--out", run.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = read_file(run / "training.csv");
+  r = run_command({kBin + "/tacc_trainer", "--mode", "dds", "--swarms", "3", "--resume",
+                   "--iterations", "2", "--out", run.string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("tacc_trainer: --swarms: 3 swarms for the run's 2 episodes per "
+                          "iteration would leave swarms idle"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(read_file(run / "training.csv"), csv);
+  EXPECT_FALSE(fs::exists(run / "logs"));
 }
 
 TEST(SwarmCapacity, TooManyAgentProcessesForTheMachineAreRefusedNamingTheLimit) {
