@@ -83,11 +83,10 @@ static int tool_main(int argc, char** argv) {
   // run's files are touched (open() cuts them back to the checkpoint).
   if (o.resume && command->swarms > 1 && !o.given_flags.count("episodes-per-iteration"))
     if (auto c = trainer::Checkpoint::load(o.out_dir / "checkpoint.pb"); c && c->proto().has_run())
-      if (const int e = static_cast<int>(c->proto().run().episodes_per_iteration());
-          command->swarms > e)
-        return usage_error("--swarms: " + std::to_string(command->swarms) +
-                           " swarms for the run's " + std::to_string(e) +
-                           " episodes per iteration would leave swarms idle");
+      if (auto st = trainer::check_swarms_for_episodes(
+              command->swarms, static_cast<int>(c->proto().run().episodes_per_iteration()));
+          !st)
+        return usage_error(st.message());
   auto run = trainer::TrainingRun::open(o, output, &g_stop);
   if (!run) return finish(run.error());
   const trainer::TrainingOptions& settled = (*run)->options();  // the checkpoint's when resuming
@@ -97,11 +96,9 @@ static int tool_main(int argc, char** argv) {
   std::unique_ptr<trainer::EpisodeSource> source;
   if (command->dds) {
     const int k = command->swarms;
-    if (k > settled.episodes_per_iteration)  // resuming: the checkpoint's episodes per iteration
-      return finish(Error::invalid_argument(
-          "--swarms: " + std::to_string(k) + " swarms for the run's " +
-          std::to_string(settled.episodes_per_iteration) +
-          " episodes per iteration would leave swarms idle"));
+    // Resuming from a checkpoint without run settings, the episodes per iteration are known here.
+    if (auto st = trainer::check_swarms_for_episodes(k, settled.episodes_per_iteration); !st)
+      return finish(st);
     if (k > 1)
       if (auto st = trainer::check_swarm_capacity(k, (*run)->resolved_scenario().num_agents(),
                                                   trainer::machine_limits());

@@ -418,8 +418,8 @@ TEST_F(DdsTraining, SwarmsFlagErrorsAreBadInput) {
   r = run_command({kBin + "/tacc_trainer", "--mode", "dds", "--swarms", "3", "--resume",
                    "--iterations", "2", "--out", run.string()});
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("tacc_trainer: --swarms: 3 swarms for the run's 2 episodes per "
-                          "iteration would leave swarms idle"),
+  EXPECT_NE(r.output.find("tacc_trainer: --swarms: 3 swarms for 2 episodes per iteration would "
+                          "leave swarms idle"),
             std::string::npos)
       << r.output;
   EXPECT_EQ(read_file(run / "training.csv"), csv);

@@ -160,6 +160,13 @@ const ToolFlags& trainer_tool_flags() {
   return tool;
 }
 
+Status check_swarms_for_episodes(int swarms, int episodes) {
+  if (swarms <= episodes) return {};
+  return Error::invalid_argument("--swarms: " + std::to_string(swarms) + " swarms for " +
+                                 std::to_string(episodes) +
+                                 " episodes per iteration would leave swarms idle");
+}
+
 Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto flags = Flags::parse(argc, argv, trainer_tool_flags());
   if (!flags) return flags.error();
@@ -213,9 +220,8 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   // A swarm beyond the iteration's episodes would get none (resuming, the checkpoint's episodes
   // per iteration are checked once known); each swarm holds a domain of its own.
   if (*swarms > *episodes && (!flags->has("resume") || flags->has("episodes-per-iteration")))
-    return Error::invalid_argument(
-        "--swarms: " + std::to_string(*swarms) + " swarms for " + std::to_string(*episodes) +
-        " episodes per iteration would leave swarms idle: at most --episodes-per-iteration");
+    return check_swarms_for_episodes(static_cast<int>(*swarms), static_cast<int>(*episodes))
+        .error();
   if (*domain >= 0 && *domain + *swarms - 1 > 232)
     return Error::invalid_argument("--swarms: " + std::to_string(*swarms) +
                                    " swarms from --domain " + std::to_string(*domain) +

@@ -25,6 +25,10 @@ struct TrainerCommand {
 
 // --swarms at most: the episodes of an iteration are at most 64, one swarm runs at least one.
 inline constexpr int kMaxSwarms = 64;
+// Whether `swarms` swarms have an episode each among an iteration's `episodes` (resuming, the
+// checkpoint's). Errors: invalid argument ("--swarms: 5 swarms for 4 episodes per iteration
+// would leave swarms idle").
+Status check_swarms_for_episodes(int swarms, int episodes);
 
 // The learning flags (network sizes and the learner's hyperparameters, into
 // TrainingOptions::learner), recorded in the checkpoint and the policy; a resume refuses one that
