@@ -72,7 +72,8 @@ tacc_test(channel_engine_tests LIBS tacc_engine SOURCES
   channel_emulator/engine/emulation_verdict_test.cpp
   channel_emulator/engine/frame_engine_test.cpp
   channel_emulator/engine/run_scenario_test.cpp
-  channel_emulator/engine/start_reading_test.cpp)
+  channel_emulator/engine/start_reading_test.cpp
+  channel_emulator/engine/virtual_reference_test.cpp)
 # Virtual nodes only, and refusals before DDS: no DDS traffic.
 tacc_test(channel_dds_tests LIBS tacc_channel_dds SOURCES
   channel_emulator/dds/channel_flags_test.cpp
