@@ -1,6 +1,7 @@
 #include "agent/allocation/allocation_agent.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 namespace tacc::agent {
 
@@ -34,6 +35,27 @@ Status AllocationAgent::receive_decoded(const BidMessage& m, int step) {
   return {};
 }
 
+Status AllocationAgent::receive_encoded(const BidMessage& m, std::span<const uint8_t> bytes,
+                                        int step) {
+  if (m.protocol == Protocol::kAcbba && options_.protocol == Protocol::kAcbba && m.sender != id_) {
+    if (known_version_ != beliefs_version_) {
+      known_message_.protocol = Protocol::kAcbba;
+      known_message_.sender = id_;
+      select_entries(true, &known_message_.entries);
+      encode(known_message_, &known_bytes_);
+      known_version_ = beliefs_version_;
+    }
+    // Past the magic, kind and sender: the entry count and every entry, in task order. Equal
+    // bytes are equal (task, winner, bid, time) for every entry: each one is the identical
+    // information receive_acbba leaves alone.
+    constexpr size_t kFrom = 4;
+    if (bytes.size() == known_bytes_.size() && bytes.size() > kFrom &&
+        std::memcmp(bytes.data() + kFrom, known_bytes_.data() + kFrom, bytes.size() - kFrom) == 0)
+      return {};
+  }
+  return receive_decoded(m, step);
+}
+
 void AllocationAgent::merge(const BidMessage& m, int step) {
   if (m.sender == id_) return;
   if (m.protocol == Protocol::kAcbba)
@@ -50,6 +72,7 @@ void AllocationAgent::receive_acbba(const BidMessage& m, int step) {
     if (e.winner == mine.winner && e.bid == mine.bid && e.time == mine.time) continue;
     const TaskBelief theirs{e.winner, e.bid, e.time};
     const AcbbaDecision d = decide_acbba({m.sender, id_, theirs, mine}, options_.acbba_rules);
+    ++beliefs_version_;  // whatever the action: counted as a write (the cache is only a shortcut)
     switch (d.action) {
       case Action::kUpdate:
         mine = theirs;
@@ -74,6 +97,7 @@ void AllocationAgent::receive_acbba(const BidMessage& m, int step) {
 }
 
 void AllocationAgent::receive_cbba(const BidMessage& m, int step) {
+  ++beliefs_version_;
   for (const BidEntry& e : m.entries) {
     TaskBelief& mine = beliefs_[e.task];
     const CbbaDecision d =
@@ -97,6 +121,7 @@ void AllocationAgent::compute(int step) {
   if (computed_ && revision_ == computed_revision_) return;
   auto mark = [&](int task) {
     ++revision_;
+    ++beliefs_version_;
     if (options_.protocol == Protocol::kAcbba) {
       beliefs_[task].time = stamp(step);
       if (!pending_[task]) {
@@ -144,8 +169,14 @@ void AllocationAgent::pending_entries(int step, std::vector<BidEntry>* out) cons
 }
 
 std::optional<BidMessage> AllocationAgent::outgoing(int step, bool everything) {
-  if (!everything && !wants_to_send(step)) return std::nullopt;
   BidMessage m;
+  if (!outgoing(step, everything, &m)) return std::nullopt;
+  return m;
+}
+
+bool AllocationAgent::outgoing(int step, bool everything, BidMessage* out) {
+  if (!everything && !wants_to_send(step)) return false;
+  BidMessage& m = *out;
   m.protocol = options_.protocol;
   m.sender = id_;
   select_entries(everything, &m.entries);
@@ -153,12 +184,13 @@ std::optional<BidMessage> AllocationAgent::outgoing(int step, bool everything) {
     s_[id_] = step;
     m.timestamps.assign(s_.begin(), s_.end());
   } else {
+    m.timestamps.clear();
     std::fill(pending_.begin(), pending_.end(), false);
     num_pending_ = 0;
-    if (m.entries.empty()) return std::nullopt;
+    if (m.entries.empty()) return false;
   }
   last_send_step_ = step;
-  return m;
+  return true;
 }
 
 }  // namespace tacc::agent

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "agent/allocation/bid_message.hpp"
@@ -37,6 +38,11 @@ class AllocationAgent {
   // (agent/allocation/bid_message.hpp): decode() has checked its ids (sender, tasks, winners,
   // CBBA's timestamp count), so only the protocol is checked again.
   Status receive_decoded(const BidMessage& message, int step);
+  // receive_decoded() of a message whose encoding is `bytes` (what decode() accepted). An ACBBA
+  // message that carries exactly what this agent knows (the entries of a full resend of its own
+  // state, byte for byte) changes nothing, so it is recognised by one comparison of its bytes and
+  // skipped; any other is merged entry by entry. The same result as receive_decoded().
+  Status receive_encoded(const BidMessage& message, std::span<const uint8_t> bytes, int step);
   // Releases outbid tasks and grows the bundle to capacity.
   void compute(int step);
   // What the agent would transmit now: CBBA always sends its full state; ACBBA sends the entries
@@ -44,6 +50,8 @@ class AllocationAgent {
   // pending entries as sent.
   // With `everything`, the message carries every entry the agent knows (whatever is pending).
   std::optional<BidMessage> outgoing(int step, bool everything = false);
+  // The same into *out (its storage reused): whether there is a message.
+  bool outgoing(int step, bool everything, BidMessage* out);
   // ACBBA: whether outgoing() would send something at `step`.
   bool wants_to_send(int step) const;
   // The entries outgoing() would send at `step`, without marking anything sent.
@@ -78,6 +86,12 @@ class AllocationAgent {
   int num_pending_ = 0;
   int last_send_step_ = 0;
   uint64_t revision_ = 0;
+  // Counts every write to beliefs_ (revision_ does not count timestamp-only ones); known_bytes_
+  // is the encoding of a full resend of beliefs_ at known_version_ (receive_encoded's test).
+  uint64_t beliefs_version_ = 0;
+  uint64_t known_version_ = ~uint64_t{0};
+  std::vector<uint8_t> known_bytes_;
+  BidMessage known_message_;  // scratch for known_bytes_
   uint64_t computed_revision_ = 0;
   bool computed_ = false;
 };

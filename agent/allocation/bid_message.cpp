@@ -10,26 +10,28 @@ namespace {
 
 size_t entry_bytes(Protocol p) { return p == Protocol::kAcbba ? 12 : 8; }
 
+// Writes into a buffer sized beforehand (encoded_size), without growing it byte by byte.
 class Writer {
  public:
-  explicit Writer(size_t n) { out_.reserve(n); }
-  void u8(uint8_t v) { out_.push_back(v); }
+  explicit Writer(uint8_t* out) : p_(out) {}
+  void u8(uint8_t v) { *p_++ = v; }
   void u16(uint16_t v) {
-    out_.push_back(static_cast<uint8_t>(v));
-    out_.push_back(static_cast<uint8_t>(v >> 8));
+    p_[0] = static_cast<uint8_t>(v);
+    p_[1] = static_cast<uint8_t>(v >> 8);
+    p_ += 2;
   }
   void u32(uint32_t v) {
-    for (int s = 0; s < 32; s += 8) out_.push_back(static_cast<uint8_t>(v >> s));
+    for (int s = 0; s < 4; ++s) p_[s] = static_cast<uint8_t>(v >> (8 * s));
+    p_ += 4;
   }
   void f32(float v) {
     uint32_t bits;
     std::memcpy(&bits, &v, sizeof bits);
     u32(bits);
   }
-  std::vector<uint8_t> take() { return std::move(out_); }
 
  private:
-  std::vector<uint8_t> out_;
+  uint8_t* p_;
 };
 
 class Reader {
@@ -69,7 +71,14 @@ size_t encoded_size(const BidMessage& m) {
 }
 
 std::vector<uint8_t> encode(const BidMessage& m) {
-  Writer w(encoded_size(m));
+  std::vector<uint8_t> out;
+  encode(m, &out);
+  return out;
+}
+
+void encode(const BidMessage& m, std::vector<uint8_t>* out) {
+  out->resize(encoded_size(m));
+  Writer w(out->data());
   w.u8(kBidMagic);
   w.u8(static_cast<uint8_t>(m.protocol));
   w.u16(static_cast<uint16_t>(m.sender));
@@ -84,7 +93,6 @@ std::vector<uint8_t> encode(const BidMessage& m) {
     w.f32(e.bid);
     if (m.protocol == Protocol::kAcbba) w.u32(e.time);
   }
-  return w.take();
 }
 
 Result<BidMessage> decode(std::span<const uint8_t> bytes, const DecodeLimits& limits) {
@@ -125,7 +133,8 @@ Result<BidMessage> decode(std::span<const uint8_t> bytes, const DecodeLimits& li
   const size_t need = count * entry_bytes(m.protocol);
   if (r.remaining() < need) return fail("truncated entries");
   if (r.remaining() > need) return fail(std::to_string(r.remaining() - need) + " trailing bytes");
-  std::vector<bool> seen(limits.num_tasks, false);
+  thread_local std::vector<uint8_t> seen;  // kept from one message to the next for its memory
+  seen.assign(static_cast<size_t>(limits.num_tasks), 0);
   m.entries.resize(count);
   for (size_t e = 0; e < count; ++e) {
     BidEntry& x = m.entries[e];

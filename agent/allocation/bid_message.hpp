@@ -43,6 +43,8 @@ inline constexpr uint16_t kWireNoAgent = 0xFFFF;
 
 size_t encoded_size(const BidMessage& m);
 std::vector<uint8_t> encode(const BidMessage& m);
+// The same into *out (resized), reusing its storage.
+void encode(const BidMessage& m, std::vector<uint8_t>* out);
 
 // What a receiver knows about the swarm; every id in a message is checked against it.
 struct DecodeLimits {

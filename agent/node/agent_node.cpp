@@ -105,11 +105,23 @@ NodeFrameOutput AgentNode::step(int frame, const std::vector<ReceivedMessage>& d
   return finish_frame();
 }
 
+void AgentNode::step(int frame, const std::vector<ReceivedMessage>& delivered,
+                     const ChannelFeedback& feedback, NodeFrameOutput* out) {
+  begin_frame(frame, delivered, feedback);
+  finish_frame(false, out);
+}
+
 bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& delivered,
                             const ChannelFeedback& feedback) {
-  out_ = NodeFrameOutput{};
+  // A fresh output, its vectors' memory kept.
   out_.node = agent_.id();
   out_.frame = frame;
+  out_.status = NodeStatus::kBusy;
+  out_.transmit = false;
+  out_.message.clear();
+  out_.bundle.clear();
+  out_.path.clear();
+  out_.rejected_messages = 0;
   feedback_ = feedback;
   round_ended_ = pending_ = false;
   for (const ReceivedMessage& m : delivered) {
@@ -128,7 +140,8 @@ bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& deliv
   if (frame >= round_end_frame_) {
     // The agent's round counts as one ACBBA step; its timestamps are frame numbers.
     for (const auto& m : inbox_)
-      if (!agent_.receive_decoded(*m->decoded(limits_), frame)) ++out_.rejected_messages;
+      if (!agent_.receive_encoded(*m->decoded(limits_), m->bytes(), frame))
+        ++out_.rejected_messages;
     inbox_.clear();
     agent_.compute(frame);
     out_.status = NodeStatus::kDecided;
@@ -142,6 +155,16 @@ bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& deliv
 }
 
 NodeFrameOutput AgentNode::finish_frame(bool action) {
+  finish(action);
+  return std::move(out_);
+}
+
+void AgentNode::finish_frame(bool action, NodeFrameOutput* out) {
+  finish(action);
+  std::swap(*out, out_);
+}
+
+void AgentNode::finish(bool action) {
   const int frame = out_.frame;
   if (round_ended_) {
     if (pending_) {
@@ -151,9 +174,9 @@ NodeFrameOutput AgentNode::finish_frame(bool action) {
                            ? gate_.decide_external(frame, pending_observation_, action)
                            : gate_.decide(agent_, frame, feedback_);
       if (Gate::transmits(d)) {
-        if (auto msg = agent_.outgoing(frame, full)) {
+        if (agent_.outgoing(frame, full, &outgoing_)) {
           out_.transmit = true;
-          out_.message = encode(*msg);
+          encode(outgoing_, &out_.message);
           d.bytes = static_cast<int>(out_.message.size());
           gate_.on_sent(agent_, frame);
         }
@@ -163,9 +186,8 @@ NodeFrameOutput AgentNode::finish_frame(bool action) {
     ++round_;
     round_end_frame_ = frame + draw_compute_frames();
   }
-  out_.bundle = agent_.bundle().tasks;
-  out_.path = agent_.bundle().path;
-  return std::move(out_);
+  out_.bundle.assign(agent_.bundle().tasks.begin(), agent_.bundle().tasks.end());
+  out_.path.assign(agent_.bundle().path.begin(), agent_.bundle().path.end());
 }
 
 }  // namespace tacc::agent

@@ -89,6 +89,10 @@ class AgentNode {
   // this node's medium access after the previous frame.
   NodeFrameOutput step(int frame, const std::vector<ReceivedMessage>& delivered,
                        const ChannelFeedback& feedback = {});
+  // The same into *out (overwritten), which lends its vectors' memory to the node's next frame:
+  // a host that passes the same outputs frame after frame allocates nothing for them.
+  void step(int frame, const std::vector<ReceivedMessage>& delivered,
+            const ChannelFeedback& feedback, NodeFrameOutput* out);
   // After step(frame): the node's lookahead (see Lookahead), with next_act_frame at most
   // `last_frame` (at least frame + 1) and at most `max_round_ends` idle round ends. Exact: it
   // steps a copy of the node with no deliveries, so the uplinks it implies are the ones step()
@@ -105,6 +109,7 @@ class AgentNode {
                    const ChannelFeedback& feedback = {});
   const Observation& pending_observation() const { return pending_observation_; }
   NodeFrameOutput finish_frame(bool action = false);
+  void finish_frame(bool action, NodeFrameOutput* out);  // into *out, as step() above
   // Recorded gate decisions (GateOptions::record), in frame order.
   const std::vector<GateDecision>& decisions() const { return decisions_; }
   const AllocationAgent& agent() const { return agent_; }
@@ -112,6 +117,7 @@ class AgentNode {
 
  private:
   int draw_compute_frames();
+  void finish(bool action);  // finish_frame() into out_
   // A copy for lookahead(): everything but the recorded decisions.
   struct Speculative {};
   AgentNode(const AgentNode& other, Speculative);
@@ -131,6 +137,7 @@ class AgentNode {
   uint64_t gate_consultations_ = 0;  // round ends at which the gate was asked (or full sent)
   // Between begin_frame() and finish_frame().
   NodeFrameOutput out_;
+  BidMessage outgoing_;  // the message of a transmission, kept for its memory
   ChannelFeedback feedback_;
   bool round_ended_ = false;
   bool pending_ = false;

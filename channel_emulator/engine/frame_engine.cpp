@@ -53,7 +53,13 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
   const int n = scenario_.num_agents();
   CollectResult& got = got_;
   got.uplinks.resize(n);
-  for (auto& u : got.uplinks) u.reset();
+  got.spare.resize(n);
+  for (int node = 0; node < n; ++node) {
+    auto& u = got.uplinks[node];
+    if (!u) continue;
+    got.spare[node] = std::move(*u);  // its vectors' memory, for the host to reuse
+    u.reset();
+  }
   got.late.clear();
   got.invalid = 0;
   got.rejected.clear();
@@ -107,7 +113,7 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
     for (int t : u.path) ur->add_path(t);
     ur->set_rejected_messages(u.rejected_messages);
     if (u.transmit) {
-      if (tdma_.enqueue(frame_, node, u.message) == EnqueueResult::kQueued)
+      if (tdma_.enqueue_size(frame_, node, u.message.size()) == EnqueueResult::kQueued)
         queued_[node].push_back(std::move(wire));
       else
         rec.set_queue_drops(rec.queue_drops() + 1);
@@ -121,16 +127,17 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
   std::vector<int>& delivered_from = delivered_from_;
   granted_to.assign(n, 0);
   delivered_from.assign(n, 0);
-  for (TdmaGrant& g : tdma_.schedule(frame_)) {
+  tdma_.schedule(frame_, &grants_);
+  for (const TdmaGrant& g : grants_) {
     slots += g.num_slots;
     ++granted_to[g.sender];
     auto* gr = rec.add_grants();
     gr->set_sender(g.sender);
     gr->set_first_slot(g.first_slot);
     gr->set_num_slots(g.num_slots);
-    gr->set_bytes(static_cast<uint32_t>(g.bytes.size()));
+    gr->set_bytes(static_cast<uint32_t>(g.num_bytes));
     gr->set_queue_delay_frames(g.queue_delay_frames);
-    const int64_t bits = 8 * static_cast<int64_t>(g.bytes.size());
+    const int64_t bits = 8 * static_cast<int64_t>(g.num_bytes);
     const std::shared_ptr<const agent::WireMessage> shared = std::move(queued_[g.sender].front());
     queued_[g.sender].pop_front();
     for (int r = 0; r < n; ++r) {

@@ -70,6 +70,7 @@ class FrameEngine {
   // Per frame, kept for their memory.
   CollectResult got_;
   std::vector<int> granted_to_, delivered_from_;
+  std::vector<TdmaGrant> grants_;
   // Per sender, the messages queued in tdma_ (the same order: FIFO, whole messages), each
   // decoded once when its uplink was checked and then shared by its receivers.
   std::vector<std::deque<std::shared_ptr<const agent::WireMessage>>> queued_;

@@ -55,10 +55,18 @@ void VirtualHost::send(int frame, const std::vector<Downlink>& downlinks) {
 }
 
 void VirtualHost::collect(int frame, CollectResult& result) {
-  for (size_t i = 0; i < nodes_.size(); ++i)
-    result.uplinks[ids_[i]] =
-        external_ ? nodes_[i].finish_frame(actions_[i] != 0)
-                  : nodes_[i].step(frame, pending_[i]->deliveries, pending_[i]->feedback);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    const int id = ids_[i];
+    auto& slot = result.uplinks[id];
+    if (id < static_cast<int>(result.spare.size()))
+      slot.emplace(std::move(result.spare[id]));
+    else
+      slot.emplace();
+    if (external_)
+      nodes_[i].finish_frame(actions_[i] != 0, &*slot);
+    else
+      nodes_[i].step(frame, pending_[i]->deliveries, pending_[i]->feedback, &*slot);
+  }
 }
 
 }  // namespace tacc::channel

@@ -31,6 +31,9 @@ struct CollectResult {
   // Of those, the uplinks of a node's own that validate_uplink refused: (node, reason). A host
   // that waits on after refusing one (a DDS host) lists it too, whether or not a valid one came.
   std::vector<std::pair<int, std::string>> rejected;
+  // Indexed by node id: the engine moves the previous frame's uplinks here before collect(), so
+  // that a host may fill this frame's into their memory (the virtual host does); others ignore it.
+  std::vector<agent::NodeFrameOutput> spare;
 };
 
 // Checks an uplink before it may touch the environment: it answers `frame` for `node`, its

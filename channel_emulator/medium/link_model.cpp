@@ -12,6 +12,14 @@ namespace tacc::channel {
 
 namespace {
 
+// One step of Rng::stream's key chain (agent/common/random.hpp): stream(seed, {k1, ..., kn}) is
+// Rng(chain(...chain(seed ^ 0x6A09E667F3BCC909, k1)..., kn)). Stepping it lets the draws of one
+// message share the steps of their common keys.
+uint64_t chain(uint64_t h, uint64_t key) {
+  uint64_t st = h ^ key;
+  return splitmix64(st) ^ (h << 1);
+}
+
 double gaussian(Rng& rng) {
   const double u1 = std::max(rng.uniform(), 1e-300), u2 = rng.uniform();
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
@@ -39,7 +47,8 @@ LinkModel::LinkModel(const agent::Scenario& s, uint64_t seed, uint64_t episode)
       snr_db_(static_cast<size_t>(n_) * n_, 0.0),
       ber_(static_cast<size_t>(n_) * n_, 0.5),
       occluded_(static_cast<size_t>(n_) * n_, false),
-      outage_(static_cast<size_t>(n_) * n_) {
+      outage_(static_cast<size_t>(n_) * n_),
+      per_cache_(static_cast<size_t>(n_) * n_) {
   const auto& ch = s.channel;
   std::vector<double> rise_db(n_, 0.0);
   for (int r = 0; r < n_; ++r) {
@@ -86,6 +95,16 @@ double LinkModel::packet_error_rate(int tx, int rx, int64_t bits) const {
   return -std::expm1(static_cast<double>(bits) * log1m_ber_[i]);
 }
 
+double LinkModel::cached_packet_error_rate(int tx, int rx, int64_t bits) {
+  // A sender's messages have few sizes (a full resend has the same one round after round).
+  PerCache& c = per_cache_[idx(tx, rx)];
+  if (c.bits != bits) {
+    c.bits = bits;
+    c.per = packet_error_rate(tx, rx, bits);
+  }
+  return c.per;
+}
+
 int LinkModel::draw_sojourn(int tx, int rx, uint64_t index, bool bad) const {
   // Frames spent in a state: geometric with the probability of leaving it.
   const double p_leave = bad ? ge_.p_bad_to_good : ge_.p_good_to_bad;
@@ -114,11 +133,20 @@ bool LinkModel::outage(int tx, int rx, int frame) {
 }
 
 bool LinkModel::delivered(int tx, int rx, int frame, int slot, int64_t bits) {
-  const double per = packet_error_rate(tx, rx, bits);
+  const double per = cached_packet_error_rate(tx, rx, bits);
   if (per >= 1.0) return false;
-  Rng rng = Rng::stream(
-      seed_, {streams::kDelivery, episode_, static_cast<uint64_t>(frame), static_cast<uint64_t>(tx),
-              static_cast<uint64_t>(rx), static_cast<uint64_t>(slot)});
+  // Rng::stream(seed_, {kDelivery, episode_, frame, tx, rx, slot}), its first keys' steps shared
+  // by the receivers of one message.
+  if (frame != prefix_frame_ || tx != prefix_tx_) {
+    uint64_t h = seed_ ^ 0x6A09E667F3BCC909ULL;
+    for (uint64_t k : {static_cast<uint64_t>(streams::kDelivery), episode_,
+                       static_cast<uint64_t>(frame), static_cast<uint64_t>(tx)})
+      h = chain(h, k);
+    prefix_ = h;
+    prefix_frame_ = frame;
+    prefix_tx_ = tx;
+  }
+  Rng rng(chain(chain(prefix_, static_cast<uint64_t>(rx)), static_cast<uint64_t>(slot)));
   if (rng.uniform() < per) return false;
   if (outage(tx, rx, frame) && rng.uniform() < ge_.bad_loss) return false;
   return true;

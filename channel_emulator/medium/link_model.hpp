@@ -52,16 +52,26 @@ class LinkModel {
     uint64_t switches = 0;
   };
   int draw_sojourn(int tx, int rx, uint64_t index, bool bad) const;
+  // packet_error_rate() of the link's last message size, kept per link.
+  double cached_packet_error_rate(int tx, int rx, int64_t bits);
+  struct PerCache {
+    int64_t bits = -1;
+    double per = 1.0;
+  };
 
   int n_;
   uint64_t seed_, episode_;
   double range_m_;
   agent::GilbertElliottParams ge_;
   std::vector<double> dist_, snr_db_;
-  std::vector<double> ber_;  // static per link for the episode: computed once
+  std::vector<double> ber_;        // static per link for the episode: computed once
   std::vector<double> log1m_ber_;  // log1p(-ber) of each link, for per_from_ber's formula
   std::vector<bool> occluded_;
   std::vector<Outage> outage_;
+  std::vector<PerCache> per_cache_;
+  // delivered(): the stream key chain of (kDelivery, episode, frame, tx).
+  int prefix_frame_ = -1, prefix_tx_ = -1;
+  uint64_t prefix_ = 0;
 };
 
 }  // namespace tacc::channel

@@ -12,7 +12,14 @@ int TdmaScheduler::slots_for(size_t bytes) const {
 }
 
 EnqueueResult TdmaScheduler::enqueue(int frame, int sender, std::vector<uint8_t> bytes) {
-  if (slots_for(bytes.size()) > options_.slots_per_frame) {
+  const size_t size = bytes.size();
+  const EnqueueResult r = enqueue_size(frame, sender, size);
+  if (r == EnqueueResult::kQueued) queues_[sender].back().bytes = std::move(bytes);
+  return r;
+}
+
+EnqueueResult TdmaScheduler::enqueue_size(int frame, int sender, size_t num_bytes) {
+  if (slots_for(num_bytes) > options_.slots_per_frame) {
     ++stats_.dropped_oversized;
     return EnqueueResult::kDroppedOversized;
   }
@@ -21,17 +28,25 @@ EnqueueResult TdmaScheduler::enqueue(int frame, int sender, std::vector<uint8_t>
     ++stats_.dropped_queue_full;
     return EnqueueResult::kDroppedQueueFull;
   }
-  q.push_back({frame, std::move(bytes)});
+  q.push_back({frame, {}, num_bytes});
   ++stats_.enqueued;
   return EnqueueResult::kQueued;
 }
 
 std::vector<TdmaGrant> TdmaScheduler::schedule(int frame) {
   std::vector<TdmaGrant> grants;
+  schedule(frame, &grants);
+  return grants;
+}
+
+void TdmaScheduler::schedule(int frame, std::vector<TdmaGrant>* out) {
+  std::vector<TdmaGrant>& grants = *out;
+  grants.clear();
   const int n = static_cast<int>(queues_.size());
-  if (n == 0) return grants;
+  if (n == 0) return;
   int free_slot = 0;
-  std::vector<bool> blocked(n, false);  // head did not fit: waits for the next frame
+  std::vector<char>& blocked = blocked_;  // head did not fit: waits for the next frame
+  blocked.assign(n, 0);
   const int start = next_start_;
   next_start_ = (next_start_ + 1) % n;
   bool granted_in_pass = true;
@@ -41,9 +56,9 @@ std::vector<TdmaGrant> TdmaScheduler::schedule(int frame) {
       const int a = (start + i) % n;
       auto& q = queues_[a];
       if (blocked[a] || q.empty()) continue;
-      const int need = slots_for(q.front().bytes.size());
+      const int need = slots_for(q.front().num_bytes);
       if (free_slot + need > options_.slots_per_frame) {
-        blocked[a] = true;
+        blocked[a] = 1;
         continue;
       }
       TdmaGrant g;
@@ -53,6 +68,7 @@ std::vector<TdmaGrant> TdmaScheduler::schedule(int frame) {
       g.enqueued_frame = q.front().frame;
       g.queue_delay_frames = frame - q.front().frame;
       g.bytes = std::move(q.front().bytes);
+      g.num_bytes = q.front().num_bytes;
       q.pop_front();
       free_slot += need;
       stats_.slots_used += need;
@@ -62,7 +78,6 @@ std::vector<TdmaGrant> TdmaScheduler::schedule(int frame) {
       granted_in_pass = true;
     }
   }
-  return grants;
 }
 
 int TdmaScheduler::total_queued() const {

@@ -32,7 +32,8 @@ struct TdmaGrant {
   int num_slots = 0;
   int enqueued_frame = 0;
   int queue_delay_frames = 0;  // frames spent waiting before this one
-  std::vector<uint8_t> bytes;
+  std::vector<uint8_t> bytes;  // empty for a message offered by its size (enqueue_size)
+  size_t num_bytes = 0;        // the message's size
 };
 
 enum class EnqueueResult { kQueued, kDroppedQueueFull, kDroppedOversized };
@@ -54,8 +55,12 @@ class TdmaScheduler {
   int slots_for(size_t bytes) const;
   // Offers a message at `frame`; a full queue drops the new message (drop-tail).
   EnqueueResult enqueue(int frame, int sender, std::vector<uint8_t> bytes);
+  // The same for a message of `num_bytes` bytes that the caller keeps (its grant has no bytes).
+  EnqueueResult enqueue_size(int frame, int sender, size_t num_bytes);
   // Grants this frame's slots; granted messages leave their queues.
   std::vector<TdmaGrant> schedule(int frame);
+  // The same into *grants (cleared first), reusing its storage.
+  void schedule(int frame, std::vector<TdmaGrant>* grants);
 
   int queued(int sender) const { return static_cast<int>(queues_[sender].size()); }
   int total_queued() const;
@@ -66,11 +71,13 @@ class TdmaScheduler {
   struct Pending {
     int frame;
     std::vector<uint8_t> bytes;
+    size_t num_bytes;
   };
   TdmaOptions options_;
   std::vector<std::deque<Pending>> queues_;
   int next_start_ = 0;
   TdmaStats stats_;
+  std::vector<char> blocked_;  // schedule(): kept for its memory
 };
 
 }  // namespace tacc::channel

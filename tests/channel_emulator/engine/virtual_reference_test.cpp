@@ -96,12 +96,13 @@ TEST(VirtualReference, SarLossyChannel) {
   s.channel.outage.p_bad_to_good = 0.1;
   s.channel.outage.bad_loss = 0.9;
   s.channel.range_m = 0.6 * s.channel.range_m;
-  expect(run("sar_lossy", s, 1500), {0xee9c391918e5f078ULL, 0x5c62c2bae2ed62d0ULL}, "lossy sar seed 5");
+  expect(run("sar_lossy", s, 1500), {0xee9c391918e5f078ULL, 0x5c62c2bae2ed62d0ULL},
+         "lossy sar seed 5");
 }
 
 TEST(VirtualReference, Swarm30) {
-  expect(run("swarm30", from_file("swarm_30uav.json", 3), 10000), {0x0d6e37c6a1366f24ULL, 0x5199d6f54b67b3d2ULL},
-         "swarm_30uav seed 3");
+  expect(run("swarm30", from_file("swarm_30uav.json", 3), 10000),
+         {0x0d6e37c6a1366f24ULL, 0x5199d6f54b67b3d2ULL}, "swarm_30uav seed 3");
 }
 
 // Every round sends everything: the channel saturates, messages queue and drop.
@@ -114,9 +115,9 @@ TEST(VirtualReference, Swarm30FullResend) {
 TEST(VirtualReference, Swarm30EventAndRandomGates) {
   expect(run("swarm30_event", from_file("swarm_30uav.json", 5), 1000, agent::GateKind::kEvent),
          {0xad66aa5d76191c73ULL, 0xd6a3b59b9a8bb779ULL}, "swarm_30uav seed 5, event gate");
-  expect(run("swarm30_random", from_file("swarm_30uav.json", 6), 1000, agent::GateKind::kRandom,
-             0.5),
-         {0x9ca4c499b229b780ULL, 0x23105ba47ed813cdULL}, "swarm_30uav seed 6, random:0.5 gate");
+  expect(
+      run("swarm30_random", from_file("swarm_30uav.json", 6), 1000, agent::GateKind::kRandom, 0.5),
+      {0x9ca4c499b229b780ULL, 0x23105ba47ed813cdULL}, "swarm_30uav seed 6, random:0.5 gate");
 }
 
 // The benchmark's kind of swarm: 60 agents, 120 tasks, positions drawn at random.
@@ -129,7 +130,8 @@ TEST(VirtualReference, Generated60) {
   g.episode_frames = 800;
   auto s = agent::resolve_scenario(agent::generate_scenario(g), 7);
   ASSERT_TRUE(s.ok()) << s.error().message;
-  expect(run("generated60", *s, 0), {0xac5a36f9885ced7fULL, 0x71499c0f629d3d88ULL}, "generated 60 agents seed 7");
+  expect(run("generated60", *s, 0), {0xac5a36f9885ced7fULL, 0x71499c0f629d3d88ULL},
+         "generated 60 agents seed 7");
 }
 
 }  // namespace
