@@ -72,21 +72,27 @@ void AllocationAgent::receive_acbba(const BidMessage& m, int step) {
     if (e.winner == mine.winner && e.bid == mine.bid && e.time == mine.time) continue;
     const TaskBelief theirs{e.winner, e.bid, e.time};
     const AcbbaDecision d = decide_acbba({m.sender, id_, theirs, mine}, options_.acbba_rules);
-    ++beliefs_version_;  // whatever the action: counted as a write (the cache is only a shortcut)
     switch (d.action) {
       case Action::kUpdate:
         mine = theirs;
         ++revision_;
+        ++beliefs_version_;
         break;
       case Action::kReset:
         mine = {kNoAgent, 0.0f, stamp(step)};
         ++revision_;
+        ++beliefs_version_;
         break;
-      case Action::kUpdateTime: mine.time = stamp(step); break;
+      case Action::kUpdateTime:
+        mine.time = stamp(step);
+        ++beliefs_version_;
+        break;
       case Action::kLeave:
         // "rebroadcast*" of an empty entry: the empty bid goes out stamped now.
-        if (d.rebroadcast == Rebroadcast::kEmptyNow && mine.winner == kNoAgent)
+        if (d.rebroadcast == Rebroadcast::kEmptyNow && mine.winner == kNoAgent) {
           mine.time = stamp(step);
+          ++beliefs_version_;
+        }
         break;
     }
     if (d.rebroadcast != Rebroadcast::kNone && !pending_[e.task]) {

@@ -1,5 +1,6 @@
 #include "agent/allocation/bid_message.hpp"
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -10,20 +11,23 @@ namespace {
 
 size_t entry_bytes(Protocol p) { return p == Protocol::kAcbba ? 12 : 8; }
 
+// Little-endian loads and stores of the wire format's fields.
+template <typename T>
+T little(T v) {
+  if constexpr (std::endian::native == std::endian::big) {
+    if constexpr (sizeof(T) == 2) return static_cast<T>(__builtin_bswap16(v));
+    if constexpr (sizeof(T) == 4) return static_cast<T>(__builtin_bswap32(v));
+  }
+  return v;
+}
+
 // Writes into a buffer sized beforehand (encoded_size), without growing it byte by byte.
 class Writer {
  public:
   explicit Writer(uint8_t* out) : p_(out) {}
   void u8(uint8_t v) { *p_++ = v; }
-  void u16(uint16_t v) {
-    p_[0] = static_cast<uint8_t>(v);
-    p_[1] = static_cast<uint8_t>(v >> 8);
-    p_ += 2;
-  }
-  void u32(uint32_t v) {
-    for (int s = 0; s < 4; ++s) p_[s] = static_cast<uint8_t>(v >> (8 * s));
-    p_ += 4;
-  }
+  void u16(uint16_t v) { put(little(v)); }
+  void u32(uint32_t v) { put(little(v)); }
   void f32(float v) {
     uint32_t bits;
     std::memcpy(&bits, &v, sizeof bits);
@@ -31,6 +35,11 @@ class Writer {
   }
 
  private:
+  template <typename T>
+  void put(T v) {
+    std::memcpy(p_, &v, sizeof v);
+    p_ += sizeof v;
+  }
   uint8_t* p_;
 };
 
@@ -39,17 +48,8 @@ class Reader {
   explicit Reader(std::span<const uint8_t> b) : b_(b) {}
   size_t remaining() const { return b_.size() - pos_; }
   uint8_t u8() { return b_[pos_++]; }
-  uint16_t u16() {
-    uint16_t v = static_cast<uint16_t>(b_[pos_] | (b_[pos_ + 1] << 8));
-    pos_ += 2;
-    return v;
-  }
-  uint32_t u32() {
-    uint32_t v = 0;
-    for (int s = 0; s < 4; ++s) v |= static_cast<uint32_t>(b_[pos_ + s]) << (8 * s);
-    pos_ += 4;
-    return v;
-  }
+  uint16_t u16() { return little(get<uint16_t>()); }
+  uint32_t u32() { return little(get<uint32_t>()); }
   float f32() {
     uint32_t bits = u32();
     float v;
@@ -58,6 +58,13 @@ class Reader {
   }
 
  private:
+  template <typename T>
+  T get() {
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
   std::span<const uint8_t> b_;
   size_t pos_ = 0;
 };

@@ -5,21 +5,48 @@
 
 namespace tacc::channel {
 
+namespace {
+
+// Whether a bundle of a few tasks is valid (distinct ids in [0, m), the path the same set) by
+// pairwise comparisons, without sorting copies; false also when it is too long to check so (the
+// sorting check then decides, and gives the reason).
+bool valid_small_bundle(const std::vector<int>& bundle, const std::vector<int>& path, int m) {
+  constexpr size_t kSmall = 16;
+  const size_t k = bundle.size();
+  if (k > kSmall || path.size() != k) return false;
+  for (size_t i = 0; i < k; ++i) {
+    if (bundle[i] < 0 || bundle[i] >= m) return false;
+    bool in_bundle = false;
+    for (size_t j = 0; j < k; ++j) {
+      if (j < i && (bundle[j] == bundle[i] || path[j] == path[i])) return false;  // duplicates
+      in_bundle = in_bundle || bundle[j] == path[i];
+    }
+    if (!in_bundle) return false;
+  }
+  // k distinct path tasks, each one of the k distinct bundle tasks: the same set.
+  return true;
+}
+
+}  // namespace
+
 Status validate_uplink(const agent::Scenario& scenario, int node, int frame,
                        const agent::NodeFrameOutput& u, const agent::WireMessage* wire) {
   const int m = scenario.num_tasks();
   if (u.node != node || u.frame != frame) return Error::corruption("wrong node or frame");
   if (static_cast<int>(u.bundle.size()) > scenario.agents[node].capacity)
     return Error::corruption("bundle larger than capacity");
-  thread_local std::vector<int> b, p;  // kept from one uplink to the next for their memory
-  b.assign(u.bundle.begin(), u.bundle.end());
-  p.assign(u.path.begin(), u.path.end());
-  std::sort(b.begin(), b.end());
-  std::sort(p.begin(), p.end());
-  if (b != p) return Error::corruption("path is not a permutation of the bundle");
-  if (std::adjacent_find(b.begin(), b.end()) != b.end()) return Error::corruption("duplicate task");
-  if (!b.empty() && (b.front() < 0 || b.back() >= m))
-    return Error::corruption("task id out of range");
+  if (!valid_small_bundle(u.bundle, u.path, m)) {
+    thread_local std::vector<int> b, p;  // kept from one uplink to the next for their memory
+    b.assign(u.bundle.begin(), u.bundle.end());
+    p.assign(u.path.begin(), u.path.end());
+    std::sort(b.begin(), b.end());
+    std::sort(p.begin(), p.end());
+    if (b != p) return Error::corruption("path is not a permutation of the bundle");
+    if (std::adjacent_find(b.begin(), b.end()) != b.end())
+      return Error::corruption("duplicate task");
+    if (!b.empty() && (b.front() < 0 || b.back() >= m))
+      return Error::corruption("task id out of range");
+  }
   if (u.transmit) {
     if (u.message.empty()) return Error::corruption("transmit without a message");
     const agent::DecodeLimits limits{scenario.num_agents(), m};

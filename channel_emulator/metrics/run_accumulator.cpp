@@ -1,6 +1,7 @@
 #include "channel_emulator/metrics/run_accumulator.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 
 #include "agent/allocation/scoring.hpp"
@@ -52,33 +53,39 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
     channel_.set_rejected_by_nodes(channel_.rejected_by_nodes() + u.rejected_messages());
   }
   // A refused uplink that left its node without one for this frame explains the miss.
-  std::vector<std::string> refused(n);
+  std::vector<std::string>& refused = refused_;  // kept for its memory; empty but in such frames
+  if (f.rejected_size() > 0 || !refused.empty()) refused.assign(f.rejected_size() > 0 ? n : 0, {});
+  auto refused_of = [&refused](uint32_t node) -> const std::string& {
+    static const std::string kNone;
+    return node < refused.size() ? refused[node] : kNone;
+  };
   for (const auto& r : f.rejected()) {
     if (r.node() >= static_cast<uint32_t>(n)) continue;
     ++rejected_[r.node()];
     refused[r.node()] = r.reason();
   }
   for (uint32_t node : f.missing())
-    if (node < static_cast<uint32_t>(n) && !refused[node].empty() &&
-        is_non_finite_bid(refused[node]))
+    if (node < static_cast<uint32_t>(n) && !refused_of(node).empty() &&
+        is_non_finite_bid(refused_of(node)))
       non_finite_[node] = true;
   for (uint32_t node : f.went_down())
     if (node < static_cast<uint32_t>(n) && !metrics_.down(static_cast<int>(node))) {
       down_at_[node] = static_cast<int>(f.frame());
       down_reason_[node] = never_connected_[node]   ? "never connected"
-                           : !refused[node].empty() ? "uplinks refused: " + refused[node]
+                           : !refused_of(node).empty() ? "uplinks refused: " + refused_of(node)
                                                     : "no uplink";
     }
   const FrameMetrics& m = metrics_.add(f);
   const FrameTruth& t = m.truth;
   const int64_t bytes = m.bytes;
   int senders = 0, slots = 0;
-  std::vector<bool> sent(n, false);
+  std::vector<char>& sent = sent_;  // kept for its memory
+  sent.assign(n, 0);
   for (const auto& g : f.grants()) {
     slots += static_cast<int>(g.num_slots());
     queue_delay_sum_ += g.queue_delay_frames();
     if (g.sender() < static_cast<uint32_t>(n) && !sent[g.sender()]) {
-      sent[g.sender()] = true;
+      sent[g.sender()] = 1;
       ++senders;
       ++transmissions_[g.sender()];
     }
@@ -102,12 +109,36 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
   final_lag_s_ = f.lag_s();
   int live = 0;
   for (int a = 0; a < n; ++a) live += metrics_.down(a) ? 0 : 1;
+  // The row as printf's "%u,%d,%.6f,%.6f,%lld,%d,%d,%u,%d,%u,%u,%u,%d,%d,%d\n" writes it
+  // (std::to_chars: the same digits, without the format parsing).
   char row[512];
-  std::snprintf(row, sizeof row, "%u,%d,%.6f,%.6f,%lld,%d,%d,%u,%d,%u,%u,%u,%d,%d,%d\n", f.frame(),
-                t.conflicted_tasks, t.conflict_ratio, t.reward, static_cast<long long>(bytes),
-                senders, slots, f.queued_after(), f.deliveries_size(), f.link_losses(),
-                f.queue_drops(), f.invalid_uplinks(), f.missing_size(), busy, live);
-  return row;
+  char* p = row;
+  char* const end = row + sizeof row - 2;  // room for the last separator and the newline
+  auto put = [&](auto v, bool comma) {
+    p = std::to_chars(p, end, v).ptr;
+    if (comma) *p++ = ',';
+  };
+  auto put_fixed6 = [&](double v) {
+    p = std::to_chars(p, end, v, std::chars_format::fixed, 6).ptr;
+    *p++ = ',';
+  };
+  put(f.frame(), true);
+  put(t.conflicted_tasks, true);
+  put_fixed6(t.conflict_ratio);
+  put_fixed6(t.reward);
+  put(static_cast<long long>(bytes), true);
+  put(senders, true);
+  put(slots, true);
+  put(f.queued_after(), true);
+  put(f.deliveries_size(), true);
+  put(f.link_losses(), true);
+  put(f.queue_drops(), true);
+  put(f.invalid_uplinks(), true);
+  put(f.missing_size(), true);
+  put(busy, true);
+  put(live, false);
+  *p++ = '\n';
+  return std::string(row, p);
 }
 
 idl::RunSummary RunAccumulator::summary() const {

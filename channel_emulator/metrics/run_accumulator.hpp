@@ -44,6 +44,9 @@ class RunAccumulator {
   std::vector<int> rejected_;             // per node: uplinks refused
   std::vector<std::string> down_reason_;  // per node
   std::vector<bool> non_finite_;          // per node: a non-finite bid made it miss a frame
+  // add()'s per-frame scratch, kept for its memory.
+  std::vector<std::string> refused_;
+  std::vector<char> sent_;
   idl::ChannelFigures channel_;
   int64_t queue_delay_sum_ = 0;
   int peak_slots_ = 0;  // most TDMA slots granted in one frame
