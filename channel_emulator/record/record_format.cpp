@@ -25,17 +25,11 @@ bool seal_holds(const std::string& bytes, int field) {
   return stored == fnv1a64(bytes.substr(0, body));
 }
 
-void put_varint(std::string& out, uint64_t v) {
-  while (v >= 0x80) {
-    out += static_cast<char>((v & 0x7f) | 0x80);
-    v >>= 7;
-  }
-  out += static_cast<char>(v);
-}
-
 }  // namespace
 
-uint64_t fnv1a64(const std::string& bytes) {
+uint64_t fnv1a64(const std::string& bytes) { return fnv1a64(std::string_view(bytes)); }
+
+uint64_t fnv1a64(std::string_view bytes) {
   uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : bytes) {
     h ^= c;
@@ -52,22 +46,104 @@ std::string sealed_bytes(const google::protobuf::MessageLite& m, int checksum_fi
   return bytes;
 }
 
-bool write_sealed(std::ostream& out, const google::protobuf::MessageLite& m, int checksum_field) {
-  // The bytes of sealed_bytes(), written without building the entry: the buffers are kept from
-  // one entry to the next (a run writes one per frame).
-  thread_local std::string body, head;
-  body.clear();
-  if (!m.AppendToString(&body)) return false;
+namespace {
+
+// One sealed, length-delimited entry of `body` (a message's serialized bytes).
+bool write_sealed_body(std::ostream& out, std::string_view body, int checksum_field) {
   const uint64_t sum = fnv1a64(body);
-  head.clear();
-  put_varint(head, body.size() + kSealBytes);
-  out.write(head.data(), static_cast<std::streamsize>(head.size()));
+  char head[10];
+  size_t n = 0;
+  for (uint64_t v = body.size() + kSealBytes;; v >>= 7) {
+    if (v < 0x80) {
+      head[n++] = static_cast<char>(v);
+      break;
+    }
+    head[n++] = static_cast<char>((v & 0x7f) | 0x80);
+  }
+  out.write(head, static_cast<std::streamsize>(n));
   out.write(body.data(), static_cast<std::streamsize>(body.size()));
   char seal[kSealBytes];
   seal[0] = seal_tag(checksum_field);
   for (int i = 0; i < 8; ++i) seal[1 + i] = static_cast<char>((sum >> (8 * i)) & 0xff);
   out.write(seal, static_cast<std::streamsize>(kSealBytes));
   return static_cast<bool>(out);
+}
+
+constexpr size_t kBatchBytes = 256 << 10;  // handed to the thread when this full
+
+}  // namespace
+
+bool write_sealed(std::ostream& out, const google::protobuf::MessageLite& m, int checksum_field) {
+  // The bytes of sealed_bytes(), written without building the entry: the buffer is kept from
+  // one entry to the next (a run writes one per frame).
+  thread_local std::string body;
+  body.clear();
+  if (!m.AppendToString(&body)) return false;
+  return write_sealed_body(out, body, checksum_field);
+}
+
+SealedWriter::SealedWriter(std::ostream& out) : out_(out), thread_([this] { run(); }) {}
+
+SealedWriter::~SealedWriter() { finish(); }
+
+bool SealedWriter::add(const google::protobuf::MessageLite& m, int checksum_field) {
+  const size_t before = filling_.bodies.size();
+  if (!m.AppendToString(&filling_.bodies)) {
+    filling_.bodies.resize(before);
+    return false;
+  }
+  filling_.entries.emplace_back(static_cast<uint32_t>(filling_.bodies.size() - before),
+                                checksum_field);
+  if (filling_.bodies.size() >= kBatchBytes) {
+    std::unique_lock lock(mu_);
+    cv_.wait(lock, [this] { return !has_work_; });  // the thread is done with writing_
+    std::swap(filling_, writing_);
+    has_work_ = true;
+    cv_.notify_all();
+    filling_.bodies.clear();
+    filling_.entries.clear();
+  }
+  return !failed_.load(std::memory_order_relaxed);
+}
+
+bool SealedWriter::finish() {
+  if (finished_) return !failed_;
+  finished_ = true;
+  {
+    std::unique_lock lock(mu_);
+    cv_.wait(lock, [this] { return !has_work_; });
+    stop_ = true;
+    cv_.notify_all();
+  }
+  thread_.join();
+  write(filling_);  // the last, partial batch, on this thread now that it is alone
+  filling_ = {};
+  return !failed_;
+}
+
+void SealedWriter::run() {
+  std::unique_lock lock(mu_);
+  while (true) {
+    cv_.wait(lock, [this] { return has_work_ || stop_; });
+    if (has_work_) {
+      lock.unlock();
+      write(writing_);
+      lock.lock();
+      has_work_ = false;
+      cv_.notify_all();
+      continue;
+    }
+    return;  // stop_ and nothing left
+  }
+}
+
+void SealedWriter::write(const Batch& b) {
+  size_t at = 0;
+  for (const auto& [size, field] : b.entries) {
+    if (!write_sealed_body(out_, std::string_view(b.bodies).substr(at, size), field))
+      failed_ = true;
+    at += size;
+  }
 }
 
 Error RecordReader::corrupt(const std::string& what) const {

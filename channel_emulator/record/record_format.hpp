@@ -12,12 +12,19 @@
 // (record_check.hpp).
 #pragma once
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <filesystem>
 #include <istream>
 #include <memory>
+#include <mutex>
 #include <ostream>
 #include <string>
+#include <string_view>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "agent/common/status.hpp"
 #include "idl/run_record.pb.h"
@@ -34,11 +41,45 @@ inline constexpr int kFrameChecksumField = 14;   // FrameRecord.checksum
 
 // FNV-1a 64 of `bytes`.
 uint64_t fnv1a64(const std::string& bytes);
+uint64_t fnv1a64(std::string_view bytes);
 
 // The message's bytes with its seal appended (its checksum field must be unset).
 std::string sealed_bytes(const google::protobuf::MessageLite& m, int checksum_field);
 // Writes one sealed, length-delimited entry. False if the stream fails.
 bool write_sealed(std::ostream& out, const google::protobuf::MessageLite& m, int checksum_field);
+
+// write_sealed() of many entries, the sealing and writing done by a thread of its own: add()
+// serializes the message (the caller may then reuse it) into a batch; full batches go to the
+// thread, which seals every entry and writes it. The stream then holds exactly the bytes
+// write_sealed() would have written, in order. A failed write is reported by a later add() and
+// by finish(). The stream must not be used by anyone else until finish() returns.
+class SealedWriter {
+ public:
+  explicit SealedWriter(std::ostream& out);
+  ~SealedWriter();  // finish()es
+  SealedWriter(const SealedWriter&) = delete;
+  SealedWriter& operator=(const SealedWriter&) = delete;
+  // False once a write has failed.
+  bool add(const google::protobuf::MessageLite& m, int checksum_field);
+  // Writes what is left and stops the thread; false if any write failed.
+  bool finish();
+
+ private:
+  struct Batch {
+    std::string bodies;  // the entries' serialized bytes, one after the other
+    std::vector<std::pair<uint32_t, int>> entries;  // (body size, checksum field)
+  };
+  void run();
+  void write(const Batch& b);
+
+  std::ostream& out_;
+  Batch filling_, writing_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool has_work_ = false, stop_ = false, finished_ = false;
+  std::atomic<bool> failed_{false};
+  std::thread thread_;
+};
 
 class RecordReader {
  public:

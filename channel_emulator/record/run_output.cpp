@@ -44,13 +44,14 @@ Result<std::unique_ptr<RunOutput>> RunOutput::open(const fs::path& dir,
   if (!write_sealed(out->record_, sealed, kHeaderChecksumField))
     return Error::io_error((dir / "record.pb").string() + ": cannot write header");
   out->csv_ << RunAccumulator::csv_header();
+  out->frames_ = std::make_unique<SealedWriter>(out->record_);
   out->observer_ = observer;
   if (observer) observer->on_header(sealed);
   return out;
 }
 
 Status RunOutput::write_frame(const idl::FrameRecord& frame) {
-  if (!write_sealed(record_, frame, kFrameChecksumField))
+  if (!frames_->add(frame, kFrameChecksumField))
     return Error::io_error((dir_ / "record.pb").string() + ": write failed");
   const std::string row = accumulator_.add(frame);
   csv_ << row;
@@ -61,7 +62,10 @@ Status RunOutput::write_frame(const idl::FrameRecord& frame) {
 
 Result<idl::RunSummary> RunOutput::finish(const idl::RunSummary& extra) {
   if (observer_) observer_->on_end();
+  const bool written = frames_->finish();
   record_.flush();
+  if (!written || !record_)
+    return Error::io_error((dir_ / "record.pb").string() + ": write failed");
   csv_.flush();
   idl::RunSummary s = accumulator_.summary();
   s.set_wall_time_s(extra.wall_time_s());

@@ -10,6 +10,7 @@
 #include "agent/common/status.hpp"
 #include "channel_emulator/metrics/run_accumulator.hpp"
 #include "channel_emulator/record/frame_observer.hpp"
+#include "channel_emulator/record/record_format.hpp"
 
 namespace tacc::channel {
 
@@ -36,6 +37,9 @@ class RunOutput {
   // that use them.
   std::unique_ptr<char[]> record_buffer_, csv_buffer_;
   std::ofstream record_, csv_;
+  // The frames' entries of record.pb, sealed and written by a thread of its own (destroyed, and
+  // so finished, before the stream it writes).
+  std::unique_ptr<SealedWriter> frames_;
   FrameObserver* observer_ = nullptr;
 };
 
