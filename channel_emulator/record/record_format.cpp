@@ -93,6 +93,7 @@ SealedWriter::SealedWriter(std::ostream& out) : out_(out), thread_([this] { run(
 SealedWriter::~SealedWriter() { finish(); }
 
 bool SealedWriter::add(const google::protobuf::MessageLite& m, int checksum_field) {
+  if (finished_) return false;
   const size_t before = filling_.bodies.size();
   if (!m.AppendToString(&filling_.bodies)) {
     filling_.bodies.resize(before);

@@ -59,7 +59,7 @@ class SealedWriter {
   ~SealedWriter();  // finish()es
   SealedWriter(const SealedWriter&) = delete;
   SealedWriter& operator=(const SealedWriter&) = delete;
-  // False once a write has failed.
+  // False once a write has failed, and after finish().
   bool add(const google::protobuf::MessageLite& m, int checksum_field);
   // Writes what is left and stops the thread; false if any write failed.
   bool finish();

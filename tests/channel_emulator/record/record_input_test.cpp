@@ -342,3 +342,60 @@ TEST_F(RecordInputTest, MutatedRecordsReplayOrAreRefused) {
 
 }  // namespace
 }  // namespace tacc::channel
+
+namespace tacc::channel {
+namespace {
+
+// The threaded writer writes exactly write_sealed's bytes, in order: entries of many sizes
+// (empty, small, larger than a batch) across many batch hand-overs, headers and frames mixed.
+TEST(SealedWriter, WritesTheBytesOfWriteSealedInOrder) {
+  std::ostringstream direct, threaded;
+  std::mt19937 rng(3);
+  std::vector<idl::FrameRecord> frames;
+  for (int f = 1; f <= 600; ++f) {
+    idl::FrameRecord r;
+    r.set_frame(f);
+    const int uplinks = static_cast<int>(rng() % 40);
+    for (int u = 0; u < uplinks; ++u) {
+      auto* up = r.add_uplinks();
+      up->set_node(u);
+      up->set_message(std::string(rng() % (f % 97 == 0 ? 300000 : 800), static_cast<char>(f)));
+    }
+    frames.push_back(std::move(r));
+  }
+  idl::RecordHeader header;
+  header.set_format(kRecordFormat);
+  header.set_frames(600);
+  {
+    SealedWriter w(threaded);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      ASSERT_TRUE(write_sealed(direct, frames[i], kFrameChecksumField));
+      ASSERT_TRUE(w.add(frames[i], kFrameChecksumField));
+      if (i % 100 == 0) {
+        ASSERT_TRUE(write_sealed(direct, header, kHeaderChecksumField));
+        ASSERT_TRUE(w.add(header, kHeaderChecksumField));
+      }
+    }
+    ASSERT_TRUE(w.finish());
+  }
+  EXPECT_GT(direct.str().size(), 4u << 20);
+  EXPECT_EQ(threaded.str(), direct.str());
+}
+
+// A stream that fails is reported by a later add() or by finish().
+TEST(SealedWriter, AFailedWriteIsReported) {
+  std::ostringstream out;
+  out.setstate(std::ios::badbit);
+  SealedWriter w(out);
+  idl::FrameRecord r;
+  r.set_frame(1);
+  r.add_uplinks()->set_message(std::string(4096, 'x'));
+  // Whether a given add() already sees it depends on when the thread got to the batch;
+  // finish() always does.
+  for (int i = 0; i < 200; ++i) (void)w.add(r, kFrameChecksumField);
+  EXPECT_FALSE(w.finish());
+  EXPECT_FALSE(w.add(r, kFrameChecksumField));
+}
+
+}  // namespace
+}  // namespace tacc::channel
