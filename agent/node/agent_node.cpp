@@ -1,6 +1,7 @@
 #include "agent/node/agent_node.hpp"
 
 #include <algorithm>
+#include <span>
 #include <stdexcept>
 
 #include "agent/common/random.hpp"
@@ -111,8 +112,26 @@ void AgentNode::step(int frame, const std::vector<ReceivedMessage>& delivered,
   finish_frame(false, out);
 }
 
+void AgentNode::step_taking(int frame, std::vector<ReceivedMessage>& delivered,
+                            const ChannelFeedback& feedback, NodeFrameOutput* out) {
+  begin_frame_taking(frame, delivered, feedback);
+  finish_frame(false, out);
+}
+
 bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& delivered,
                             const ChannelFeedback& feedback) {
+  // Without `take` nothing is written through the pointer.
+  return begin(frame, const_cast<ReceivedMessage*>(delivered.data()), delivered.size(), feedback,
+               false);
+}
+
+bool AgentNode::begin_frame_taking(int frame, std::vector<ReceivedMessage>& delivered,
+                                   const ChannelFeedback& feedback) {
+  return begin(frame, delivered.data(), delivered.size(), feedback, true);
+}
+
+bool AgentNode::begin(int frame, ReceivedMessage* delivered, size_t n,
+                      const ChannelFeedback& feedback, bool take) {
   // A fresh output, its vectors' memory kept.
   out_.node = agent_.id();
   out_.frame = frame;
@@ -124,7 +143,7 @@ bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& deliv
   out_.rejected_messages = 0;
   feedback_ = feedback;
   round_ended_ = pending_ = false;
-  for (const ReceivedMessage& m : delivered) {
+  for (ReceivedMessage& m : std::span(delivered, n)) {
     if (!m.message) {
       ++out_.rejected_messages;
       continue;
@@ -134,8 +153,11 @@ bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& deliv
       ++out_.rejected_messages;  // undecodable, or claims another sender than the channel saw
       continue;
     }
-    inbox_.push_back(m.message);
     gate_.on_delivered(*msg, frame);
+    if (take)
+      inbox_.push_back(std::move(m.message));
+    else
+      inbox_.push_back(m.message);
   }
   if (frame >= round_end_frame_) {
     // The agent's round counts as one ACBBA step; its timestamps are frame numbers.

@@ -93,6 +93,13 @@ class AgentNode {
   // a host that passes the same outputs frame after frame allocates nothing for them.
   void step(int frame, const std::vector<ReceivedMessage>& delivered,
             const ChannelFeedback& feedback, NodeFrameOutput* out);
+  // step() and begin_frame() that take the deliveries' messages instead of sharing them: each
+  // one the node keeps is moved into its inbox (left null in `delivered`). The same frame,
+  // without a reference count's increment and decrement per delivery.
+  void step_taking(int frame, std::vector<ReceivedMessage>& delivered,
+                   const ChannelFeedback& feedback, NodeFrameOutput* out);
+  bool begin_frame_taking(int frame, std::vector<ReceivedMessage>& delivered,
+                          const ChannelFeedback& feedback);
   // After step(frame): the node's lookahead (see Lookahead), with next_act_frame at most
   // `last_frame` (at least frame + 1) and at most `max_round_ends` idle round ends. Exact: it
   // steps a copy of the node with no deliveries, so the uplinks it implies are the ones step()
@@ -118,6 +125,9 @@ class AgentNode {
  private:
   int draw_compute_frames();
   void finish(bool action);  // finish_frame() into out_
+  // begin_frame() over n deliveries; with `take`, the kept messages are moved out of them.
+  bool begin(int frame, ReceivedMessage* delivered, size_t n, const ChannelFeedback& feedback,
+             bool take);
   // A copy for lookahead(): everything but the recorded decisions.
   struct Speculative {};
   AgentNode(const AgentNode& other, Speculative);

@@ -42,7 +42,8 @@ idl::FrameRecord FrameEngine::finish_frame() {
 void FrameEngine::begin_frame() {
   ++frame_;
   for (auto& d : next_downlinks_) d.frame = frame_;
-  for (auto& h : hosts_) h->send(frame_, next_downlinks_);
+  // The deliveries are cleared after the frame: a host may take their messages meanwhile.
+  for (auto& h : hosts_) h->send_taking(frame_, next_downlinks_);
 }
 
 void FrameEngine::finish_frame(idl::FrameRecord* out) {

@@ -76,9 +76,17 @@ void VirtualHost::send(int frame, const std::vector<Downlink>& downlinks) {
   deciding_.clear();
   for (size_t i = 0; i < nodes_.size(); ++i) {
     actions_[i] = 0;
-    if (nodes_[i].begin_frame(frame, pending_[i]->deliveries, pending_[i]->feedback))
-      deciding_.push_back(static_cast<int>(i));
+    const bool decides =
+        taking_ ? nodes_[i].begin_frame_taking(frame, (*taking_)[ids_[i]].deliveries,
+                                                pending_[i]->feedback)
+                : nodes_[i].begin_frame(frame, pending_[i]->deliveries, pending_[i]->feedback);
+    if (decides) deciding_.push_back(static_cast<int>(i));
   }
+}
+
+void VirtualHost::send_taking(int frame, std::vector<Downlink>& downlinks) {
+  taking_ = &downlinks;
+  send(frame, downlinks);
 }
 
 void VirtualHost::collect(int frame, CollectResult& result) {
@@ -91,9 +99,12 @@ void VirtualHost::collect(int frame, CollectResult& result) {
       slot.emplace();
     if (external_)
       nodes_[i].finish_frame(actions_[i] != 0, &*slot);
+    else if (taking_)
+      nodes_[i].step_taking(frame, (*taking_)[id].deliveries, pending_[i]->feedback, &*slot);
     else
       nodes_[i].step(frame, pending_[i]->deliveries, pending_[i]->feedback, &*slot);
   }
+  taking_ = nullptr;
 }
 
 }  // namespace tacc::channel

@@ -61,6 +61,9 @@ class NodeHost {
   virtual const std::vector<int>& nodes() const = 0;
   // `downlinks` is indexed by node id; the host sends its own nodes' entries.
   virtual void send(int frame, const std::vector<Downlink>& downlinks) = 0;
+  // send() by an engine that lets the host take the deliveries' messages out of its nodes'
+  // entries of `downlinks` until collect() returns (the engine refills them for the next frame).
+  virtual void send_taking(int frame, std::vector<Downlink>& downlinks) { send(frame, downlinks); }
   virtual void collect(int frame, CollectResult& result) = 0;
   // The engine gave up on this node (missed the barrier); the host stops waiting for it.
   virtual void mark_down(int /*node*/) {}
@@ -79,6 +82,7 @@ class BorrowedHost : public NodeHost {
   explicit BorrowedHost(NodeHost& host) : host_(host) {}
   const std::vector<int>& nodes() const override { return host_.nodes(); }
   void send(int frame, const std::vector<Downlink>& d) override { host_.send(frame, d); }
+  void send_taking(int frame, std::vector<Downlink>& d) override { host_.send_taking(frame, d); }
   void collect(int frame, CollectResult& r) override { host_.collect(frame, r); }
   void mark_down(int node) override { host_.mark_down(node); }
   void set_deadline(std::chrono::steady_clock::time_point t) override { host_.set_deadline(t); }
@@ -101,6 +105,7 @@ class VirtualHost : public NodeHost {
   const agent::AgentNode& node(size_t i) const { return nodes_[i]; }
   const std::vector<int>& nodes() const override { return ids_; }
   void send(int frame, const std::vector<Downlink>& downlinks) override;
+  void send_taking(int frame, std::vector<Downlink>& downlinks) override;
   void collect(int frame, CollectResult& result) override;
   const std::vector<int>& deciding() const { return deciding_; }
   void set_action(size_t i, bool transmit) { actions_[i] = transmit; }
@@ -109,6 +114,7 @@ class VirtualHost : public NodeHost {
   std::vector<int> ids_;
   std::vector<agent::AgentNode> nodes_;
   std::vector<const Downlink*> pending_;
+  std::vector<Downlink>* taking_ = nullptr;  // send_taking()'s downlinks, until collect()
   bool external_ = false;
   std::vector<int> deciding_;
   std::vector<char> actions_;
