@@ -28,8 +28,6 @@
 namespace tacc::channel {
 namespace {
 
-namespace fs = std::filesystem;
-
 agent::Scenario from_file(const std::string& name, uint64_t seed) {
   auto file = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) + "/launch/scenarios/" + name);
   EXPECT_TRUE(file.ok());
@@ -37,6 +35,8 @@ agent::Scenario from_file(const std::string& name, uint64_t seed) {
   EXPECT_TRUE(s.ok()) << s.error().message;
   return *s;
 }
+
+namespace fs = std::filesystem;
 
 struct Digests {
   uint64_t csv = 0;
