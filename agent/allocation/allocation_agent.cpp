@@ -39,6 +39,16 @@ Status AllocationAgent::receive_encoded(const BidMessage& m, std::span<const uin
                                         int step) {
   if (m.protocol == Protocol::kAcbba && options_.protocol == Protocol::kAcbba && m.sender != id_) {
     if (known_version_ != beliefs_version_) {
+      // Rebuilding the resend costs about one merge: first a look at a few of the message's
+      // entries, and a message that already differs there is merged without it.
+      const size_t n = m.entries.size();
+      for (size_t i : {size_t{0}, size_t{1}, n / 2, n - 2, n - 1}) {
+        if (i >= n) continue;
+        const BidEntry& e = m.entries[i];
+        const TaskBelief& mine = beliefs_[e.task];
+        if (e.winner != mine.winner || e.bid != mine.bid || e.time != mine.time)
+          return receive_decoded(m, step);
+      }
       known_message_.protocol = Protocol::kAcbba;
       known_message_.sender = id_;
       select_entries(true, &known_message_.entries);
