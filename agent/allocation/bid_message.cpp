@@ -1,5 +1,6 @@
 #include "agent/allocation/bid_message.hpp"
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -10,26 +11,36 @@ namespace {
 
 size_t entry_bytes(Protocol p) { return p == Protocol::kAcbba ? 12 : 8; }
 
+// Little-endian loads and stores of the wire format's fields.
+template <typename T>
+T little(T v) {
+  if constexpr (std::endian::native == std::endian::big) {
+    if constexpr (sizeof(T) == 2) return static_cast<T>(__builtin_bswap16(v));
+    if constexpr (sizeof(T) == 4) return static_cast<T>(__builtin_bswap32(v));
+  }
+  return v;
+}
+
+// Writes into a buffer sized beforehand (encoded_size), without growing it byte by byte.
 class Writer {
  public:
-  explicit Writer(size_t n) { out_.reserve(n); }
-  void u8(uint8_t v) { out_.push_back(v); }
-  void u16(uint16_t v) {
-    out_.push_back(static_cast<uint8_t>(v));
-    out_.push_back(static_cast<uint8_t>(v >> 8));
-  }
-  void u32(uint32_t v) {
-    for (int s = 0; s < 32; s += 8) out_.push_back(static_cast<uint8_t>(v >> s));
-  }
+  explicit Writer(uint8_t* out) : p_(out) {}
+  void u8(uint8_t v) { *p_++ = v; }
+  void u16(uint16_t v) { put(little(v)); }
+  void u32(uint32_t v) { put(little(v)); }
   void f32(float v) {
     uint32_t bits;
     std::memcpy(&bits, &v, sizeof bits);
     u32(bits);
   }
-  std::vector<uint8_t> take() { return std::move(out_); }
 
  private:
-  std::vector<uint8_t> out_;
+  template <typename T>
+  void put(T v) {
+    std::memcpy(p_, &v, sizeof v);
+    p_ += sizeof v;
+  }
+  uint8_t* p_;
 };
 
 class Reader {
@@ -37,17 +48,8 @@ class Reader {
   explicit Reader(std::span<const uint8_t> b) : b_(b) {}
   size_t remaining() const { return b_.size() - pos_; }
   uint8_t u8() { return b_[pos_++]; }
-  uint16_t u16() {
-    uint16_t v = static_cast<uint16_t>(b_[pos_] | (b_[pos_ + 1] << 8));
-    pos_ += 2;
-    return v;
-  }
-  uint32_t u32() {
-    uint32_t v = 0;
-    for (int s = 0; s < 4; ++s) v |= static_cast<uint32_t>(b_[pos_ + s]) << (8 * s);
-    pos_ += 4;
-    return v;
-  }
+  uint16_t u16() { return little(get<uint16_t>()); }
+  uint32_t u32() { return little(get<uint32_t>()); }
   float f32() {
     uint32_t bits = u32();
     float v;
@@ -56,6 +58,13 @@ class Reader {
   }
 
  private:
+  template <typename T>
+  T get() {
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
   std::span<const uint8_t> b_;
   size_t pos_ = 0;
 };
@@ -69,7 +78,14 @@ size_t encoded_size(const BidMessage& m) {
 }
 
 std::vector<uint8_t> encode(const BidMessage& m) {
-  Writer w(encoded_size(m));
+  std::vector<uint8_t> out;
+  encode(m, &out);
+  return out;
+}
+
+void encode(const BidMessage& m, std::vector<uint8_t>* out) {
+  out->resize(encoded_size(m));
+  Writer w(out->data());
   w.u8(kBidMagic);
   w.u8(static_cast<uint8_t>(m.protocol));
   w.u16(static_cast<uint16_t>(m.sender));
@@ -84,7 +100,6 @@ std::vector<uint8_t> encode(const BidMessage& m) {
     w.f32(e.bid);
     if (m.protocol == Protocol::kAcbba) w.u32(e.time);
   }
-  return w.take();
 }
 
 Result<BidMessage> decode(std::span<const uint8_t> bytes, const DecodeLimits& limits) {
@@ -125,7 +140,8 @@ Result<BidMessage> decode(std::span<const uint8_t> bytes, const DecodeLimits& li
   const size_t need = count * entry_bytes(m.protocol);
   if (r.remaining() < need) return fail("truncated entries");
   if (r.remaining() > need) return fail(std::to_string(r.remaining() - need) + " trailing bytes");
-  std::vector<bool> seen(limits.num_tasks, false);
+  thread_local std::vector<uint8_t> seen;  // kept from one message to the next for its memory
+  seen.assign(static_cast<size_t>(limits.num_tasks), 0);
   m.entries.resize(count);
   for (size_t e = 0; e < count; ++e) {
     BidEntry& x = m.entries[e];
