@@ -56,8 +56,8 @@ Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint6
                                                                   : o_.feature_set);
 }
 
-void Gate::on_delivered(const BidMessage& m, int frame) {
-  if (tracker_) tracker_->on_message(m, frame);
+void Gate::on_delivered(const BidMessage& m, int frame, MessageDigest* digest) {
+  if (tracker_) tracker_->on_message(m, frame, digest);
 }
 
 GateDecision Gate::decide(const AllocationAgent& agent, int frame,

@@ -89,8 +89,9 @@ class Gate {
   // The full gate sends everything the agent knows at the end of every round.
   bool sends_everything() const { return o_.kind == GateKind::kFull; }
 
-  // A decoded message from m.sender, delivered at `frame` (frames never decrease).
-  void on_delivered(const BidMessage& m, int frame);
+  // A decoded message from m.sender, delivered at `frame` (frames never decrease); `digest`: the
+  // message's digest shared by its receivers (observation.hpp; null: none).
+  void on_delivered(const BidMessage& m, int frame, MessageDigest* digest = nullptr);
   // A computation round ended (before its decision, if any).
   void on_round_end() { ++rounds_since_send_; }
   // Whether the agent transmits what it has at the end of its round at `frame` (called only when

@@ -1,6 +1,8 @@
 #include "agent/gate/observation.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <bit>
 #include <climits>
 #include <cstring>
@@ -15,7 +17,81 @@ void set_bit(uint64_t& mask, int k, bool on) { mask = on ? mask | bit(k) : mask 
 bool same_claim(const TaskBelief& a, const TaskBelief& b) {
   return a.winner == b.winner && a.bid == b.bid;
 }
+bool same_entry(const TaskBelief& a, const BidEntry& e) {
+  return a.winner == e.winner && a.bid == e.bid && a.time == e.time;
+}
+bool has_task(const uint64_t* bits, int task) { return bits[task >> 6] >> (task & 63) & 1; }
+
+// The order classes of a pair of entries: the bid under the total order (0 the sender's beats
+// the receiver's, 1 equal winner and bid, 2 lower) and the time (0 newer, 1 same, 2 older).
+bool bid_class_holds(AcbbaBid c, int cls) {
+  switch (c) {
+    case AcbbaBid::kAny: return true;
+    case AcbbaBid::kHigher: return cls == 0;
+    case AcbbaBid::kEqual: return cls == 1;
+    case AcbbaBid::kEqualSenderLowerId: return false;  // folded into kHigher (total order)
+    case AcbbaBid::kLower: return cls == 2;
+  }
+  return false;
+}
+bool time_class_holds(AcbbaTime c, int cls) {
+  switch (c) {
+    case AcbbaTime::kAny: return true;
+    case AcbbaTime::kNewer: return cls == 0;
+    case AcbbaTime::kSame: return cls == 1;
+    case AcbbaTime::kOlder: return cls == 2;
+    case AcbbaTime::kNotOlder: return cls <= 1;
+    case AcbbaTime::kNotNewer: return cls >= 1;
+  }
+  return false;
+}
+constexpr int kWhos = 5;  // Who's values
+// [sender view * 5 + receiver view]: bit (bid class * 3 + time class) set when the first row of
+// the table that matches (the decision) does anything but leave.
+std::array<uint16_t, kWhos * kWhos> verdict_table() {
+  std::array<uint16_t, kWhos * kWhos> t{};
+  for (int rel = 0; rel < kWhos * kWhos; ++rel)
+    for (int cls = 0; cls < 9; ++cls)
+      for (const AcbbaRule& r : acbba_table()) {
+        if (static_cast<int>(r.relation.sender_view) * kWhos +
+                static_cast<int>(r.relation.receiver_view) !=
+            rel)
+          continue;
+        if (!bid_class_holds(r.bid, cls / 3) || !time_class_holds(r.time, cls % 3)) continue;
+        if (r.action != Action::kLeave) t[rel] |= static_cast<uint16_t>(1u << cls);
+        break;
+      }
+  return t;
+}
+const std::array<uint16_t, kWhos * kWhos> kVerdicts = verdict_table();
+
+std::atomic<uint64_t> next_digest_id{0};
 }  // namespace
+
+bool acbba_would_change(int sender, int receiver, const TaskBelief& sent,
+                        const TaskBelief& held) {
+  const bool same_winner = sent.winner == held.winner;
+  const bool equal_bid = same_winner && sent.bid == held.bid;
+  if (equal_bid && sent.time == held.time) return false;  // identical: rows 5, 13, 22, 32
+  // classify() and beats() written out here (this runs per neighbour and task of a decision);
+  // the test WouldChangeIsTheAcbbaRulesVerdict holds them to decide_acbba.
+  auto who = [&](int z) {
+    return static_cast<int>(z == kNoAgent   ? Who::kNone
+                            : z == sender   ? Who::kSender
+                            : z == receiver ? Who::kReceiver
+                                            : Who::kOther);
+  };
+  const int sent_view = who(sent.winner);
+  int held_view = who(held.winner);
+  if (sent_view == static_cast<int>(Who::kOther) && held_view == sent_view && !same_winner)
+    held_view = static_cast<int>(Who::kFourth);
+  const bool sent_beats = sent.bid != held.bid ? sent.bid > held.bid
+                                               : sent.winner != kNoAgent &&
+                                                     (held.winner == kNoAgent || sent.winner < held.winner);
+  const int bid_cls = equal_bid ? 1 : sent_beats ? 0 : 2;
+  const int time_cls = sent.time > held.time ? 0 : sent.time == held.time ? 1 : 2;
+  return kVerdicts[sent_view * kWhos + held_view] >> (bid_cls * 3 + time_cls) & 1;
+}
 
 ObservationTracker::ObservationTracker(int num_agents, int num_tasks, int self, int episode_frames,
                                        int window, FeatureSet set)
@@ -41,36 +117,86 @@ ObservationTracker::ObservationTracker(int num_agents, int num_tasks, int self, 
   changes_.assign(num_tasks, 0);
   dirty_.assign(num_tasks, 0);
   adjacency_.assign(num_agents, 0);
+  task_words_ = (num_tasks + 63) / 64;
+  last_id_.assign(num_agents, 0);
+  last_tasks_.assign(static_cast<size_t>(num_agents) * task_words_, 0);
 }
 
-void ObservationTracker::on_message(const BidMessage& m, int frame) {
+void ObservationTracker::prepare_digest(const BidMessage& m, MessageDigest& d) const {
+  d.id = next_digest_id.fetch_add(1, std::memory_order_relaxed) + 1;
+  d.num_agents = n_;
+  d.num_tasks = m_;
+  d.usable = true;
+  d.relayed = 0;
+  d.tasks.assign(task_words_, 0);
+  for (const BidEntry& e : m.entries) {
+    if (e.task < 0 || e.task >= m_) {
+      d.usable = false;
+      continue;
+    }
+    uint64_t& word = d.tasks[e.task >> 6];
+    if (word & bit(e.task & 63)) d.usable = false;  // a task twice: entry order would matter
+    word |= bit(e.task & 63);
+    if (e.winner >= 0 && e.winner < n_ && e.winner != m.sender) d.relayed |= bit(e.winner);
+  }
+}
+
+void ObservationTracker::apply_entry(int k, const BidEntry& e) {
+  TaskBelief& kn = known(k, e.task);
+  // An entry k repeats leaves its disagreement count and the rules' verdict on it as they were
+  // (both depend only on the agent's belief and k's entry): nothing to update.
+  if (same_entry(kn, e)) return;
+  const int mine = mine_[e.task].winner;
+  const int delta = (e.time > 0 && e.winner != mine) - (kn.time > 0 && kn.winner != mine);
+  if (delta != 0) {
+    disagreements_[k] += delta;
+    set_bit(disagreeing_, k, disagreements_[k] > 0);
+  }
+  dirty_[e.task] |= bit(k);
+  kn = {e.winner, e.bid, e.time};
+}
+
+void ObservationTracker::on_message(const BidMessage& m, int frame, MessageDigest* digest) {
   if (m.sender < 0 || m.sender >= n_ || m.sender == self_) return;
   const int k = m.sender;
   heard_at_[k] = frame;
   last_heard_ = std::max(last_heard_, frame);
-  uint64_t relayed = 0;  // fast path: the agents whose claims k carried
-  for (const BidEntry& e : m.entries) {
-    if (e.task < 0 || e.task >= m_) continue;
-    TaskBelief& kn = known(k, e.task);
-    const bool relay = e.winner >= 0 && e.winner < n_ && e.winner != k;
-    if (!fast_) {
-      kn = {e.winner, e.bid, e.time};
-      if (relay) relayed_at(k, e.winner) = frame;
-      continue;
+  if (!fast_) {
+    for (const BidEntry& e : m.entries) {
+      if (e.task < 0 || e.task >= m_) continue;
+      known(k, e.task) = {e.winner, e.bid, e.time};
+      if (e.winner >= 0 && e.winner < n_ && e.winner != k) relayed_at(k, e.winner) = frame;
     }
-    if (relay) relayed |= bit(e.winner);
-    // An entry k repeats leaves its disagreement count and the rules' verdict on it as they were
-    // (both depend only on the agent's belief and k's entry): nothing to update.
-    if (kn.winner == e.winner && kn.bid == e.bid && kn.time == e.time) continue;
-    const int mine = mine_[e.task].winner;
-    const int delta = (e.time > 0 && e.winner != mine) - (kn.time > 0 && kn.winner != mine);
-    if (delta != 0) {
-      disagreements_[k] += delta;
-      set_bit(disagreeing_, k, disagreements_[k] > 0);
-    }
-    dirty_[e.task] |= bit(k);
-    kn = {e.winner, e.bid, e.time};
+    return;
   }
+  MessageDigest* d = digest;
+  if (d && d->id == 0) prepare_digest(m, *d);
+  if (d && !(d->usable && d->num_agents == n_ && d->num_tasks == m_)) d = nullptr;
+  uint64_t* carried_before = &last_tasks_[static_cast<size_t>(k) * task_words_];
+  uint64_t relayed = 0;  // the agents whose claims k carried
+  if (d && d->against != 0 && d->against == last_id_[k]) {
+    // The last message this agent took from k is the one the digest compares with: every entry
+    // not listed repeats what that message said, which is what the agent knows of k.
+    for (const uint32_t i : d->changed) apply_entry(k, m.entries[i]);
+    relayed = d->relayed;
+  } else {
+    // Note for the other receivers which entries repeat the last message taken from k (known
+    // equals that message's entries for the tasks it carried).
+    const bool note = d && d->against == 0 && last_id_[k] != 0;
+    if (note) d->changed.clear();
+    for (size_t i = 0; i < m.entries.size(); ++i) {
+      const BidEntry& e = m.entries[i];
+      if (e.task < 0 || e.task >= m_) continue;
+      if (e.winner >= 0 && e.winner < n_ && e.winner != k) relayed |= bit(e.winner);
+      const bool same = same_entry(known(k, e.task), e);
+      if (note && !(same && has_task(carried_before, e.task)))
+        d->changed.push_back(static_cast<uint32_t>(i));
+      if (!same) apply_entry(k, e);
+    }
+    if (note) d->against = last_id_[k];
+  }
+  last_id_[k] = d ? d->id : 0;
+  if (d) std::copy(d->tasks.begin(), d->tasks.end(), carried_before);
   if (relayed == 0) return;
   for (uint64_t v = relayed; v; v &= v - 1) {
     const int j = std::countr_zero(v);
@@ -99,8 +225,9 @@ void ObservationTracker::sync_beliefs(const AllocationAgent& agent) {
     const TaskBelief& is = now[t];
     if (same_claim(was, is) && was.time == is.time) continue;
     if (was.winner != is.winner) {
+      const TaskBelief* row = &known(0, t);  // task-major: k's entries for t side by side
       for (int k = 0; k < n_; ++k) {
-        const TaskBelief& kn = known(k, t);
+        const TaskBelief& kn = row[k];
         if (kn.time == 0) continue;
         const int delta = (kn.winner != is.winner) - (kn.winner != was.winner);
         if (delta == 0) continue;
@@ -199,11 +326,10 @@ Observation ObservationTracker::observe(const AllocationAgent& agent,
   for (const BidEntry& e : outgoing) {
     const int t = e.task;
     const uint64_t stale = dirty_[t] & heard;
+    const TaskBelief* row = &known(0, t);
     for (uint64_t v = stale; v; v &= v - 1) {
       const int k = std::countr_zero(v);
-      const AcbbaDecision d =
-          decide_acbba({self_, k, mine_[t], known(k, t)}, AcbbaRules::kTotalOrder);
-      set_bit(changes_[t], k, d.action != Action::kLeave);
+      set_bit(changes_[t], k, acbba_would_change(self_, k, mine_[t], row[k]));
     }
     dirty_[t] &= ~stale;
     changes += std::popcount(changes_[t] & heard);

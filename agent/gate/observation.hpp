@@ -59,7 +59,12 @@
 // Cost: for swarms of at most 64 agents observe() keeps per-neighbour bitsets and counts up to
 // date as messages arrive and beliefs change, so a decision costs O(n + m + changes since the
 // last decision) word operations plus a maximum-clique search when the neighbour graph changed;
-// larger swarms use observe_reference(), which computes every definition from scratch.
+// larger swarms use observe_reference(), which computes every definition from scratch. The
+// last-known entries are stored task-major ([task * n + k]: a belief change of the agent walks
+// one contiguous row). A message shared by many receivers (one broadcast, one WireMessage) can
+// carry a MessageDigest: the first receiver that knows the sender's previous message notes which
+// entries the new one carries unchanged from it, and every receiver whose last message from that
+// sender was that same previous one then compares only the other entries.
 #pragma once
 
 #include <cstdint>
@@ -88,6 +93,27 @@ struct SendState {
   int floor_rounds = 0;       // the safety floor's K (0: off)
 };
 
+// What trackers note about one broadcast, shared by all its receivers' trackers (the frame
+// engine's receivers share one WireMessage, agent/node/agent_node.hpp; one thread). Filled by
+// the trackers; start it empty. A message's entries never change once it is sent.
+struct MessageDigest {
+  uint64_t id = 0;       // 0: no tracker has seen the message yet
+  int num_agents = 0;    // the swarm the digest was made for (n, m of the trackers)
+  int num_tasks = 0;
+  bool usable = false;   // every task in range, none twice: the digest may be used
+  uint64_t relayed = 0;  // bits j: entries name winner j, not the sender (fast path, n <= 64)
+  std::vector<uint64_t> tasks;  // bitset of the tasks the message carries
+  // Relative to the sender's message `against` (0: none yet): the indices of the entries that
+  // do not carry the same (winner, bid, time) for a task that `against` also carried.
+  uint64_t against = 0;
+  std::vector<uint32_t> changed;
+};
+
+// Whether the ACBBA rules (total order, epsilon 0) would change the receiver's entry: the same
+// as decide_acbba({sender, receiver, sent, held}, AcbbaRules::kTotalOrder).action != kLeave,
+// read from a table of the rules' verdicts per relation, bid order and time order.
+bool acbba_would_change(int sender, int receiver, const TaskBelief& sent, const TaskBelief& held);
+
 class ObservationTracker {
  public:
   ObservationTracker(int num_agents, int num_tasks, int self, int episode_frames,
@@ -95,8 +121,9 @@ class ObservationTracker {
 
   FeatureSet feature_set() const { return set_; }
 
-  // A message from m.sender received at `frame` (frames never decrease between calls).
-  void on_message(const BidMessage& m, int frame);
+  // A message from m.sender received at `frame` (frames never decrease between calls). `digest`:
+  // the message's shared digest (null: none); the result is the same with or without it.
+  void on_message(const BidMessage& m, int frame, MessageDigest* digest = nullptr);
   // The agent sent at `frame`, with the beliefs it has now.
   void on_sent(const AllocationAgent& agent, int frame);
 
@@ -113,10 +140,15 @@ class ObservationTracker {
 
  private:
   bool recent(int heard, int frame) const { return heard > 0 && frame - heard <= window_; }
-  TaskBelief& known(int k, int task) { return known_[static_cast<size_t>(k) * m_ + task]; }
+  TaskBelief& known(int k, int task) { return known_[static_cast<size_t>(task) * n_ + k]; }
   const TaskBelief& known(int k, int task) const {
-    return known_[static_cast<size_t>(k) * m_ + task];
+    return known_[static_cast<size_t>(task) * n_ + k];
   }
+  // One entry of k's message on the fast path: k's known entry, the disagreement count, the
+  // verdict's dirty bit.
+  void apply_entry(int k, const BidEntry& e);
+  // Fills the parts of a digest that depend only on the message (first sight).
+  void prepare_digest(const BidMessage& m, MessageDigest& d) const;
   int& relayed_at(int k, int j) { return relayed_at_[static_cast<size_t>(k) * n_ + j]; }
   int relayed_at(int k, int j) const { return relayed_at_[static_cast<size_t>(k) * n_ + j]; }
   // Features 3-9 and 11, which need no neighbour state.
@@ -137,7 +169,7 @@ class ObservationTracker {
   int last_heard_ = 0;             // last frame a message came from any neighbour (0: never)
   std::vector<int> heard_at_;      // last frame a message came from each agent
   std::vector<int> relayed_at_;    // [k * n + j]: last frame k carried a claim of j's
-  std::vector<TaskBelief> known_;  // [k * m + task]: what k last said about task
+  std::vector<TaskBelief> known_;  // [task * n + k]: what k last said about task
   std::vector<TaskBelief> sent_;   // the agent's beliefs at its last send
 
   // Fast-path state (n <= 64); bit k of a mask is agent k.
@@ -151,6 +183,9 @@ class ObservationTracker {
   std::vector<uint64_t> dirty_;       // [task]: bits k whose changes_ bit is out of date
   int changed_since_sent_ = 0;        // tasks whose winner or bid differs from sent_
   std::vector<uint64_t> adjacency_;   // [k]: the last neighbour graph searched
+  std::vector<uint64_t> last_id_;     // [k]: digest id of the last message from k (0: none)
+  std::vector<uint64_t> last_tasks_;  // [k * words + w]: the tasks that message carried
+  int task_words_ = 0;                // 64-bit words of a task bitset
   uint64_t graph_vertices_ = 0;
   int graph_clique_ = -1;  // its maximum clique (-1: none searched yet)
 };

@@ -123,7 +123,7 @@ bool AgentNode::begin_frame(int frame, const std::vector<ReceivedMessage>& deliv
       continue;
     }
     inbox_.push_back(m.message);
-    gate_.on_delivered(*msg, frame);
+    gate_.on_delivered(*msg, frame, &m.message->digest());
   }
   if (frame >= round_end_frame_) {
     // The agent's round counts as one ACBBA step; its timestamps are frame numbers.

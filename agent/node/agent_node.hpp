@@ -39,10 +39,13 @@ class WireMessage {
   explicit WireMessage(std::vector<uint8_t> bytes) : bytes_(std::move(bytes)) {}
   const std::vector<uint8_t>& bytes() const { return bytes_; }
   const Result<BidMessage>& decoded(const DecodeLimits& limits) const;
+  // What the receivers' observation trackers note about it, for each other (observation.hpp).
+  MessageDigest& digest() const { return digest_; }
 
  private:
   std::vector<uint8_t> bytes_;
   mutable std::optional<Result<BidMessage>> decoded_;
+  mutable MessageDigest digest_;
   mutable DecodeLimits limits_{};
 };
 

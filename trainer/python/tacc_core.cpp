@@ -167,8 +167,121 @@ class Episode {
   }
   const trainer::SteppedEpisode& get() const { return episode_; }
 
+  // ParallelEnv.reset's and step's results in one call each (trainer/python/tacc/env.py), built
+  // here rather than in Python: one crossing per decision frame. `names`: the possible agents.
+  // (agents, observations, infos) of the current decision frame.
+  py::tuple env_first(const py::list& names) const {
+    check_names(names);
+    py::object agents = agents_of(names);
+    return py::make_tuple(agents, observations_of(agents), infos_of(names));
+  }
+  // Completes the frame with actions[name] (any value; its truth is the action) for exactly the
+  // deciding agents, then (agents, observations, rewards, terminations, truncations, infos) of
+  // the next decision frame; None when `actions` does not name exactly the deciding agents.
+  py::object env_step(const py::dict& actions, const py::list& names) {
+    check_names(names);
+    const auto& who = episode_.deciding();
+    if (static_cast<size_t>(PyDict_Size(actions.ptr())) != who.size()) return py::none();
+    std::vector<bool>& flags = flags_;
+    flags.assign(who.size(), false);
+    for (size_t k = 0; k < who.size(); ++k) {
+      PyObject* a = PyDict_GetItemWithError(actions.ptr(), PyList_GET_ITEM(names.ptr(), who[k]));
+      if (!a) {
+        if (PyErr_Occurred()) throw py::error_already_set();
+        return py::none();
+      }
+      const int t = PyObject_IsTrue(a);
+      if (t < 0) throw py::error_already_set();
+      flags[k] = t != 0;
+    }
+    check(episode_.act(flags));
+    py::object agents = agents_of(names);
+    // {name: False} and {name: True} made once per names list; each step copies them (a copy of
+    // a dict is one block copy, no insertion).
+    if (!names.is(names_)) {
+      names_ = names;
+      all_false_ = py::dict();
+      all_true_ = py::dict();
+      for (py::handle name : names) {
+        PyDict_SetItem(all_false_.ptr(), name.ptr(), Py_False);
+        PyDict_SetItem(all_true_.ptr(), name.ptr(), Py_True);
+      }
+    }
+    py::dict terminations = copy_of(all_false_);
+    py::dict truncations = copy_of(episode_.done() ? all_true_ : all_false_);
+    py::dict rewards = copy_of(all_false_);
+    py::float_ reward(episode_.figures().reward);
+    for (py::handle name : names) PyDict_SetItem(rewards.ptr(), name.ptr(), reward.ptr());
+    return py::make_tuple(agents, observations_of(agents), rewards, terminations, truncations,
+                          infos_of(names));
+  }
+
  private:
+  void check_names(const py::list& names) const {
+    if (PyList_GET_SIZE(names.ptr()) != episode_.scenario().num_agents())
+      raise(Error::invalid_argument("names: expected one per agent (" +
+                                    std::to_string(episode_.scenario().num_agents()) + ")"));
+  }
+  static py::dict copy_of(const py::dict& d) {
+    PyObject* c = PyDict_Copy(d.ptr());
+    if (!c) throw py::error_already_set();
+    return py::reinterpret_steal<py::dict>(c);
+  }
+  // The deciding agents' names, in deciding() order.
+  py::list agents_of(const py::list& names) const {
+    const auto& who = episode_.deciding();
+    py::list out(who.size());
+    for (size_t k = 0; k < who.size(); ++k) {
+      PyObject* name = PyList_GET_ITEM(names.ptr(), who[k]);
+      Py_INCREF(name);
+      PyList_SET_ITEM(out.ptr(), static_cast<py::ssize_t>(k), name);
+    }
+    return out;
+  }
+  // {name: observation}: the rows of one (agents, kObservationSize) array.
+  py::dict observations_of(const py::object& agents) const {
+    const py::array_t<double> rows = observations();
+    py::dict out;
+    const py::ssize_t n = PyList_GET_SIZE(agents.ptr());
+    for (py::ssize_t k = 0; k < n; ++k) {
+      py::object row = py::reinterpret_steal<py::object>(PySequence_GetItem(rows.ptr(), k));
+      if (!row) throw py::error_already_set();
+      PyDict_SetItem(out.ptr(), PyList_GET_ITEM(agents.ptr(), k), row.ptr());
+    }
+    return out;
+  }
+  // {name: info} for every possible agent: the step's figures, and the agent's own sent_bytes
+  // and forced.
+  py::dict infos_of(const py::list& names) const {
+    const trainer::StepFigures& f = episode_.figures();
+    py::dict shared;
+    shared["frames"] = py::make_tuple(f.first_frame, f.last_frame);
+    shared["conflicts"] = f.conflicted_tasks;
+    shared["conflict_ratio"] = f.conflict_ratio;
+    shared["bytes"] = f.bytes;
+    shared["slots"] = f.slots;
+    shared["deliveries"] = f.deliveries;
+    shared["sent_bytes"] = 0;
+    shared["forced"] = false;
+    // Interned once, never freed (they outlive the module like every interned name).
+    static PyObject* const sent_key = PyUnicode_InternFromString("sent_bytes");
+    static PyObject* const forced_key = PyUnicode_InternFromString("forced");
+    py::dict out;
+    const py::ssize_t n = PyList_GET_SIZE(names.ptr());
+    for (py::ssize_t a = 0; a < n; ++a) {
+      py::dict info = copy_of(shared);
+      if (f.sent_bytes[a] != 0)
+        PyDict_SetItem(info.ptr(), sent_key, py::int_(f.sent_bytes[a]).ptr());
+      if (f.forced[a]) PyDict_SetItem(info.ptr(), forced_key, Py_True);
+      PyDict_SetItem(out.ptr(), PyList_GET_ITEM(names.ptr(), a), info.ptr());
+    }
+    return out;
+  }
+
   trainer::SteppedEpisode episode_;
+  std::vector<bool> flags_;  // env_step's actions (reused)
+  py::object names_;         // the names list all_false_ and all_true_ were made for
+  py::dict all_false_, all_true_;
 };
 
 class Policy {
@@ -424,6 +537,8 @@ PYBIND11_MODULE(_core, m) {
       .def("observations", &Episode::observations)
       .def("act", &Episode::act, py::arg("actions"))
       .def("figures", &Episode::figures)
+      .def("env_first", &Episode::env_first, py::arg("names"))
+      .def("env_step", &Episode::env_step, py::arg("actions"), py::arg("names"))
       .def("outcome", [](const Episode& e) { return outcome_dict(e.get().outcome()); })
       .def("frames_csv", [](const Episode& e) { return e.get().frames_csv(); })
       .def_property_readonly("done", [](const Episode& e) { return e.get().done(); })

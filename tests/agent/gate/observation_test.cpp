@@ -2,6 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <bit>
+#include <limits>
+#include <map>
+#include <memory>
+
 #include "agent/common/random.hpp"
 
 namespace tacc::agent {
@@ -189,6 +195,174 @@ TEST(Observation, ValueOfMessageCountsWhatTheRulesWouldChange) {
   EXPECT_DOUBLE_EQ(o(2), 3.0 / 4.0);
   tr.on_sent(me, 2);
   EXPECT_DOUBLE_EQ(tr.observe(me, pending, 7, {}, {})(3), 0.1);
+}
+
+// The verdict table equals the rules' decision on every combination of relation, bid order and
+// time order, ties, -0, NaN and nobody included.
+TEST(Observation, WouldChangeIsTheAcbbaRulesVerdict) {
+  const int winners[] = {kNoAgent, 0, 1, 2, 3};
+  const Bid bids[] = {0.0f, -0.0f, 0.25f, 0.5f, std::numeric_limits<float>::quiet_NaN()};
+  const Tick times[] = {0, 1, 2, 7};
+  int checked = 0, changes = 0;
+  for (auto [sender, receiver] : {std::pair{0, 1}, std::pair{1, 0}, std::pair{2, 3}})
+    for (int zs : winners)
+      for (int zr : winners)
+        for (Bid ys : bids)
+          for (Bid yr : bids)
+            for (Tick ts : times)
+              for (Tick tr : times) {
+                const TaskBelief sent{zs, ys, ts}, held{zr, yr, tr};
+                const bool expected =
+                    decide_acbba({sender, receiver, sent, held}, AcbbaRules::kTotalOrder).action !=
+                    Action::kLeave;
+                ASSERT_EQ(acbba_would_change(sender, receiver, sent, held), expected)
+                    << sender << "->" << receiver << " sent " << zs << "/" << ys << "/" << ts
+                    << " held " << zr << "/" << yr << "/" << tr;
+                ++checked;
+                changes += expected;
+              }
+  EXPECT_GT(changes, checked / 10);
+  EXPECT_LT(changes, checked);
+}
+
+// The neighbour features straight from their definitions, with state of its own (what each
+// sender last said, when, whose claims it carried): an independent check of the tracker's
+// message handling, with or without shared digests.
+class ReferenceNeighbourhood {
+ public:
+  ReferenceNeighbourhood(int n, int self, int window) : n_(n), self_(self), window_(window) {}
+  void on_message(const BidMessage& m, int frame, int num_tasks) {
+    if (m.sender < 0 || m.sender >= n_ || m.sender == self_) return;
+    heard_[m.sender] = frame;
+    for (const BidEntry& e : m.entries) {
+      if (e.task < 0 || e.task >= num_tasks) continue;
+      known_[{m.sender, e.task}] = {e.winner, e.bid, e.time};
+      if (e.winner >= 0 && e.winner < n_ && e.winner != m.sender)
+        relayed_[{m.sender, e.winner}] = frame;
+    }
+  }
+  // Features 0 (over n), 1 and 2.
+  std::array<double, 3> features(const AllocationAgent& agent, std::span<const BidEntry> outgoing,
+                                 int frame) const {
+    auto recent = [&](int at) { return at > 0 && frame - at <= window_; };
+    std::vector<int> heard;
+    for (const auto& [k, at] : heard_)
+      if (recent(at)) heard.push_back(k);
+    auto relays = [&](int a, int b) {
+      auto it = relayed_.find({a, b});
+      return it != relayed_.end() && recent(it->second);
+    };
+    // Largest clique of the heard (plus the agent): every subset tried.
+    const int h = static_cast<int>(heard.size());
+    int best = 0;
+    for (uint32_t set = 0; set < (1u << h); ++set) {
+      bool clique = true;
+      for (int a = 0; a < h && clique; ++a)
+        for (int b = a + 1; b < h && clique; ++b)
+          if (set >> a & set >> b & 1)
+            clique = relays(heard[a], heard[b]) || relays(heard[b], heard[a]);
+      if (clique) best = std::max(best, std::popcount(set));
+    }
+    int disagree = 0, pairs = 0, changes = 0;
+    for (int k : heard) {
+      bool differs = false;
+      for (const auto& [key, b] : known_)
+        if (key.first == k && b.time > 0 && b.winner != agent.beliefs()[key.second].winner)
+          differs = true;
+      disagree += differs;
+    }
+    for (const BidEntry& e : outgoing)
+      for (int k : heard) {
+        auto it = known_.find({k, e.task});
+        const TaskBelief theirs = it == known_.end() ? TaskBelief{} : it->second;
+        ++pairs;
+        changes += decide_acbba({self_, k, {e.winner, e.bid, e.time}, theirs},
+                                AcbbaRules::kTotalOrder)
+                       .action != Action::kLeave;
+      }
+    return {static_cast<double>(1 + best) / n_, h ? static_cast<double>(disagree) / h : 0.0,
+            pairs ? static_cast<double>(changes) / pairs : 0.0};
+  }
+
+ private:
+  int n_, self_, window_;
+  std::map<int, int> heard_;
+  std::map<std::pair<int, int>, TaskBelief> known_;
+  std::map<std::pair<int, int>, int> relayed_;
+};
+
+// Several receivers of one swarm hear each broadcast through one shared digest (as the frame
+// engine's receivers share one WireMessage), each with its own losses; a twin of each tracker
+// gets the same messages without digests. Every decision's observation is the twin's and the
+// reference's, and observe_reference's, whatever the losses, repeats, tasks out of range or
+// twice in a message. Seeds fixed; equality exact.
+TEST(Observation, SharedDigestsChangeNoObservation) {
+  int digest_uses = 0;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    Rng rng(100 + seed);
+    const int n = 5 + static_cast<int>(rng.below(6)), m = 3 + static_cast<int>(rng.below(70));
+    const Scenario s = line(n, m);
+    std::vector<AllocationAgent> agents;
+    for (int a = 0; a < n; ++a) agents.emplace_back(s, a, AllocationOptions{});
+    const FeatureSet set = seed % 2 ? FeatureSet::kV1 : FeatureSet::kV2;
+    const int window = 6;
+    std::vector<ObservationTracker> with, without;
+    std::vector<ReferenceNeighbourhood> reference;
+    for (int r = 0; r < n; ++r) {
+      with.emplace_back(n, m, r, 300, window, set);
+      without.emplace_back(n, m, r, 300, window, set);
+      reference.emplace_back(n, r, window);
+    }
+    std::vector<int> last_used(n, 0);
+    int frame = 1;
+    for (int step = 0; step < 150; ++step) {
+      frame += 1 + static_cast<int>(rng.below(rng.bernoulli(0.1) ? 12 : 3));
+      for (int a = 0; a < n; ++a) {
+        agents[a].compute(frame);
+        if (!rng.bernoulli(0.5)) continue;
+        const auto clean = agents[a].outgoing(frame, rng.bernoulli(0.3));
+        if (!clean) continue;
+        auto out = std::make_unique<BidMessage>(*clean);
+        if (rng.bernoulli(0.05) && !out->entries.empty())
+          out->entries.push_back(out->entries.front());  // a task twice
+        if (rng.bernoulli(0.05)) out->entries.push_back({m + 3, a, 0.5f, 1});  // out of range
+        auto digest = std::make_shared<MessageDigest>();
+        for (int r = 0; r < n; ++r) {
+          if (r == a || !rng.bernoulli(0.75)) continue;
+          const int times = rng.bernoulli(0.05) ? 2 : 1;  // delivered twice
+          for (int t = 0; t < times; ++t) {
+            ASSERT_TRUE(agents[r].receive(*clean, frame).ok());
+            with[r].on_message(*out, frame, digest.get());
+            without[r].on_message(*out, frame);
+            reference[r].on_message(*out, frame, m);
+          }
+        }
+        digest_uses += digest->against != 0;
+      }
+      for (int r = 0; r < n; ++r) {
+        if (!rng.bernoulli(0.6)) continue;
+        std::vector<BidEntry> pending;
+        agents[r].pending_entries(frame, &pending);
+        const ChannelFeedback fb{static_cast<int>(rng.below(5)), 4, rng.uniform(), true};
+        const SendState send{rng.bernoulli(0.5), static_cast<int>(rng.below(20)), 10, 3, 20};
+        const Observation a = with[r].observe(agents[r], pending, frame, fb, send);
+        const Observation b = without[r].observe(agents[r], pending, frame, fb, send);
+        ASSERT_EQ(a, b) << "seed " << seed << " step " << step << " receiver " << r;
+        ASSERT_EQ(a, with[r].observe_reference(agents[r], pending, frame, fb, send));
+        const auto ref = reference[r].features(agents[r], pending, frame);
+        if (set == FeatureSet::kV1) {
+          ASSERT_EQ(a(0), ref[0]) << "seed " << seed << " step " << step;
+        }
+        ASSERT_EQ(a(1), ref[1]) << "seed " << seed << " step " << step;
+        ASSERT_EQ(a(2), ref[2]) << "seed " << seed << " step " << step;
+        if (rng.bernoulli(0.3)) {
+          with[r].on_sent(agents[r], frame);
+          without[r].on_sent(agents[r], frame);
+        }
+      }
+    }
+  }
+  EXPECT_GT(digest_uses, 100);  // digests were filled (their `against` set), not left empty
 }
 
 }  // namespace

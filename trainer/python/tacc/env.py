@@ -14,8 +14,6 @@ out whatever its action (infos' "forced").
 
 import os
 
-import numpy as np
-
 from tacc import _core
 
 ACTIONS = ("hold", "transmit")
@@ -92,9 +90,8 @@ class ParallelEnv:
             self._seed = int(seed)
         self._episode = _core.Episode(self._file, self._seed, self._frames, self._reward,
                                       self._frames_csv, self._feature_set)
-        observations = self._observations()
-        figures = self._episode.figures()
-        return observations, self._infos(figures)
+        self.agents, observations, infos = self._episode.env_first(self.possible_agents)
+        return observations, infos
 
     def step(self, actions):
         """actions: {agent: 0/1 or bool} for exactly the agents in `agents`. Returns
@@ -105,25 +102,17 @@ class ParallelEnv:
         episode = self._live()
         if not self.agents:  # nobody decides only once the episode is over
             raise ValueError("step: the episode is over (call reset)")
-        try:
-            flags = [bool(actions[a]) for a in self.agents]
-        except KeyError:
-            flags = None
-        if flags is None or len(actions) != len(self.agents):
+        # One call completes the frame and builds the five dicts (tacc_core.cpp's env_step).
+        out = episode.env_step(actions if type(actions) is dict else dict(actions),
+                               self.possible_agents)
+        if out is None:
             missing = [a for a in self.agents if a not in actions]
             extra = [a for a in actions if a not in self.agents]
             raise ValueError(
                 f"step: needs an action for exactly the deciding agents {self.agents} "
                 f"(missing {missing}, not deciding now {extra})")
-        episode.act(np.array(flags, dtype=bool))
-        observations = self._observations()
-        figures = episode.figures()
-        done = not self.agents
-        reward = figures["reward"]
-        rewards = dict.fromkeys(self.possible_agents, reward)
-        terminations = dict.fromkeys(self.possible_agents, False)
-        truncations = dict.fromkeys(self.possible_agents, done)
-        return observations, rewards, terminations, truncations, self._infos(figures)
+        self.agents = out[0]
+        return out[1:]
 
     def frames_csv(self):
         """frames.csv of the episode so far, as tacc_channel writes it (needs frames_csv=True)."""
@@ -149,22 +138,3 @@ class ParallelEnv:
         if agent not in self._index:
             raise KeyError(f"unknown agent {agent!r} (possible_agents: uav_0..uav_"
                            f"{len(self.possible_agents) - 1})")
-
-    def _observations(self):
-        deciding = self._episode.deciding().tolist()
-        rows = self._episode.observations()
-        self.agents = [self.possible_agents[i] for i in deciding]
-        return dict(zip(self.agents, rows))
-
-    def _infos(self, figures):
-        shared = {
-            "frames": (figures["first_frame"], figures["last_frame"]),
-            "conflicts": figures["conflicts"],
-            "conflict_ratio": figures["conflict_ratio"],
-            "bytes": figures["bytes"],
-            "slots": figures["slots"],
-            "deliveries": figures["deliveries"],
-        }
-        return {a: dict(shared, sent_bytes=s, forced=f)
-                for a, s, f in zip(self.possible_agents, figures["sent_bytes"].tolist(),
-                                   figures["forced"].tolist())}
