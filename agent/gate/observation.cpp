@@ -21,6 +21,13 @@ bool same_entry(const TaskBelief& a, const BidEntry& e) {
   return a.winner == e.winner && a.bid == e.bid && a.time == e.time;
 }
 bool has_task(const uint64_t* bits, int task) { return bits[task >> 6] >> (task & 63) & 1; }
+// claims_'s byte for a known entry: its winner when it counts for disagreement (time > 0), a
+// winner no agent has when out of [-1, 63] (it differs from every belief, as the int would).
+constexpr int8_t kNoClaim = -2, kForeignWinner = 64;
+int8_t claim_code(int winner, Tick time) {
+  if (time == 0) return kNoClaim;
+  return winner >= kNoAgent && winner < 64 ? static_cast<int8_t>(winner) : kForeignWinner;
+}
 
 // The order classes of a pair of entries: the bid under the total order (0 the sender's beats
 // the receiver's, 1 equal winner and bid, 2 lower) and the time (0 newer, 1 same, 2 older).
@@ -66,10 +73,10 @@ std::array<uint16_t, kWhos * kWhos> verdict_table() {
 const std::array<uint16_t, kWhos * kWhos> kVerdicts = verdict_table();
 
 std::atomic<uint64_t> next_digest_id{0};
-}  // namespace
 
-bool acbba_would_change(int sender, int receiver, const TaskBelief& sent,
-                        const TaskBelief& held) {
+// acbba_would_change, inlined where it runs per neighbour and task of a decision.
+[[gnu::always_inline]] inline bool would_change(int sender, int receiver, const TaskBelief& sent,
+                                               const TaskBelief& held) {
   const bool same_winner = sent.winner == held.winner;
   const bool equal_bid = same_winner && sent.bid == held.bid;
   if (equal_bid && sent.time == held.time) return false;  // identical: rows 5, 13, 22, 32
@@ -91,6 +98,13 @@ bool acbba_would_change(int sender, int receiver, const TaskBelief& sent,
   const int bid_cls = equal_bid ? 1 : sent_beats ? 0 : 2;
   const int time_cls = sent.time > held.time ? 0 : sent.time == held.time ? 1 : 2;
   return kVerdicts[sent_view * kWhos + held_view] >> (bid_cls * 3 + time_cls) & 1;
+}
+
+}  // namespace
+
+bool acbba_would_change(int sender, int receiver, const TaskBelief& sent,
+                        const TaskBelief& held) {
+  return would_change(sender, receiver, sent, held);
 }
 
 ObservationTracker::ObservationTracker(int num_agents, int num_tasks, int self, int episode_frames,
@@ -117,6 +131,7 @@ ObservationTracker::ObservationTracker(int num_agents, int num_tasks, int self, 
   changes_.assign(num_tasks, 0);
   dirty_.assign(num_tasks, 0);
   adjacency_.assign(num_agents, 0);
+  claims_.assign(static_cast<size_t>(num_tasks) * num_agents, kNoClaim);
   task_words_ = (num_tasks + 63) / 64;
   last_id_.assign(num_agents, 0);
   last_tasks_.assign(static_cast<size_t>(num_agents) * task_words_, 0);
@@ -141,7 +156,7 @@ void ObservationTracker::prepare_digest(const BidMessage& m, MessageDigest& d) c
   }
 }
 
-void ObservationTracker::apply_entry(int k, const BidEntry& e) {
+[[gnu::always_inline]] inline void ObservationTracker::apply_entry(int k, const BidEntry& e) {
   TaskBelief& kn = known(k, e.task);
   // An entry k repeats leaves its disagreement count and the rules' verdict on it as they were
   // (both depend only on the agent's belief and k's entry): nothing to update.
@@ -154,6 +169,7 @@ void ObservationTracker::apply_entry(int k, const BidEntry& e) {
   }
   dirty_[e.task] |= bit(k);
   kn = {e.winner, e.bid, e.time};
+  claims_[static_cast<size_t>(e.task) * n_ + k] = claim_code(e.winner, e.time);
 }
 
 void ObservationTracker::on_message(const BidMessage& m, int frame, MessageDigest* digest) {
@@ -203,8 +219,9 @@ void ObservationTracker::on_message(const BidMessage& m, int frame, MessageDiges
     relayed_at(k, j) = frame;
     relayed_by_[j] |= bit(k);
   }
+  // Every relay of the row renewed now: the bound is exact again (expire_relays need not run).
+  oldest_relay_[k] = (relays_[k] & ~relayed) == 0 ? frame : std::min(oldest_relay_[k], frame);
   relays_[k] |= relayed;
-  oldest_relay_[k] = std::min(oldest_relay_[k], frame);
 }
 
 void ObservationTracker::on_sent(const AllocationAgent& agent, int frame) {
@@ -225,11 +242,13 @@ void ObservationTracker::sync_beliefs(const AllocationAgent& agent) {
     const TaskBelief& is = now[t];
     if (same_claim(was, is) && was.time == is.time) continue;
     if (was.winner != is.winner) {
-      const TaskBelief* row = &known(0, t);  // task-major: k's entries for t side by side
+      // Only a neighbour that names the old or the new winner changes its count; claims_ holds
+      // the neighbours' winners for t side by side, one byte each.
+      const int8_t* claim = &claims_[static_cast<size_t>(t) * n_];
       for (int k = 0; k < n_; ++k) {
-        const TaskBelief& kn = row[k];
-        if (kn.time == 0) continue;
-        const int delta = (kn.winner != is.winner) - (kn.winner != was.winner);
+        const int c = claim[k];
+        if (c == kNoClaim) continue;
+        const int delta = (c != is.winner) - (c != was.winner);
         if (delta == 0) continue;
         disagreements_[k] += delta;
         set_bit(disagreeing_, k, disagreements_[k] > 0);
@@ -329,7 +348,7 @@ Observation ObservationTracker::observe(const AllocationAgent& agent,
     const TaskBelief* row = &known(0, t);
     for (uint64_t v = stale; v; v &= v - 1) {
       const int k = std::countr_zero(v);
-      set_bit(changes_[t], k, acbba_would_change(self_, k, mine_[t], row[k]));
+      set_bit(changes_[t], k, would_change(self_, k, mine_[t], row[k]));
     }
     dirty_[t] &= ~stale;
     changes += std::popcount(changes_[t] & heard);

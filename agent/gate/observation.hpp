@@ -177,6 +177,7 @@ class ObservationTracker {
   std::vector<uint64_t> relays_;      // [k]: bits j with relayed_at(k, j) set and not expired
   std::vector<uint64_t> relayed_by_;  // [j]: bits k with relayed_at(k, j) set and not expired
   std::vector<int> oldest_relay_;     // [k]: a lower bound of relayed_at(k, j) over relays_[k]
+  std::vector<int8_t> claims_;        // [task * n + k]: known(k, task)'s winner (claim_code)
   std::vector<int> disagreements_;    // [k]: tasks on which k's last-known winner differs
   uint64_t disagreeing_ = 0;          // bits k with disagreements_[k] > 0
   std::vector<uint64_t> changes_;     // [task]: bits k whose known entry the rules would change
