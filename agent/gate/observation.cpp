@@ -242,16 +242,23 @@ void ObservationTracker::sync_beliefs(const AllocationAgent& agent) {
     const TaskBelief& is = now[t];
     if (same_claim(was, is) && was.time == is.time) continue;
     if (was.winner != is.winner) {
-      // Only a neighbour that names the old or the new winner changes its count; claims_ holds
-      // the neighbours' winners for t side by side, one byte each.
+      // Only a neighbour that names the old winner (+1) or the new one (-1) changes its count
+      // (kNoClaim is neither); claims_ holds the neighbours' winners for t side by side, one
+      // byte each, compared without branches.
       const int8_t* claim = &claims_[static_cast<size_t>(t) * n_];
+      uint64_t named_was = 0, named_is = 0;
       for (int k = 0; k < n_; ++k) {
-        const int c = claim[k];
-        if (c == kNoClaim) continue;
-        const int delta = (c != is.winner) - (c != was.winner);
-        if (delta == 0) continue;
-        disagreements_[k] += delta;
-        set_bit(disagreeing_, k, disagreements_[k] > 0);
+        named_was |= static_cast<uint64_t>(claim[k] == was.winner) << k;
+        named_is |= static_cast<uint64_t>(claim[k] == is.winner) << k;
+      }
+      for (uint64_t v = named_was; v; v &= v - 1) {
+        const int k = std::countr_zero(v);
+        disagreeing_ |= bit(k);
+        ++disagreements_[k];
+      }
+      for (uint64_t v = named_is; v; v &= v - 1) {
+        const int k = std::countr_zero(v);
+        set_bit(disagreeing_, k, --disagreements_[k] > 0);
       }
     }
     changed_since_sent_ += !same_claim(is, sent_[t]) - !same_claim(was, sent_[t]);
