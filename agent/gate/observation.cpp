@@ -190,26 +190,36 @@ void ObservationTracker::on_message(const BidMessage& m, int frame, MessageDiges
   if (d && !(d->usable && d->num_agents == n_ && d->num_tasks == m_)) d = nullptr;
   uint64_t* carried_before = &last_tasks_[static_cast<size_t>(k) * task_words_];
   uint64_t relayed = 0;  // the agents whose claims k carried
-  if (d && d->against != 0 && d->against == last_id_[k]) {
-    // The last message this agent took from k is the one the digest compares with: every entry
+  const MessageDigest::Relative* use = nullptr;  // the slot relative to this agent's last
+  MessageDigest::Relative* note = nullptr;       // a free slot to fill for the others
+  if (d && last_id_[k] != 0) {
+    for (MessageDigest::Relative& r : d->relative) {
+      if (r.against == last_id_[k]) {
+        use = &r;
+        break;
+      }
+      if (r.against == 0 && !note) note = &r;
+    }
+  }
+  if (use) {
+    // The last message this agent took from k is the one the slot compares with: every entry
     // not listed repeats what that message said, which is what the agent knows of k.
-    for (const uint32_t i : d->changed) apply_entry(k, m.entries[i]);
+    for (const uint32_t i : use->changed) apply_entry(k, m.entries[i]);
     relayed = d->relayed;
   } else {
     // Note for the other receivers which entries repeat the last message taken from k (known
     // equals that message's entries for the tasks it carried).
-    const bool note = d && d->against == 0 && last_id_[k] != 0;
-    if (note) d->changed.clear();
+    if (note) note->changed.clear();
     for (size_t i = 0; i < m.entries.size(); ++i) {
       const BidEntry& e = m.entries[i];
       if (e.task < 0 || e.task >= m_) continue;
       if (e.winner >= 0 && e.winner < n_ && e.winner != k) relayed |= bit(e.winner);
       const bool same = same_entry(known(k, e.task), e);
       if (note && !(same && has_task(carried_before, e.task)))
-        d->changed.push_back(static_cast<uint32_t>(i));
+        note->changed.push_back(static_cast<uint32_t>(i));
       if (!same) apply_entry(k, e);
     }
-    if (note) d->against = last_id_[k];
+    if (note) note->against = last_id_[k];
   }
   last_id_[k] = d ? d->id : 0;
   if (d) std::copy(d->tasks.begin(), d->tasks.end(), carried_before);

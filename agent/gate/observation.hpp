@@ -67,6 +67,7 @@
 // sender was that same previous one then compares only the other entries.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -103,10 +104,15 @@ struct MessageDigest {
   bool usable = false;   // every task in range, none twice: the digest may be used
   uint64_t relayed = 0;  // bits j: entries name winner j, not the sender (fast path, n <= 64)
   std::vector<uint64_t> tasks;  // bitset of the tasks the message carries
-  // Relative to the sender's message `against` (0: none yet): the indices of the entries that
-  // do not carry the same (winner, bid, time) for a task that `against` also carried.
-  uint64_t against = 0;
-  std::vector<uint32_t> changed;
+  // Relative to an earlier message of the sender (`against`, 0: slot unused): the indices of
+  // the entries that do not carry the same (winner, bid, time) for a task `against` also
+  // carried. Two slots: the receivers that missed the sender's previous message mostly share
+  // the one before.
+  struct Relative {
+    uint64_t against = 0;
+    std::vector<uint32_t> changed;
+  };
+  std::array<Relative, 2> relative;
 };
 
 // Whether the ACBBA rules (total order, epsilon 0) would change the receiver's entry: the same

@@ -297,7 +297,7 @@ class ReferenceNeighbourhood {
 // reference's, and observe_reference's, whatever the losses, repeats, tasks out of range or
 // twice in a message. Seeds fixed; equality exact.
 TEST(Observation, SharedDigestsChangeNoObservation) {
-  int digest_uses = 0;
+  int digest_uses = 0, second_slot_uses = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
     Rng rng(100 + seed);
     const int n = 5 + static_cast<int>(rng.below(6)), m = 3 + static_cast<int>(rng.below(70));
@@ -337,7 +337,8 @@ TEST(Observation, SharedDigestsChangeNoObservation) {
             reference[r].on_message(*out, frame, m);
           }
         }
-        digest_uses += digest->against != 0;
+        digest_uses += digest->relative[0].against != 0;
+        second_slot_uses += digest->relative[1].against != 0;
       }
       for (int r = 0; r < n; ++r) {
         if (!rng.bernoulli(0.6)) continue;
@@ -362,7 +363,9 @@ TEST(Observation, SharedDigestsChangeNoObservation) {
       }
     }
   }
-  EXPECT_GT(digest_uses, 100);  // digests were filled (their `against` set), not left empty
+  // Digests were filled (`against` set), not left empty, in both slots.
+  EXPECT_GT(digest_uses, 100);
+  EXPECT_GT(second_slot_uses, 10);
 }
 
 }  // namespace
