@@ -153,7 +153,7 @@ bool AgentNode::begin(int frame, ReceivedMessage* delivered, size_t n,
       ++out_.rejected_messages;  // undecodable, or claims another sender than the channel saw
       continue;
     }
-    gate_.on_delivered(*msg, frame);
+    gate_.on_delivered(*msg, frame, &m.message->digest());
     if (take)
       inbox_.push_back(std::move(m.message));
     else
