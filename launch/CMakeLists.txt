@@ -3,10 +3,14 @@
 tacc_library(tacc_process process/processes.cpp process/process_runner.cpp process/supervisor.cpp)
 target_link_libraries(tacc_process PUBLIC tacc_common)
 
+# The hosts file of a multi-host run and the remote command lines made from it: tacc_launch's and
+# the trainer's DDS mode's.
+tacc_library(tacc_hosts run/hosts_file.cpp)
+target_link_libraries(tacc_hosts PUBLIC tacc_scenario tacc_process)
+
 # One emulation run: the channel and the agent processes under supervision, the summary table.
-tacc_library(tacc_launch_run run/hosts_file.cpp run/launch_flags.cpp run/launch_run.cpp
-  run/summary_table.cpp)
-target_link_libraries(tacc_launch_run PUBLIC tacc_engine tacc_process)
+tacc_library(tacc_launch_run run/launch_flags.cpp run/launch_run.cpp run/summary_table.cpp)
+target_link_libraries(tacc_launch_run PUBLIC tacc_engine tacc_process tacc_hosts)
 
 # The launcher only starts processes.
 add_executable(tacc_launch tacc_launch_main.cpp)

@@ -18,7 +18,7 @@ target_link_libraries(tacc_env PUBLIC tacc_rl tacc_engine)
 
 # The actor-learner deployment over DDS: agent processes, experience and weights topics.
 tacc_library(tacc_trainer_dds dds/dds_actors.cpp)
-target_link_libraries(tacc_trainer_dds PUBLIC tacc_env tacc_channel_dds tacc_process)
+target_link_libraries(tacc_trainer_dds PUBLIC tacc_env tacc_channel_dds tacc_process tacc_hosts)
 
 # A training run: c_sup, checkpoints, checkpoint selection, the iteration loop over an episode
 # source (in process here; the DDS deployment plugs in through RemoteEpisodes). Free of DDS.

@@ -109,6 +109,21 @@ static int tool_main(int argc, char** argv) {
     ao.profile = command->profile;
     ao.security = command->security;
     ao.timeout_s = command->dds_timeout_s;
+    if (!command->hosts.empty()) {  // the same placement for every swarm
+      std::vector<std::string> scenario_hosts;  // each agent's `host` field
+      for (const auto& a : (*run)->scenario().agents()) scenario_hosts.push_back(a.host());
+      auto hosts = launch::load_hosts_file(
+          command->hosts,
+          std::vector<agent::NodeKind>(scenario_hosts.size(), agent::NodeKind::kProcess),
+          scenario_hosts);
+      if (!hosts) return finish(hosts.error());
+      if (auto st = launch::resolve_prefixes(command->hosts, *hosts); !st) return finish(st);
+      if (auto st = trainer::check_trainer_hosts(command->hosts, *hosts,
+                                                 trainer::local_ipv4_addresses());
+          !st)
+        return finish(st);
+      ao.hosts = std::move(*hosts);
+    }
     // Each swarm on a DDS domain of its own (its own run id, security directory and logs); they
     // start one after another (the agents learn their domain from the environment).
     std::vector<std::unique_ptr<trainer::DdsActorLearner>> swarms;
@@ -121,9 +136,16 @@ static int tool_main(int argc, char** argv) {
                             "--mode dds: " +
                                 (k == 1 ? "" : "swarm " + std::to_string(s) + ": ") +
                                 actors.error().message});
-      std::fprintf(stderr, "tacc_trainer: %s%d agent processes on DDS domain %d (logs in %s)\n",
+      std::fprintf(stderr, "tacc_trainer: %s%d agent processes on DDS domain %d (logs in %s)%s\n",
                    k == 1 ? "" : ("swarm " + std::to_string(s) + ": ").c_str(),
-                   (*actors)->num_agents(), (*actors)->domain(), ao.log_dir.c_str());
+                   (*actors)->num_agents(), (*actors)->domain(), ao.log_dir.c_str(),
+                   ao.hosts ? (", on " + std::to_string(ao.hosts->hosts.size()) +
+                               " hosts (discovery server " +
+                               ao.hosts->hosts[ao.hosts->channel_host].address + ":" +
+                               std::to_string(7100 + (*actors)->domain()) + ")" +
+                               (ao.security ? ", DDS Security on" : ""))
+                                  .c_str()
+                            : "");
       swarms.push_back(std::move(*actors));
     }
     auto remote = std::make_unique<trainer::RemoteEpisodes<trainer::DdsActorLearner>>(

@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 
+#include "launch/process/process_runner.hpp"
+
 namespace tacc::launch {
 
 namespace {
@@ -183,6 +185,58 @@ Result<HostsFile> load_hosts_file(const std::string& path,
   std::stringstream s;
   s << in.rdbuf();
   return parse_hosts_file(path, s.str(), kinds, scenario_hosts);
+}
+
+Status resolve_prefixes(const std::string& path, HostsFile& hosts) {
+  for (Host& h : hosts.hosts) {
+    if (h.prefix.empty()) continue;
+    auto exe = find_program(h.prefix[0]);
+    if (!exe)
+      return Error::invalid_argument("--hosts: " + path + ": host " + h.name +
+                                     "'s prefix: " + exe.error().message);
+    h.prefix[0] = exe->string();
+  }
+  return {};
+}
+
+std::vector<std::string> env_after_prefix(int domain, uint64_t run_id,
+                                          const std::string& security_dir) {
+  std::vector<std::string> env{"env", "TACC_DDS_DOMAIN=" + std::to_string(domain),
+                               "TACC_RUN_ID=" + std::to_string(run_id)};
+  if (!security_dir.empty()) env.push_back("TACC_DDS_SECURITY=" + security_dir);
+  return env;
+}
+
+std::filesystem::path host_bin_dir(const Host& host, const std::filesystem::path& local_bin) {
+  return host.bin_dir.empty() ? local_bin : std::filesystem::path(host.bin_dir);
+}
+
+std::vector<std::string> remote_agent_command(const HostsFile& hosts, int node,
+                                              const std::vector<std::string>& env,
+                                              const std::filesystem::path& local_bin,
+                                              const std::vector<std::string>& args) {
+  const Host& host = hosts.hosts[hosts.host_of[node]];
+  std::vector<std::string> out = host.prefix;
+  if (!host.prefix.empty()) out.insert(out.end(), env.begin(), env.end());
+  out.insert(out.end(),
+             {(host_bin_dir(host, local_bin) / "tacc_agent").string(), "--node", std::to_string(node)});
+  out.insert(out.end(), args.begin(), args.end());
+  out.insert(out.end(), {"--interface", host.address, "--server",
+                         hosts.hosts[hosts.channel_host].address});
+  return out;
+}
+
+Status write_placement(const std::filesystem::path& file, const HostsFile& hosts,
+                       const std::vector<agent::NodeKind>& kinds) {
+  std::ofstream where(file);
+  const auto line = [&](const std::string& name, int h) {
+    where << name << " " << hosts.hosts[h].name << " " << hosts.hosts[h].address << "\n";
+  };
+  line("channel", hosts.channel_host);
+  for (int a = 0; a < static_cast<int>(kinds.size()); ++a)
+    if (kinds[a] == agent::NodeKind::kProcess) line("agent " + std::to_string(a), hosts.host_of[a]);
+  if (!where) return Error::io_error(file.string() + ": cannot write");
+  return {};
 }
 
 }  // namespace tacc::launch

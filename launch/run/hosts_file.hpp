@@ -1,4 +1,5 @@
-// tacc_launch --hosts FILE: the hosts of a multi-host run and which agents run where. A JSON file:
+// tacc_launch --hosts FILE (and tacc_trainer --mode dds --hosts FILE, which places every swarm
+// as the file places one): the hosts of a multi-host run and which agents run where. A JSON file:
 //   {"hosts": [
 //     {"name": "ground", "address": "10.77.0.1", "channel": true},
 //     {"name": "board1", "address": "10.77.0.2", "prefix": ["ssh", "board1"], "agents": [0, 1]},
@@ -12,6 +13,8 @@
 // Exactly one host has "channel": true.
 #pragma once
 
+#include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -52,5 +55,30 @@ Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& t
 Result<HostsFile> load_hosts_file(const std::string& path,
                                   const std::vector<agent::NodeKind>& kinds,
                                   const std::vector<std::string>& scenario_hosts = {});
+
+// What tacc_launch and tacc_trainer --mode dds --hosts both do with a hosts file.
+// Looks each host's prefix program up in PATH (the children are exec'd by path); kInvalidArgument
+// "--hosts: PATH: host NAME's prefix: ..." for one that is not found.
+Status resolve_prefixes(const std::string& path, HostsFile& hosts);
+// env(1) with the run's variables (agent/dds/security.hpp: run_from_environment): a command
+// prefix (ssh) may not pass the environment on, so they go on the command line after it.
+// `security_dir` empty: none.
+std::vector<std::string> env_after_prefix(int domain, uint64_t run_id,
+                                          const std::string& security_dir);
+// Where the tools are on `host`: its bin_dir, or `local_bin` if it gives none.
+std::filesystem::path host_bin_dir(const Host& host, const std::filesystem::path& local_bin);
+// The command line that runs tacc_agent `args` as node `node` on hosts.host_of[node]: that host's
+// prefix, `env` after a non-empty prefix, the program in host_bin_dir, then --node N, `args`
+// and the flags that put it on the swarm network (--interface its address, --server the channel
+// host's).
+std::vector<std::string> remote_agent_command(const HostsFile& hosts, int node,
+                                              const std::vector<std::string>& env,
+                                              const std::filesystem::path& local_bin,
+                                              const std::vector<std::string>& args);
+
+// Writes `file` (logs/hosts.txt): which process ran where, a line "channel NAME ADDRESS" and
+// one "agent N NAME ADDRESS" per process node of `kinds`.
+Status write_placement(const std::filesystem::path& file, const HostsFile& hosts,
+                       const std::vector<agent::NodeKind>& kinds);
 
 }  // namespace tacc::launch

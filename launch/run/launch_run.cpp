@@ -115,15 +115,7 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
     for (const auto& a : file->agents()) scenario_hosts.push_back(a.host());
     auto hosts = load_hosts_file(*options.hosts, run->kinds_, scenario_hosts);
     if (!hosts) return hosts.error();
-    // The children are exec'd by path: each prefix's program is looked up in PATH now.
-    for (Host& h : hosts->hosts) {
-      if (h.prefix.empty()) continue;
-      auto exe = find_program(h.prefix[0]);
-      if (!exe)
-        return Error::invalid_argument("--hosts: " + *options.hosts + ": host " + h.name +
-                                       "'s prefix: " + exe.error().message);
-      h.prefix[0] = exe->string();
-    }
+    if (auto st = resolve_prefixes(*options.hosts, *hosts); !st) return st.error();
     run->hosts_ = std::move(*hosts);
   }
   std::optional<agent::GateFlag> gate;
@@ -181,21 +173,13 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
 }
 
 fs::path LaunchRun::bin_dir(const Host* host) const {
-  if (host && !host->bin_dir.empty()) return host->bin_dir;
-  return bin_;
+  return host ? host_bin_dir(*host, bin_) : bin_;
 }
 
 std::vector<std::string> LaunchRun::agent_command(int a) const {
-  std::vector<std::string> args;
-  const Host* host = hosts_ ? &hosts_->hosts[hosts_->host_of[a]] : nullptr;
-  if (host) args = host->prefix;
-  if (host && !host->prefix.empty()) args.insert(args.end(), prefix_env_.begin(), prefix_env_.end());
-  args.insert(args.end(), {(bin_dir(host) / "tacc_agent").string(), "--node",
-                           std::to_string(a)});
+  if (hosts_) return remote_agent_command(*hosts_, a, prefix_env_, bin_, common_args_);
+  std::vector<std::string> args{(bin_ / "tacc_agent").string(), "--node", std::to_string(a)};
   args.insert(args.end(), common_args_.begin(), common_args_.end());
-  if (host)
-    args.insert(args.end(), {"--interface", host->address, "--server",
-                             hosts_->hosts[hosts_->channel_host].address});
   return args;
 }
 
@@ -262,9 +246,8 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
   // A command prefix (ssh) may not pass the environment on: what the run's processes read from it
   // goes on the command line after the prefix, through env(1).
   if (hosts_) {
-    prefix_env_ = {"env", "TACC_DDS_DOMAIN=" + std::to_string(lock_.domain()),
-                   "TACC_RUN_ID=" + std::to_string(run_id_)};
-    if (security_) prefix_env_.push_back("TACC_DDS_SECURITY=" + security_dir_.string());
+    prefix_env_ =
+        env_after_prefix(lock_.domain(), run_id_, security_ ? security_dir_.string() : "");
     const Host& ch = hosts_->hosts[hosts_->channel_host];
     if (!ch.prefix.empty())
       channel_args_.insert(channel_args_.begin() + static_cast<std::ptrdiff_t>(ch.prefix.size()),
@@ -300,15 +283,9 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
     std::ofstream pids(out_ / "logs" / "pids.txt");
     for (const auto& [name, pid] : started_children) pids << name << " " << pid << "\n";
   }
-  if (hosts_) {  // which process ran where (pids.txt has the pids of the commands started here)
-    std::ofstream where(out_ / "logs" / "hosts.txt");
-    const auto line = [&](const std::string& name, int h) {
-      where << name << " " << hosts_->hosts[h].name << " " << hosts_->hosts[h].address << "\n";
-    };
-    line("channel", hosts_->channel_host);
-    for (int a = 0; a < scenario_.num_agents(); ++a)
-      if (kinds_[a] == agent::NodeKind::kProcess) line("agent " + std::to_string(a), hosts_->host_of[a]);
-  }
+  if (hosts_)  // which process ran where (pids.txt has the pids of the commands started here)
+    if (auto st = write_placement(out_ / "logs" / "hosts.txt", *hosts_, kinds_); !st)
+      report(st.message());
   if (!options_.quiet) {
     char line[256];
     std::snprintf(line, sizeof line,

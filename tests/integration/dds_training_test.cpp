@@ -20,6 +20,7 @@
 #include "agent/scenario/scenario.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 #include "process_util.hpp"
+#include "tests/integration/training_runs.hpp"
 #include "trainer/dds/dds_actors.hpp"
 #include "trainer/env/inprocess.hpp"
 #include "trainer/training/checkpoint.hpp"
@@ -53,22 +54,7 @@ int swarm_domain_in(const std::string& output, int s) {
   return at == std::string::npos ? -1 : domain_in(output, at);
 }
 
-// training.csv's rows without the columns that are clocks (wall_s, decisions_per_s).
-std::vector<std::string> rows_without_clocks(const fs::path& csv) {
-  auto lines = tacc::testing::csv_lines(read_file(csv));
-  std::vector<std::string> out;
-  std::vector<bool> clock;
-  for (size_t i = 0; i < lines.size(); ++i) {
-    std::stringstream in(lines[i]);
-    std::string cell, kept;
-    for (size_t c = 0; std::getline(in, cell, ','); ++c) {
-      if (i == 0) clock.push_back(cell == "wall_s" || cell == "decisions_per_s");
-      if (c >= clock.size() || !clock[c]) kept += cell + ",";
-    }
-    out.push_back(kept);
-  }
-  return out;
-}
+using tacc::testing::rows_without_clocks;
 
 class DdsTraining : public ::testing::Test {
  protected:
@@ -302,15 +288,8 @@ TEST_F(DdsTraining, TrainerDdsModeWritesItsCurveAndReportsNoGaps) {
 // two-swarm run. A small swarm
 // (4 UAVs, 8 tasks of the SAR scenario) keeps the three runs short.
 TEST_F(DdsTraining, TwoSwarmsTrainAsTheInProcessRunWithTheSameSeedsAndNoGaps) {
-  auto file = tacc::agent::load_scenario_file(kSar);
-  ASSERT_TRUE(file) << file.error().message;
-  file->set_name("sar_4uav_8tasks");
-  file->mutable_agents()->DeleteSubrange(4, file->agents_size() - 4);
-  file->mutable_tasks()->DeleteSubrange(8, file->tasks_size() - 8);
-  std::string json;
-  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(*file, &json).ok());
   const fs::path small = root_ / "sar_4uav_8tasks.json";
-  std::ofstream(small) << json;
+  ASSERT_NO_FATAL_FAILURE(tacc::testing::write_small_sar(small));
   const std::vector<std::string> common{kBin + "/tacc_trainer", "--scenario", small.string(),
                                         "--iterations", "2", "--episodes-per-iteration", "4",
                                         "--seed", "7", "--quiet"};
@@ -374,19 +353,7 @@ TEST_F(DdsTraining, TwoSwarmsTrainAsTheInProcessRunWithTheSameSeedsAndNoGaps) {
   auto c0 = tacc::trainer::Checkpoint::load(local / "checkpoint.pb");
   ASSERT_TRUE(c0) << c0.error().message;
   EXPECT_EQ(rows_without_clocks(secured / "training.csv"), expected);
-  for (const fs::path& dir : {one, two, secured}) {
-    auto c = tacc::trainer::Checkpoint::load(dir / "checkpoint.pb");
-    ASSERT_TRUE(c) << c.error().message;
-    EXPECT_EQ(c->proto().policy().actor().SerializeAsString(),
-              c0->proto().policy().actor().SerializeAsString())
-        << dir;
-    EXPECT_EQ(c->proto().policy().normalization().SerializeAsString(),
-              c0->proto().policy().normalization().SerializeAsString())
-        << dir;
-    EXPECT_EQ(c->proto().critic().SerializeAsString(), c0->proto().critic().SerializeAsString());
-    EXPECT_EQ(c->proto().penalty().SerializeAsString(), c0->proto().penalty().SerializeAsString());
-    EXPECT_EQ(c->proto().lambda(), c0->proto().lambda());
-  }
+  for (const fs::path& dir : {one, two, secured}) tacc::testing::expect_same_learner(dir, *c0);
 }
 
 TEST_F(DdsTraining, SwarmsFlagErrorsAreBadInput) {

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "tests/integration/process_util.hpp"
+#include "tests/integration/training_runs.hpp"
 
 namespace {
 
@@ -270,6 +271,121 @@ TEST_F(MultiHost, CtrlCAndADeadChannelTearEveryHostDown) {
   ASSERT_EQ(kill(pids[0], SIGKILL), 0);  // the channel, on its host
   EXPECT_EQ(launcher->wait().exit_code(), 1);
   expect_no_process_left();
+}
+
+// tacc_trainer --mode dds --swarms 2 --hosts: the trainer (each swarm's channel is inside it)
+// runs on the channel host, the same hosts file places agents 0-1 of every swarm on h1 and 2-3 on
+// h2, each swarm on its DDS domain with its discovery server at 10.77.0.1:7100+D. Secured by
+// default, as tacc_launch --hosts; the same run with --security off. Both train as the in-process
+// run with the same seeds, row for row and weight for weight, with no experience lost.
+TEST_F(MultiHost, TwoSwarmsOnTheHostsTrainAsTheInProcessRun) {
+  const fs::path small = dir_ / "sar_4uav_8tasks.json";
+  ASSERT_NO_FATAL_FAILURE(tacc::testing::write_small_sar(small));
+  std::ofstream(dir_ / "trainer_hosts.json") << R"({"hosts": [
+  {"name": "ground", "address": "10.77.0.1", "channel": true},
+  {"name": "h1", "address": "10.77.0.2", "prefix": ["ip", "netns", "exec", ")" << hosts_[1]
+                                               << R"("], "agents": [0, 1]},
+  {"name": "h2", "address": "10.77.0.3", "prefix": ["ip", "netns", "exec", ")" << hosts_[2]
+                                               << R"("], "agents": [2, 3]}]})";
+  const Argv common{kBin + "/tacc_trainer", "--scenario", small.string(), "--iterations", "2",
+                    "--episodes-per-iteration", "4", "--seed", "7", "--quiet"};
+  const fs::path local = dir_ / "inprocess";
+  auto r0 = run_command(tacc::testing::with(common, {"--out", local.string()}));
+  ASSERT_EQ(r0.exit_code, 0) << r0.output;
+  const auto expected = tacc::testing::rows_without_clocks(local / "training.csv");
+  ASSERT_EQ(expected.size(), 3u);
+  auto reference = tacc::trainer::Checkpoint::load(local / "checkpoint.pb");
+  ASSERT_TRUE(reference) << reference.error().message;
+  for (const bool secured : {true, false}) {
+    const fs::path out = dir_ / (secured ? "secured" : "unsecured");
+    Argv argv{"ip", "netns", "exec", hosts_[0]};
+    argv = tacc::testing::with(argv, common);
+    argv = tacc::testing::with(argv, {"--mode", "dds", "--swarms", "2", "--hosts",
+                                      (dir_ / "trainer_hosts.json").string(), "--out",
+                                      out.string()});
+    if (!secured) argv = tacc::testing::with(argv, {"--security", "off"});
+    const long h1_sent = counter(1, "tx_packets"), h2_sent = counter(2, "tx_packets");
+    auto r = run_command(argv);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    expect_no_process_left();
+    EXPECT_NE(r.output.find("; 0 gaps, 0 missing, 0 repeats, 0 invalid (2 swarms)"),
+              std::string::npos)
+        << r.output;
+    for (int s = 0; s < 2; ++s) {
+      const fs::path logs = out / "logs" / ("swarm_" + std::to_string(s));
+      EXPECT_NE(r.output.find("tacc_trainer: swarm " + std::to_string(s) + ": 4 agent processes"),
+                std::string::npos)
+          << r.output;
+      EXPECT_EQ(fs::exists(logs / "security" / "permissions_node_0.p7s"), secured) << logs;
+      const std::string where = read_file(logs / "hosts.txt");
+      EXPECT_EQ(where,
+                "channel ground 10.77.0.1\nagent 0 h1 10.77.0.2\nagent 1 h1 10.77.0.2\n"
+                "agent 2 h2 10.77.0.3\nagent 3 h2 10.77.0.3\n");
+      // The agents' logs (empty: they run --quiet), through the prefix command.
+      EXPECT_TRUE(fs::exists(logs / "agent_3.log")) << logs;
+    }
+    EXPECT_EQ(r.output.find("DDS Security on") != std::string::npos, secured) << r.output;
+    // The experience crossed the bridge from both agent hosts.
+    EXPECT_GT(counter(1, "tx_packets") - h1_sent, 100);
+    EXPECT_GT(counter(2, "tx_packets") - h2_sent, 100);
+    const auto swarm_rows = tacc::testing::csv_lines(read_file(out / "swarms.csv"));
+    ASSERT_EQ(swarm_rows.size(), 5u) << read_file(out / "swarms.csv");
+    for (size_t i = 1; i < swarm_rows.size(); ++i)
+      EXPECT_EQ(swarm_rows[i].substr(swarm_rows[i].size() - 8), ",0,0,0,0") << swarm_rows[i];
+    EXPECT_EQ(tacc::testing::rows_without_clocks(out / "training.csv"), expected) << out;
+    tacc::testing::expect_same_learner(out, *reference);
+  }
+}
+
+// Without namespaces: a bad hosts file stops tacc_trainer --mode dds before any agent starts.
+TEST(MultiHostFlags, ABadHostsFileForTheTrainerIsRefusedNamingTheFileAndTheEntry) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("tacc_multi_host_trainer_flags_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string hosts = (dir / "hosts.json").string();
+  const auto trainer = [&](const Argv& more) {
+    return run_command(tacc::testing::with(
+        {kBin + "/tacc_trainer", "--scenario", kSar, "--iterations", "1", "--out",
+         (dir / "run").string(), "--force"},
+        more));
+  };
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {R"({"hosts": [{"name": "a", "address": "10.77.0.1", "channel": true},
+                     {"name": "b", "address": "10.77.0.2", "agents": [12]}]})",
+       "--hosts: " + hosts + ": hosts[1] (b).agents: must list agent indices 0 to 9"},
+      {R"({"hosts": [{"name": "g", "address": "127.0.0.1", "channel": true}]})",
+       "--hosts: " + hosts + ": hosts[0] (g).address: 127.0.0.1 is loopback"},
+      {R"({"hosts": [{"name": "b", "address": "10.77.0.2", "agents": [0]},
+                     {"name": "g", "address": "10.77.0.1", "channel": true,
+                      "prefix": ["ip", "netns", "exec", "x"]}]})",
+       "--hosts: " + hosts +
+           ": hosts[1] (g): the channel host is where tacc_trainer runs (each swarm's channel is "
+           "inside it), so it has no prefix"},
+      // 10.77.0.1 exists only inside the namespaces of the tests above, never on this machine.
+      {R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true}]})",
+       "--hosts: " + hosts +
+           ": hosts[0] (g): the channel host is where tacc_trainer runs, but 10.77.0.1 is not an "
+           "address of this machine"}};
+  for (const auto& [text, message] : cases) {
+    std::ofstream(hosts) << text;
+    auto r = trainer({"--mode", "dds", "--hosts", hosts});
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("tacc_trainer: " + message), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "run" / "logs" / "agent_0.log")) << text;
+  }
+  auto r = trainer({"--mode", "dds", "--hosts", (dir / "none.json").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--hosts: " + (dir / "none.json").string() + ": cannot be read"),
+            std::string::npos)
+      << r.output;
+  r = trainer({"--hosts", hosts});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--hosts is for --mode dds"), std::string::npos) << r.output;
+  r = trainer({"--mode", "dds", "--hosts", hosts, "--profile",
+               std::string(TACC_SOURCE_DIR) + "/launch/dds/tacc_profiles.xml"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--hosts: not with --profile"), std::string::npos) << r.output;
+  fs::remove_all(dir);
 }
 
 // Without namespaces: a bad hosts file stops the launcher before any process starts.

@@ -1,5 +1,7 @@
 #include "trainer/dds/dds_actors.hpp"
 
+#include <ifaddrs.h>
+#include <arpa/inet.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -41,7 +43,7 @@ class DdsActorLearner::Impl {
       log::warning("dds_actors", "%zu agent processes did not exit; killing them",
                    children_.running());
     children_.stop();
-    if (!security_dir_.empty()) {
+    if (!security_dir_.empty() && !options_.hosts) {  // other hosts read a kept one
       std::error_code ec;
       fs::remove_all(security_dir_, ec);
     }
@@ -66,7 +68,15 @@ class DdsActorLearner::Impl {
     setenv("TACC_DDS_DOMAIN", std::to_string(lock_.domain()).c_str(), 1);
     setenv("TACC_RUN_ID", std::to_string(run_id_).c_str(), 1);
     unsetenv("TACC_DDS_SECURITY");
-    if (options_.security) {
+    if (options_.security && options_.hosts) {  // at a path the run's hosts share, kept
+      security_dir_ = (fs::absolute(options_.log_dir) / "security").string();
+      fs::remove_all(security_dir_, ec);  // an earlier run's CA is not this run's
+      fs::create_directories(security_dir_, ec);
+      if (ec) return Error::io_error("cannot create " + security_dir_ + ": " + ec.message());
+      if (auto st = agent::make_security_directory(security_dir_, lock_.domain(), n_); !st)
+        return st;
+      setenv("TACC_DDS_SECURITY", security_dir_.c_str(), 1);
+    } else if (options_.security) {
       char tmpl[] = "/tmp/tacc-security-XXXXXX";
       if (!mkdtemp(tmpl)) return Error::io_error("cannot create a security directory in /tmp");
       security_dir_ = tmpl;
@@ -74,11 +84,10 @@ class DdsActorLearner::Impl {
         return st;
       setenv("TACC_DDS_SECURITY", security_dir_.c_str(), 1);
     }
+    const std::vector<std::string> env =
+        launch::env_after_prefix(lock_.domain(), run_id_, security_dir_);
     for (int a = 0; a < n_; ++a) {
-      std::vector<std::string> args{agent_exe.string(),
-                                    "--node",
-                                    std::to_string(a),
-                                    "--scenario",
+      std::vector<std::string> args{"--scenario",
                                     fs::absolute(options_.scenario_path).string(),
                                     "--gate",
                                     "policy:topic",
@@ -93,13 +102,26 @@ class DdsActorLearner::Impl {
         args.push_back(fs::absolute(options_.profile).string());
       }
       if (options_.greedy) args.push_back("--greedy");
+      if (options_.hosts) {
+        args = launch::remote_agent_command(*options_.hosts, a, env, bin, args);
+      } else {
+        args.insert(args.begin(), {agent_exe.string(), "--node", std::to_string(a)});
+      }
       if (children_.start("agent " + std::to_string(a), args,
                           options_.log_dir / ("agent_" + std::to_string(a) + ".log")) < 0)
         return Error::io_error("cannot start agent " + std::to_string(a));
     }
+    if (options_.hosts)
+      if (auto st = launch::write_placement(
+              options_.log_dir / "hosts.txt", *options_.hosts,
+              std::vector<agent::NodeKind>(static_cast<size_t>(n_), agent::NodeKind::kProcess));
+          !st)
+        return st;
     channel::DdsHostOptions ho;
     ho.domain = lock_.domain();
     ho.profile = options_.profile;
+    if (options_.hosts)
+      ho.interface_address = options_.hosts->hosts[options_.hosts->channel_host].address;
     // Below the agents' own silence timeout, so that one dead agent does not make the others
     // give up on the channel while it waits for it.
     ho.barrier_timeout = std::chrono::milliseconds(std::min<int64_t>(
@@ -371,6 +393,36 @@ Status check_swarm_capacity(int swarms, int agents, const MachineLimits& limits)
                                    std::to_string(kAgentThreads) +
                                    " each), more than half of the user's limit of " +
                                    std::to_string(limits.user_threads) + " (ulimit -u)");
+  return {};
+}
+
+std::vector<std::string> local_ipv4_addresses() {
+  std::vector<std::string> out;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return out;
+  for (const ifaddrs* i = list; i; i = i->ifa_next) {
+    if (!i->ifa_addr || i->ifa_addr->sa_family != AF_INET) continue;
+    char text[INET_ADDRSTRLEN] = {};
+    const auto* in = reinterpret_cast<const sockaddr_in*>(i->ifa_addr);
+    if (inet_ntop(AF_INET, &in->sin_addr, text, sizeof text)) out.emplace_back(text);
+  }
+  freeifaddrs(list);
+  return out;
+}
+
+Status check_trainer_hosts(const std::string& path, const launch::HostsFile& hosts,
+                           const std::vector<std::string>& local_addresses) {
+  const launch::Host& ch = hosts.hosts[hosts.channel_host];
+  const std::string where =
+      "--hosts: " + path + ": hosts[" + std::to_string(hosts.channel_host) + "] (" + ch.name + "): ";
+  if (!ch.prefix.empty())
+    return Error::invalid_argument(
+        where + "the channel host is where tacc_trainer runs (each swarm's channel is inside it), "
+                "so it has no prefix");
+  if (std::find(local_addresses.begin(), local_addresses.end(), ch.address) ==
+      local_addresses.end())
+    return Error::invalid_argument(where + "the channel host is where tacc_trainer runs, but " +
+                                   ch.address + " is not an address of this machine");
   return {};
 }
 

@@ -16,11 +16,14 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "agent/common/status.hpp"
 #include "agent/gate/gate_policy.hpp"
 #include "agent/scenario/scenario.hpp"
+#include "launch/run/hosts_file.hpp"
 #include "trainer/env/inprocess.hpp"
 
 namespace tacc::trainer {
@@ -34,9 +37,23 @@ struct DdsActorOptions {
   int barrier_timeout_ms = 10'000;  // per frame
   bool greedy = false;              // agents take the more likely action
   // DDS Security (agent/dds/security.hpp): a per-run CA, certificates and permissions in a
-  // temporary directory (removed at the end); the learner holds the channel's identity.
+  // temporary directory (removed at the end; with `hosts`, log_dir/security, kept for the other
+  // hosts); the learner holds the channel's identity.
   bool security = false;
+  // tacc_trainer --hosts (launch/run/hosts_file.hpp, check_trainer_hosts): agent a runs on
+  // hosts->host_of[a] through that host's prefix, with --interface and --server; the channel
+  // host is this machine, whose address the learner's participant binds (the swarm's discovery
+  // server, ADDR:7100+D). Empty: every agent here, on loopback.
+  std::optional<launch::HostsFile> hosts;
 };
+
+// What tacc_trainer adds to parse_hosts_file's checks of a hosts file (`path`, named in the
+// errors): the channel host is the trainer's own machine (a swarm's channel is inside the
+// trainer), so it has no prefix and `address` is one of `local_addresses` (this machine's IPv4
+// addresses; local_ipv4_addresses()). kInvalidArgument "--hosts: PATH: hosts[i] (NAME): ...".
+Status check_trainer_hosts(const std::string& path, const launch::HostsFile& hosts,
+                           const std::vector<std::string>& local_addresses);
+std::vector<std::string> local_ipv4_addresses();
 
 struct ExperienceCounters {
   int64_t decisions = 0;  // decision samples accepted

@@ -149,9 +149,12 @@ const ToolFlags& trainer_tool_flags() {
                   "1"),
        flag_value("dds-timeout-s", "S", "--mode dds: how long to wait for the agents, 1 to 3600",
                   "60"),
+       flag_value("hosts", "FILE",
+                  "--mode dds: the agents on other hosts, as tacc_launch --hosts FILE places "
+                  "them; the same placement for every swarm; the channel host is this machine"),
        flag_value("security", "on|off",
-                  "--mode dds: DDS Security (a CA, certificates and permissions made for the run)",
-                  "off"),
+                  "--mode dds: DDS Security (a CA, certificates and permissions made for the run; "
+                  "default: on with --hosts, else off)"),
        flag_switch("quiet", "no progress lines")},
       "Exit codes: 0 done, 2 bad input, 1 failure, 130 interrupted (after checkpointing)."};
     for (FlagSpec& f : learning_flags()) t.flags.push_back(std::move(f));
@@ -228,7 +231,12 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
                                    " need domains up to " + std::to_string(*domain + *swarms - 1) +
                                    ", above 232");
   c.swarms = static_cast<int>(*swarms);
-  const std::string security = flags->get_or("security", "off");
+  if (!c.dds && flags->has("hosts")) return Error::invalid_argument("--hosts is for --mode dds");
+  if (flags->has("hosts") && flags->has("profile"))
+    return Error::invalid_argument(
+        "--hosts: not with --profile (the hosts file gives every process its addresses)");
+  c.hosts = flags->get_or("hosts", "");
+  const std::string security = flags->get_or("security", c.hosts.empty() ? "off" : "on");
   if (security != "on" && security != "off")
     return Error::invalid_argument("--security: must be on or off, got '" + security + "'");
   c.security = security == "on";

@@ -15,6 +15,9 @@ struct TrainerCommand {
   bool dds = false;           // --mode dds: episodes hosted by tacc_agent processes over DDS
   std::string profile;        // --profile: DDS participant profile file ("": loopback default)
   bool security = false;      // --security on: DDS Security for the agents and the learner
+  // --hosts: the hosts file placing the agents of every swarm (launch/run/hosts_file.hpp); "":
+  // every agent on this machine, on loopback. Makes --security default to on.
+  std::string hosts;
   int domain = -1;            // --domain (-1: a free one)
   int swarms = 1;             // --swarms: swarms in parallel, each on a DDS domain of its own
   double dds_timeout_s = 60;  // --dds-timeout-s

@@ -39,6 +39,29 @@ TEST(HostsFile, AssignsListedAgentsToTheirHostsAndTheRestToTheChannelHost) {
   EXPECT_EQ(r->host_of, (std::vector<int>{1, 0, 1, 2}));
 }
 
+// The command lines tacc_launch and tacc_trainer --hosts start an agent with: the host's prefix,
+// env(1) with the run's variables only after a prefix, the host's bin_dir, the network flags.
+TEST(HostsFile, RemoteAgentCommandsPutTheRunsVariablesAfterThePrefixOnly) {
+  auto r = parse_hosts_file("h.json", R"({"hosts": [
+      {"name": "ground", "address": "10.77.0.1", "channel": true, "agents": [1]},
+      {"name": "b1", "address": "10.77.0.2", "prefix": ["ssh", "board1"], "agents": [0],
+       "bin_dir": "/opt/tacc/bin"}]})",
+                            kFourProcesses);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const auto env = env_after_prefix(7, 42, "/run/sec");
+  EXPECT_EQ(env, (std::vector<std::string>{"env", "TACC_DDS_DOMAIN=7", "TACC_RUN_ID=42",
+                                           "TACC_DDS_SECURITY=/run/sec"}));
+  EXPECT_EQ(env_after_prefix(7, 42, "").size(), 3u);
+  EXPECT_EQ(remote_agent_command(*r, 0, env, "/local/bin", {"--quiet"}),
+            (std::vector<std::string>{"ssh", "board1", "env", "TACC_DDS_DOMAIN=7",
+                                      "TACC_RUN_ID=42", "TACC_DDS_SECURITY=/run/sec",
+                                      "/opt/tacc/bin/tacc_agent", "--node", "0", "--quiet",
+                                      "--interface", "10.77.0.2", "--server", "10.77.0.1"}));
+  EXPECT_EQ(remote_agent_command(*r, 1, env, "/local/bin", {}),
+            (std::vector<std::string>{"/local/bin/tacc_agent", "--node", "1", "--interface",
+                                      "10.77.0.1", "--server", "10.77.0.1"}));
+}
+
 TEST(HostsFile, RefusesBadFilesNamingWhatIsWrong) {
   const std::string ground = R"({"name": "ground", "address": "10.77.0.1", "channel": true})";
   auto with = [&](const std::string& host) { return R"({"hosts": [)" + ground + ", " + host + "]}"; };
