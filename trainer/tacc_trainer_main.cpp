@@ -32,6 +32,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -109,7 +110,8 @@ static int tool_main(int argc, char** argv) {
     ao.profile = command->profile;
     ao.security = command->security;
     ao.timeout_s = command->dds_timeout_s;
-    if (!command->hosts.empty()) {  // the same placement for every swarm
+    std::optional<launch::HostsFile> hosts_file;
+    if (!command->hosts.empty()) {  // swarm s placed by for_swarm(s)
       std::vector<std::string> scenario_hosts;  // each agent's `host` field
       for (const auto& a : (*run)->scenario().agents()) scenario_hosts.push_back(a.host());
       auto hosts = launch::load_hosts_file(
@@ -119,10 +121,10 @@ static int tool_main(int argc, char** argv) {
       if (!hosts) return finish(hosts.error());
       if (auto st = launch::resolve_prefixes(command->hosts, *hosts); !st) return finish(st);
       if (auto st = trainer::check_trainer_hosts(command->hosts, *hosts,
-                                                 trainer::local_ipv4_addresses());
+                                                 trainer::local_ipv4_addresses(), k);
           !st)
         return finish(st);
-      ao.hosts = std::move(*hosts);
+      hosts_file = std::move(*hosts);
     }
     // Each swarm on a DDS domain of its own (its own run id, security directory and logs); they
     // start one after another (the agents learn their domain from the environment).
@@ -130,6 +132,7 @@ static int tool_main(int argc, char** argv) {
     for (int s = 0; s < k; ++s) {
       ao.log_dir = k == 1 ? o.out_dir / "logs" : o.out_dir / "logs" / ("swarm_" + std::to_string(s));
       ao.domain = command->domain < 0 ? -1 : command->domain + s;
+      if (hosts_file) ao.hosts = launch::for_swarm(*hosts_file, s);
       auto actors = trainer::DdsActorLearner::start((*run)->scenario(), settled.seed, ao, &g_stop);
       if (!actors)  // a deployment that does not come up is a failure of the run, not bad input
         return finish(Error{g_stop ? Code::kInterrupted : Code::kUnavailable,

@@ -61,9 +61,9 @@ Result<Host> parse_host(const Errors& e, const std::string& where, const Value& 
   const auto& fields = v.struct_value().fields();
   for (const auto& [key, _] : fields)
     if (key != "name" && key != "address" && key != "prefix" && key != "agents" &&
-        key != "bin_dir" && key != "channel")
+        key != "bin_dir" && key != "channel" && key != "swarms")
       return e.at(where, "unknown key '" + key +
-                             "' (name, address, prefix, agents, bin_dir, channel)");
+                             "' (name, address, prefix, agents, bin_dir, channel, swarms)");
   auto text = [&](const char* key, std::string* out) -> Status {
     auto it = fields.find(key);
     if (it == fields.end()) return {};
@@ -103,6 +103,25 @@ Result<Host> parse_host(const Errors& e, const std::string& where, const Value& 
       h.agents.push_back(static_cast<int>(x));
     }
     std::sort(h.agents.begin(), h.agents.end());
+    if (auto twice = std::adjacent_find(h.agents.begin(), h.agents.end()); twice != h.agents.end())
+      return e.at(at + ".agents", "lists agent " + std::to_string(*twice) + " twice");
+  }
+  if (auto it = fields.find("swarms"); it != fields.end()) {
+    const auto* list =
+        it->second.kind_case() == Value::kListValue ? &it->second.list_value() : nullptr;
+    for (int i = 0; list && i < list->values_size(); ++i) {
+      const Value& item = list->values(i);
+      const double x = item.kind_case() == Value::kNumberValue ? item.number_value() : -1.0;
+      if (x != std::floor(x) || x < 0 || x > 1e6) {
+        list = nullptr;
+        break;
+      }
+      h.swarms.push_back(static_cast<int>(x));
+    }
+    if (!list || h.swarms.empty())
+      return e.at(at + ".swarms", "must be a non-empty list of swarm indices (0, 1, ...)");
+    std::sort(h.swarms.begin(), h.swarms.end());
+    h.swarms.erase(std::unique(h.swarms.begin(), h.swarms.end()), h.swarms.end());
   }
   return h;
 }
@@ -126,7 +145,6 @@ Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& t
   HostsFile out;
   const int agents = static_cast<int>(kinds.size());
   std::map<std::string, std::string> names, addresses;  // -> where
-  std::map<int, std::string> owner;
   int channels = 0;
   const auto& list = it->second.list_value().values();
   for (int i = 0; i < list.size(); ++i) {
@@ -139,9 +157,17 @@ Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& t
       return e.at(where + " (" + h->name + ")",
                   "address " + h->address + " is also host " + addresses[h->address] + "'s");
     for (int a : h->agents) {
-      if (auto [o, fresh] = owner.emplace(a, h->name); !fresh)
-        return e.at(where + " (" + h->name + ").agents",
-                    "agent " + std::to_string(a) + " is also on host " + o->second);
+      // Two hosts may list one agent only for swarms apart.
+      for (const Host& other : out.hosts) {
+        if (!std::binary_search(other.agents.begin(), other.agents.end(), a)) continue;
+        bool apart = !h->swarms.empty() && !other.swarms.empty();
+        for (int s : h->swarms)
+          apart = apart && !std::binary_search(other.swarms.begin(), other.swarms.end(), s);
+        if (!apart)
+          return e.at(where + " (" + h->name + ").agents",
+                      "agent " + std::to_string(a) + " is also on host " + other.name +
+                          (h->swarms.empty() && other.swarms.empty() ? "" : " for a swarm of both"));
+      }
       if (kinds[a] != agent::NodeKind::kProcess)
         return e.at(where + " (" + h->name + ").agents",
                     "agent " + std::to_string(a) + " is a " + agent::to_string(kinds[a]) +
@@ -158,7 +184,8 @@ Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& t
                                        : "more than one host has \"channel\": true");
   out.host_of.assign(kinds.size(), out.channel_host);
   for (int h = 0; h < static_cast<int>(out.hosts.size()); ++h)
-    for (int a : out.hosts[h].agents) out.host_of[a] = h;
+    if (out.hosts[h].swarms.empty())
+      for (int a : out.hosts[h].agents) out.host_of[a] = h;
   for (int a = 0; a < std::min(agents, static_cast<int>(scenario_hosts.size())); ++a) {
     const std::string& name = scenario_hosts[a];
     if (name.empty()) continue;
@@ -166,9 +193,10 @@ Result<HostsFile> parse_hosts_file(const std::string& path, const std::string& t
     auto h = std::find_if(out.hosts.begin(), out.hosts.end(),
                           [&](const Host& x) { return x.name == name; });
     if (h == out.hosts.end()) return e.at("hosts", what + " is not a host of this file");
-    if (auto o = owner.find(a); o != owner.end() && o->second != name)
-      return e.at("hosts", what + ", but the file puts agent " + std::to_string(a) + " on host " +
-                               o->second);
+    for (const Host& o : out.hosts)
+      if (o.name != name && std::binary_search(o.agents.begin(), o.agents.end(), a))
+        return e.at("hosts", what + ", but the file puts agent " + std::to_string(a) +
+                                 " on host " + o.name);
     if (kinds[a] != agent::NodeKind::kProcess)
       return e.at("hosts", what + ": agent " + std::to_string(a) + " is a " +
                                agent::to_string(kinds[a]) + " node, not a process node (see --nodes)");
@@ -185,6 +213,23 @@ Result<HostsFile> load_hosts_file(const std::string& path,
   std::stringstream s;
   s << in.rdbuf();
   return parse_hosts_file(path, s.str(), kinds, scenario_hosts);
+}
+
+HostsFile for_swarm(const HostsFile& hosts, int swarm) {
+  HostsFile out = hosts;
+  for (int h = 0; h < static_cast<int>(hosts.hosts.size()); ++h) {
+    const auto& s = hosts.hosts[h].swarms;
+    if (std::binary_search(s.begin(), s.end(), swarm))
+      for (int a : hosts.hosts[h].agents) out.host_of[a] = h;
+  }
+  return out;
+}
+
+std::pair<int, std::string> first_swarms_key(const HostsFile& hosts) {
+  for (int h = 0; h < static_cast<int>(hosts.hosts.size()); ++h)
+    if (!hosts.hosts[h].swarms.empty())
+      return {h, "hosts[" + std::to_string(h) + "] (" + hosts.hosts[h].name + ").swarms"};
+  return {-1, ""};
 }
 
 Status resolve_prefixes(const std::string& path, HostsFile& hosts) {

@@ -1,5 +1,5 @@
-// tacc_launch --hosts FILE (and tacc_trainer --mode dds --hosts FILE, which places every swarm
-// as the file places one): the hosts of a multi-host run and which agents run where. A JSON file:
+// tacc_launch --hosts FILE (and tacc_trainer --mode dds --hosts FILE, swarm s placed by
+// for_swarm(s)): the hosts of a multi-host run and which agents run where. A JSON file:
 //   {"hosts": [
 //     {"name": "ground", "address": "10.77.0.1", "channel": true},
 //     {"name": "board1", "address": "10.77.0.2", "prefix": ["ssh", "board1"], "agents": [0, 1]},
@@ -10,12 +10,15 @@
 // command that runs a program there, the program's argv appended ([] or absent: this machine).
 // `agents`: the process nodes it runs; process nodes no host lists run on the channel's host.
 // `bin_dir`: where tacc_channel / tacc_agent are on that host (default: next to tacc_launch).
+// `swarms` (tacc_trainer --swarms K only): the swarms (0 to K-1) whose `agents` the host runs;
+// absent: every swarm. An agent may be on two hosts only for swarms apart.
 // Exactly one host has "channel": true.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/common/status.hpp"
@@ -30,15 +33,22 @@ struct Host {
   std::vector<int> agents;          // as listed (ascending after parse_hosts_file)
   std::string bin_dir;              // empty: the launcher's
   bool channel = false;
+  std::vector<int> swarms;          // ascending; empty: every swarm
 };
 
 struct HostsFile {
   std::vector<Host> hosts;  // in the file's order
   int channel_host = 0;     // index into hosts
   // host_of[a]: the index of agent a's host, for every agent of the scenario (the channel's host
-  // for those no host lists; virtual nodes stay inside the channel, wherever it runs).
+  // for those no host lists; virtual nodes stay inside the channel, wherever it runs). Hosts
+  // with `swarms` are not in it: for_swarm() puts them in.
   std::vector<int> host_of;
 };
+
+// The placement of swarm `swarm`: host_of with the agents of the hosts whose `swarms` list it.
+HostsFile for_swarm(const HostsFile& hosts, int swarm);
+// The first host with `swarms`, as "hosts[i] (NAME).swarms", and its index; {-1, ""} if none.
+std::pair<int, std::string> first_swarms_key(const HostsFile& hosts);
 
 // Parses `text` (the file at `path`, named in the errors) against the run's node kinds and the
 // hosts the scenario names for its agents (`scenario_hosts[a]`, agent a's `host` field; empty

@@ -115,6 +115,9 @@ Result<std::unique_ptr<LaunchRun>> LaunchRun::create(const LaunchOptions& option
     for (const auto& a : file->agents()) scenario_hosts.push_back(a.host());
     auto hosts = load_hosts_file(*options.hosts, run->kinds_, scenario_hosts);
     if (!hosts) return hosts.error();
+    if (auto [h, where] = first_swarms_key(*hosts); h >= 0)
+      return Error::invalid_argument("--hosts: " + *options.hosts + ": " + where +
+                                     ": for tacc_trainer --swarms (tacc_launch runs one swarm)");
     if (auto st = resolve_prefixes(*options.hosts, *hosts); !st) return st.error();
     run->hosts_ = std::move(*hosts);
   }

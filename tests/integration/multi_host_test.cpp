@@ -274,10 +274,11 @@ TEST_F(MultiHost, CtrlCAndADeadChannelTearEveryHostDown) {
 }
 
 // tacc_trainer --mode dds --swarms 2 --hosts: the trainer (each swarm's channel is inside it)
-// runs on the channel host, the same hosts file places agents 0-1 of every swarm on h1 and 2-3 on
-// h2, each swarm on its DDS domain with its discovery server at 10.77.0.1:7100+D. Secured by
-// default, as tacc_launch --hosts; the same run with --security off. Both train as the in-process
-// run with the same seeds, row for row and weight for weight, with no experience lost.
+// runs on the channel host, each swarm on its DDS domain with its discovery server at
+// 10.77.0.1:7100+D. Secured by default, as tacc_launch --hosts, with a hosts file that places
+// every swarm alike (agents 0-1 on h1, 2-3 on h2); then --security off with a host per swarm
+// (`swarms`: swarm 0 on h1, swarm 1 on h2). Both train as the in-process run with the same
+// seeds, row for row and weight for weight, with no experience lost.
 TEST_F(MultiHost, TwoSwarmsOnTheHostsTrainAsTheInProcessRun) {
   const fs::path small = dir_ / "sar_4uav_8tasks.json";
   ASSERT_NO_FATAL_FAILURE(tacc::testing::write_small_sar(small));
@@ -287,6 +288,12 @@ TEST_F(MultiHost, TwoSwarmsOnTheHostsTrainAsTheInProcessRun) {
                                                << R"("], "agents": [0, 1]},
   {"name": "h2", "address": "10.77.0.3", "prefix": ["ip", "netns", "exec", ")" << hosts_[2]
                                                << R"("], "agents": [2, 3]}]})";
+  std::ofstream(dir_ / "trainer_hosts_per_swarm.json") << R"({"hosts": [
+  {"name": "ground", "address": "10.77.0.1", "channel": true},
+  {"name": "h1", "address": "10.77.0.2", "prefix": ["ip", "netns", "exec", ")" << hosts_[1]
+                                               << R"("], "agents": [0, 1, 2, 3], "swarms": [0]},
+  {"name": "h2", "address": "10.77.0.3", "prefix": ["ip", "netns", "exec", ")" << hosts_[2]
+                                               << R"("], "agents": [0, 1, 2, 3], "swarms": [1]}]})";
   const Argv common{kBin + "/tacc_trainer", "--scenario", small.string(), "--iterations", "2",
                     "--episodes-per-iteration", "4", "--seed", "7", "--quiet"};
   const fs::path local = dir_ / "inprocess";
@@ -300,9 +307,11 @@ TEST_F(MultiHost, TwoSwarmsOnTheHostsTrainAsTheInProcessRun) {
     const fs::path out = dir_ / (secured ? "secured" : "unsecured");
     Argv argv{"ip", "netns", "exec", hosts_[0]};
     argv = tacc::testing::with(argv, common);
-    argv = tacc::testing::with(argv, {"--mode", "dds", "--swarms", "2", "--hosts",
-                                      (dir_ / "trainer_hosts.json").string(), "--out",
-                                      out.string()});
+    const fs::path hosts_file =
+        dir_ / (secured ? "trainer_hosts.json" : "trainer_hosts_per_swarm.json");
+    argv = tacc::testing::with(
+        argv, {"--mode", "dds", "--swarms", "2", "--hosts", hosts_file.string(), "--out",
+               out.string()});
     if (!secured) argv = tacc::testing::with(argv, {"--security", "off"});
     const long h1_sent = counter(1, "tx_packets"), h2_sent = counter(2, "tx_packets");
     auto r = run_command(argv);
@@ -318,9 +327,10 @@ TEST_F(MultiHost, TwoSwarmsOnTheHostsTrainAsTheInProcessRun) {
           << r.output;
       EXPECT_EQ(fs::exists(logs / "security" / "permissions_node_0.p7s"), secured) << logs;
       const std::string where = read_file(logs / "hosts.txt");
-      EXPECT_EQ(where,
-                "channel ground 10.77.0.1\nagent 0 h1 10.77.0.2\nagent 1 h1 10.77.0.2\n"
-                "agent 2 h2 10.77.0.3\nagent 3 h2 10.77.0.3\n");
+      const std::string h = !secured && s == 1 ? "h2 10.77.0.3" : "h1 10.77.0.2";
+      const std::string h23 = secured ? "h2 10.77.0.3" : h;
+      EXPECT_EQ(where, "channel ground 10.77.0.1\nagent 0 " + h + "\nagent 1 " + h +
+                           "\nagent 2 " + h23 + "\nagent 3 " + h23 + "\n");
       // The agents' logs (empty: they run --quiet), through the prefix command.
       EXPECT_TRUE(fs::exists(logs / "agent_3.log")) << logs;
     }
@@ -361,6 +371,10 @@ TEST(MultiHostFlags, ABadHostsFileForTheTrainerIsRefusedNamingTheFileAndTheEntry
        "--hosts: " + hosts +
            ": hosts[1] (g): the channel host is where tacc_trainer runs (each swarm's channel is "
            "inside it), so it has no prefix"},
+      {R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true},
+                     {"name": "b", "address": "10.77.0.2", "agents": [0], "swarms": [0, 2]}]})",
+       "--hosts: " + hosts +
+           ": hosts[1] (b).swarms: swarm 2 is not one of the run's (--swarms 2: 0 to 1)"},
       // 10.77.0.1 exists only inside the namespaces of the tests above, never on this machine.
       {R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true}]})",
        "--hosts: " + hosts +
@@ -368,7 +382,7 @@ TEST(MultiHostFlags, ABadHostsFileForTheTrainerIsRefusedNamingTheFileAndTheEntry
            "address of this machine"}};
   for (const auto& [text, message] : cases) {
     std::ofstream(hosts) << text;
-    auto r = trainer({"--mode", "dds", "--hosts", hosts});
+    auto r = trainer({"--mode", "dds", "--swarms", "2", "--hosts", hosts});
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("tacc_trainer: " + message), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "run" / "logs" / "agent_0.log")) << text;
@@ -376,6 +390,17 @@ TEST(MultiHostFlags, ABadHostsFileForTheTrainerIsRefusedNamingTheFileAndTheEntry
   auto r = trainer({"--mode", "dds", "--hosts", (dir / "none.json").string()});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--hosts: " + (dir / "none.json").string() + ": cannot be read"),
+            std::string::npos)
+      << r.output;
+  // tacc_launch runs one swarm: a hosts file with `swarms` is the trainer's.
+  std::ofstream(hosts) << R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true},
+                     {"name": "b", "address": "10.77.0.2", "agents": [0], "swarms": [0]}]})";
+  r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--hosts", hosts, "--out",
+                   (dir / "launch").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--hosts: " + hosts +
+                          ": hosts[1] (b).swarms: for tacc_trainer --swarms (tacc_launch runs one "
+                          "swarm)"),
             std::string::npos)
       << r.output;
   r = trainer({"--hosts", hosts});

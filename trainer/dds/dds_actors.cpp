@@ -411,7 +411,14 @@ std::vector<std::string> local_ipv4_addresses() {
 }
 
 Status check_trainer_hosts(const std::string& path, const launch::HostsFile& hosts,
-                           const std::vector<std::string>& local_addresses) {
+                           const std::vector<std::string>& local_addresses, int swarms) {
+  for (int h = 0; h < static_cast<int>(hosts.hosts.size()); ++h)
+    for (int s : hosts.hosts[h].swarms)
+      if (s >= swarms)
+        return Error::invalid_argument(
+            "--hosts: " + path + ": hosts[" + std::to_string(h) + "] (" + hosts.hosts[h].name +
+            ").swarms: swarm " + std::to_string(s) + " is not one of the run's (--swarms " +
+            std::to_string(swarms) + ": 0 to " + std::to_string(swarms - 1) + ")");
   const launch::Host& ch = hosts.hosts[hosts.channel_host];
   const std::string where =
       "--hosts: " + path + ": hosts[" + std::to_string(hosts.channel_host) + "] (" + ch.name + "): ";

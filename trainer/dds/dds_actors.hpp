@@ -41,18 +41,20 @@ struct DdsActorOptions {
   // hosts); the learner holds the channel's identity.
   bool security = false;
   // tacc_trainer --hosts (launch/run/hosts_file.hpp, check_trainer_hosts): agent a runs on
-  // hosts->host_of[a] through that host's prefix, with --interface and --server; the channel
-  // host is this machine, whose address the learner's participant binds (the swarm's discovery
-  // server, ADDR:7100+D). Empty: every agent here, on loopback.
+  // hosts->host_of[a] (the swarm's placement, launch::for_swarm) through that host's prefix,
+  // with --interface and --server; the channel host is this machine, whose address the
+  // learner's participant binds (the swarm's discovery server, ADDR:7100+D). Empty: every agent
+  // here, on loopback.
   std::optional<launch::HostsFile> hosts;
 };
 
 // What tacc_trainer adds to parse_hosts_file's checks of a hosts file (`path`, named in the
 // errors): the channel host is the trainer's own machine (a swarm's channel is inside the
 // trainer), so it has no prefix and `address` is one of `local_addresses` (this machine's IPv4
-// addresses; local_ipv4_addresses()). kInvalidArgument "--hosts: PATH: hosts[i] (NAME): ...".
+// addresses; local_ipv4_addresses()), and every host's `swarms` are of the run's `swarms`.
+// kInvalidArgument "--hosts: PATH: hosts[i] (NAME): ...".
 Status check_trainer_hosts(const std::string& path, const launch::HostsFile& hosts,
-                           const std::vector<std::string>& local_addresses);
+                           const std::vector<std::string>& local_addresses, int swarms = 1);
 std::vector<std::string> local_ipv4_addresses();
 
 struct ExperienceCounters {

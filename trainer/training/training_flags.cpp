@@ -151,7 +151,8 @@ const ToolFlags& trainer_tool_flags() {
                   "60"),
        flag_value("hosts", "FILE",
                   "--mode dds: the agents on other hosts, as tacc_launch --hosts FILE places "
-                  "them; the same placement for every swarm; the channel host is this machine"),
+                  "them (every swarm alike, or by a host's \"swarms\"); the channel host is "
+                  "this machine"),
        flag_value("security", "on|off",
                   "--mode dds: DDS Security (a CA, certificates and permissions made for the run; "
                   "default: on with --hosts, else off)"),

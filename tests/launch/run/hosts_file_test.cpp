@@ -62,6 +62,44 @@ TEST(HostsFile, RemoteAgentCommandsPutTheRunsVariablesAfterThePrefixOnly) {
                                       "10.77.0.1", "--server", "10.77.0.1"}));
 }
 
+// `swarms` (tacc_trainer --swarms K): a host per swarm; an agent on two hosts only for swarms
+// apart; for_swarm(s) places swarm s.
+TEST(HostsFile, AHostPerSwarmPlacesEachSwarmOnItsOwnHost) {
+  auto r = parse_hosts_file("h.json", R"({"hosts": [
+      {"name": "ground", "address": "10.77.0.1", "channel": true, "agents": [3]},
+      {"name": "b1", "address": "10.77.0.2", "agents": [0, 1, 2], "swarms": [0, 2]},
+      {"name": "b2", "address": "10.77.0.3", "agents": [0, 1], "swarms": [1]}]})",
+                            kFourProcesses);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->hosts[1].swarms, (std::vector<int>{0, 2}));
+  EXPECT_TRUE(r->hosts[0].swarms.empty());
+  EXPECT_EQ(r->host_of, (std::vector<int>{0, 0, 0, 0}));  // the per-swarm hosts are not in it
+  EXPECT_EQ(for_swarm(*r, 0).host_of, (std::vector<int>{1, 1, 1, 0}));
+  EXPECT_EQ(for_swarm(*r, 1).host_of, (std::vector<int>{2, 2, 0, 0}));
+  EXPECT_EQ(for_swarm(*r, 2).host_of, (std::vector<int>{1, 1, 1, 0}));
+  EXPECT_EQ(first_swarms_key(*r), (std::pair<int, std::string>{1, "hosts[1] (b1).swarms"}));
+  EXPECT_NE(error_of(R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true},
+      {"name": "b1", "address": "10.77.0.2", "agents": [0], "swarms": [0, 1]},
+      {"name": "b2", "address": "10.77.0.3", "agents": [0], "swarms": [1]}]})")
+                .find("hosts[2] (b2).agents: agent 0 is also on host b1 for a swarm of both"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true},
+      {"name": "b1", "address": "10.77.0.2", "agents": [0]},
+      {"name": "b2", "address": "10.77.0.3", "agents": [0], "swarms": [1]}]})")
+                .find("hosts[2] (b2).agents: agent 0 is also on host b1 for a swarm of both"),
+            std::string::npos);
+  for (const char* bad : {"[]", "[-1]", "[0.5]", "\"0\"", "[\"a\"]"})
+    EXPECT_NE(error_of(std::string(R"({"hosts": [{"name": "g", "address": "10.77.0.1",
+        "channel": true, "swarms": )") + bad + "}]}")
+                  .find("hosts[0] (g).swarms: must be a non-empty list of swarm indices"),
+              std::string::npos)
+        << bad;
+  EXPECT_NE(error_of(R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true,
+      "agents": [1, 1]}]})")
+                .find("hosts[0] (g).agents: lists agent 1 twice"),
+            std::string::npos);
+}
+
 TEST(HostsFile, RefusesBadFilesNamingWhatIsWrong) {
   const std::string ground = R"({"name": "ground", "address": "10.77.0.1", "channel": true})";
   auto with = [&](const std::string& host) { return R"({"hosts": [)" + ground + ", " + host + "]}"; };
