@@ -39,6 +39,67 @@ TEST(HostsFile, AssignsListedAgentsToTheirHostsAndTheRestToTheChannelHost) {
   EXPECT_EQ(r->host_of, (std::vector<int>{1, 0, 1, 2}));
 }
 
+// The command lines tacc_launch and tacc_trainer --hosts start an agent with: the host's prefix,
+// env(1) with the run's variables only after a prefix, the host's bin_dir, the network flags.
+TEST(HostsFile, RemoteAgentCommandsPutTheRunsVariablesAfterThePrefixOnly) {
+  auto r = parse_hosts_file("h.json", R"({"hosts": [
+      {"name": "ground", "address": "10.77.0.1", "channel": true, "agents": [1]},
+      {"name": "b1", "address": "10.77.0.2", "prefix": ["ssh", "board1"], "agents": [0],
+       "bin_dir": "/opt/tacc/bin"}]})",
+                            kFourProcesses);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const auto env = env_after_prefix(7, 42, "/run/sec");
+  EXPECT_EQ(env, (std::vector<std::string>{"env", "TACC_DDS_DOMAIN=7", "TACC_RUN_ID=42",
+                                           "TACC_DDS_SECURITY=/run/sec"}));
+  EXPECT_EQ(env_after_prefix(7, 42, "").size(), 3u);
+  EXPECT_EQ(remote_agent_command(*r, 0, env, "/local/bin", {"--quiet"}),
+            (std::vector<std::string>{"ssh", "board1", "env", "TACC_DDS_DOMAIN=7",
+                                      "TACC_RUN_ID=42", "TACC_DDS_SECURITY=/run/sec",
+                                      "/opt/tacc/bin/tacc_agent", "--node", "0", "--quiet",
+                                      "--interface", "10.77.0.2", "--server", "10.77.0.1"}));
+  EXPECT_EQ(remote_agent_command(*r, 1, env, "/local/bin", {}),
+            (std::vector<std::string>{"/local/bin/tacc_agent", "--node", "1", "--interface",
+                                      "10.77.0.1", "--server", "10.77.0.1"}));
+}
+
+// `swarms` (tacc_trainer --swarms K): a host per swarm; an agent on two hosts only for swarms
+// apart; for_swarm(s) places swarm s.
+TEST(HostsFile, AHostPerSwarmPlacesEachSwarmOnItsOwnHost) {
+  auto r = parse_hosts_file("h.json", R"({"hosts": [
+      {"name": "ground", "address": "10.77.0.1", "channel": true, "agents": [3]},
+      {"name": "b1", "address": "10.77.0.2", "agents": [0, 1, 2], "swarms": [0, 2]},
+      {"name": "b2", "address": "10.77.0.3", "agents": [0, 1], "swarms": [1]}]})",
+                            kFourProcesses);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->hosts[1].swarms, (std::vector<int>{0, 2}));
+  EXPECT_TRUE(r->hosts[0].swarms.empty());
+  EXPECT_EQ(r->host_of, (std::vector<int>{0, 0, 0, 0}));  // the per-swarm hosts are not in it
+  EXPECT_EQ(for_swarm(*r, 0).host_of, (std::vector<int>{1, 1, 1, 0}));
+  EXPECT_EQ(for_swarm(*r, 1).host_of, (std::vector<int>{2, 2, 0, 0}));
+  EXPECT_EQ(for_swarm(*r, 2).host_of, (std::vector<int>{1, 1, 1, 0}));
+  EXPECT_EQ(first_swarms_key(*r), (std::pair<int, std::string>{1, "hosts[1] (b1).swarms"}));
+  EXPECT_NE(error_of(R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true},
+      {"name": "b1", "address": "10.77.0.2", "agents": [0], "swarms": [0, 1]},
+      {"name": "b2", "address": "10.77.0.3", "agents": [0], "swarms": [1]}]})")
+                .find("hosts[2] (b2).agents: agent 0 is also on host b1 for a swarm of both"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true},
+      {"name": "b1", "address": "10.77.0.2", "agents": [0]},
+      {"name": "b2", "address": "10.77.0.3", "agents": [0], "swarms": [1]}]})")
+                .find("hosts[2] (b2).agents: agent 0 is also on host b1 for a swarm of both"),
+            std::string::npos);
+  for (const char* bad : {"[]", "[-1]", "[0.5]", "\"0\"", "[\"a\"]"})
+    EXPECT_NE(error_of(std::string(R"({"hosts": [{"name": "g", "address": "10.77.0.1",
+        "channel": true, "swarms": )") + bad + "}]}")
+                  .find("hosts[0] (g).swarms: must be a non-empty list of swarm indices"),
+              std::string::npos)
+        << bad;
+  EXPECT_NE(error_of(R"({"hosts": [{"name": "g", "address": "10.77.0.1", "channel": true,
+      "agents": [1, 1]}]})")
+                .find("hosts[0] (g).agents: lists agent 1 twice"),
+            std::string::npos);
+}
+
 TEST(HostsFile, RefusesBadFilesNamingWhatIsWrong) {
   const std::string ground = R"({"name": "ground", "address": "10.77.0.1", "channel": true})";
   auto with = [&](const std::string& host) { return R"({"hosts": [)" + ground + ", " + host + "]}"; };
