@@ -133,14 +133,7 @@ bool AgentNode::begin_frame_taking(int frame, std::vector<ReceivedMessage>& deli
 bool AgentNode::begin(int frame, ReceivedMessage* delivered, size_t n,
                       const ChannelFeedback& feedback, bool take) {
   // A fresh output, its vectors' memory kept.
-  out_.node = agent_.id();
-  out_.frame = frame;
-  out_.status = NodeStatus::kBusy;
-  out_.transmit = false;
-  out_.message.clear();
-  out_.bundle.clear();
-  out_.path.clear();
-  out_.rejected_messages = 0;
+  out_.reset(agent_.id(), frame);
   feedback_ = feedback;
   round_ended_ = pending_ = false;
   for (ReceivedMessage& m : std::span(delivered, n)) {

@@ -66,6 +66,19 @@ struct NodeFrameOutput {
   std::vector<int> bundle;       // ground truth for the environment
   std::vector<int> path;
   int rejected_messages = 0;  // deliveries this frame that failed to decode or apply
+
+  // A fresh output for `frame` that keeps the vectors' memory (hosts recycle last frame's
+  // uplinks): every field a new member must be reset here too.
+  void reset(int node_id, int frame_number) {
+    node = node_id;
+    frame = frame_number;
+    status = NodeStatus::kBusy;
+    transmit = false;
+    message.clear();
+    bundle.clear();
+    path.clear();
+    rejected_messages = 0;
+  }
 };
 
 // What a node's next uplinks are if nothing is delivered to it (AgentNode::lookahead): busy with

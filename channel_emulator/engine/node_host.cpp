@@ -70,6 +70,16 @@ VirtualHost::VirtualHost(const agent::Scenario& s, const std::vector<int>& nodes
 }
 
 void VirtualHost::send(int frame, const std::vector<Downlink>& downlinks) {
+  taking_ = nullptr;  // a frame abandoned after send_taking() must not leave it set
+  start(frame, downlinks);
+}
+
+void VirtualHost::send_taking(int frame, std::vector<Downlink>& downlinks) {
+  taking_ = &downlinks;
+  start(frame, downlinks);
+}
+
+void VirtualHost::start(int frame, const std::vector<Downlink>& downlinks) {
   pending_.clear();
   for (int id : ids_) pending_.push_back(&downlinks[id]);
   if (!external_) return;
@@ -82,11 +92,6 @@ void VirtualHost::send(int frame, const std::vector<Downlink>& downlinks) {
                 : nodes_[i].begin_frame(frame, pending_[i]->deliveries, pending_[i]->feedback);
     if (decides) deciding_.push_back(static_cast<int>(i));
   }
-}
-
-void VirtualHost::send_taking(int frame, std::vector<Downlink>& downlinks) {
-  taking_ = &downlinks;
-  send(frame, downlinks);
 }
 
 void VirtualHost::collect(int frame, CollectResult& result) {

@@ -111,6 +111,8 @@ class VirtualHost : public NodeHost {
   void set_action(size_t i, bool transmit) { actions_[i] = transmit; }
 
  private:
+  void start(int frame, const std::vector<Downlink>& downlinks);  // send()'s work, either way
+
   std::vector<int> ids_;
   std::vector<agent::AgentNode> nodes_;
   std::vector<const Downlink*> pending_;

@@ -111,7 +111,11 @@ std::string RunAccumulator::add(const idl::FrameRecord& f) {
   for (int a = 0; a < n; ++a) live += metrics_.down(a) ? 0 : 1;
   // The row as printf's "%u,%d,%.6f,%.6f,%lld,%d,%d,%u,%d,%u,%u,%u,%d,%d,%d\n" writes it
   // (std::to_chars: the same digits, without the format parsing).
-  char row[512];
+  // Sized for the longest row: 13 integers of at most 20 characters and two doubles in fixed
+  // notation of at most 317 (sign, 309 digits, point, 6 decimals), each with its separator, so
+  // no to_chars below can run out of room (a huge finite reward is printed in full, as printf).
+  constexpr size_t kLongestRow = 13 * (20 + 1) + 2 * (317 + 1) + 1;
+  char row[kLongestRow + 16];
   char* p = row;
   char* const end = row + sizeof row - 2;  // room for the last separator and the newline
   auto put = [&](auto v, bool comma) {
