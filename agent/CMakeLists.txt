@@ -73,7 +73,8 @@ tacc_library(tacc_agent_dds
   dds/dds_participant.cpp
   dds/discovery.cpp
   dds/dds_wire.cpp
-  dds/security.cpp)
+  dds/security.cpp
+  dds/shared_memory.cpp)
 target_link_libraries(tacc_agent_dds PUBLIC tacc_node tacc_dds_types)
 # The DDS profiles, where data_dir() finds them: build/share/tacc mirrors <prefix>/share/tacc.
 add_custom_target(tacc_data ALL

@@ -1,6 +1,7 @@
 # Process management shared by the launcher, the experiments, the trainer's DDS mode and the
 # integration tests: domain locks, children and their supervision, a program runner.
-tacc_library(tacc_process process/processes.cpp process/process_runner.cpp process/supervisor.cpp)
+tacc_library(tacc_process process/dds_shm.cpp process/processes.cpp process/process_runner.cpp
+  process/supervisor.cpp)
 target_link_libraries(tacc_process PUBLIC tacc_common)
 
 # One emulation run: the channel and the agent processes under supervision, the summary table.

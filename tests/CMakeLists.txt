@@ -102,6 +102,7 @@ tacc_test(trainer_eval_tests LIBS tacc_evaluation SOURCES
   trainer/eval/matrix_test.cpp
   trainer/eval/statistics_test.cpp)
 tacc_test(launch_process_tests LIBS tacc_process SOURCES
+  launch/process/dds_shm_test.cpp
   launch/process/process_runner_test.cpp
   launch/process/processes_test.cpp
   launch/process/supervisor_test.cpp)

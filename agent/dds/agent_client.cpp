@@ -25,6 +25,8 @@ using eprosima::fastrtps::types::ReturnCode_t;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kLog = "agent_client";
+// How often a heartbeat the channel has not acted on yet (hello, ready) is written again.
+constexpr std::chrono::milliseconds kSayAgain{500};
 
 template <typename PubSubType>
 Result<Topic*> make_topic(DdsParticipant& p, const std::string& name) {
@@ -235,12 +237,21 @@ bool AgentClient::control_alive() const {
 Result<std::optional<dds::EpisodeControl>> AgentClient::wait_for_start() {
   // As long as the channel is there, and `timeout` without it.
   auto gone_since = Clock::now();
+  auto said = Clock::now();
   const auto silence = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(options_.timeout_s));
   while (!stopping() && !shutdown_ && !next_start_) {
     poll_control();
     if (control_alive() && served_ > 0) gone_since = Clock::now();
     if (Clock::now() - gone_since > silence) break;
+    // Until the first start the hello is said again now and then: the channel keeps one
+    // heartbeat per node and takes it every few ms, and another writer's sample for this node
+    // (an agent of another run on this domain, waiting for its own channel) can take its place
+    // before it is taken (seen: "node 0 never connected").
+    if (served_ == 0 && Clock::now() - said > kSayAgain) {
+      heartbeat_->write(&hello_);
+      said = Clock::now();
+    }
     control_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 50'000'000));
   }
   if (stopping() || shutdown_) return std::optional<dds::EpisodeControl>();
@@ -272,13 +283,13 @@ Status AgentClient::serve_episode(const dds::EpisodeControl& start) {
   if (gate_.kind == GateKind::kPolicy)
     if (auto st = take_policy(episode, start.policy_version(), &options.gate); !st) return st;
   AgentNode node(*scenario, id, start.seed(), options);
-  dds::Heartbeat ready = hello_;
-  ready.run_id(run);
-  ready.state(kHeartbeatReady);
-  ready.episode(episode);
-  ready.policy_version(follower_.version());
-  ready.scenario_digest(digest);
-  if (heartbeat_->write(&ready) != true) return Error::unavailable("cannot publish heartbeat");
+  ready_ = hello_;
+  ready_.run_id(run);
+  ready_.state(kHeartbeatReady);
+  ready_.episode(episode);
+  ready_.policy_version(follower_.version());
+  ready_.scenario_digest(digest);
+  if (heartbeat_->write(&ready_) != true) return Error::unavailable("cannot publish heartbeat");
   if (!options_.quiet)
     log::info(kLog, "node %d: episode %u started (%d frames)", id, episode, frames);
 
@@ -321,11 +332,19 @@ Result<int> AgentClient::answer_frames(AgentNode& node, uint64_t run, uint32_t e
       std::chrono::duration<double>(options_.timeout_s));
   int expected = 1;
   auto last_heard = Clock::now();
+  bool heard = false;  // a downlink of this episode: the channel took the ready heartbeat
+  auto said = Clock::now();
   while (!stopping() && expected <= frames) {
     poll_control();
     if (shutdown_ || next_start_) break;
     if (stopped_episode_ >= static_cast<int64_t>(episode)) break;
-    if (!downlink_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 200'000'000))) {
+    // Ready said again until the episode's first downlink, as the hello (wait_for_start).
+    if (!heard && Clock::now() - said > kSayAgain) {
+      heartbeat_->write(&ready_);
+      said = Clock::now();
+    }
+    if (!downlink_->wait_for_unread_message(
+            eprosima::fastrtps::Duration_t(0, heard ? 200'000'000 : 100'000'000))) {
       // With lookahead a node may rightly hear nothing for long (its claim covers the frames):
       // silence then counts only once the channel's control writer is gone too.
       if (lookahead_ && control_alive()) last_heard = Clock::now();
@@ -338,6 +357,7 @@ Result<int> AgentClient::answer_frames(AgentNode& node, uint64_t run, uint32_t e
           down_.episode() != episode)
         continue;
       last_heard = Clock::now();
+      heard = true;
       answer(node, down_, run, episode, frames, &expected);
     }
   }

@@ -108,6 +108,7 @@ class AgentClient {
   eprosima::fastdds::dds::DataReader* weights_ = nullptr;     // policy gates
   eprosima::fastdds::dds::DataWriter* experience_ = nullptr;  // with `experience`
   dds::Heartbeat hello_;
+  dds::Heartbeat ready_;  // of the episode being served
   PolicyFollower follower_;
   // Episode control. A start for a later episode that arrives early is kept for the next turn.
   std::optional<dds::EpisodeControl> next_start_;

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "agent/dds/shared_memory.hpp"
+
 namespace tacc::agent {
 
 namespace {
@@ -68,6 +70,17 @@ int free_udp_port(const std::string& address) {
 // (0, the port Fast DDS computes, if it found none).
 Locator_t own_locator(const std::string& address) {
   return locator(address, static_cast<uint32_t>(free_udp_port(address)));
+}
+
+// The participant's user data locators: UDP on `address` at a kernel-picked port, and the
+// shared-memory ones (if `qos` lists that transport) at the same port number.
+void set_data_locators(const std::string& address,
+                       eprosima::fastdds::dds::DomainParticipantQos& qos) {
+  auto& data = qos.wire_protocol().default_unicast_locator_list;
+  data.clear();
+  const Locator_t udp = own_locator(address);
+  data.push_back(udp);
+  if (udp.port != 0) add_shared_memory_locators(udp.port, qos);
 }
 
 }  // namespace
@@ -129,8 +142,7 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(
         server_locator(domain, self));
-    qos.wire_protocol().default_unicast_locator_list.clear();
-    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator(self));
+    set_data_locators(self, qos);
   } else {
     config.discoveryProtocol = DiscoveryProtocol_t::CLIENT;
     RemoteServerAttributes server;
@@ -142,8 +154,7 @@ void apply_discovery_server(DiscoveryRole role, int domain, const DiscoveryTimin
     // the discovery multicast group).
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.clear();
     qos.wire_protocol().builtin.metatrafficUnicastLocatorList.push_back(own_locator(self));
-    qos.wire_protocol().default_unicast_locator_list.clear();
-    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator(self));
+    set_data_locators(self, qos);
   }
   config.discoveryServer_client_syncperiod = duration(timing.client_sync_s);
   config.leaseDuration_announcementperiod = duration(
@@ -170,8 +181,7 @@ void apply_unicast_star(DiscoveryRole role, int domain, const DiscoveryTiming& t
     // Ports the kernel picks, as for the discovery server's clients: Fast DDS's own probing
     // gives up after about 100 participants on one domain.
     builtin.metatrafficUnicastLocatorList.push_back(own_locator(self));
-    qos.wire_protocol().default_unicast_locator_list.clear();
-    qos.wire_protocol().default_unicast_locator_list.push_back(own_locator(self));
+    set_data_locators(self, qos);
     builtin.initialPeersList.push_back(server_locator(domain, addresses.server));
     config.initial_announcements.period = duration(timing.client_sync_s);
     config.initial_announcements.count =

@@ -2,8 +2,8 @@
 <!--
   DDS profiles of the TACC emulator: the default, loopback-only configuration.
   Every participant the project starts in tests, CI, benchmarks and by default uses
-  "tacc_participant" from this file: UDPv4 restricted to 127.0.0.1, builtin transports off, so
-  nothing (discovery multicast included) leaves the loopback interface.
+  "tacc_participant" from this file: UDPv4 restricted to 127.0.0.1 and shared memory, builtin
+  transports off, so nothing (discovery multicast included) leaves the loopback interface.
   Multi-host runs pass another file with the profile flag that defines "tacc_participant" for their
   network (see launch/dds/remote_example.xml). Endpoint QoS lives in tacc_qos.xml, always loaded.
   Discovery: with this file the tools make the channel a discovery server on 127.0.0.1 and every
@@ -26,12 +26,25 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
+      <!-- Shared memory between the processes of one machine: the frame topics' samples go
+           through it (no socket, no datagram), discovery stays on UDP loopback. Used only for
+           a run on one machine without DDS Security (agent/dds/shared_memory.hpp): the tools drop
+           it for multi-host runs, secured runs and TACC_DDS_TRANSPORT=udp. Fast DDS keeps a
+           segment and listening ports in /dev/shm per participant; a killed process leaves its
+           files there, and tacc_launch removes the ones its run left (launch/process/dds_shm.hpp).
+           2 MiB: a burst of experience samples or a policy fits without waiting for readers. -->
+      <transport_descriptor>
+        <transport_id>tacc_shm</transport_id>
+        <type>SHM</type>
+        <segment_size>2097152</segment_size>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="tacc_participant">
       <rtps>
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
+          <transport_id>tacc_shm</transport_id>
           <transport_id>tacc_udp_loopback</transport_id>
         </userTransports>
       </rtps>

@@ -69,13 +69,18 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
+    <!-- The reader keeps more than the latest sample of an instance: writers of other runs on
+         the domain (an agent waiting for its own channel) write the same instances (node j's
+         heartbeat), and with a depth of 1 such a sample took the place of node j's hello or
+         ready before the channel took it: node j "never connected" (seen in CI, reproduced
+         with a stale agent of another run in 1 of 6 launches). The agents also repeat them. -->
     <data_reader profile_name="tacc_state_reader">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
         <resourceLimitsQos>
-          <max_samples>1024</max_samples>
+          <max_samples>16384</max_samples>
           <max_instances>1024</max_instances>
-          <max_samples_per_instance>1</max_samples_per_instance>
+          <max_samples_per_instance>16</max_samples_per_instance>
         </resourceLimitsQos>
       </topic>
       <qos>

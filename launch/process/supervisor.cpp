@@ -4,11 +4,24 @@
 
 #include <thread>
 
+#include "launch/process/dds_shm.hpp"
+
 namespace tacc::launch {
 
 namespace {
 constexpr std::chrono::milliseconds kPollInterval(10);
 }  // namespace
+
+Supervisor::Supervisor() : dds_files_before_(dds_shm_files()) {}
+
+Supervisor::~Supervisor() {
+  if (running() > 0) stop();
+  remove_dead_dds_files();
+}
+
+std::vector<std::string> Supervisor::remove_dead_dds_files() {
+  return launch::remove_dead_dds_files(dds_files_before_);
+}
 
 pid_t Supervisor::start(const std::string& name, const std::vector<std::string>& args,
                         const std::filesystem::path& log) {

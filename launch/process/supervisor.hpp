@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,15 @@
 namespace tacc::launch {
 
 // Not thread-safe: one thread starts, polls and tears down. Destruction stops what still runs
-// (SIGTERM, SIGKILL after 3 s), as ChildSet does.
+// (SIGTERM, SIGKILL after 3 s), as ChildSet does, and then removes the Fast DDS files that the
+// run's killed processes left in /dev/shm (remove_dead_dds_files).
 class Supervisor {
  public:
+  Supervisor();
+  ~Supervisor();
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+
   // Starts `args` under `name` (spawn(): log, parent-death signal); the pid, or -1.
   pid_t start(const std::string& name, const std::vector<std::string>& args,
               const std::filesystem::path& log);
@@ -47,6 +54,9 @@ class Supervisor {
   const std::map<pid_t, std::string>& children() const { return children_.children(); }
   // Every exit reaped so far, in the order reaped.
   const std::vector<ChildExit>& exits() const { return exits_; }
+  // Removes the Fast DDS files that appeared in /dev/shm since this supervisor was made and no
+  // live process uses (launch/process/dds_shm.hpp): what killed children left. Their names.
+  std::vector<std::string> remove_dead_dds_files();
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -57,6 +67,7 @@ class Supervisor {
   bool tearing_down_ = false;
   std::optional<Clock::time_point> term_at_, kill_at_;  // cleared once sent
   std::optional<Clock::time_point> killed_at_;
+  std::set<std::string> dds_files_before_;
 };
 
 }  // namespace tacc::launch

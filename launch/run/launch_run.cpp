@@ -41,14 +41,6 @@ std::string quoted(const fs::path& p) {
   return s.str();
 }
 
-std::set<std::string> shm_entries() {
-  std::set<std::string> out;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/dev/shm", ec))
-    out.insert(e.path().filename().string());
-  return out;
-}
-
 }  // namespace
 
 Result<LaunchOptions> launch_options(const Flags& flags) {
@@ -240,7 +232,6 @@ void LaunchRun::report(const std::string& line) const {
 
 Status LaunchRun::run(const std::atomic<int>* interrupted) {
   auto signalled = [&] { return interrupted && interrupted->load() != 0; };
-  const auto shm_before = shm_entries();
   // A summary left by an earlier run in this directory must not pass for this run's.
   std::error_code ec;
   fs::remove(summary_path(), ec);
@@ -348,13 +339,11 @@ Status LaunchRun::run(const std::atomic<int>* interrupted) {
     std::this_thread::sleep_for(milliseconds(10));
   }
 
-  // Fast DDS leaves files in /dev/shm when a process is killed (with its shared-memory transport
-  // or data sharing, both off in the shipped profiles). Report what appeared during the run; it is
-  // not removed, since it may belong to another run started meanwhile.
-  for (const auto& e : shm_entries())
-    if (!shm_before.count(e) &&
-        (e.rfind("fast", 0) == 0 || e.find("fastrtps") != std::string::npos))
-      report("/dev/shm/" + e + " appeared during the run (a DDS profile with shared memory?)");
+  // Fast DDS leaves files in /dev/shm when a process is killed (its shared-memory transport):
+  // removed, as far as no live process uses them (launch/process/dds_shm.hpp).
+  if (const auto removed = children.remove_dead_dds_files(); !removed.empty() && !options_.quiet)
+    report("removed " + std::to_string(removed.size()) +
+           " Fast DDS files that killed processes left in /dev/shm");
 
   if (signalled()) return Error::interrupted("interrupted");
   idl::RunSummary summary;

@@ -9,8 +9,9 @@
 // a test: it prints figures and asserts nothing.
 //   tacc_bench_emulation [--agents 10,30,100] [--virtual-frames N] [--process-frames N]
 //                        [--raw-rounds N] [--seed S] [--baseline-bin DIR] [--modes LIST]
-// --modes: a comma list of virtual, lookahead, frame (lookahead off), baseline (DIR's binaries),
-// raw; default all of them that apply.
+// --modes: a comma list of virtual, lookahead, frame (lookahead off), udp (lookahead, the frame
+// topics over UDP loopback instead of shared memory: TACC_DDS_TRANSPORT=udp), baseline (DIR's
+// binaries), raw; default all of them but udp that apply.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <google/protobuf/util/json_util.h>
@@ -25,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -70,12 +72,20 @@ int threads_of(pid_t pid) {
   return n;
 }
 
-// Waits for pid; its peak RSS in MiB.
-double wait_rss_mib(pid_t pid, int* code) {
+double cpu_s(const struct rusage& ru) {
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+}
+
+// Waits for pid; its peak RSS in MiB, and (if given) adds its CPU time (user + system, s) and its
+// voluntary context switches (a thread going to sleep: each is a wakeup later).
+double wait_rss_mib(pid_t pid, int* code, double* cpu = nullptr, double* switches = nullptr) {
   int status = 0;
   struct rusage ru {};
   wait4(pid, &status, 0, &ru);
   *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (cpu) *cpu += cpu_s(ru);
+  if (switches) *switches += static_cast<double>(ru.ru_nvcsw);
   return ru.ru_maxrss / 1024.0;
 }
 
@@ -97,6 +107,13 @@ struct Row {
   int threads_channel = 0;
   double rss_agent_mib = 0.0;  // mean peak RSS of one agent process
   double rss_channel_mib = 0.0;
+  // CPU time (user + system) of the channel and every agent over the whole run (start-up
+  // included), per frame, in ms: the cost of a frame, which a loaded machine changes far less
+  // than the wall time. -1: not measured (raw).
+  double cpu_ms_per_frame = -1.0;
+  // Voluntary context switches of all those processes per frame (start-up included): how often
+  // a thread slept and had to be woken, which sets most of a frame's cost here. -1: not measured.
+  double switches_per_frame = -1.0;
   int frames = 0;
   int lost = 0;
   bool ok = true;
@@ -147,16 +164,22 @@ Row run_emulation(const fs::path& bin, const fs::path& scenario, const fs::path&
   }
   row.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   row.rss_channel_mib = ru.ru_maxrss / 1024.0;
+  double cpu = cpu_s(ru);
+  double switches = static_cast<double>(ru.ru_nvcsw);
   double total = 0.0;
   for (pid_t p : agents) {
     int c = 0;
-    total += wait_rss_mib(p, &c);
+    total += wait_rss_mib(p, &c, &cpu, &switches);
   }
   row.rss_agent_mib = agents.empty() ? 0.0 : total / static_cast<double>(agents.size());
   const auto s = read_summary(out);
   row.frames = s.steps_run();
   row.fps = s.wall_time_s() > 0 ? s.steps_run() / s.wall_time_s() : 0.0;
   row.startup_s = s.startup_s();
+  if (row.frames > 0) {
+    row.cpu_ms_per_frame = 1000.0 * cpu / row.frames;
+    row.switches_per_frame = switches / row.frames;
+  }
   row.lost = s.lost_nodes_size();
   if (s.has_frame_protocol() && s.frame_protocol().frames() > 0) {
     row.round_trips_per_frame = s.frame_protocol().round_trips_per_frame();
@@ -242,14 +265,17 @@ void print_row(int n, const std::string& mode, const Row& r, double raw_fps) {
     std::snprintf(b, sizeof b, fmt, v);
     return std::string(b);
   };
-  std::printf("%6d  %-10s %7d %9.0f %8.1f %8s %8s %7s %8s %8s %8s %8s %5d%s\n", n, mode.c_str(),
+  std::printf("%6d  %-10s %7d %9.0f %8.1f %8s %8s %8s %7s %8s %8s %8s %8s %8s %5d%s\n", n,
+              mode.c_str(),
               r.frames, r.fps, r.fps * kFrameS,
               raw_fps > 0 && mode != "raw" ? opt(r.fps / raw_fps, "%.3f").c_str() : "-",
               opt(r.round_trips_per_frame, "%.2f").c_str(), opt(r.silent_share, "%.2f").c_str(),
               opt(r.startup_s > 0 ? r.startup_s : -1, "%.2f").c_str(),
               opt(r.threads_agent > 0 ? r.threads_agent : -1, "%.0f").c_str(),
               opt(r.threads_channel > 0 ? r.threads_channel : -1, "%.0f").c_str(),
-              opt(r.rss_agent_mib > 0 ? r.rss_agent_mib : -1, "%.1f").c_str(), r.lost,
+              opt(r.rss_agent_mib > 0 ? r.rss_agent_mib : -1, "%.1f").c_str(),
+              opt(r.cpu_ms_per_frame, "%.3f").c_str(), opt(r.switches_per_frame, "%.1f").c_str(),
+              r.lost,
               r.ok ? "" : "  (failed)");
   std::fflush(stdout);
 }
@@ -291,7 +317,8 @@ int main(int argc, char** argv) {
                                                   ? "virtual,lookahead,frame,raw"
                                                   : "virtual,lookahead,frame,baseline,raw"));
   for (std::string m; std::getline(ml, m, ',');) {
-    if (m != "virtual" && m != "lookahead" && m != "frame" && m != "baseline" && m != "raw") {
+    if (m != "virtual" && m != "lookahead" && m != "frame" && m != "udp" && m != "baseline" &&
+        m != "raw") {
       std::fprintf(stderr, "tacc_bench_emulation: --modes: unknown mode '%s'\n", m.c_str());
       return 2;
     }
@@ -309,9 +336,9 @@ int main(int argc, char** argv) {
       fs::temp_directory_path() / ("tacc_bench_emulation_" + std::to_string(getpid()));
   fs::create_directories(work);
 
-  std::printf("%6s  %-10s %7s %9s %8s %8s %8s %8s %7s %8s %8s %8s %5s\n", "nodes", "mode", "frames",
-              "frames/s", "x real", "/ raw", "rt/frame", "silent", "start s", "thr/agt", "thr/chan",
-              "MiB/agt", "lost");
+  std::printf("%6s  %-10s %7s %9s %8s %8s %8s %8s %7s %8s %8s %8s %8s %8s %5s\n", "nodes",
+              "mode", "frames", "frames/s", "x real", "/ raw", "rt/frame", "silent", "start s",
+              "thr/agt", "thr/chan", "MiB/agt", "cpu ms/f", "csw/f", "lost");
   for (int n : sizes) {
     agent::GeneratorOptions g;
     g.num_agents = n;
@@ -340,6 +367,13 @@ int main(int argc, char** argv) {
       print_row(n, "frame",
                 run_emulation(bin, scenario, work, n, "frame", true, pf, {"--lookahead", "off"}),
                 raw.fps);
+    if (modes.count("udp")) {
+      setenv("TACC_DDS_TRANSPORT", "udp", 1);  // the processes spawned inherit it
+      print_row(n, "udp",
+                run_emulation(bin, scenario, work, n, "udp", true, pf, {"--lookahead", "on"}),
+                raw.fps);
+      unsetenv("TACC_DDS_TRANSPORT");
+    }
     if (modes.count("baseline"))
       print_row(n, "baseline", run_emulation(baseline, scenario, work, n, "baseline", true, pf, {}),
                 raw.fps);
@@ -351,6 +385,6 @@ int main(int argc, char** argv) {
       "rounds/s.\n/ raw: frames/s over the raw barrier's rounds/s with as many processes. "
       "rt/frame: barrier round trips per frame\n(summary frame_protocol); silent: share of frames "
       "without any DDS sample. thr/agt, thr/chan: most threads\nseen in agent 0 and the channel "
-      "while running. MiB/agt: mean peak RSS of one agent process.\n");
+      "while running. MiB/agt: mean peak RSS of one agent process. cpu ms/f: CPU time (user + system)\nof the channel and all agents over the run, start-up included, per frame; csw/f: their voluntary\ncontext switches per frame (threads put to sleep and woken again).\n");
   return 0;
 }

@@ -52,8 +52,8 @@ class DdsTraining : public ::testing::Test {
   }
   void TearDown() override {
     fs::remove_all(root_);
-    for (const auto& e : tacc::testing::dds_shm_entries())
-      EXPECT_TRUE(shm_before_.count(e)) << "/dev/shm/" << e << " left";
+    for (const auto& e : tacc::testing::dds_shm_left(shm_before_))
+      ADD_FAILURE() << "/dev/shm/" << e << " left";
   }
   // The SAR swarm as agent processes, logs under root_/logs.
   tacc::Result<std::unique_ptr<tacc::trainer::DdsActorLearner>> start_actors(

@@ -40,8 +40,8 @@ class Emulation : public ::testing::Test {
         EXPECT_FALSE(tacc::testing::alive(pid)) << "stray process " << pid << " of " << dir;
         if (tacc::testing::alive(pid)) kill(pid, SIGKILL);
       }
-    for (const auto& e : tacc::testing::dds_shm_entries())
-      EXPECT_TRUE(shm_before_.count(e)) << "/dev/shm/" << e << " left";
+    for (const auto& e : tacc::testing::dds_shm_left(shm_before_))
+      ADD_FAILURE() << "/dev/shm/" << e << " left";
   }
   // Runs tacc_launch to completion.
   tacc::testing::ProcessRun launch(const std::string& name, const std::vector<std::string>& args) {

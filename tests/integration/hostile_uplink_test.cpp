@@ -174,4 +174,64 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
   close(lock_fd);
 }
 
+// Heartbeats for node 0 from another writer on the run's domain (another run's: an agent of a
+// run that ended, or that waits for its own channel, writes the same instance), written all
+// through start-up. The channel keeps one heartbeat per node and took it every 10 ms: with a
+// history of one, the foreign sample took the place of node 0's hello or ready before the
+// channel took it, and node 0 "never connected" (a CI failure, reproduced with a stale agent of
+// another run in 1 of 6 launches). Every node must start, and the episode be the virtual one.
+TEST(HostileHeartbeats, ANodeStartsWhileAnotherRunWritesItsHeartbeats) {
+  int lock_fd = -1;
+  const int domain = lock_free_domain(&lock_fd);
+  ASSERT_GE(domain, 0);
+  const fs::path dir =
+      fs::temp_directory_path() / ("tacc_hostile_hb_test_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  tacc::agent::DdsConfig config;
+  config.domain = domain;
+  auto p = tacc::agent::DdsParticipant::create(config, "another_run");
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  auto hb_t = (*p)->topic(tacc::agent::kHeartbeatTopic,
+                          TypeSupport(new tacc::dds::HeartbeatPubSubType()));
+  ASSERT_TRUE(hb_t.ok());
+  auto writer =
+      (*p)->writer(*hb_t, tacc::agent::kStateWriterProfile, tacc::agent::node_partition(0));
+  ASSERT_TRUE(writer.ok());
+  std::atomic<bool> done{false};
+  std::thread other_run([&] {
+    tacc::dds::Heartbeat hb;
+    hb.node(0);
+    hb.run_id(999);  // not the run's
+    for (int i = 0; !done; ++i) {
+      hb.state(i % 2 ? tacc::agent::kHeartbeatReady : tacc::agent::kHeartbeatConnected);
+      (*writer)->write(&hb);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  });
+  const std::string d = std::to_string(domain);
+  tacc::testing::ProcessRun channel{}, agent{};
+  std::thread tc([&] {
+    channel = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "mixed:1",
+                           "--quiet", "--seed", "2", "--domain", d, "--run-id", "4243",
+                           "--discovery-timeout-s", "5", "--out", (dir / "run").string()});
+  });
+  std::thread ta([&] {
+    agent = run_command({kBin + "/tacc_agent", "--quiet", "--node", "0", "--scenario", kSar,
+                         "--domain", d, "--run-id", "4243"});
+  });
+  tc.join();
+  ta.join();
+  done = true;
+  other_run.join();
+  EXPECT_EQ(channel.exit_code, 0) << channel.output;
+  EXPECT_EQ(agent.exit_code, 0) << agent.output;
+  EXPECT_EQ(channel.output.find("never connected"), std::string::npos) << channel.output;
+  auto ref = run_command({kBin + "/tacc_channel", "--scenario", kSar, "--nodes", "virtual",
+                          "--seed", "2", "--quiet", "--out", (dir / "reference").string()});
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  EXPECT_EQ(read_file(dir / "run" / "frames.csv"), read_file(dir / "reference" / "frames.csv"));
+  fs::remove_all(dir);
+  close(lock_fd);
+}
+
 }  // namespace

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "idl/run_summary.pb.h"
+#include "launch/process/dds_shm.hpp"
 #include "launch/process/process_runner.hpp"
 
 namespace tacc::testing {
@@ -142,15 +143,23 @@ inline std::vector<pid_t> processes_with(const std::vector<std::string>& parts,
   return out;
 }
 
-inline std::set<std::string> dds_shm_entries() {
-  std::set<std::string> out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/dev/shm", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.find("fastrtps") != std::string::npos || name.find("fastdds") != std::string::npos)
-      out.insert(name);
+// Fast DDS files in /dev/shm that no live process uses (launch/process/dds_shm.hpp): what a
+// killed process left there and no one removed. Files of runs in progress (concurrent tests')
+// are in use and not listed.
+inline std::set<std::string> dds_shm_entries() { return launch::dead_dds_files(); }
+
+// The entries of dds_shm_entries() that were not in `before` and are still there once each run
+// that may remove them has ended: a concurrent test's launcher removes what its own killed
+// processes left when its run ends, so an entry is waited for (up to 60 s) before it counts.
+inline std::set<std::string> dds_shm_left(const std::set<std::string>& before) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (true) {
+    std::set<std::string> left;
+    for (const auto& e : dds_shm_entries())
+      if (!before.count(e)) left.insert(e);
+    if (left.empty() || std::chrono::steady_clock::now() > end) return left;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  return out;
 }
 
 // Starts `argv` (a tacc_launch command line whose run directory is `out`) in the background, its

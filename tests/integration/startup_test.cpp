@@ -53,8 +53,8 @@ class Startup : public ::testing::Test {
         EXPECT_FALSE(tacc::testing::alive(pid)) << "stray process " << pid << " of " << d;
         if (tacc::testing::alive(pid)) kill(pid, SIGKILL);
       }
-    for (const auto& e : tacc::testing::dds_shm_entries())
-      EXPECT_TRUE(shm_before_.count(e)) << "/dev/shm/" << e << " left";
+    for (const auto& e : tacc::testing::dds_shm_left(shm_before_))
+      ADD_FAILURE() << "/dev/shm/" << e << " left";
     fs::remove_all(dir_);
   }
   fs::path dir_;
@@ -200,14 +200,15 @@ class StartupNetwork : public Startup {
     return {read_number("/sys/class/net/" + veth_ + "/statistics/tx_packets"),
             read_number("/sys/class/net/lo/statistics/tx_packets"), multicast_out()};
   }
-  // A 10-process run of the SAR scenario inside the namespace, with TACC_DDS_DISCOVERY=`mode`
-  // and tacc_launch --security `security`.
+  // A 10-process run of the SAR scenario inside the namespace, with TACC_DDS_DISCOVERY=`mode`,
+  // TACC_DDS_TRANSPORT=`transport` and tacc_launch --security `security`.
   Counters run_in_namespace(const std::string& name, const std::string& mode,
-                            const std::string& security = "off") {
+                            const std::string& security = "off",
+                            const std::string& transport = "shm") {
     const Counters before = counters();
     launched_.push_back(dir_ / name);
     auto r = run_command({"ip", "netns", "exec", ns_, "env", "TACC_DDS_DISCOVERY=" + mode,
-                          kBin + "/tacc_launch", "--scenario", kSar, "--quiet", "--out",
+                          "TACC_DDS_TRANSPORT=" + transport, kBin + "/tacc_launch", "--scenario", kSar, "--quiet", "--out",
                           (dir_ / name).string(), "--security", security});
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_EQ(summary_of(dir_ / name).startup().discovery(),
@@ -221,15 +222,22 @@ class StartupNetwork : public Startup {
 
 TEST_F(StartupNetwork, TheDiscoveryServerRunSendsNothingOffLoopbackAndNoMulticast) {
   ASSERT_GE(counters().multicast_out, 0) << "no IpExt OutMcastPkts in /proc/net/netstat";
+  // The default: discovery over UDP loopback, the frames through shared memory.
   const Counters star = run_in_namespace("star", "server");
   EXPECT_EQ(star.veth_tx, 0);
-  EXPECT_GT(star.lo_tx, 1000);  // the whole run went over loopback
+  EXPECT_GT(star.lo_tx, 50);
   EXPECT_EQ(star.multicast_out, 0);
-  // The counters do see multicast: Fast DDS's simple discovery announces itself on loopback
-  // multicast (and on nothing else either).
+  // The counters do see the frames: over UDP loopback only, they all go over lo.
+  const Counters udp = run_in_namespace("star_udp", "server", "off", "udp");
+  EXPECT_EQ(udp.veth_tx, 0);
+  EXPECT_GT(udp.lo_tx, 1000);  // the whole run went over loopback
+  EXPECT_GT(udp.lo_tx, 3 * star.lo_tx);
+  EXPECT_EQ(udp.multicast_out, 0);
+  // And multicast: Fast DDS's simple discovery announces itself on loopback multicast (and on
+  // nothing else either).
   const Counters simple = run_in_namespace("simple", "simple");
   EXPECT_EQ(simple.veth_tx, 0);
-  EXPECT_GT(simple.lo_tx, 1000);
+  EXPECT_GT(simple.lo_tx, 50);
   EXPECT_GT(simple.multicast_out, 0);
 }
 

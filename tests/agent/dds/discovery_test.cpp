@@ -1,6 +1,7 @@
 // The run's discovery star (agent/dds/discovery.hpp): which participants use it, the server's
-// port per domain, and a server and its client finding each other on loopback (this file's DDS
-// traffic stays on 127.0.0.1, on a domain the test holds with tacc_launch's lock file).
+// port per domain, the shared-memory transport next to it, and a server and its client finding
+// each other on loopback (this file's DDS traffic stays on 127.0.0.1, on a domain the test holds
+// with tacc_launch's lock file).
 #include "agent/dds/discovery.hpp"
 
 #include <fcntl.h>
@@ -20,9 +21,11 @@
 
 #include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
+#include "agent/dds/shared_memory.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 namespace tacc::agent {
@@ -309,17 +312,22 @@ TEST(Discovery, TheShippedTransportIsRestrictedToTheHostsAddressInACopy) {
   ASSERT_EQ(factory->get_participant_qos_from_profile(kParticipantProfile, qos),
             ReturnCode_t::RETCODE_OK);
   ASSERT_TRUE(restrict_transports("10.77.0.2", qos));
-  ASSERT_EQ(qos.transport().user_transports.size(), 1u);
-  auto udp =
-      std::dynamic_pointer_cast<UDPv4TransportDescriptor>(qos.transport().user_transports[0]);
+  // The profile's UDPv4 transport and its shared memory (which create() drops for such a run).
+  ASSERT_EQ(qos.transport().user_transports.size(), 2u);
+  const auto udp_of = [](const DomainParticipantQos& q) {
+    std::shared_ptr<UDPv4TransportDescriptor> out;
+    for (const auto& t : q.transport().user_transports)
+      if (auto u = std::dynamic_pointer_cast<UDPv4TransportDescriptor>(t)) out = u;
+    return out;
+  };
+  auto udp = udp_of(qos);
   ASSERT_TRUE(udp);
   EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"10.77.0.2"});
   EXPECT_EQ(udp->receiveBufferSize, 4194304u);  // the profile's, kept
   DomainParticipantQos again;  // the profile itself is as loaded
   ASSERT_EQ(factory->get_participant_qos_from_profile(kParticipantProfile, again),
             ReturnCode_t::RETCODE_OK);
-  auto shipped =
-      std::dynamic_pointer_cast<UDPv4TransportDescriptor>(again.transport().user_transports[0]);
+  auto shipped = udp_of(again);
   ASSERT_TRUE(shipped);
   EXPECT_EQ(shipped->interfaceWhiteList, std::vector<std::string>{"127.0.0.1"});
   DomainParticipantQos none;
@@ -357,6 +365,70 @@ TEST(Discovery, AddressesNeedTheShippedStarAndBothOfAClientsAddresses) {
     EXPECT_EQ(p.error().code, Code::kInvalidArgument);
     EXPECT_NE(p.error().message.find("shipped profile's discovery server"), std::string::npos);
   }
+}
+
+// Fast DDS's shared-memory transport in the shipped profile (agent/dds/shared_memory.hpp): on by
+// default, off with TACC_DDS_TRANSPORT=udp, and listening at the participant's kernel-picked UDP
+// data port, next to its UDP locator; discovery stays on UDP.
+DomainParticipantQos shipped_qos() {
+  auto* factory = DomainParticipantFactory::get_instance();
+  factory->load_XML_profiles_file(default_dds_profile_file());
+  DomainParticipantQos qos;
+  EXPECT_EQ(factory->get_participant_qos_from_profile(kParticipantProfile, qos),
+            ReturnCode_t::RETCODE_OK);
+  return qos;
+}
+
+TEST(SharedMemory, OnByDefaultOffWithUdpAndAnythingElseIsRefusedByName) {
+  {
+    ScopedEnv unset("TACC_DDS_TRANSPORT", nullptr);
+    auto w = shared_memory_wanted();
+    ASSERT_TRUE(w);
+    EXPECT_TRUE(*w);
+  }
+  {
+    ScopedEnv udp("TACC_DDS_TRANSPORT", "udp");
+    auto w = shared_memory_wanted();
+    ASSERT_TRUE(w);
+    EXPECT_FALSE(*w);
+  }
+  ScopedEnv bad("TACC_DDS_TRANSPORT", "tcp");
+  auto w = shared_memory_wanted();
+  ASSERT_FALSE(w);
+  EXPECT_EQ(w.error().code, Code::kInvalidArgument);
+  EXPECT_EQ(w.error().message, "TACC_DDS_TRANSPORT: must be shm or udp, got 'tcp'");
+}
+
+TEST(SharedMemory, TheShippedProfileListsItAndDroppingItKeepsUdp) {
+  auto qos = shipped_qos();
+  EXPECT_TRUE(has_shared_memory(qos));
+  drop_shared_memory(qos);
+  EXPECT_FALSE(has_shared_memory(qos));
+  ASSERT_EQ(qos.transport().user_transports.size(), 1u);
+  EXPECT_TRUE(std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+      qos.transport().user_transports[0]));
+}
+
+TEST(SharedMemory, DataListensAtTheKernelPickedPortOverBothTransports) {
+  for (DiscoveryRole role : {DiscoveryRole::kServer, DiscoveryRole::kClient}) {
+    auto qos = shipped_qos();
+    apply_discovery_server(role, 17, {}, qos);
+    const auto& data = qos.wire_protocol().default_unicast_locator_list;
+    ASSERT_EQ(data.size(), 2u);
+    const auto& udp = *data.begin();
+    const auto& shm = *(data.begin() + 1);
+    EXPECT_EQ(udp.kind, LOCATOR_KIND_UDPv4);
+    EXPECT_EQ(shm.kind, LOCATOR_KIND_SHM);
+    EXPECT_NE(udp.port, 0u);
+    EXPECT_EQ(shm.port, udp.port);
+    // Discovery stays on UDP only.
+    for (const auto& l : qos.wire_protocol().builtin.metatrafficUnicastLocatorList)
+      EXPECT_EQ(l.kind, LOCATOR_KIND_UDPv4);
+  }
+  auto udp_only = shipped_qos();
+  drop_shared_memory(udp_only);
+  apply_discovery_server(DiscoveryRole::kClient, 17, {}, udp_only);
+  EXPECT_EQ(udp_only.wire_protocol().default_unicast_locator_list.size(), 1u);
 }
 
 }  // namespace

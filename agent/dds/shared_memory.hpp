@@ -1,0 +1,35 @@
+// Fast DDS's shared-memory transport for the processes of one machine. The shipped participant
+// profile (launch/dds/tacc_profiles.xml) lists it next to UDPv4 on 127.0.0.1: with the run's
+// discovery star (agent/dds/discovery.hpp) discovery goes over UDP loopback and the samples of
+// the frame topics through shared memory, between processes of this machine. It is
+// dropped, leaving UDP loopback, for multi-host runs (the star on the swarm network's addresses),
+// for DDS Security (kept off: measured only over UDP), and with TACC_DDS_TRANSPORT=udp (for
+// comparisons). Files it keeps in /dev/shm: launch/process/dds_shm.hpp.
+#pragma once
+
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <string>
+
+#include "agent/common/status.hpp"
+
+namespace tacc::agent {
+
+// $TACC_DDS_TRANSPORT: "shm" (the default: shared memory where the profile lists it) or "udp"
+// (shared memory dropped). kInvalidArgument otherwise.
+Result<bool> shared_memory_wanted();
+
+// Whether `qos` lists a shared-memory transport.
+bool has_shared_memory(const eprosima::fastdds::dds::DomainParticipantQos& qos);
+
+// Removes every shared-memory transport from `qos` (its UDP ones stay).
+void drop_shared_memory(eprosima::fastdds::dds::DomainParticipantQos& qos);
+
+// Adds to `qos`'s default unicast locators (the user data's listening locators) a
+// shared-memory one at `port` for each shared-memory transport `qos` lists, as Fast DDS makes
+// them (with this host's id). With explicit locators Fast DDS adds no default one of its own;
+// `port` is the participant's kernel-picked UDP data port, so no two live participants of this
+// machine ask for the same shared-memory port (Fast DDS's own numbering would probe from
+// 7411 + 250 * domain upwards in every process, as for UDP).
+void add_shared_memory_locators(uint32_t port, eprosima::fastdds::dds::DomainParticipantQos& qos);
+
+}  // namespace tacc::agent
