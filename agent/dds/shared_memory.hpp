@@ -2,9 +2,12 @@
 // profile (launch/dds/tacc_profiles.xml) lists it next to UDPv4 on 127.0.0.1: with the run's
 // discovery star (agent/dds/discovery.hpp) discovery goes over UDP loopback and the samples of
 // the frame topics through shared memory, between processes of this machine. It is
-// dropped, leaving UDP loopback, for multi-host runs (the star on the swarm network's addresses),
-// for DDS Security (kept off: measured only over UDP), and with TACC_DDS_TRANSPORT=udp (for
-// comparisons). Files it keeps in /dev/shm: launch/process/dds_shm.hpp.
+// dropped, leaving UDP loopback, for multi-host runs (the star on the swarm network's addresses)
+// and with TACC_DDS_TRANSPORT=udp (for comparisons). With DDS Security it stays: the plugins
+// encrypt the RTPS payloads whatever the transport (measured: a run's id, in every uplink,
+// appeared 23 times in copies of the /dev/shm segments of an unsecured 10-agent run, 0 times in a
+// secured one; the secured integration tests pass with it). Files it keeps in /dev/shm:
+// launch/process/dds_shm.hpp.
 #pragma once
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>

@@ -28,8 +28,8 @@
       </transport_descriptor>
       <!-- Shared memory between the processes of one machine: the frame topics' samples go
            through it (no socket, no datagram), discovery stays on UDP loopback. Used only for
-           a run on one machine without DDS Security (agent/dds/shared_memory.hpp): the tools drop
-           it for multi-host runs, secured runs and TACC_DDS_TRANSPORT=udp. Fast DDS keeps a
+           a run on one machine (agent/dds/shared_memory.hpp): the tools drop it for multi-host
+           runs and with TACC_DDS_TRANSPORT=udp; DDS Security encrypts what goes through it. Fast DDS keeps a
            segment and listening ports in /dev/shm per participant; a killed process leaves its
            files there, and tacc_launch removes the ones its run left (launch/process/dds_shm.hpp).
            2 MiB: a burst of experience samples or a policy fits without waiting for readers. -->
