@@ -149,10 +149,13 @@ Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& 
     if (auto st = check_local_address(at.interface); !st) return st.error();
     if (auto st = restrict_transports(at.interface, qos); !st) return st.error();
   }
-  // Shared memory only between the processes of one machine (agent/dds/shared_memory.hpp).
+  // The shipped profile's shared memory: only when asked for, between the processes of one
+  // machine (agent/dds/shared_memory.hpp). A profile of the user's keeps its transports.
   auto shm = shared_memory_wanted();
   if (!shm) return shm.error();
-  if (!*shm || !at.loopback()) drop_shared_memory(qos);
+  const char* user_profile = std::getenv("TACC_DDS_PROFILE");
+  const bool shipped = config.profile_file.empty() && !(user_profile && *user_profile);
+  if (shipped && (!*shm || !at.loopback())) drop_shared_memory(qos);
   if (!config.security_dir.empty()) {
     if (auto st = apply_security(config.security_dir, config.identity, qos); !st) return st.error();
     p->secured_ = true;

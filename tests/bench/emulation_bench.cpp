@@ -9,9 +9,9 @@
 // a test: it prints figures and asserts nothing.
 //   tacc_bench_emulation [--agents 10,30,100] [--virtual-frames N] [--process-frames N]
 //                        [--raw-rounds N] [--seed S] [--baseline-bin DIR] [--modes LIST]
-// --modes: a comma list of virtual, lookahead, frame (lookahead off), udp (lookahead, the frame
-// topics over UDP loopback instead of shared memory: TACC_DDS_TRANSPORT=udp), baseline (DIR's
-// binaries), raw; default all of them but udp that apply.
+// --modes: a comma list of virtual, lookahead, frame (lookahead off), udp and shm (lookahead with
+// TACC_DDS_TRANSPORT=udp, the default, or =shm: the topics through shared memory), baseline (DIR's
+// binaries), raw; default all of them but udp and shm that apply.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <google/protobuf/util/json_util.h>
@@ -317,8 +317,8 @@ int main(int argc, char** argv) {
                                                   ? "virtual,lookahead,frame,raw"
                                                   : "virtual,lookahead,frame,baseline,raw"));
   for (std::string m; std::getline(ml, m, ',');) {
-    if (m != "virtual" && m != "lookahead" && m != "frame" && m != "udp" && m != "baseline" &&
-        m != "raw") {
+    if (m != "virtual" && m != "lookahead" && m != "frame" && m != "udp" && m != "shm" &&
+        m != "baseline" && m != "raw") {
       std::fprintf(stderr, "tacc_bench_emulation: --modes: unknown mode '%s'\n", m.c_str());
       return 2;
     }
@@ -367,10 +367,11 @@ int main(int argc, char** argv) {
       print_row(n, "frame",
                 run_emulation(bin, scenario, work, n, "frame", true, pf, {"--lookahead", "off"}),
                 raw.fps);
-    if (modes.count("udp")) {
-      setenv("TACC_DDS_TRANSPORT", "udp", 1);  // the processes spawned inherit it
-      print_row(n, "udp",
-                run_emulation(bin, scenario, work, n, "udp", true, pf, {"--lookahead", "on"}),
+    for (const char* transport : {"udp", "shm"}) {
+      if (!modes.count(transport)) continue;
+      setenv("TACC_DDS_TRANSPORT", transport, 1);  // the processes spawned inherit it
+      print_row(n, transport,
+                run_emulation(bin, scenario, work, n, transport, true, pf, {"--lookahead", "on"}),
                 raw.fps);
       unsetenv("TACC_DDS_TRANSPORT");
     }

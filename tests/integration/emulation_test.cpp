@@ -84,15 +84,21 @@ TEST_F(Emulation, TenAgentProcessesOnTheSarScenarioConvergeConflictFree) {
   EXPECT_EQ(tacc::testing::launched_pids(root_ / "process").size(), 11u);  // channel + 10 agents
 }
 
+// Over UDP loopback (the default) and over shared memory (TACC_DDS_TRANSPORT=shm, inherited by
+// the launched processes).
 TEST_F(Emulation, VirtualMixedAndProcessNodesGiveByteIdenticalFramesCsv) {
   const std::string reference = reference_frames(1);
   ASSERT_FALSE(reference.empty());
-  for (const char* nodes : {"process", "virtual", "mixed:5"}) {
-    const std::string name = std::string("identical_") + (nodes[0] == 'm' ? "mixed" : nodes);
-    auto r = launch(name, {"--nodes", nodes});
-    ASSERT_EQ(r.exit_code, 0) << nodes << "\n" << r.output;
-    EXPECT_EQ(read_file(root_ / name / "frames.csv"), reference) << nodes;
-  }
+  for (const char* transport : {"udp", "shm"})
+    for (const char* nodes : {"process", "virtual", "mixed:5"}) {
+      setenv("TACC_DDS_TRANSPORT", transport, 1);
+      const std::string name = std::string("identical_") + transport + "_" +
+                               (nodes[0] == 'm' ? "mixed" : nodes);
+      auto r = launch(name, {"--nodes", nodes});
+      unsetenv("TACC_DDS_TRANSPORT");
+      ASSERT_EQ(r.exit_code, 0) << nodes << " " << transport << "\n" << r.output;
+      EXPECT_EQ(read_file(root_ / name / "frames.csv"), reference) << nodes << " " << transport;
+    }
 }
 
 TEST_F(Emulation, LookaheadSkipsRoundTripsAndFramesCsvStaysByteIdentical) {
@@ -153,39 +159,45 @@ TEST_F(Emulation, GatesRunTheSameInAgentProcessesAndVirtualNodes) {
   EXPECT_NE(bad.output.find("cannot open policy file"), std::string::npos) << bad.output;
 }
 
+// Over UDP loopback and over shared memory (TACC_DDS_TRANSPORT=shm): a killed agent leaves Fast
+// DDS files in /dev/shm with shared memory, which tacc_launch removes (TearDown checks that none
+// is left).
 TEST_F(Emulation, KilledAgentIsNamedInTheSummaryAndTheOthersStillConverge) {
-  const fs::path dir = root_ / "kill";
-  launched_.push_back(dir);
-  std::thread runner([&] {
-    auto r = run_command({kBin + "/tacc_launch", "--scenario", kSar, "--frames", "4000", "--quiet",
-                          "--out", dir.string()});
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-  });
-  // Wait until agent 3 has started its episode, then kill it without warning.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  pid_t victim = 0;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (read_file(dir / "logs" / "agent_3.log").find("started") != std::string::npos) {
-      const auto pids = tacc::testing::launched_pids(dir);  // channel, then agents 0..9
-      if (pids.size() == 11) victim = pids[4];
-      break;
+  for (const std::string transport : {"udp", "shm"}) {
+    const fs::path dir = root_ / (std::string("kill_") + transport);
+    launched_.push_back(dir);
+    std::thread runner([&] {
+      auto r = run_command({"/usr/bin/env", "TACC_DDS_TRANSPORT=" + transport,
+                            kBin + "/tacc_launch", "--scenario", kSar, "--frames", "4000",
+                            "--quiet", "--out", dir.string()});
+      EXPECT_EQ(r.exit_code, 0) << r.output;
+    });
+    // Wait until agent 3 has started its episode, then kill it without warning.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    pid_t victim = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (read_file(dir / "logs" / "agent_3.log").find("started") != std::string::npos) {
+        const auto pids = tacc::testing::launched_pids(dir);  // channel, then agents 0..9
+        if (pids.size() == 11) victim = pids[4];
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  ASSERT_NE(victim, 0) << "agent 3 never started";
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  ASSERT_EQ(kill(victim, SIGKILL), 0);
-  runner.join();
-  const auto s = summary_of(dir);
-  ASSERT_EQ(s.lost_nodes_size(), 1);
-  EXPECT_EQ(s.lost_nodes(0), 3);
-  EXPECT_EQ(s.nodes(3).status(), "down");
-  EXPECT_GT(s.nodes(3).down_at_frame(), 0);
-  EXPECT_TRUE(s.converged());  // the other nine among themselves
-  EXPECT_EQ(s.metrics().conflict_ratio(), 0.0);
-  for (int i = 0; i < 10; ++i) {
-    if (i == 3) continue;
-    EXPECT_EQ(s.nodes(i).status(), "ok") << i;
+    ASSERT_NE(victim, 0) << "agent 3 never started";
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ASSERT_EQ(kill(victim, SIGKILL), 0);
+    runner.join();
+    const auto s = summary_of(dir);
+    ASSERT_EQ(s.lost_nodes_size(), 1);
+    EXPECT_EQ(s.lost_nodes(0), 3);
+    EXPECT_EQ(s.nodes(3).status(), "down");
+    EXPECT_GT(s.nodes(3).down_at_frame(), 0);
+    EXPECT_TRUE(s.converged());  // the other nine among themselves
+    EXPECT_EQ(s.metrics().conflict_ratio(), 0.0);
+    for (int i = 0; i < 10; ++i) {
+      if (i == 3) continue;
+      EXPECT_EQ(s.nodes(i).status(), "ok") << i;
+    }
   }
 }
 

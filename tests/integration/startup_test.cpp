@@ -204,7 +204,7 @@ class StartupNetwork : public Startup {
   // TACC_DDS_TRANSPORT=`transport` and tacc_launch --security `security`.
   Counters run_in_namespace(const std::string& name, const std::string& mode,
                             const std::string& security = "off",
-                            const std::string& transport = "shm") {
+                            const std::string& transport = "udp") {
     const Counters before = counters();
     launched_.push_back(dir_ / name);
     auto r = run_command({"ip", "netns", "exec", ns_, "env", "TACC_DDS_DISCOVERY=" + mode,
@@ -222,22 +222,22 @@ class StartupNetwork : public Startup {
 
 TEST_F(StartupNetwork, TheDiscoveryServerRunSendsNothingOffLoopbackAndNoMulticast) {
   ASSERT_GE(counters().multicast_out, 0) << "no IpExt OutMcastPkts in /proc/net/netstat";
-  // The default: discovery over UDP loopback, the frames through shared memory.
   const Counters star = run_in_namespace("star", "server");
   EXPECT_EQ(star.veth_tx, 0);
-  EXPECT_GT(star.lo_tx, 50);
+  EXPECT_GT(star.lo_tx, 1000);  // the whole run went over loopback
   EXPECT_EQ(star.multicast_out, 0);
-  // The counters do see the frames: over UDP loopback only, they all go over lo.
-  const Counters udp = run_in_namespace("star_udp", "server", "off", "udp");
-  EXPECT_EQ(udp.veth_tx, 0);
-  EXPECT_GT(udp.lo_tx, 1000);  // the whole run went over loopback
-  EXPECT_GT(udp.lo_tx, 3 * star.lo_tx);
-  EXPECT_EQ(udp.multicast_out, 0);
+  // With shared memory (TACC_DDS_TRANSPORT=shm) discovery goes over UDP loopback, the frames
+  // through shared memory: still nothing else.
+  const Counters shm = run_in_namespace("star_shm", "server", "off", "shm");
+  EXPECT_EQ(shm.veth_tx, 0);
+  EXPECT_GT(shm.lo_tx, 50);
+  EXPECT_GT(star.lo_tx, 3 * shm.lo_tx);
+  EXPECT_EQ(shm.multicast_out, 0);
   // And multicast: Fast DDS's simple discovery announces itself on loopback multicast (and on
   // nothing else either).
   const Counters simple = run_in_namespace("simple", "simple");
   EXPECT_EQ(simple.veth_tx, 0);
-  EXPECT_GT(simple.lo_tx, 50);
+  EXPECT_GT(simple.lo_tx, 1000);
   EXPECT_GT(simple.multicast_out, 0);
 }
 
