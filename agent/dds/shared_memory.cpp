@@ -20,7 +20,7 @@ bool is_shared_memory(const std::shared_ptr<TransportDescriptorInterface>& t) {
 }  // namespace
 
 Result<bool> shared_memory_wanted() {
-  std::string transport = "udp";
+  std::string transport = "shm";
   if (const char* env = std::getenv("TACC_DDS_TRANSPORT"); env && *env) transport = env;
   if (transport != "shm" && transport != "udp")
     return Error::invalid_argument("TACC_DDS_TRANSPORT: must be shm or udp, got '" + transport +

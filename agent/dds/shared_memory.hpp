@@ -1,12 +1,12 @@
-// Fast DDS's shared-memory transport for the processes of one machine, opt-in:
-// TACC_DDS_TRANSPORT=shm. The shipped participant profile (launch/dds/tacc_profiles.xml) lists it
-// next to UDPv4 on 127.0.0.1; with it, discovery goes over UDP loopback (the run's star,
-// agent/dds/discovery.hpp) and the samples of the topics through shared memory, between the
-// processes of this machine. Without it (the default), and always for multi-host runs (the star
-// on the swarm network's addresses), it is dropped and everything goes over UDP loopback. Not the
-// default because, measured on this 2-core machine under load: no faster frame loop at 10, 30 and
-// 100 processes; 200 agent processes lost nodes in 4 of 14 launches with Fast DDS's port settings
-// (0 of 7 over UDP), 0 of 4 with the profile's (README, What was measured). With DDS Security it stays: the plugins
+// Fast DDS's shared-memory transport for the processes of one machine (TACC_DDS_TRANSPORT=shm, the
+// default). The shipped participant profile (launch/dds/tacc_profiles.xml) lists it next to UDPv4
+// on 127.0.0.1: discovery goes over UDP loopback (the run's star, agent/dds/discovery.hpp) and the
+// samples of the topics through shared memory, between the processes of this machine. With
+// TACC_DDS_TRANSPORT=udp, and always for multi-host runs (the star on the swarm network's
+// addresses), it is dropped and everything goes over UDP loopback. Measured on this 2-core
+// machine (README, What was measured): 1.05-1.16x the frames/s of UDP at 30 processes when it was
+// quiet, no difference under load; with Fast DDS's own port settings 200 agent processes lost
+// nodes in 4 of 14 launches under load (0 of 7 over UDP), with the profile's 0 of 7. With DDS Security it stays: the plugins
 // encrypt the RTPS payloads whatever the transport (measured: a run's id, in every uplink,
 // appeared 23 times in copies of the /dev/shm segments of an unsecured 10-agent run, 0 times in a
 // secured one; the secured integration tests pass with it). Files it keeps in /dev/shm:
@@ -20,8 +20,8 @@
 
 namespace tacc::agent {
 
-// $TACC_DDS_TRANSPORT: "udp" (the default: shared memory dropped) or "shm" (shared memory where
-// the profile lists it). kInvalidArgument otherwise.
+// $TACC_DDS_TRANSPORT: "shm" (the default: shared memory where the profile lists it) or "udp"
+// (shared memory dropped). kInvalidArgument otherwise.
 Result<bool> shared_memory_wanted();
 
 // Whether `qos` lists a shared-memory transport.

@@ -26,17 +26,17 @@
           <address>127.0.0.1</address>
         </interfaceWhiteList>
       </transport_descriptor>
-      <!-- Shared memory between the processes of one machine, opt-in (TACC_DDS_TRANSPORT=shm;
-           agent/dds/shared_memory.hpp): the topics' samples go through it (no socket, no
-           datagram), discovery stays on UDP loopback. The tools drop it by default and always
-           for multi-host runs; DDS Security encrypts what goes through it. Fast DDS keeps a
+      <!-- Shared memory between the processes of one machine (agent/dds/shared_memory.hpp): the
+           topics' samples go through it (no socket, no datagram), discovery stays on UDP
+           loopback. The tools drop it with TACC_DDS_TRANSPORT=udp and always for multi-host
+           runs; DDS Security encrypts what goes through it. Fast DDS keeps a
            segment and listening ports in /dev/shm per participant; a killed process leaves its
            files there, and tacc_launch removes the ones its run left (launch/process/dds_shm.hpp).
            2 MiB: a burst of experience samples or a policy fits without waiting for readers.
            A port queue of 4096 messages (default 512) and a port health check of 10 s (default
            1 s: a sender takes a port whose reader has not kept up for that long for dead): with
            the defaults 200 agent processes lost nodes in 4 of 14 launches on this loaded 2-core
-           machine (load 11-52), with these 0 of 4 (load 39-43). -->
+           machine (load 11-52), with these 0 of 7 (load 22-60). -->
       <transport_descriptor>
         <transport_id>tacc_shm</transport_id>
         <type>SHM</type>

@@ -10,8 +10,8 @@
 //   tacc_bench_emulation [--agents 10,30,100] [--virtual-frames N] [--process-frames N]
 //                        [--raw-rounds N] [--seed S] [--baseline-bin DIR] [--modes LIST]
 // --modes: a comma list of virtual, lookahead, frame (lookahead off), udp and shm (lookahead with
-// TACC_DDS_TRANSPORT=udp, the default, or =shm: the topics through shared memory), baseline (DIR's
-// binaries), raw; default all of them but udp and shm that apply.
+// TACC_DDS_TRANSPORT=udp: the topics over UDP loopback, or =shm, the default: through shared
+// memory), baseline (DIR's binaries), raw; default all of them but udp and shm that apply.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <google/protobuf/util/json_util.h>

@@ -367,8 +367,8 @@ TEST(Discovery, AddressesNeedTheShippedStarAndBothOfAClientsAddresses) {
   }
 }
 
-// Fast DDS's shared-memory transport in the shipped profile (agent/dds/shared_memory.hpp): off by
-// default, on with TACC_DDS_TRANSPORT=shm, and listening at the participant's kernel-picked UDP
+// Fast DDS's shared-memory transport in the shipped profile (agent/dds/shared_memory.hpp): on by
+// default, off with TACC_DDS_TRANSPORT=udp, and listening at the participant's kernel-picked UDP
 // data port, next to its UDP locator; discovery stays on UDP.
 DomainParticipantQos shipped_qos() {
   auto* factory = DomainParticipantFactory::get_instance();
@@ -379,12 +379,12 @@ DomainParticipantQos shipped_qos() {
   return qos;
 }
 
-TEST(SharedMemory, OffByDefaultOnWithShmAndAnythingElseIsRefusedByName) {
+TEST(SharedMemory, OnByDefaultOffWithUdpAndAnythingElseIsRefusedByName) {
   for (const char* value : {static_cast<const char*>(nullptr), "udp", "shm"}) {
     ScopedEnv env("TACC_DDS_TRANSPORT", value);
     auto w = shared_memory_wanted();
     ASSERT_TRUE(w);
-    EXPECT_EQ(*w, value && std::string(value) == "shm") << (value ? value : "unset");
+    EXPECT_EQ(*w, !value || std::string(value) == "shm") << (value ? value : "unset");
   }
   ScopedEnv bad("TACC_DDS_TRANSPORT", "tcp");
   auto w = shared_memory_wanted();
