@@ -1,6 +1,7 @@
 # Process management shared by the launcher, the experiments, the trainer's DDS mode and the
 # integration tests: domain locks, children and their supervision, a program runner.
-tacc_library(tacc_process process/processes.cpp process/process_runner.cpp process/supervisor.cpp)
+tacc_library(tacc_process process/dds_shm.cpp process/processes.cpp process/process_runner.cpp
+  process/supervisor.cpp)
 target_link_libraries(tacc_process PUBLIC tacc_common)
 
 # The hosts file of a multi-host run and the remote command lines made from it: tacc_launch's and
