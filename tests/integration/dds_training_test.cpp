@@ -415,6 +415,28 @@ TEST(SwarmCapacity, TooManyAgentProcessesForTheMachineAreRefusedNamingTheLimit) 
   EXPECT_TRUE(check_swarm_capacity(64, 30, tacc::trainer::MachineLimits{}).ok());
 }
 
+// The README's figures for this machine: 23,096,192 kB of MemAvailable, ulimit -u 96,345.
+TEST(SwarmCapacity, ThirtyAgentsFitFortySixSwarmsInHalfOfTwentyTwoGigabytes) {
+  using tacc::trainer::check_swarm_capacity;
+  tacc::trainer::MachineLimits m;
+  m.available_bytes = int64_t{23'096'192} * 1024;
+  m.user_threads = 96'345;
+  EXPECT_TRUE(check_swarm_capacity(46, 30, m).ok());
+  EXPECT_EQ(check_swarm_capacity(47, 30, m).message(),
+            "--swarms 47: 1410 agent processes (30 per swarm) need about 11280 MB (8 MB each), "
+            "more than half of the 22554 MB this machine has available");
+  const tacc::Status k64 = check_swarm_capacity(64, 30, m);
+  ASSERT_FALSE(k64.ok());
+  EXPECT_EQ(exit_code(k64.error()), 2);
+  EXPECT_EQ(k64.message(),
+            "--swarms 64: 1920 agent processes (30 per swarm) need about 15360 MB (8 MB each), "
+            "more than half of the 22554 MB this machine has available");
+  EXPECT_TRUE(check_swarm_capacity(64, 22, m).ok());
+  EXPECT_FALSE(check_swarm_capacity(64, 23, m).ok());
+  m.available_bytes = 0;  // the threads alone: 64 x 30 x 5 = 9600 of 48172
+  EXPECT_TRUE(check_swarm_capacity(64, 30, m).ok());
+}
+
 TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
   const fs::path dir = root_ / "killed";
   const fs::path log = root_ / "killed.log";

@@ -79,8 +79,9 @@ inline constexpr int kAgentThreads = 5;
 MachineLimits machine_limits();
 // Whether `swarms` swarms of `agents` agent processes fit `limits`: their private memory within
 // half the available memory (the rest for the trainer and everything else), their threads within
-// half the user's thread limit. Errors: invalid argument naming the limit
-// ("--swarms 64: 1920 agent processes need about 15360 MB ...").
+// half the user's thread limit. Errors: invalid argument naming the limit ("--swarms 64: 1920
+// agent processes (30 per swarm) need about 15360 MB (8 MB each), more than half of the 22554 MB
+// this machine has available").
 Status check_swarm_capacity(int swarms, int agents, const MachineLimits& limits);
 
 class DdsActorLearner {
