@@ -38,7 +38,9 @@
 
 #include "agent/common/version.hpp"
 #include "trainer/dds/dds_actors.hpp"
+#include "agent/scenario/scenario.hpp"
 #include "trainer/training/checkpoint.hpp"
+#include "trainer/training/run_settings.hpp"
 #include "trainer/training/training_flags.hpp"
 #include "trainer/training/training_run.hpp"
 
@@ -51,6 +53,30 @@ void on_signal(int) { g_stop = true; }
 int usage_error(const std::string& what) {
   std::cerr << "tacc_trainer: " << what << "\n" << trainer::trainer_tool_flags().usage();
   return 2;
+}
+
+// Every --swarms check, before TrainingRun::open touches the run's files (resuming, it cuts them
+// back to the checkpoint and notes the resume in training.csv): K within the episodes per
+// iteration and the machine's capacity for K swarms of the scenario's agents, both as open() will
+// settle them (resuming, the checkpoint's unless given). A checkpoint or scenario that cannot be
+// read is left to open() to report.
+Status check_swarms_before_open(int swarms, const trainer::TrainingOptions& given) {
+  trainer::TrainingOptions o = given;
+  if (given.resume) {
+    auto c = trainer::Checkpoint::load(given.out_dir / "checkpoint.pb");
+    if (!c) return {};
+    auto resolved = trainer::resumed_options(given, *c);
+    if (!resolved) return {};
+    o = std::move(*resolved);
+  }
+  if (auto st = trainer::check_swarms_for_episodes(swarms, o.episodes_per_iteration); !st)
+    return st;
+  if (swarms == 1) return {};
+  auto file = agent::load_scenario_file(o.scenario_path);
+  if (!file) return {};
+  auto probe = agent::resolve_scenario(*file, o.seed);
+  if (!probe) return {};
+  return trainer::check_swarm_capacity(swarms, probe->num_agents(), trainer::machine_limits());
 }
 
 int finish(const Status& st) {
@@ -80,14 +106,8 @@ static int tool_main(int argc, char** argv) {
   output.note = [](const std::string& s) { std::fprintf(stderr, "tacc_trainer: %s\n", s.c_str()); };
   if (!command->quiet)
     output.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
-  // Resuming with --swarms: the checkpoint's episodes per iteration bound K, checked before the
-  // run's files are touched (open() cuts them back to the checkpoint).
-  if (o.resume && command->swarms > 1 && !o.given_flags.count("episodes-per-iteration"))
-    if (auto c = trainer::Checkpoint::load(o.out_dir / "checkpoint.pb"); c && c->proto().has_run())
-      if (auto st = trainer::check_swarms_for_episodes(
-              command->swarms, static_cast<int>(c->proto().run().episodes_per_iteration()));
-          !st)
-        return usage_error(st.message());
+  if (command->dds)
+    if (auto st = check_swarms_before_open(command->swarms, o); !st) return finish(st);
   auto run = trainer::TrainingRun::open(o, output, &g_stop);
   if (!run) return finish(run.error());
   const trainer::TrainingOptions& settled = (*run)->options();  // the checkpoint's when resuming
@@ -97,14 +117,6 @@ static int tool_main(int argc, char** argv) {
   std::unique_ptr<trainer::EpisodeSource> source;
   if (command->dds) {
     const int k = command->swarms;
-    // Resuming from a checkpoint without run settings, the episodes per iteration are known here.
-    if (auto st = trainer::check_swarms_for_episodes(k, settled.episodes_per_iteration); !st)
-      return finish(st);
-    if (k > 1)
-      if (auto st = trainer::check_swarm_capacity(k, (*run)->resolved_scenario().num_agents(),
-                                                  trainer::machine_limits());
-          !st)
-        return finish(st);
     trainer::DdsActorOptions ao;
     ao.scenario_path = settled.scenario_path;
     ao.profile = command->profile;
@@ -127,7 +139,7 @@ static int tool_main(int argc, char** argv) {
       hosts_file = std::move(*hosts);
     }
     // Each swarm on a DDS domain of its own (its own run id, security directory and logs); they
-    // start one after another (the agents learn their domain from the environment).
+    // start one after another (the agents learn their domain from their own environment).
     std::vector<std::unique_ptr<trainer::DdsActorLearner>> swarms;
     for (int s = 0; s < k; ++s) {
       ao.log_dir = k == 1 ? o.out_dir / "logs" : o.out_dir / "logs" / ("swarm_" + std::to_string(s));

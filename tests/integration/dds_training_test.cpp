@@ -415,6 +415,31 @@ TEST(SwarmCapacity, TooManyAgentProcessesForTheMachineAreRefusedNamingTheLimit) 
   EXPECT_TRUE(check_swarm_capacity(64, 30, tacc::trainer::MachineLimits{}).ok());
 }
 
+// Resuming with more swarms than the machine holds (here: its thread limit, lowered to 60 for
+// the trainer by prlimit; 2 swarms x 10 agents x 5 threads is above half of it) is refused before
+// the run's files are touched: training.csv byte for byte as it was, however often retried.
+TEST_F(DdsTraining, AResumeRefusedForCapacityLeavesTheRunsFilesAsTheyWere) {
+  if (!fs::exists("/usr/bin/prlimit")) GTEST_SKIP() << "no /usr/bin/prlimit (util-linux)";
+  const fs::path run = root_ / "capacity";
+  auto r = run_command({kBin + "/tacc_trainer", "--scenario", kSar, "--iterations", "1",
+                        "--episodes-per-iteration", "2", "--quiet", "--out", run.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = read_file(run / "training.csv");
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    r = run_command({"/usr/bin/prlimit", "--nproc=60", kBin + "/tacc_trainer", "--mode", "dds",
+                     "--swarms", "2", "--resume", "--iterations", "2", "--out", run.string()});
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("tacc_trainer: --swarms 2: 20 agent processes (10 per swarm) need "
+                            "100 threads (5 each), more than half of the user's limit of 60 "
+                            "(ulimit -u)"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(read_file(run / "training.csv"), csv);
+  }
+  EXPECT_FALSE(fs::exists(run / "logs"));
+  EXPECT_FALSE(fs::exists(run / "swarms.csv"));
+}
+
 // The README's figures for this machine: 23,096,192 kB of MemAvailable, ulimit -u 96,345.
 TEST(SwarmCapacity, ThirtyAgentsFitFortySixSwarmsInHalfOfTwentyTwoGigabytes) {
   using tacc::trainer::check_swarm_capacity;

@@ -221,11 +221,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (!c.dds && flags->has("swarms"))
     return Error::invalid_argument("--swarms is for --mode dds (in process, --threads runs "
                                    "episodes in parallel)");
-  // A swarm beyond the iteration's episodes would get none (resuming, the checkpoint's episodes
-  // per iteration are checked once known); each swarm holds a domain of its own.
-  if (*swarms > *episodes && (!flags->has("resume") || flags->has("episodes-per-iteration")))
-    return check_swarms_for_episodes(static_cast<int>(*swarms), static_cast<int>(*episodes))
-        .error();
+  // A swarm beyond the iteration's episodes would get none: checked with the machine's capacity
+  // once the run's settings are known, before its files are touched (tacc_trainer_main.cpp).
+  // Each swarm holds a domain of its own.
   if (*domain >= 0 && *domain + *swarms - 1 > 232)
     return Error::invalid_argument("--swarms: " + std::to_string(*swarms) +
                                    " swarms from --domain " + std::to_string(*domain) +
