@@ -164,13 +164,15 @@ class RemoteEpisodes final : public EpisodeSource {
   }
   // With K > 1, every iteration appends each swarm's counters so far (since this process
   // started) to `csv` (kSwarmsCsvHeader's columns): fresh, a new file; resuming after iteration
-  // `start`, the rows after it are cut first. Errors: I/O, corruption (a file that is not one).
+  // `start`, the rows after it are cut first, whatever K (a run of K > 1 resumed with K = 1
+  // keeps the rows up to the checkpoint and adds none). Errors: I/O, corruption (a file that is
+  // not one).
   Status record_swarms(const std::filesystem::path& csv, bool resuming, int start) {
-    if (swarms() == 1) return {};
     std::error_code ec;
     const bool append = resuming && std::filesystem::exists(csv, ec);
     if (append)
       if (auto rows = cut_rows_after(csv, start, true); !rows) return rows.error();
+    if (swarms() == 1) return {};
     swarms_csv_.open(csv, append ? std::ios::app : std::ios::trunc);
     if (!append) swarms_csv_ << kSwarmsCsvHeader;
     if (!swarms_csv_) return Error::io_error(csv.string() + ": cannot write");

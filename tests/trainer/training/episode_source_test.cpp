@@ -236,6 +236,31 @@ TEST(RemoteEpisodes, OneSwarmWritesNoSwarmsCsv) {
   EXPECT_FALSE(std::filesystem::exists(csv));
 }
 
+// A run of two swarms resumed with one: the rows after the checkpoint are abandoned and cut, and
+// the one swarm adds none.
+TEST(RemoteEpisodes, ResumingWithOneSwarmCutsTheSwarmsCsvBackToTheCheckpoint) {
+  const std::filesystem::path csv =
+      std::filesystem::temp_directory_path() /
+      ("tacc_swarms_csv_k1_" + std::to_string(::getpid()) + ".csv");
+  {
+    std::vector<FakeLearner*> f;
+    RemoteEpisodes<FakeLearner> source(fake_swarms(2, f), 5, RewardKind::kEq3, nullptr);
+    ASSERT_TRUE(source.record_swarms(csv, false, 0).ok());
+    std::vector<EpisodeOutcome> episodes(2);
+    for (int it = 0; it < 3; ++it) ASSERT_TRUE(source.run_iteration(kPolicy, it, episodes).ok());
+  }
+  RemoteEpisodes<FakeLearner> source(std::make_unique<FakeLearner>(), 5, RewardKind::kEq3,
+                                     nullptr);
+  ASSERT_TRUE(source.record_swarms(csv, true, 1).ok());  // resumed after iteration 1
+  std::vector<EpisodeOutcome> episodes(2);
+  ASSERT_TRUE(source.run_iteration(kPolicy, 1, episodes).ok());
+  std::ifstream in(csv);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), std::string(kSwarmsCsvHeader) + "1,0,40,1,0,0,0,0,0\n1,1,41,1,0,0,0,0,0\n");
+  std::filesystem::remove(csv);
+}
+
 TEST(InProcessEpisodes, GivesTheEpisodesOfTheTrainingSeedsWhateverTheThreads) {
   auto file = agent::load_scenario_file(std::string(TACC_SOURCE_DIR) +
                                         "/launch/scenarios/sar_10uav_20tasks.json");
