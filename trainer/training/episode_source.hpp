@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -115,9 +116,23 @@ class RemoteEpisodes final : public EpisodeSource {
     if (k == 1) {
       run_swarm(0);
     } else {
+      // A thread that cannot start (std::system_error: the user's thread limit) fails the
+      // iteration: the swarms under way stop after their episode and are joined first.
       std::vector<std::thread> threads;
-      for (int s = 0; s < k; ++s) threads.emplace_back(run_swarm, s);
+      threads.reserve(static_cast<size_t>(k));
+      Status started;
+      for (int s = 0; s < k; ++s) {
+        try {
+          threads.push_back(start_thread_(s, [&run_swarm, s] { run_swarm(s); }));
+        } catch (const std::exception& e) {
+          failed = true;
+          started = Error::unavailable("swarm " + std::to_string(s) +
+                                       ": cannot start its thread: " + e.what());
+          break;
+        }
+      }
       for (auto& t : threads) t.join();
+      if (!started) return started;
     }
     if (stopped()) return Error::interrupted("interrupted");
     for (const Status& st : results)
@@ -180,6 +195,10 @@ class RemoteEpisodes final : public EpisodeSource {
   }
   int swarms() const { return static_cast<int>(learners_.size()); }
   Learner& learner(int swarm = 0) { return *learners_[swarm]; }
+  // How swarm s's thread is started with K > 1 (std::thread by default): a starter may wrap
+  // `work` or throw as std::thread's constructor does.
+  using ThreadStarter = std::function<std::thread(int swarm, std::function<void()> work)>;
+  void set_thread_starter(ThreadStarter starter) { start_thread_ = std::move(starter); }
 
  private:
   struct SwarmCounters {
@@ -218,6 +237,9 @@ class RemoteEpisodes final : public EpisodeSource {
   RewardKind reward_;
   const std::atomic<bool>* stop_;
   std::ofstream swarms_csv_;
+  ThreadStarter start_thread_ = [](int, std::function<void()> work) {
+    return std::thread(std::move(work));
+  };
 };
 
 }  // namespace tacc::trainer

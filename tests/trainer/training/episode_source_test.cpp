@@ -5,7 +5,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <latch>
 #include <sstream>
+#include <system_error>
+#include <thread>
 
 namespace tacc::trainer {
 namespace {
@@ -22,6 +26,7 @@ struct FakeLearner {
     return {};
   }
   Result<EpisodeOutcome> run_episode(uint64_t seed, int index, RewardKind) {
+    if (before_episode) before_episode();
     if (static_cast<int>(seeds.size()) == fail_at) return Error::unavailable("agent 4 died");
     seeds.push_back(seed);
     indices.push_back(index);
@@ -39,6 +44,7 @@ struct FakeLearner {
   bool refuse_policy = false;
   int fail_at = -1, stop_after = 0;
   std::atomic<bool>* stop = nullptr;
+  std::function<void()> before_episode;  // called first in every run_episode
   FakeCounters counters_;
   int domain_ = 0;
 };
@@ -152,6 +158,38 @@ TEST(RemoteEpisodes, AFailedSwarmIsNamedAndStopsTheIteration) {
   EXPECT_EQ(st.error().code, Code::kUnavailable);
   EXPECT_EQ(st.message(), "swarm 1: agent 4 died");
   EXPECT_TRUE(f[1]->seeds.empty());
+}
+
+// A swarm's thread that cannot start (std::thread throws std::system_error at the user's thread
+// limit): the swarm started before it is joined and the iteration fails, naming the swarm.
+TEST(RemoteEpisodes, ASwarmThreadThatCannotStartFailsTheIterationAfterJoiningTheOthers) {
+  std::vector<FakeLearner*> f;
+  auto swarms = fake_swarms(3, f);
+  std::latch in_episode(1), refused(1);  // swarm 0 is in its first episode; swarm 1 refused
+  swarms[0]->before_episode = [&in_episode, &refused, first = true]() mutable {
+    if (!first) return;
+    first = false;
+    in_episode.count_down();
+    refused.wait();
+  };
+  RemoteEpisodes<FakeLearner> source(std::move(swarms), 5, RewardKind::kEq3, nullptr);
+  source.set_thread_starter([&in_episode, &refused](int s, std::function<void()> work) {
+    if (s == 0) return std::thread(std::move(work));
+    in_episode.wait();
+    refused.count_down();
+    throw std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again),
+                            "thread");
+  });
+  std::vector<EpisodeOutcome> episodes(6);
+  const Status st = source.run_iteration(kPolicy, 0, episodes);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().code, Code::kUnavailable);
+  EXPECT_EQ(exit_code(st.error()), 1);
+  EXPECT_EQ(st.message().rfind("swarm 1: cannot start its thread: thread: ", 0), 0u)
+      << st.message();
+  EXPECT_FALSE(f[0]->indices.empty());  // it had started, and was joined
+  EXPECT_TRUE(f[1]->seeds.empty());
+  EXPECT_TRUE(f[2]->seeds.empty());
 }
 
 TEST(RemoteEpisodes, ARefusedPolicyOnAnySwarmRunsNoEpisode) {
