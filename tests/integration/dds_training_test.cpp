@@ -309,7 +309,11 @@ TEST_F(DdsTraining, TwoSwarmsTrainAsTheInProcessRunWithTheSameSeedsAndNoGaps) {
   EXPECT_NE(r3.output.find("; 0 gaps, 0 missing, 0 repeats, 0 invalid (2 swarms)"),
             std::string::npos)
       << r3.output;
-  for (int s = 0; s < 2; ++s) EXPECT_EQ(agents_on_domain(swarm_domain_in(r3.output, s)), 0);
+  for (int s = 0; s < 2; ++s) {
+    const int domain = swarm_domain_in(r3.output, s);
+    ASSERT_GT(domain, 0) << r3.output;
+    EXPECT_EQ(agents_on_domain(domain), 0);
+  }
 
   // The accounting: no loss in total or in either swarm.
   EXPECT_NE(r2.output.find("experience over DDS: "), std::string::npos) << r2.output;

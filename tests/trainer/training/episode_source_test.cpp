@@ -147,17 +147,29 @@ TEST(RemoteEpisodes, SwarmsGetEveryPolicyAndEpisodeEModKWithItsSeedAndIndex) {
   for (int e = 0; e < 7; ++e) EXPECT_EQ(episodes[e].frames, e + 1);  // each in its place
 }
 
+// Swarm 0's first episode lasts until swarm 1's thread has failed and ended: swarm 0 then runs
+// no other episode (episodes 2 and 4 were its).
 TEST(RemoteEpisodes, AFailedSwarmIsNamedAndStopsTheIteration) {
   std::vector<FakeLearner*> f;
   auto swarms = fake_swarms(2, f);
   swarms[1]->fail_at = 0;
+  std::latch swarm1_done(1);
+  swarms[0]->before_episode = [&swarm1_done] { swarm1_done.wait(); };
   RemoteEpisodes<FakeLearner> source(std::move(swarms), 5, RewardKind::kEq3, nullptr);
+  source.set_thread_starter([&swarm1_done](int s, std::function<void()> work) {
+    if (s == 0) return std::thread(std::move(work));
+    return std::thread([work = std::move(work), &swarm1_done] {
+      work();
+      swarm1_done.count_down();
+    });
+  });
   std::vector<EpisodeOutcome> episodes(6);
   const Status st = source.run_iteration(kPolicy, 0, episodes);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().code, Code::kUnavailable);
   EXPECT_EQ(st.message(), "swarm 1: agent 4 died");
   EXPECT_TRUE(f[1]->seeds.empty());
+  EXPECT_EQ(f[0]->indices, std::vector<int>{0});
 }
 
 // A swarm's thread that cannot start (std::thread throws std::system_error at the user's thread
