@@ -7,8 +7,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
+#include <string_view>
 #include <thread>
 
 namespace tacc::launch {
@@ -57,12 +59,24 @@ const std::atomic<int>& catch_signals(std::initializer_list<int> signals) {
   return g_signal;
 }
 
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log,
+            const std::vector<std::string>& env) {
   // Everything the child needs is built before fork: a process with other threads (Fast DDS's)
   // must not allocate between fork and exec.
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  auto name_of = [](std::string_view entry) { return entry.substr(0, entry.find('=')); };
+  std::vector<char*> envp;
+  if (!env.empty()) {
+    for (char** e = environ; *e; ++e)
+      if (std::none_of(env.begin(), env.end(),
+                       [&](const std::string& x) { return name_of(x) == name_of(*e); }))
+        envp.push_back(*e);
+    for (const auto& x : env)
+      if (x.find('=') != std::string::npos) envp.push_back(const_cast<char*>(x.c_str()));
+    envp.push_back(nullptr);
+  }
   const std::string log_path = log.string();
   const std::string exec_error = "exec " + args[0];
   const pid_t parent = getpid();
@@ -83,7 +97,10 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
       close(fd);
     }
   }
-  execv(argv[0], argv.data());
+  if (envp.empty())
+    execv(argv[0], argv.data());
+  else
+    execve(argv[0], argv.data(), envp.data());
   std::perror(exec_error.c_str());
   _exit(127);
 }
@@ -111,8 +128,8 @@ int run_to_completion(const std::vector<std::string>& args, const fs::path& log,
 }
 
 pid_t ChildSet::start(const std::string& name, const std::vector<std::string>& args,
-                      const fs::path& log) {
-  const pid_t pid = spawn(args, log);
+                      const fs::path& log, const std::vector<std::string>& env) {
+  const pid_t pid = spawn(args, log, env);
   if (pid > 0) children_[pid] = name;
   return pid;
 }

@@ -45,8 +45,11 @@ const std::atomic<int>& catch_signals(std::initializer_list<int> signals);
 // Starts `args` (args[0] is the program's path) with stdout and stderr to `log` (empty: inherit),
 // in the caller's process group (a terminal's Ctrl-C reaches it too). The child gets SIGTERM if
 // the parent dies. Returns the pid, or -1 with the reason printed; an exec that fails is the
-// child's exit code 127, with the reason in `log`.
-pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log);
+// child's exit code 127, with the reason in `log`. `env`: the child's environment is this
+// process's with each "NAME=VALUE" of `env` set and each "NAME" (no '=') removed, without
+// touching this process's own (setenv is not safe while other threads read the environment).
+pid_t spawn(const std::vector<std::string>& args, const std::filesystem::path& log,
+            const std::vector<std::string>& env = {});
 
 // "exited with code N" / "killed by signal N".
 std::string describe_status(int wait_status);
@@ -78,9 +81,9 @@ class ChildSet {
   ChildSet(const ChildSet&) = delete;
   ChildSet& operator=(const ChildSet&) = delete;
 
-  // Starts `args` as spawn() does under `name`; the pid, or -1 (nothing added).
+  // Starts `args` as spawn() does (with `env`) under `name`; the pid, or -1 (nothing added).
   pid_t start(const std::string& name, const std::vector<std::string>& args,
-              const std::filesystem::path& log);
+              const std::filesystem::path& log, const std::vector<std::string>& env = {});
   // Reaps children that have exited, in pid order.
   std::vector<ChildExit> reap();
   // Waits up to `timeout` for every child to exit by itself; returns true if all did.

@@ -11,8 +11,8 @@ constexpr std::chrono::milliseconds kPollInterval(10);
 }  // namespace
 
 pid_t Supervisor::start(const std::string& name, const std::vector<std::string>& args,
-                        const std::filesystem::path& log) {
-  return children_.start(name, args, log);
+                        const std::filesystem::path& log, const std::vector<std::string>& env) {
+  return children_.start(name, args, log, env);
 }
 
 std::vector<ChildExit> Supervisor::poll() {

@@ -64,10 +64,8 @@ class DdsActorLearner::Impl {
     if (!fs::exists(agent_exe))
       return Error::not_found("tacc_agent not found next to " + bin.string());
     // The domain and run id reach the agents in their environment, not on their command lines
-    // (agent/dds/security.hpp: run_from_environment), with the security directory if any.
-    setenv("TACC_DDS_DOMAIN", std::to_string(lock_.domain()).c_str(), 1);
-    setenv("TACC_RUN_ID", std::to_string(run_id_).c_str(), 1);
-    unsetenv("TACC_DDS_SECURITY");
+    // (agent/dds/security.hpp: run_from_environment), with the security directory if any: the
+    // children's own environment, not this process's (other swarms' DDS threads read it).
     if (options_.security && options_.hosts) {  // at a path the run's hosts share, kept
       security_dir_ = (fs::absolute(options_.log_dir) / "security").string();
       fs::remove_all(security_dir_, ec);  // an earlier run's CA is not this run's
@@ -75,17 +73,18 @@ class DdsActorLearner::Impl {
       if (ec) return Error::io_error("cannot create " + security_dir_ + ": " + ec.message());
       if (auto st = agent::make_security_directory(security_dir_, lock_.domain(), n_); !st)
         return st;
-      setenv("TACC_DDS_SECURITY", security_dir_.c_str(), 1);
     } else if (options_.security) {
       char tmpl[] = "/tmp/tacc-security-XXXXXX";
       if (!mkdtemp(tmpl)) return Error::io_error("cannot create a security directory in /tmp");
       security_dir_ = tmpl;
       if (auto st = agent::make_security_directory(security_dir_, lock_.domain(), n_); !st)
         return st;
-      setenv("TACC_DDS_SECURITY", security_dir_.c_str(), 1);
     }
     const std::vector<std::string> env =
         launch::env_after_prefix(lock_.domain(), run_id_, security_dir_);
+    // The same variables for spawn() ("env" dropped), an inherited security directory removed.
+    std::vector<std::string> child_env(env.begin() + 1, env.end());
+    if (security_dir_.empty()) child_env.push_back("TACC_DDS_SECURITY");
     for (int a = 0; a < n_; ++a) {
       std::vector<std::string> args{"--scenario",
                                     fs::absolute(options_.scenario_path).string(),
@@ -108,7 +107,8 @@ class DdsActorLearner::Impl {
         args.insert(args.begin(), {agent_exe.string(), "--node", std::to_string(a)});
       }
       if (children_.start("agent " + std::to_string(a), args,
-                          options_.log_dir / ("agent_" + std::to_string(a) + ".log")) < 0)
+                          options_.log_dir / ("agent_" + std::to_string(a) + ".log"),
+                          child_env) < 0)
         return Error::io_error("cannot start agent " + std::to_string(a));
     }
     if (options_.hosts)

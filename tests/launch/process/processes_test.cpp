@@ -122,6 +122,32 @@ TEST_F(ChildSetTest, StopKillsAChildThatIgnoresSigterm) {
   EXPECT_NE(kill(pid, 0), 0);  // reaped: no such process
 }
 
+TEST_F(ChildSetTest, TheChildsEnvironmentIsSetAndCutWithoutTouchingOurs) {
+  ASSERT_EQ(setenv("TACC_SPAWN_TEST_KEPT", "kept", 1), 0);
+  ASSERT_EQ(setenv("TACC_SPAWN_TEST_GONE", "gone", 1), 0);
+  ASSERT_EQ(setenv("TACC_SPAWN_TEST_SET", "ours", 1), 0);
+  ChildSet set;
+  const fs::path log = dir_ / "env.log";
+  ASSERT_GT(set.start("env", {"/usr/bin/env"}, log,
+                      {"TACC_SPAWN_TEST_SET=theirs", "TACC_SPAWN_TEST_NEW=new",
+                       "TACC_SPAWN_TEST_GONE"}),
+            0);
+  const auto exits = reap_one(set);
+  ASSERT_EQ(exits.size(), 1u);
+  EXPECT_TRUE(exits[0].clean());
+  const std::string out = read(log);
+  EXPECT_NE(out.find("TACC_SPAWN_TEST_KEPT=kept\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("TACC_SPAWN_TEST_SET=theirs\n"), std::string::npos) << out;
+  EXPECT_EQ(out.find("TACC_SPAWN_TEST_SET=ours"), std::string::npos) << out;
+  EXPECT_NE(out.find("TACC_SPAWN_TEST_NEW=new\n"), std::string::npos) << out;
+  EXPECT_EQ(out.find("TACC_SPAWN_TEST_GONE"), std::string::npos) << out;
+  EXPECT_STREQ(getenv("TACC_SPAWN_TEST_SET"), "ours");
+  EXPECT_EQ(getenv("TACC_SPAWN_TEST_NEW"), nullptr);
+  EXPECT_STREQ(getenv("TACC_SPAWN_TEST_GONE"), "gone");
+  for (const char* name : {"TACC_SPAWN_TEST_KEPT", "TACC_SPAWN_TEST_GONE", "TACC_SPAWN_TEST_SET"})
+    unsetenv(name);
+}
+
 TEST(RunToCompletion, ReturnsTheWaitStatusAndForwardsAnInterruption) {
   int status = run_to_completion({"/bin/sh", "-c", "exit 5"}, {});
   ASSERT_TRUE(WIFEXITED(status));
