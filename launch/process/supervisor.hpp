@@ -20,7 +20,7 @@ namespace tacc::launch {
 // (SIGTERM, SIGKILL after 3 s), as ChildSet does.
 class Supervisor {
  public:
-  // Starts `args` under `name` (spawn(): log, parent-death signal, `env`); the pid, or -1.
+  // Starts `args` under `name` (spawn(): log, parent-death signal); the pid, or -1.
   pid_t start(const std::string& name, const std::vector<std::string>& args,
               const std::filesystem::path& log, const std::vector<std::string>& env = {});
 
