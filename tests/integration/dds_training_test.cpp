@@ -309,7 +309,11 @@ TEST_F(DdsTraining, TwoSwarmsTrainAsTheInProcessRunWithTheSameSeedsAndNoGaps) {
   EXPECT_NE(r3.output.find("; 0 gaps, 0 missing, 0 repeats, 0 invalid (2 swarms)"),
             std::string::npos)
       << r3.output;
-  for (int s = 0; s < 2; ++s) EXPECT_EQ(agents_on_domain(swarm_domain_in(r3.output, s)), 0);
+  for (int s = 0; s < 2; ++s) {
+    const int domain = swarm_domain_in(r3.output, s);
+    ASSERT_GT(domain, 0) << r3.output;
+    EXPECT_EQ(agents_on_domain(domain), 0);
+  }
 
   // The accounting: no loss in total or in either swarm.
   EXPECT_NE(r2.output.find("experience over DDS: "), std::string::npos) << r2.output;
@@ -413,6 +417,53 @@ TEST(SwarmCapacity, TooManyAgentProcessesForTheMachineAreRefusedNamingTheLimit) 
             "--swarms 11: 110 agent processes (10 per swarm) need 550 threads (5 each), more than "
             "half of the user's limit of 1000 (ulimit -u)");
   EXPECT_TRUE(check_swarm_capacity(64, 30, tacc::trainer::MachineLimits{}).ok());
+}
+
+// Resuming with more swarms than the machine holds (here: its thread limit, lowered to 60 for
+// the trainer by prlimit; 2 swarms x 10 agents x 5 threads is above half of it) is refused before
+// the run's files are touched: training.csv byte for byte as it was, however often retried.
+TEST_F(DdsTraining, AResumeRefusedForCapacityLeavesTheRunsFilesAsTheyWere) {
+  if (!fs::exists("/usr/bin/prlimit")) GTEST_SKIP() << "no /usr/bin/prlimit (util-linux)";
+  const fs::path run = root_ / "capacity";
+  auto r = run_command({kBin + "/tacc_trainer", "--scenario", kSar, "--iterations", "1",
+                        "--episodes-per-iteration", "2", "--quiet", "--out", run.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = read_file(run / "training.csv");
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    r = run_command({"/usr/bin/prlimit", "--nproc=60", kBin + "/tacc_trainer", "--mode", "dds",
+                     "--swarms", "2", "--resume", "--iterations", "2", "--out", run.string()});
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("tacc_trainer: --swarms 2: 20 agent processes (10 per swarm) need "
+                            "100 threads (5 each), more than half of the user's limit of 60 "
+                            "(ulimit -u)"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(read_file(run / "training.csv"), csv);
+  }
+  EXPECT_FALSE(fs::exists(run / "logs"));
+  EXPECT_FALSE(fs::exists(run / "swarms.csv"));
+}
+
+// The README's figures for this machine: 23,096,192 kB of MemAvailable, ulimit -u 96,345.
+TEST(SwarmCapacity, ThirtyAgentsFitFortySixSwarmsInHalfOfTwentyTwoGigabytes) {
+  using tacc::trainer::check_swarm_capacity;
+  tacc::trainer::MachineLimits m;
+  m.available_bytes = int64_t{23'096'192} * 1024;
+  m.user_threads = 96'345;
+  EXPECT_TRUE(check_swarm_capacity(46, 30, m).ok());
+  EXPECT_EQ(check_swarm_capacity(47, 30, m).message(),
+            "--swarms 47: 1410 agent processes (30 per swarm) need about 11280 MB (8 MB each), "
+            "more than half of the 22554 MB this machine has available");
+  const tacc::Status k64 = check_swarm_capacity(64, 30, m);
+  ASSERT_FALSE(k64.ok());
+  EXPECT_EQ(exit_code(k64.error()), 2);
+  EXPECT_EQ(k64.message(),
+            "--swarms 64: 1920 agent processes (30 per swarm) need about 15360 MB (8 MB each), "
+            "more than half of the 22554 MB this machine has available");
+  EXPECT_TRUE(check_swarm_capacity(64, 22, m).ok());
+  EXPECT_FALSE(check_swarm_capacity(64, 23, m).ok());
+  m.available_bytes = 0;  // the threads alone: 64 x 30 x 5 = 9600 of 48172
+  EXPECT_TRUE(check_swarm_capacity(64, 30, m).ok());
 }
 
 TEST_F(DdsTraining, AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning) {
