@@ -116,7 +116,11 @@ Status check_local_address(const std::string& address) {
 Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& config,
                                                                const std::string& name) {
   // A DEFAULT_FASTRTPS_PROFILES.xml in the working directory must not change our transports.
-  setenv("SKIP_DEFAULT_XML_FILE", "1", 1);
+  // The environment is changed once per process, at the first participant, before Fast DDS has
+  // threads of ours that read it (a process with several participants, as the trainer with
+  // --swarms K, would otherwise setenv while earlier participants' threads call getenv).
+  static std::once_flag skip_default_xml;
+  std::call_once(skip_default_xml, [] { setenv("SKIP_DEFAULT_XML_FILE", "1", 1); });
   const std::string file =
       config.profile_file.empty() ? default_dds_profile_file() : config.profile_file;
   if (auto st = load_profiles(file); !st) return st.error();
@@ -163,7 +167,8 @@ Result<std::unique_ptr<DdsParticipant>> DdsParticipant::create(const DdsConfig& 
   if (*mode == DiscoveryMode::kServer) {
     // Fast DDS would add the servers this variable lists (as a server) or become their client
     // (simple discovery): the run's star is all there is.
-    unsetenv("ROS_DISCOVERY_SERVER");
+    static std::once_flag no_ros_servers;
+    std::call_once(no_ros_servers, [] { unsetenv("ROS_DISCOVERY_SERVER"); });
     if (p->secured_)
       apply_unicast_star(config.discovery, config.domain, config.timing, qos, at);
     else
