@@ -46,8 +46,7 @@ Status AllocationAgent::receive_encoded(const BidMessage& m, std::span<const uin
         if (i >= n) continue;
         const BidEntry& e = m.entries[i];
         const TaskBelief& mine = beliefs_[e.task];
-        if (e.winner != mine.winner || e.bid != mine.bid || e.time != mine.time)
-          return receive_decoded(m, step);
+        if (!same_belief(mine, e)) return receive_decoded(m, step);
       }
       known_message_.protocol = Protocol::kAcbba;
       known_message_.sender = id_;
@@ -79,7 +78,7 @@ void AllocationAgent::receive_acbba(const BidMessage& m, int step) {
     TaskBelief& mine = beliefs_[e.task];
     // Identical information: rows 5, 13, 22 or 32 (decide_acbba), leave and nothing to
     // rebroadcast, so nothing changes. Most of a staleness refresh.
-    if (e.winner == mine.winner && e.bid == mine.bid && e.time == mine.time) continue;
+    if (same_belief(mine, e)) continue;
     const TaskBelief theirs{e.winner, e.bid, e.time};
     const AcbbaDecision d = decide_acbba({m.sender, id_, theirs, mine}, options_.acbba_rules);
     switch (d.action) {

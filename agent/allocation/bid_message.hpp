@@ -30,6 +30,12 @@ struct BidEntry {
   Tick time = 0;  // ACBBA only
 };
 
+// The entry carries exactly what `belief` holds (winner, bid, time): the identical information
+// that ACBBA's rules 5, 13, 22 and 32 leave alone (decide_acbba).
+inline bool same_belief(const TaskBelief& belief, const BidEntry& e) {
+  return belief.winner == e.winner && belief.bid == e.bid && belief.time == e.time;
+}
+
 struct BidMessage {
   Protocol protocol = Protocol::kAcbba;
   int sender = 0;

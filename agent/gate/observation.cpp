@@ -17,9 +17,9 @@ void set_bit(uint64_t& mask, int k, bool on) { mask = on ? mask | bit(k) : mask 
 bool same_claim(const TaskBelief& a, const TaskBelief& b) {
   return a.winner == b.winner && a.bid == b.bid;
 }
-bool same_entry(const TaskBelief& a, const BidEntry& e) {
-  return a.winner == e.winner && a.bid == e.bid && a.time == e.time;
-}
+// An entry from `sender` naming another agent of the swarm as winner: the sender relays that
+// agent's claim.
+bool relays(int winner, int sender, int n) { return winner >= 0 && winner < n && winner != sender; }
 bool has_task(const uint64_t* bits, int task) { return bits[task >> 6] >> (task & 63) & 1; }
 // claims_'s byte for a known entry: its winner when it counts for disagreement (time > 0), a
 // winner no agent has when out of [-1, 63] (it differs from every belief, as the int would).
@@ -152,7 +152,7 @@ void ObservationTracker::prepare_digest(const BidMessage& m, MessageDigest& d) c
     uint64_t& word = d.tasks[e.task >> 6];
     if (word & bit(e.task & 63)) d.usable = false;  // a task twice: entry order would matter
     word |= bit(e.task & 63);
-    if (e.winner >= 0 && e.winner < n_ && e.winner != m.sender) d.relayed |= bit(e.winner);
+    if (relays(e.winner, m.sender, n_)) d.relayed |= bit(e.winner);
   }
 }
 
@@ -160,7 +160,7 @@ void ObservationTracker::prepare_digest(const BidMessage& m, MessageDigest& d) c
   TaskBelief& kn = known(k, e.task);
   // An entry k repeats leaves its disagreement count and the rules' verdict on it as they were
   // (both depend only on the agent's belief and k's entry): nothing to update.
-  if (same_entry(kn, e)) return;
+  if (same_belief(kn, e)) return;
   const int mine = mine_[e.task].winner;
   const int delta = (e.time > 0 && e.winner != mine) - (kn.time > 0 && kn.winner != mine);
   if (delta != 0) {
@@ -181,7 +181,7 @@ void ObservationTracker::on_message(const BidMessage& m, int frame, MessageDiges
     for (const BidEntry& e : m.entries) {
       if (e.task < 0 || e.task >= m_) continue;
       known(k, e.task) = {e.winner, e.bid, e.time};
-      if (e.winner >= 0 && e.winner < n_ && e.winner != k) relayed_at(k, e.winner) = frame;
+      if (relays(e.winner, k, n_)) relayed_at(k, e.winner) = frame;
     }
     return;
   }
@@ -213,8 +213,8 @@ void ObservationTracker::on_message(const BidMessage& m, int frame, MessageDiges
     for (size_t i = 0; i < m.entries.size(); ++i) {
       const BidEntry& e = m.entries[i];
       if (e.task < 0 || e.task >= m_) continue;
-      if (e.winner >= 0 && e.winner < n_ && e.winner != k) relayed |= bit(e.winner);
-      const bool same = same_entry(known(k, e.task), e);
+      if (relays(e.winner, k, n_)) relayed |= bit(e.winner);
+      const bool same = same_belief(known(k, e.task), e);
       if (note && !(same && has_task(carried_before, e.task)))
         note->changed.push_back(static_cast<uint32_t>(i));
       if (!same) apply_entry(k, e);
