@@ -16,6 +16,7 @@
 #include <iterator>
 #include <string>
 
+#include "agent/gate/gate.hpp"
 #include "agent/scenario/scenario.hpp"
 #include "agent/scenario/scenario_generator.hpp"
 #include "channel_emulator/engine/emulation.hpp"
@@ -48,9 +49,21 @@ std::string read(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// The benchmark's kind of swarm: n agents, 2n tasks, positions drawn at random on a map whose
+// area grows with n.
+Result<agent::Scenario> generated(int n, uint64_t seed, int episode_frames) {
+  agent::GeneratorOptions g;
+  g.num_agents = n;
+  g.num_tasks = 2 * n;
+  g.side_m = 4000.0 * std::sqrt(n / 10.0);
+  g.seed = seed;
+  g.episode_frames = episode_frames;
+  return agent::resolve_scenario(agent::generate_scenario(g), seed);
+}
+
 // One virtual run of `frames` frames (0: the episode) with `gate`; the digests of its files.
 Digests run(const std::string& name, const agent::Scenario& s, int frames,
-            agent::GateKind gate = agent::GateKind::kAlways, double probability = 1.0) {
+            const agent::GateOptions& g) {
   const fs::path dir =
       fs::temp_directory_path() / ("tacc_virtual_ref_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(dir);
@@ -59,9 +72,6 @@ Digests run(const std::string& name, const agent::Scenario& s, int frames,
   o.seed = s.seed;
   o.frames = frames;
   o.quiet = true;
-  agent::GateOptions g;
-  g.kind = gate;
-  g.probability = probability;
   std::vector<int> ids(s.num_agents());
   for (int a = 0; a < s.num_agents(); ++a) ids[a] = a;
   std::vector<std::unique_ptr<NodeHost>> hosts;
@@ -75,6 +85,23 @@ Digests run(const std::string& name, const agent::Scenario& s, int frames,
                 static_cast<unsigned long long>(d.csv), static_cast<unsigned long long>(d.record));
   fs::remove_all(dir);
   return d;
+}
+
+Digests run(const std::string& name, const agent::Scenario& s, int frames,
+            agent::GateKind gate = agent::GateKind::kAlways, double probability = 1.0) {
+  agent::GateOptions g;
+  g.kind = gate;
+  g.probability = probability;
+  return run(name, s, frames, g);
+}
+
+// A policy gate: every node observes (the observation tracker) and samples or takes the more
+// likely action.
+agent::GateOptions policy_gate(const std::string& file, bool greedy) {
+  auto g = agent::parse_gate("policy:" + std::string(TACC_SOURCE_DIR) + "/launch/policies/" + file);
+  EXPECT_TRUE(g.ok()) << g.error().message;
+  g->greedy = greedy;
+  return *g;
 }
 
 void expect(const Digests& got, const Digests& want, const char* what) {
@@ -122,16 +149,29 @@ TEST(VirtualReference, Swarm30EventAndRandomGates) {
 
 // The benchmark's kind of swarm: 60 agents, 120 tasks, positions drawn at random.
 TEST(VirtualReference, Generated60) {
-  agent::GeneratorOptions g;
-  g.num_agents = 60;
-  g.num_tasks = 120;
-  g.side_m = 4000.0 * std::sqrt(6.0);
-  g.seed = 7;
-  g.episode_frames = 800;
-  auto s = agent::resolve_scenario(agent::generate_scenario(g), 7);
+  auto s = generated(60, 7, 800);
   ASSERT_TRUE(s.ok()) << s.error().message;
   expect(run("generated60", *s, 0), {0xac5a36f9885ced7fULL, 0x71499c0f629d3d88ULL},
          "generated 60 agents seed 7");
+}
+
+// The policy gates (added later; digests recorded with c607e51, whose frames.csv for these runs
+// hashes as 7d9dedf's tacc_channel's with the same scenario, seed, frames and gate, and whose
+// record.pb frame entries equal that build's byte for byte):
+// the general gate sampling on swarm_30uav, and greedy on a generated swarm of 100, past the
+// observation tracker's 64-agent layout.
+TEST(VirtualReference, Swarm30PolicyGateSampling) {
+  expect(run("swarm30_policy", from_file("swarm_30uav.json", 8), 600,
+             policy_gate("tacc_general2.pb", false)),
+         {0x9366ed9bc6de04ceULL, 0x5192eda92035f0ddULL}, "swarm_30uav seed 8, tacc_general2 sampling");
+}
+
+TEST(VirtualReference, Generated100PolicyGateGreedy) {
+  auto s = generated(100, 1, 200000);  // the benchmark's scenario of 100 nodes; 300 frames of it
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  expect(run("generated100_policy", *s, 300, policy_gate("tacc_general2.pb", true)),
+         {0x4080e65f1c4effceULL, 0xd47309643dc0b39fULL},
+         "generated 100 agents seed 1, tacc_general2 greedy");
 }
 
 }  // namespace
