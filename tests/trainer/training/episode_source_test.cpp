@@ -237,10 +237,21 @@ TEST(RemoteEpisodes, CountersAreSummedAndReportedPerSwarm) {
             "repeats, 1 invalid");
 }
 
+// A swarms.csv path of this test process's own, and a file's whole text.
+std::filesystem::path temp_csv(const std::string& tag) {
+  return std::filesystem::temp_directory_path() /
+         (tag + "_" + std::to_string(::getpid()) + ".csv");
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 TEST(RemoteEpisodes, SwarmsCsvHasARowPerSwarmAndIterationAndIsCutBackOnResume) {
-  const std::filesystem::path csv =
-      std::filesystem::temp_directory_path() /
-      ("tacc_swarms_csv_test_" + std::to_string(::getpid()) + ".csv");
+  const std::filesystem::path csv = temp_csv("tacc_swarms_csv_test");
   {
     std::vector<FakeLearner*> f;
     RemoteEpisodes<FakeLearner> source(fake_swarms(2, f), 5, RewardKind::kEq3, nullptr);
@@ -251,10 +262,7 @@ TEST(RemoteEpisodes, SwarmsCsvHasARowPerSwarmAndIterationAndIsCutBackOnResume) {
       ASSERT_TRUE(source.run_iteration(kPolicy, it, episodes).ok());
     }
   }
-  std::ifstream in(csv);
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_EQ(text.str(), std::string(kSwarmsCsvHeader) +
+  EXPECT_EQ(read_text(csv), std::string(kSwarmsCsvHeader) +
                             "1,0,40,1,10,0,0,0,0\n1,1,41,1,0,0,0,0,0\n"
                             "2,0,40,2,20,0,0,0,0\n2,1,41,2,0,0,0,0,0\n"
                             "3,0,40,3,30,0,0,0,0\n3,1,41,3,0,0,0,0,0\n");
@@ -265,19 +273,14 @@ TEST(RemoteEpisodes, SwarmsCsvHasARowPerSwarmAndIterationAndIsCutBackOnResume) {
     std::vector<EpisodeOutcome> episodes(2);
     ASSERT_TRUE(source.run_iteration(kPolicy, 1, episodes).ok());
   }
-  std::ifstream again(csv);
-  std::stringstream resumed;
-  resumed << again.rdbuf();
-  EXPECT_EQ(resumed.str(), std::string(kSwarmsCsvHeader) +
+  EXPECT_EQ(read_text(csv), std::string(kSwarmsCsvHeader) +
                                "1,0,40,1,10,0,0,0,0\n1,1,41,1,0,0,0,0,0\n"
                                "2,0,40,1,0,0,0,0,0\n2,1,41,1,0,0,0,0,0\n");
   std::filesystem::remove(csv);
 }
 
 TEST(RemoteEpisodes, OneSwarmWritesNoSwarmsCsv) {
-  const std::filesystem::path csv =
-      std::filesystem::temp_directory_path() /
-      ("tacc_swarms_csv_one_" + std::to_string(::getpid()) + ".csv");
+  const std::filesystem::path csv = temp_csv("tacc_swarms_csv_one");
   RemoteEpisodes<FakeLearner> source(std::make_unique<FakeLearner>(), 5, RewardKind::kEq3,
                                      nullptr);
   ASSERT_TRUE(source.record_swarms(csv, false, 0).ok());
@@ -289,9 +292,7 @@ TEST(RemoteEpisodes, OneSwarmWritesNoSwarmsCsv) {
 // A run of two swarms resumed with one: the rows after the checkpoint are abandoned and cut, and
 // the one swarm adds none.
 TEST(RemoteEpisodes, ResumingWithOneSwarmCutsTheSwarmsCsvBackToTheCheckpoint) {
-  const std::filesystem::path csv =
-      std::filesystem::temp_directory_path() /
-      ("tacc_swarms_csv_k1_" + std::to_string(::getpid()) + ".csv");
+  const std::filesystem::path csv = temp_csv("tacc_swarms_csv_k1");
   {
     std::vector<FakeLearner*> f;
     RemoteEpisodes<FakeLearner> source(fake_swarms(2, f), 5, RewardKind::kEq3, nullptr);
@@ -304,10 +305,7 @@ TEST(RemoteEpisodes, ResumingWithOneSwarmCutsTheSwarmsCsvBackToTheCheckpoint) {
   ASSERT_TRUE(source.record_swarms(csv, true, 1).ok());  // resumed after iteration 1
   std::vector<EpisodeOutcome> episodes(2);
   ASSERT_TRUE(source.run_iteration(kPolicy, 1, episodes).ok());
-  std::ifstream in(csv);
-  std::stringstream text;
-  text << in.rdbuf();
-  EXPECT_EQ(text.str(), std::string(kSwarmsCsvHeader) + "1,0,40,1,0,0,0,0,0\n1,1,41,1,0,0,0,0,0\n");
+  EXPECT_EQ(read_text(csv), std::string(kSwarmsCsvHeader) + "1,0,40,1,0,0,0,0,0\n1,1,41,1,0,0,0,0,0\n");
   std::filesystem::remove(csv);
 }
 
