@@ -47,6 +47,17 @@ GatePolicy GatePolicy::without_feature(int index) const {
   return g;
 }
 
+GatePolicy GatePolicy::with_greedy_threshold(double threshold) const {
+  GatePolicy g = *this;
+  // The output layer's bias is the last parameter (mlp.hpp): adding log((1-t)/t) to the logit
+  // moves the greedy rule "logit > 0" to "P(transmit) > t".
+  if (threshold != 0.5) {
+    Eigen::VectorXd& p = g.mutable_actor().mutable_parameters();
+    p(p.size() - 1) += std::log((1.0 - threshold) / threshold);
+  }
+  return g;
+}
+
 Status GatePolicy::set_normalization(const Observation& mean, const Observation& variance,
                                      double count) {
   if (!mean.allFinite() || !variance.allFinite() || (variance.array() <= 0).any())

@@ -67,6 +67,10 @@ class GatePolicy {
   // The same policy with feature `index` cut off (its first-layer weights zeroed): it then acts
   // as if the feature always read its normalisation mean (an ablation; a new revision).
   GatePolicy without_feature(int index) const;
+  // The same policy whose greedy rule transmits iff its P(transmit) > `threshold` (in (0, 1)):
+  // the output bias moved by log((1 - threshold) / threshold). A sampled gate's probabilities
+  // move with it. 0.5 returns the policy unchanged.
+  GatePolicy with_greedy_threshold(double threshold) const;
 
   // P(transmit | observation).
   double transmit_probability(const Observation& o, Workspace& ws) const;

@@ -25,6 +25,11 @@ const ToolFlags& eval_tool_flags() {
                      "episodes.csv)"),
        flag_value("threads", "T", "episodes at once, 1 to 256", "2"),
        flag_switch("greedy", "a policy gate takes its more likely action instead of a draw"),
+       flag_value("threshold", "T",
+                  "a policy gate's P(transmit) threshold: with --greedy it transmits iff "
+                  "P(transmit) > T (its output bias moved by log((1 - T) / T); a sampled gate's "
+                  "probabilities move alike), T in (0, 1)",
+                  "0.5"),
        flag_value("matrix", "FILE",
                   "run the hold-out matrix of FILE (scenario variants x gates x seeds against "
                   "the event gate and ACBBA, each variant's convergence floor) instead of one "
@@ -45,7 +50,7 @@ Result<EvalCommand> parse_eval_flags(int argc, char** argv) {
   }
   if (flags->has("matrix")) {
     if (!flags->has("out")) return usage_error(tool, "--out is required");
-    for (const char* f : {"scenario", "gate", "greedy"})
+    for (const char* f : {"scenario", "gate", "greedy", "threshold"})
       if (flags->has(f))
         return usage_error(tool, std::string("--") + f +
                                      " does not apply with --matrix (the matrix file lists its "
@@ -84,6 +89,17 @@ Result<EvalCommand> parse_eval_flags(int argc, char** argv) {
   o.gate_name = gate->spec;
   o.gate = std::move(gate->options);
   o.gate.greedy = flags->has("greedy");
+  if (flags->has("threshold")) {
+    auto t = flags->get_double("threshold", 0.5, 1e-6, 1.0 - 1e-6);
+    if (!t) return usage_error(tool, t.error().message);
+    if (o.gate.kind != agent::GateKind::kPolicy)
+      return usage_error(tool, "--threshold applies to a policy gate (--gate policy:FILE)");
+    if (*t != 0.5) {
+      o.gate.policy =
+          std::make_shared<const agent::GatePolicy>(o.gate.policy->with_greedy_threshold(*t));
+      o.gate_name += "@" + *flags->get("threshold");
+    }
+  }
   o.scenario_path = *flags->get("scenario");
   c.out = *flags->get("out");
   return c;

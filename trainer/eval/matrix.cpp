@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <set>
 
 #include "agent/common/json_output.hpp"
@@ -50,6 +51,19 @@ Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool s
     ablated = spec.substr(7, colon - 7);
     spec = spec.substr(colon + 1);
   }
+  // "threshold:T:policy:FILE": the policy whose greedy rule transmits iff P(transmit) > T
+  // (GatePolicy::with_greedy_threshold); not combined with ablate:.
+  double threshold = 0.5;
+  if (spec.rfind("threshold:", 0) == 0) {
+    const size_t colon = spec.find(':', 10);
+    const std::string t = colon == std::string::npos ? "" : spec.substr(10, colon - 10);
+    char* end = nullptr;
+    threshold = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !(threshold > 0.0 && threshold < 1.0) ||
+        spec.compare(colon + 1, 7, "policy:") != 0)
+      return Error::invalid_argument("'" + name + "': must be threshold:T:policy:FILE, T in (0, 1)");
+    spec = spec.substr(colon + 1);
+  }
   if (spec.rfind("policy:", 0) == 0) spec = "policy:" + resolve(base, spec.substr(7));
   if (spec == "policy:topic") return Error::invalid_argument("policy:topic needs the trainer");
   auto g = agent::parse_gate(spec);
@@ -62,6 +76,9 @@ Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool s
     g->policy = std::make_shared<const agent::GatePolicy>(
         g->policy->without_feature(static_cast<int>(at - names.begin())));
   }
+  if (threshold != 0.5)
+    g->policy = std::make_shared<const agent::GatePolicy>(
+        g->policy->with_greedy_threshold(threshold));
   MatrixGate out{name, *g};
   out.gate.greedy = !sampled;
   return out;

@@ -9,8 +9,9 @@
 // bytes per frame; the conflict ratio averaged over the episode; each as the mean over the seeds
 // with its 95% CI (trainer/eval/statistics.hpp) and its change vs the event gate and vs ACBBA on
 // the same seeds. The floor of a variant: the `always` gate (the protocol's own traffic) on the
-// same scenario with an ideal medium (ideal_medium() below), the lowest t* any binary gate can
-// reach with the same compute delays; every row carries it and its distance to it.
+// same scenario with an ideal medium (ideal_medium() below) with the same compute delays: the
+// protocol's own pace, a reference and not a bound (a gate that holds back changes the order in
+// which bids arrive and can converge sooner); every row carries it and its distance to it.
 #pragma once
 
 #include <cstdint>

@@ -13,7 +13,9 @@ constexpr const char* kRunFiles[] = {"training.csv",       "checkpoint.pb", "che
                                      "policy.pb",          "policy.pb.tmp", "best_policy.pb",
                                      "best_policy.pb.tmp", "selection.csv", "selection.csv.tmp",
                                      "training.csv.tmp",   "logs",
-                                     "swarms.csv",         "swarms.csv.tmp"};
+                                     "swarms.csv",         "swarms.csv.tmp",
+                                     "selection_thresholds.csv", "selection_thresholds.csv.tmp",
+                                     "selection_reference.csv", "candidates"};
 
 std::string joined(const std::vector<std::string>& names) {
   std::string out;

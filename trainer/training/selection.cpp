@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <system_error>
 
 namespace tacc::trainer {
@@ -19,6 +23,7 @@ SelectionScore score_episodes(const std::vector<EpisodeOutcome>& episodes) {
     s.convergence_frame += static_cast<double>(e.convergence_frame) / n;
     s.converged_share += e.converged ? 1.0 / n : 0.0;
     s.convergence_frames.push_back(e.convergence_frame);
+    s.converged.push_back(e.converged ? 1 : 0);
     for (const auto& d : e.decisions) cost += d.cost, sent += d.action, ++decided;
   }
   s.kb_per_decision = decided ? cost / decided / 1000.0 : 0.0;
@@ -36,8 +41,41 @@ Result<SelectRule> parse_select_rule(const std::string& text) {
   return Error::invalid_argument("must be reward or event-tstar, got '" + text + "'");
 }
 
+Result<SelectTolerance> parse_select_tolerance(const std::string& text) {
+  const auto bad = [&] {
+    return Error::invalid_argument(
+        "must be F,N or F,N,E (t* at most F x the event gate's + N frames, beyond it a mean "
+        "relative excess of E; F in [1, 10], N in [0, 1000], E in [0, 1]), got '" + text + "'");
+  };
+  std::vector<std::string> parts;
+  for (size_t from = 0;;) {
+    const size_t comma = text.find(',', from);
+    parts.push_back(text.substr(from, comma == std::string::npos ? comma : comma - from));
+    if (comma == std::string::npos) break;
+    from = comma + 1;
+  }
+  if (parts.size() < 2 || parts.size() > 3) return bad();
+  double v[3] = {0, 0, 0};
+  const double hi[3] = {10.0, 1000.0, 1.0}, lo[3] = {1.0, 0.0, 0.0};
+  for (size_t i = 0; i < parts.size(); ++i) {
+    char* end = nullptr;
+    v[i] = std::strtod(parts[i].c_str(), &end);
+    if (parts[i].empty() || *end != '\0' || !(v[i] >= lo[i] && v[i] <= hi[i])) return bad();
+  }
+  return SelectTolerance{v[0], v[1], v[2]};
+}
+
 // Every episode converged (a share summed from n terms of 1/n may fall a rounding short of 1).
 bool qualifies(const SelectionScore& s) { return s.converged_share > 1.0 - 1e-9; }
+
+bool BestCandidate::candidate_qualifies(const SelectionScore& s) const {
+  const std::vector<char>& ref = reference_.converged;
+  if (rule_ != SelectRule::kEventTstar || ref.empty() || ref.size() != s.converged.size())
+    return qualifies(s);
+  for (size_t d = 0; d < ref.size(); ++d)
+    if (ref[d] && !s.converged[d]) return false;
+  return true;
+}
 
 bool BestCandidate::feasible(const SelectionScore& s) const {
   return s.kb_per_decision <= cost_limit_kb_;
@@ -50,15 +88,23 @@ double BestCandidate::excess(const SelectionScore& s) const {
     return std::max(0.0, s.convergence_frame - reference_.convergence_frame);
   double sum = 0.0;
   for (size_t d = 0; d < ref.size(); ++d)
-    sum += std::max(0.0, s.convergence_frames[d] - (1.1 * ref[d] + 2.0)) / std::max(1.0, ref[d]);
+    sum += std::max(0.0, s.convergence_frames[d] - tolerance_.bound(ref[d])) /
+           std::max(1.0, ref[d]);
   return sum;
 }
 
+bool BestCandidate::within_reference(const SelectionScore& s) const {
+  const size_t seeds = reference_.convergence_frames.size() == s.convergence_frames.size()
+                           ? reference_.convergence_frames.size()
+                           : 0;
+  return excess(s) <= tolerance_.mean_excess * static_cast<double>(seeds) + 1e-12;
+}
+
 bool BestCandidate::offer(const SelectionScore& s) {
-  if (!qualifies(s)) return false;
+  if (!candidate_qualifies(s)) return false;
   if (rule_ == SelectRule::kEventTstar) {
     const double ex = excess(s);
-    const bool in = ex <= 1e-12, best_in = have_best_ && best_excess_ <= 1e-12;
+    const bool in = within_reference(s), best_in = have_best_ && best_within_;
     const bool better =
         !have_best_ || (in && !best_in) ||
         (in == best_in && (in ? s.kb_per_decision < best_cost_kb_
@@ -82,6 +128,7 @@ void BestCandidate::restore(const SelectionScore& s, bool feasible) {
   best_cost_kb_ = s.kb_per_decision;
   best_tstar_ = s.convergence_frame;
   best_excess_ = excess(s);
+  best_within_ = within_reference(s);
 }
 
 namespace {
@@ -118,7 +165,7 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
       o_(options),
       reference_(options.rule == SelectRule::kEventTstar ? event_score(scenarios_, options)
                                                          : SelectionScore{}),
-      best_(options.cost_limit_kb, options.rule, reference_),
+      best_(options.cost_limit_kb, options.rule, reference_, options.tolerance),
       csv_(dir / "selection.csv", resumed ? std::ios::app : std::ios::trunc) {
   if (!resumed) {
     csv_ << kSelectionCsvHeader;
@@ -144,18 +191,28 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
   }
   if (status_ && !csv_)
     status_ = Error::io_error((dir / "selection.csv").string() + ": cannot write");
+  // The event gate's t* per selection seed, the reference of every candidate's
+  // convergence_frames in selection_thresholds.csv (the same on every resume).
+  if (status_ && o_.rule == SelectRule::kEventTstar) {
+    std::ofstream ref(dir / "selection_reference.csv", std::ios::trunc);
+    ref << "seed,convergence_frame,converged\n";
+    for (size_t d = 0; d < reference_.convergence_frames.size(); ++d)
+      ref << o_.first_seed + d << "," << reference_.convergence_frames[d] << ","
+          << (reference_.converged[d] ? 1 : 0) << "\n";
+    if (!ref) status_ = Error::io_error((dir / "selection_reference.csv").string() + ": cannot write");
+  }
 }
 
-agent::GatePolicy with_greedy_threshold(const agent::GatePolicy& policy, double threshold) {
-  agent::GatePolicy g = policy;
-  // The output layer's bias is the last parameter (agent/gate/mlp.hpp): adding log((1-t)/t) to
-  // the logit moves the greedy rule "logit > 0" to "P(transmit) > t".
-  if (threshold != 0.5) {
-    Eigen::VectorXd& p = g.mutable_actor().mutable_parameters();
-    p(p.size() - 1) += std::log((1.0 - threshold) / threshold);
-  }
-  return g;
+namespace {
+
+// Per-seed values for one CSV field: "v1;v2;...".
+std::string joined(const std::vector<double>& values) {
+  std::ostringstream out;
+  for (size_t i = 0; i < values.size(); ++i) out << (i ? ";" : "") << values[i];
+  return out.str();
 }
+
+}  // namespace
 
 Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iteration,
                                      const std::string& trained_by) {
@@ -163,17 +220,26 @@ Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iterat
   const std::vector<double> thresholds = o_.thresholds.empty() ? std::vector<double>{0.5}
                                                                 : o_.thresholds;
   // selection.csv has one row per round: the round's best candidate by the rule.
-  BestCandidate round(o_.cost_limit_kb, o_.rule, reference_);
+  BestCandidate round(o_.cost_limit_kb, o_.rule, reference_, o_.tolerance);
   SelectionScore round_score;
   bool any_better = false;
   for (double threshold : thresholds) {
-    const agent::GatePolicy candidate = with_greedy_threshold(policy, threshold);
+    const agent::GatePolicy candidate = policy.with_greedy_threshold(threshold);
     std::vector<EpisodeOutcome> episodes(n);
     parallel_for(n, o_.threads, [&](int e) {
       const uint64_t seed = o_.first_seed + e;
       episodes[e] = run_episode(scenarios_.at(seed), seed, candidate, true, e, o_.reward);
     });
     const SelectionScore score = score_episodes(episodes);
+    if (o_.keep_candidates) {
+      std::error_code ec;
+      std::filesystem::create_directories(dir_ / "candidates", ec);
+      char name[64];
+      std::snprintf(name, sizeof name, "iteration_%d_threshold_%g.pb", iteration, threshold);
+      if (auto st = candidate.save((dir_ / "candidates" / name).string(), iteration, trained_by);
+          !st)
+        return st;
+    }
     const bool feasible = best_.feasible(score);
     const bool better = best_.offer(score);
     if (round.offer(score) || threshold == thresholds.front()) round_score = score;
@@ -199,13 +265,14 @@ Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iterat
         if (std::filesystem::file_size(dir_ / "selection_thresholds.csv") == 0)
           thresholds_csv_ << "iteration,threshold,convergence_frame,bytes_per_decision,"
                              "converged_share,transmit_share,qualifies,within_reference,best,"
-                             "excess\n";
+                             "excess,convergence_frames\n";
       }
       thresholds_csv_ << iteration << "," << threshold << "," << score.convergence_frame << ","
                       << 1000 * score.kb_per_decision << "," << score.converged_share << ","
-                      << score.transmit_share << "," << (qualifies(score) ? 1 : 0) << ","
+                      << score.transmit_share << "," << (best_.candidate_qualifies(score) ? 1 : 0) << ","
                       << (best_.within_reference(score) ? 1 : 0) << "," << (better ? 1 : 0)
-                      << "," << best_.excess(score) << "\n";
+                      << "," << best_.excess(score) << "," << joined(score.convergence_frames)
+                      << "\n";
       thresholds_csv_.flush();
     }
   }
@@ -213,7 +280,7 @@ Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iterat
   csv_ << iteration << "," << score.episode_reward << "," << score.convergence_frame << ","
        << 1000 * score.kb_per_decision << "," << (best_.feasible(score) ? 1 : 0) << ","
        << (any_better ? 1 : 0) << "," << score.converged_share << "," << score.transmit_share
-       << "," << (qualifies(score) ? 1 : 0) << "\n";
+       << "," << (best_.candidate_qualifies(score) ? 1 : 0) << "\n";
   csv_.flush();
   return {};
 }

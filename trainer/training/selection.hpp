@@ -27,6 +27,7 @@ struct SelectionScore {
   double converged_share = 0.0;  // share of the episodes that converged (conflict-free at the end)
   double transmit_share = 0.0;   // share of the gate decisions that transmitted
   std::vector<double> convergence_frames;  // t* of each episode, in order
+  std::vector<char> converged;             // whether each episode converged, in order
 };
 
 SelectionScore score_episodes(const std::vector<EpisodeOutcome>& episodes);
@@ -39,7 +40,8 @@ bool qualifies(const SelectionScore& score);
 //   reward: one within the cost limit (feasible) beats one over it; among the feasible the
 //     highest episode reward wins, among the infeasible the cheapest.
 //   event-tstar: one no slower than the event gate on any selection seed (the reference: t* at
-//     most 1.1 x the event gate's + 2 frames on every seed, a single episode's noise) beats one
+//     most F x the event gate's + N frames on every seed, SelectTolerance, by default a single
+//     episode's noise) beats one
 //     slower; among those the cheapest (bytes per decision) wins, among the slower the one with
 //     the least excess (the sum over the seeds of the t* beyond that bound, each over the event
 //     gate's t*). Seed by seed, not the mean: a family's large swarms, where the event gate is
@@ -48,6 +50,22 @@ bool qualifies(const SelectionScore& score);
 //     reported. Without per-seed figures (a restored best) the means are compared.
 // Ties keep the earlier one.
 enum class SelectRule { kReward, kEventTstar };
+
+// event-tstar's bound on a candidate's t* on one selection seed: factor x the event gate's t* +
+// frames; and how much of it may be exceeded: the excess (the sum over the seeds of the t*
+// beyond the bound, each over the event gate's t*) may be up to mean_excess x the number of
+// seeds, a mean relative slowdown (tacc_trainer --select-tolerance F,N[,E]). With many draws
+// some single episode is always a few frames slower by chance; E = 0 asks for none.
+struct SelectTolerance {
+  double factor = 1.0;
+  double frames = 1.0;
+  double mean_excess = 0.0;
+  double bound(double event_tstar) const { return factor * event_tstar + frames; }
+};
+
+// "F,N" or "F,N,E" with F in [1, 10], N in [0, 1000] and E in [0, 1] (the --select-tolerance
+// text); the error names the given text.
+Result<SelectTolerance> parse_select_tolerance(const std::string& text);
 
 // "reward" | "event-tstar" (the --select-rule names); the error names the given text.
 const char* to_string(SelectRule r);
@@ -60,17 +78,25 @@ class BestCandidate {
       : cost_limit_kb_(cost_limit_kb), rule_(rule) {
     reference_.convergence_frame = reference_tstar;
   }
-  BestCandidate(double cost_limit_kb, SelectRule rule, SelectionScore reference)
-      : cost_limit_kb_(cost_limit_kb), rule_(rule), reference_(std::move(reference)) {}
+  BestCandidate(double cost_limit_kb, SelectRule rule, SelectionScore reference,
+                SelectTolerance tolerance = {})
+      : cost_limit_kb_(cost_limit_kb),
+        rule_(rule),
+        reference_(std::move(reference)),
+        tolerance_(tolerance) {}
   // Whether `score` is within the cost limit.
   bool feasible(const SelectionScore& score) const;
+  // Whether `score` may be kept at all: under event-tstar with the event gate's per-seed
+  // figures, it converges on every seed the event gate converges on (a draw where the hand-made
+  // rule leaves a conflict standing too says nothing against a candidate); else qualifies().
+  bool candidate_qualifies(const SelectionScore& score) const;
   // Whether `score` qualifies and beats the best so far (the first qualifying candidate always
   // does); if so it becomes the best.
   bool offer(const SelectionScore& score);
   // How far `score`'s t* is beyond the reference's (event-tstar, the rule above; 0 under
   // reward), and whether it is not at all.
   double excess(const SelectionScore& score) const;
-  bool within_reference(const SelectionScore& score) const { return excess(score) <= 1e-12; }
+  bool within_reference(const SelectionScore& score) const;
   // Puts back a best kept in a checkpoint (feasible as recorded; its t* is the score's).
   void restore(const SelectionScore& best, bool feasible);
   bool has_best() const { return have_best_; }
@@ -80,8 +106,10 @@ class BestCandidate {
   double cost_limit_kb_;
   SelectRule rule_;
   SelectionScore reference_;
+  SelectTolerance tolerance_;
   bool have_best_ = false, best_feasible_ = false;
   double best_reward_ = 0.0, best_cost_kb_ = 0.0, best_tstar_ = 0.0, best_excess_ = 0.0;
+  bool best_within_ = false;
 };
 
 struct SelectionOptions {
@@ -97,10 +125,13 @@ struct SelectionOptions {
   // a candidate of its own, saved with its output bias moved by log((1 - t) / t) (so that the
   // deployed greedy rule, logit > 0, is the threshold). Empty: {0.5}.
   std::vector<double> thresholds;
+  SelectTolerance tolerance;  // event-tstar's bound
+  // Every candidate (each round, each threshold) saved as
+  // DIR/candidates/iteration_K_threshold_T.pb, with its threshold folded in as in best_policy.pb
+  // (tacc_trainer --select-keep-candidates): with selection_thresholds.csv's per-seed t*, another
+  // rule can be judged after the run without training again.
+  bool keep_candidates = false;
 };
-
-// `policy` whose greedy rule transmits iff its P(transmit) > `threshold` (in (0, 1)).
-agent::GatePolicy with_greedy_threshold(const agent::GatePolicy& policy, double threshold);
 
 // The selection rounds of one run, writing into `dir`. Not thread-safe.
 class CheckpointSelection {

@@ -125,18 +125,28 @@ const ToolFlags& trainer_tool_flags() {
        flag_value("algorithm", "mocpo|a2po|hatrpo|macpo", "the learning algorithm", "mocpo"),
        flag_value("select-every", "K",
                   "every K iterations run the greedy policy on the selection seeds and keep the "
-                  "best in DIR/best_policy.pb; 0: never (default: 10 with --family, else 0)"),
-       flag_value("select-seeds", "A-B", "the selection seeds (at most 1000)", "900001-900010"),
+                  "best in DIR/best_policy.pb; 0: never (default: 5 with --family, else 0)"),
+       flag_value("select-seeds", "A-B",
+                  "the selection seeds (at most 1000) (default: 900001-900030 with --family, "
+                  "else 900001-900010)"),
        flag_value("select-rule", "reward|event-tstar",
                   "reward: the highest reward within the cost limit; event-tstar: the fewest "
-                  "bytes among the candidates whose mean t* on the selection seeds is at most "
-                  "the event gate's (else the fastest) (default: event-tstar with --family, else "
-                  "reward)"),
+                  "bytes among the candidates no slower than the event gate on any selection "
+                  "seed (--select-tolerance; else the one least beyond) (default: event-tstar "
+                  "with --family, else reward)"),
+       flag_value("select-tolerance", "F,N[,E]",
+                  "event-tstar: a candidate is no slower than the event gate when its t* is at "
+                  "most F x the event gate's + N frames on every selection seed, or beyond that "
+                  "by at most E on average (each seed's t* past the bound over the event gate's)",
+                  "1,1,0"),
        flag_value("select-thresholds", "T1,T2",
                   "greedy thresholds in (0, 1) tried on every selection candidate: the greedy "
                   "gate transmits iff P(transmit) > T; the best is saved with its output bias "
                   "moved so that greedy is that rule",
                   "0.5"),
+       flag_switch("select-keep-candidates",
+                   "save every selection candidate (each round and threshold) as "
+                   "DIR/candidates/iteration_K_threshold_T.pb"),
        flag_value("drop-features", "A,B",
                   "feature names the trained gate must not read: their first-layer weights stay "
                   "zero (names of the latest feature set, as in the policy's observation_spec)"),
@@ -200,9 +210,12 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto domain = flags->get_int("domain", -1, -1, 232);
   auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
   auto swarms = flags->get_int("swarms", 1, 1, kMaxSwarms);
-  // Checkpoint selection on held-out draws is the default of a family run.
-  auto select_every = flags->get_int("select-every", family ? 10 : 0, 0, 1'000'000);
-  auto select_seeds = flags->get_seed_range("select-seeds", "900001-900010", 1000);
+  // Checkpoint selection on held-out draws is the default of a family run: every 5 iterations, on
+  // 30 draws (README, the third training of the general gate: with 10 draws and every 10 the
+  // draws missed swarms where the kept gate was slower than the event gate).
+  auto select_every = flags->get_int("select-every", family ? 5 : 0, 0, 1'000'000);
+  auto select_seeds = flags->get_seed_range(
+      "select-seeds", family ? "900001-900030" : "900001-900010", 1000);
   if (!select_every) return select_every.error();
   if (!select_seeds) return select_seeds.error();
   if (auto e =
@@ -275,6 +288,10 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto select_rule = parse_select_rule(flags->get_or("select-rule", family ? "event-tstar" : "reward"));
   if (!select_rule) return select_rule.error().with_context("--select-rule");
   t.select_rule = *select_rule;
+  auto tolerance = parse_select_tolerance(flags->get_or("select-tolerance", "1,1,0"));
+  if (!tolerance) return tolerance.error().with_context("--select-tolerance");
+  t.select_tolerance = *tolerance;
+  t.select_keep_candidates = flags->has("select-keep-candidates");
   for (std::string rest = flags->get_or("select-thresholds", "0.5"); !rest.empty();) {
     const size_t comma = rest.find(',');
     const std::string item = rest.substr(0, comma);

@@ -182,6 +182,10 @@ Status TrainingRun::resume_files(const Checkpoint& c) {
   } else {
     std::ofstream(sel) << kSelectionCsvHeader;
   }
+  // The per-threshold rows (several per round) after the checkpoint go too.
+  const fs::path per_threshold = o_.out_dir / "selection_thresholds.csv";
+  if (fs::exists(per_threshold, ec))
+    if (auto rows = cut_rows_after(per_threshold, start_, true); !rows) return rows.error();
   return {};
 }
 
@@ -195,14 +199,21 @@ Status TrainingRun::run(EpisodeSource& source) {
     selection_.emplace(out, scenarios_,
                        SelectionOptions{o_.select_first_seed, o_.select_last_seed, o_.threads,
                                         o_.reward, cost_limit_kb_, o_.select_rule,
-                                        o_.select_thresholds},
+                                        o_.select_thresholds, o_.select_tolerance,
+                                        o_.select_keep_candidates},
                        resumed_selection_ ? &*resumed_selection_ : nullptr);
     if (auto st = selection_->status(); !st) return st;
     if (o_.select_rule == SelectRule::kEventTstar)
       note(format("selection (event-tstar): the event gate's mean t* on the selection seeds is "
-                  "%.2f frames (%.1f B per decision); the cheapest candidate no slower on any "
-                  "seed (t* <= 1.1 x the event gate's + 2) is kept",
-                  selection_->reference_tstar(), 1000 * selection_->reference().kb_per_decision));
+                  "%.2f frames (%.1f B per decision; it converges on %d of %zu); the cheapest "
+                  "candidate no slower (t* <= %g x the event gate's + %g on every seed, or "
+                  "beyond it by %g on average) and converging wherever the event gate does is "
+                  "kept",
+                  selection_->reference_tstar(), 1000 * selection_->reference().kb_per_decision,
+                  static_cast<int>(std::count(selection_->reference().converged.begin(),
+                                              selection_->reference().converged.end(), 1)),
+                  selection_->reference().converged.size(), o_.select_tolerance.factor,
+                  o_.select_tolerance.frames, o_.select_tolerance.mean_excess));
   }
   const auto t0 = Clock::now();
   const int end = o_.iterations;

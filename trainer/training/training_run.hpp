@@ -54,6 +54,8 @@ struct TrainingOptions {
   // flag's, by default event-tstar for a family).
   SelectRule select_rule = SelectRule::kReward;
   std::vector<double> select_thresholds;  // --select-thresholds (selection.hpp); empty: 0.5
+  SelectTolerance select_tolerance;       // --select-tolerance (selection.hpp)
+  bool select_keep_candidates = false;    // --select-keep-candidates (selection.hpp)
   // --drop-features: names of the policy's feature set whose first-layer weights are kept at zero
   // from the start and after every update, so the trained gate never reads them (the policy file
   // keeps its set; the command line in its provenance names them). Not in the checkpoint.

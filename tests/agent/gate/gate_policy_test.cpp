@@ -100,6 +100,26 @@ TEST(GatePolicy, AWorkspaceFollowsThePolicyItIsHandedAndItsChanges) {
   EXPECT_EQ(before, copy.transmit_probability(obs[0], fresh));
 }
 
+// A threshold t moves the greedy rule to P(transmit) > t and leaves 0.5 as it is.
+TEST(GatePolicy, AGreedyThresholdMovesTheRuleToTheGivenProbability) {
+  const GatePolicy policy = GatePolicy::initial({kObservationSize, 8, 2}, 3);
+  Rng rng(1);
+  for (int i = 0; i < 50; ++i) {
+    Observation o = Observation::Random().cwiseAbs();
+    const double p = policy.transmit_probability(o);
+    for (double t : {0.1, 0.3, 0.5, 0.7}) {
+      const GatePolicy g = policy.with_greedy_threshold(t);
+      // The logit moves by log((1-t)/t): p' = p / (p + (1-p) t / (1-t)).
+      const double moved = p / (p + (1 - p) * t / (1 - t));
+      EXPECT_NEAR(g.transmit_probability(o), moved, 1e-5) << t;
+      if (std::fabs(p - t) > 1e-6) {
+        EXPECT_EQ(g.decide(o, rng, true), p > t) << p << " " << t;
+      }
+    }
+  }
+  EXPECT_EQ(policy.with_greedy_threshold(0.5).actor().parameters(), policy.actor().parameters());
+}
+
 TEST(GatePolicy, SaveAndLoadRoundTrip) {
   const fs::path file =
       fs::temp_directory_path() / ("tacc_policy_" + std::to_string(::getpid()) + ".pb");

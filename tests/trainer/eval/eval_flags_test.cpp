@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,44 @@ TEST(EvalFlags, BadFlagsAreNamedWithTheUsage) {
   ASSERT_FALSE(missing);
   EXPECT_EQ(missing.error().code, Code::kNotFound);
   EXPECT_EQ(exit_code(missing.error()), 2);
+}
+
+// --threshold T moves a policy gate's greedy rule to P(transmit) > T: the gate's policy is the
+// file's with its output bias moved, and the summary names the threshold.
+TEST(EvalFlags, AThresholdMovesThePolicyGatesRule) {
+  const std::string file = std::string(TACC_SOURCE_DIR) + "/launch/policies/tacc_general2.pb";
+  auto args = with_gate("policy:" + file);
+  args.insert(args.end(), {"--greedy", "--threshold", "0.3"});
+  auto c = parse(args);
+  ASSERT_TRUE(c) << c.error().message;
+  auto original = agent::GatePolicy::load(file);
+  ASSERT_TRUE(original.ok());
+  const Eigen::VectorXd& moved = c->evaluation.gate.policy->actor().parameters();
+  const Eigen::VectorXd& before = original->actor().parameters();
+  ASSERT_EQ(moved.size(), before.size());
+  EXPECT_NEAR(moved(moved.size() - 1) - before(before.size() - 1), std::log(0.7 / 0.3), 1e-12);
+  EXPECT_EQ(moved.head(moved.size() - 1), before.head(before.size() - 1));
+  EXPECT_EQ(c->evaluation.gate_name, "policy:" + file + "@0.3");
+  for (const auto& [extra, what] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--threshold", "1"}, "--threshold"},
+           {{"--threshold", "0"}, "--threshold"},
+           {{"--threshold", "x"}, "--threshold"}}) {
+    auto bad = with_gate("policy:" + file);
+    bad.insert(bad.end(), extra.begin(), extra.end());
+    auto r = parse(bad);
+    ASSERT_FALSE(r) << extra[1];
+    EXPECT_NE(r.error().message.find(what), std::string::npos) << r.error().message;
+  }
+  auto event = with_gate("event");
+  event.insert(event.end(), {"--threshold", "0.3"});
+  auto r = parse(event);
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("--threshold applies to a policy gate"), std::string::npos)
+      << r.error().message;
+  auto m = parse({"--matrix", "m.json", "--out", "o", "--threshold", "0.3"});
+  ASSERT_FALSE(m);
+  EXPECT_NE(m.error().message.find("--threshold does not apply with --matrix"), std::string::npos)
+      << m.error().message;
 }
 
 }  // namespace

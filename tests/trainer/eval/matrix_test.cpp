@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "agent/common/json_output.hpp"
@@ -112,6 +113,21 @@ TEST_F(MatrixFiles, TheIdealMediumDeliversEveryMessageOfTheProtocol) {
   EXPECT_EQ(resolved->nodes.compute_frames_max, 3);
 }
 
+// "threshold:T:policy:FILE" is the policy greedy at P(transmit) > T: its output bias moved.
+TEST_F(MatrixFiles, AThresholdGateIsThePolicyWithItsBiasMoved) {
+  const std::string file = std::string(TACC_SOURCE_DIR) + "/launch/policies/tacc_general2.pb";
+  auto spec = load_matrix(matrix(R"({"name": "t", "seeds": "1-2", "gates": ["policy:)" + file +
+                                 R"(", "threshold:0.2:policy:)" + file + R"("],
+    "variants": [{"name": "sar", "scenario": "variants/sar.json"}]})"));
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  ASSERT_EQ(spec->gates.size(), 4u);
+  const Eigen::VectorXd& plain = spec->gates[2].gate.policy->actor().parameters();
+  const Eigen::VectorXd& moved = spec->gates[3].gate.policy->actor().parameters();
+  EXPECT_EQ(spec->gates[3].name, "threshold:0.2:policy:" + file);
+  EXPECT_TRUE(spec->gates[3].gate.greedy);
+  EXPECT_NEAR(moved(moved.size() - 1) - plain(plain.size() - 1), std::log(0.8 / 0.2), 1e-12);
+}
+
 TEST_F(MatrixFiles, BadMatrixFilesAreRefusedWithWhatIsWrong) {
   struct Case {
     std::string body;
@@ -130,6 +146,10 @@ TEST_F(MatrixFiles, BadMatrixFilesAreRefusedWithWhatIsWrong) {
        "variants[0]"},
       {R"({"gates": ["sometimes"], "variants": [{"name": "a", "scenario": "variants/sar.json"}]})",
        Code::kInvalidArgument, "gate 'sometimes'"},
+      {R"({"gates": ["threshold:1.5:policy:p.pb"], "variants": [{"name": "a", "scenario": "variants/sar.json"}]})",
+       Code::kInvalidArgument, "must be threshold:T:policy:FILE"},
+      {R"({"gates": ["threshold:0.3:event"], "variants": [{"name": "a", "scenario": "variants/sar.json"}]})",
+       Code::kInvalidArgument, "must be threshold:T:policy:FILE"},
   };
   for (const Case& c : cases) {
     auto r = load_matrix(matrix(c.body));

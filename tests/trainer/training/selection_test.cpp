@@ -109,7 +109,8 @@ SelectionScore per_seed(std::vector<double> tstars, double bytes_per_decision) {
 // Seed by seed: a gate much faster on a large swarm but slower on a small one is not within,
 // whatever its mean; each seed allows 10% + 2 frames of noise.
 TEST(Selection, EventTstarComparesSeedBySeed) {
-  BestCandidate best(0.040, SelectRule::kEventTstar, per_seed({100, 20}, 300));
+  BestCandidate best(0.040, SelectRule::kEventTstar, per_seed({100, 20}, 300),
+                     SelectTolerance{1.1, 2.0});
   const SelectionScore fast_on_average = per_seed({60, 30}, 10);  // mean 45 < 60
   EXPECT_FALSE(best.within_reference(fast_on_average));
   EXPECT_DOUBLE_EQ(best.excess(fast_on_average), (30 - 24) / 20.0);
@@ -122,32 +123,74 @@ TEST(Selection, EventTstarComparesSeedBySeed) {
   EXPECT_TRUE(best.offer(per_seed({111, 23}, 150)));
 }
 
+// --select-tolerance F,N moves the per-seed bound to F x the event gate's t* + N frames.
+TEST(Selection, TheToleranceSetsThePerSeedBound) {
+  const SelectionScore event = per_seed({100, 20}, 300);
+  BestCandidate exact(0.040, SelectRule::kEventTstar, event, SelectTolerance{1.0, 0.0});
+  EXPECT_TRUE(exact.within_reference(per_seed({100, 20}, 0)));
+  EXPECT_FALSE(exact.within_reference(per_seed({100, 21}, 0)));
+  EXPECT_DOUBLE_EQ(exact.excess(per_seed({100, 21}, 0)), 1 / 20.0);
+  BestCandidate loose(0.040, SelectRule::kEventTstar, event, SelectTolerance{1.5, 5.0});
+  EXPECT_TRUE(loose.within_reference(per_seed({155, 35}, 0)));
+  EXPECT_FALSE(loose.within_reference(per_seed({155, 35.5}, 0)));
+  // E: the seeds' excess (each over the event gate's t*) may average up to E.
+  BestCandidate budget(0.040, SelectRule::kEventTstar, event, SelectTolerance{1.0, 0.0, 0.05});
+  EXPECT_TRUE(budget.within_reference(per_seed({100, 22}, 0)));    // (22 - 20) / 20 / 2 = 0.05
+  EXPECT_FALSE(budget.within_reference(per_seed({100, 22.5}, 0)));  // 0.0625
+  EXPECT_TRUE(budget.within_reference(per_seed({105, 20}, 0)));    // 5 / 100 / 2 = 0.025
+  // Within the budget, the cheaper wins over one that is within the bound on every seed.
+  ASSERT_TRUE(budget.offer(per_seed({100, 20}, 300)));
+  EXPECT_TRUE(budget.offer(per_seed({100, 22}, 100)));
+  EXPECT_FALSE(budget.offer(per_seed({90, 23}, 10)));  // beyond the budget: never over one within
+}
+
+// Under event-tstar a candidate must converge wherever the event gate does, not on every draw:
+// a draw the event gate leaves unconverged too does not rule a candidate out.
+TEST(Selection, EventTstarQualifiesOnTheDrawsTheEventGateConverges) {
+  SelectionScore event = per_seed({100, 400}, 300);
+  event.converged = {1, 0};
+  event.converged_share = 0.5;
+  BestCandidate best(0.040, SelectRule::kEventTstar, event);
+  SelectionScore same = per_seed({90, 400}, 100);
+  same.converged = {1, 0};
+  same.converged_share = 0.5;
+  EXPECT_FALSE(qualifies(same));
+  EXPECT_TRUE(best.candidate_qualifies(same));
+  EXPECT_TRUE(best.offer(same));
+  SelectionScore lost = per_seed({400, 90}, 50);
+  lost.converged = {0, 1};
+  lost.converged_share = 0.5;
+  EXPECT_FALSE(best.candidate_qualifies(lost));
+  EXPECT_FALSE(best.offer(lost));
+  // Under reward every draw must converge.
+  BestCandidate by_reward(0.040, SelectRule::kReward, event);
+  EXPECT_FALSE(by_reward.candidate_qualifies(same));
+}
+
+TEST(Selection, ToleranceTextIsFactorCommaFrames) {
+  auto t = parse_select_tolerance("1.05,1");
+  ASSERT_TRUE(t.ok());
+  EXPECT_DOUBLE_EQ(t->factor, 1.05);
+  EXPECT_DOUBLE_EQ(t->frames, 1.0);
+  EXPECT_DOUBLE_EQ(t->bound(40), 43.0);
+  EXPECT_DOUBLE_EQ(t->mean_excess, 0.0);
+  auto e = parse_select_tolerance("1,0,0.02");
+  ASSERT_TRUE(e.ok());
+  EXPECT_DOUBLE_EQ(e->mean_excess, 0.02);
+  for (const char* bad : {"", "1.1", "1.1,", ",2", "0.9,2", "1.1,-1", "x,2", "1.1,2,3",
+                          "1.1,2,-0.1", "1,0,0.02,1", "1,0,", "11,0"}) {
+    auto r = parse_select_tolerance(bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.error().message.find(std::string("'") + bad + "'"), std::string::npos) << bad;
+  }
+}
+
 TEST(Selection, ARestoredBestUnderEventTstarKeepsItsT_Star) {
   BestCandidate best(0.040, SelectRule::kEventTstar, 50.0);
   best.restore(timed(40, 30), true);
   EXPECT_FALSE(best.offer(timed(60, 1)));
   EXPECT_FALSE(best.offer(timed(45, 31)));
   EXPECT_TRUE(best.offer(timed(45, 29)));
-}
-
-// A threshold t moves the greedy rule to P(transmit) > t and leaves 0.5 as it is.
-TEST(Selection, AGreedyThresholdMovesTheRuleToTheGivenProbability) {
-  const agent::GatePolicy policy = agent::GatePolicy::initial({agent::kObservationSize, 8, 2}, 3);
-  Rng rng(1);
-  for (int i = 0; i < 50; ++i) {
-    agent::Observation o = agent::Observation::Random().cwiseAbs();
-    const double p = policy.transmit_probability(o);
-    for (double t : {0.1, 0.3, 0.5, 0.7}) {
-      const agent::GatePolicy g = with_greedy_threshold(policy, t);
-      // The logit moves by log((1-t)/t): p' = p / (p + (1-p) t / (1-t)).
-      const double moved = p / (p + (1 - p) * t / (1 - t));
-      EXPECT_NEAR(g.transmit_probability(o), moved, 1e-5) << t;
-      if (std::fabs(p - t) > 1e-6) {
-        EXPECT_EQ(g.decide(o, rng, true), p > t) << p << " " << t;
-      }
-    }
-  }
-  EXPECT_EQ(with_greedy_threshold(policy, 0.5).actor().parameters(), policy.actor().parameters());
 }
 
 TEST(Selection, SelectRuleNames) {
@@ -220,7 +263,7 @@ TEST(CheckpointSelection, APolicyThatNeverTransmitsAndNeverConvergesIsNotKept) {
   p(p.size() - 1) = -50;  // the output bias: logit -50 whatever the observation
   ASSERT_TRUE(actor.set_parameters(p).ok());
   CheckpointSelection selection(dir, *file,
-                                SelectionOptions{900001, 900002, 2, RewardKind::kConflicts, 1.0, SelectRule::kReward, {}});
+                                SelectionOptions{900001, 900002, 2, RewardKind::kConflicts, 1.0, SelectRule::kReward, {}, {}, false});
   ASSERT_TRUE(selection.status().ok());
   ASSERT_TRUE(selection.consider(silent, 10, "test").ok());
   EXPECT_FALSE(selection.state().has_best());
@@ -244,7 +287,7 @@ TEST(CheckpointSelection, EventTstarMeasuresTheEventGateOnTheSelectionSeeds) {
   const fs::path dir = fresh_dir("tacc_selection_event");
   auto file = sar_scenario();
   ASSERT_TRUE(file.ok());
-  SelectionOptions o{900001, 900002, 2, RewardKind::kConflicts, 1.0, SelectRule::kEventTstar, {}};
+  SelectionOptions o{900001, 900002, 2, RewardKind::kConflicts, 1.0, SelectRule::kEventTstar, {}, {}, false};
   CheckpointSelection selection(dir, *file, o);
   ASSERT_TRUE(selection.status().ok());
   agent::GateOptions event;
@@ -256,8 +299,49 @@ TEST(CheckpointSelection, EventTstarMeasuresTheEventGateOnTheSelectionSeeds) {
   EXPECT_DOUBLE_EQ(selection.reference_tstar(), expected);
   EXPECT_EQ(selection.reference().convergence_frames.size(), 2u);
   EXPECT_GT(selection.reference().kb_per_decision, 0.0);
+  // Its t* per seed is written for re-judging after the run.
+  std::ifstream ref(dir / "selection_reference.csv");
+  std::string line;
+  std::getline(ref, line);
+  EXPECT_EQ(line, "seed,convergence_frame,converged");
+  for (int d = 0; d < 2; ++d) {
+    ASSERT_TRUE(std::getline(ref, line));
+    std::ostringstream want;
+    want << 900001 + d << "," << selection.reference().convergence_frames[d] << ","
+         << int(selection.reference().converged[d]);
+    EXPECT_EQ(line, want.str());
+  }
   o.rule = SelectRule::kReward;
   EXPECT_EQ(CheckpointSelection(dir, *file, o).reference_tstar(), 0.0);
+  fs::remove_all(dir);
+}
+
+// --select-keep-candidates saves every (round, threshold) candidate with its threshold folded in;
+// selection_thresholds.csv lists each candidate's t* per seed.
+TEST(CheckpointSelection, EveryCandidateIsKeptWithItsPerSeedTStar) {
+  const fs::path dir = fresh_dir("tacc_selection_keep");
+  auto file = sar_scenario();
+  ASSERT_TRUE(file.ok());
+  SelectionOptions o{900001, 900002, 2, RewardKind::kConflicts, 1.0, SelectRule::kEventTstar,
+                     {0.5, 0.25}, {}, true};
+  CheckpointSelection selection(dir, *file, o);
+  ASSERT_TRUE(selection.status().ok());
+  const agent::GatePolicy policy = agent::GatePolicy::initial({agent::kObservationSize, 8, 1}, 5);
+  ASSERT_TRUE(selection.consider(policy, 10, "test").ok());
+  auto at_half = agent::GatePolicy::load((dir / "candidates/iteration_10_threshold_0.5.pb").string());
+  auto at_quarter =
+      agent::GatePolicy::load((dir / "candidates/iteration_10_threshold_0.25.pb").string());
+  ASSERT_TRUE(at_half.ok()) << at_half.error().message;
+  ASSERT_TRUE(at_quarter.ok()) << at_quarter.error().message;
+  EXPECT_EQ(at_half->actor().parameters(), policy.actor().parameters());
+  EXPECT_EQ(at_quarter->actor().parameters(), policy.with_greedy_threshold(0.25).actor().parameters());
+  std::ifstream csv(dir / "selection_thresholds.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  EXPECT_EQ(header.substr(header.size() - 26), ",excess,convergence_frames");
+  std::getline(csv, row);
+  const std::string frames = row.substr(row.rfind(',') + 1);
+  ASSERT_NE(frames.find(';'), std::string::npos) << row;  // two seeds
   fs::remove_all(dir);
 }
 

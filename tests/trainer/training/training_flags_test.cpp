@@ -172,8 +172,21 @@ TEST(TrainingFlags, AFamilyReplacesTheScenarioAndSelectsByDefault) {
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_TRUE(c->training.family);
   EXPECT_EQ(c->training.scenario_path, "f.json");
-  EXPECT_EQ(c->training.select_every, 10);  // selection on held-out draws is the default
+  EXPECT_EQ(c->training.select_every, 5);  // selection on held-out draws is the default
+  EXPECT_EQ(c->training.select_first_seed, 900001u);  // on 30 draws
+  EXPECT_EQ(c->training.select_last_seed, 900030u);
   EXPECT_EQ(c->training.select_rule, SelectRule::kEventTstar);  // judged against the event gate
+  EXPECT_EQ(c->training.select_tolerance.factor, 1.0);
+  EXPECT_EQ(c->training.select_tolerance.frames, 1.0);
+  EXPECT_EQ(c->training.select_tolerance.mean_excess, 0.0);
+  EXPECT_FALSE(c->training.select_keep_candidates);
+  auto tol = parse({"--family", "f.json", "--out", "dir", "--select-tolerance", "1.1,2,0.01",
+                    "--select-keep-candidates"});
+  ASSERT_TRUE(tol.ok()) << tol.error().message;
+  EXPECT_EQ(tol->training.select_tolerance.factor, 1.1);
+  EXPECT_EQ(tol->training.select_tolerance.frames, 2.0);
+  EXPECT_EQ(tol->training.select_tolerance.mean_excess, 0.01);
+  EXPECT_TRUE(tol->training.select_keep_candidates);
   EXPECT_TRUE(c->training.given_flags.count("family"));
   auto off = parse({"--family", "f.json", "--out", "dir", "--select-every", "0"});
   ASSERT_TRUE(off.ok());
@@ -227,6 +240,10 @@ TEST(TrainingFlags, BadFlagsAreNamed) {
        "--select-rule: must be reward or event-tstar, got 'fast'"},
       {{"--scenario", "s", "--out", "d", "--select-thresholds", "0.5,1"},
        "--select-thresholds: each must be a number in (0, 1), got '1'"},
+      {{"--scenario", "s", "--out", "d", "--select-tolerance", "0.5,1"},
+       "--select-tolerance: must be F,N or F,N,E (t* at most F x the event gate's + N frames, "
+       "beyond it a mean relative excess of E; F in [1, 10], N in [0, 1000], E in [0, 1]), got "
+       "'0.5,1'"},
       {{"--scenario", "s", "--out", "d", "--aggregation", "mix"},
        "--aggregation: must be splice, pad or discard, got 'mix'"},
       {{"--scenario", "s", "--out", "d", "--algorithm", "dqn"},
