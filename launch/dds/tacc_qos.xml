@@ -27,8 +27,18 @@
       <!-- A lost sample is repaired at the writer's next heartbeat: Fast DDS's default period of
            3 s would stall the frame barrier (measured: the last uplink of an episode lost
            under a burst of experience samples held the trainer 3 s). -->
+      <!-- nackSupressionDuration: Fast DDS arms a timer per matched reader for every sample sent
+           and, with the default of 0, wakes its timed-event thread once per sample to let the
+           reader ask for it again; with 20 ms one wake covers every sample sent to that reader
+           in the next 20 ms. Measured at 30 agent processes: 100-102 voluntary context switches
+           per frame in the frame loop as 0, 74-82 with 20 ms (the agents' timed-event threads
+           28 -> 5 per frame); nothing else changes on the wire. A NACK that comes back within
+           those 20 ms of the sample's first sending is ignored, so a lost sample is repaired at
+           most 20 ms later than before: by the heartbeat after it (50 ms), the reader's answer
+           (5 ms) and the writer's (5 ms), 60 ms at worst before, 80 ms now. -->
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <nackSupressionDuration><sec>0</sec><nanosec>20000000</nanosec></nackSupressionDuration>
       </times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>

@@ -9,9 +9,12 @@
 // a test: it prints figures and asserts nothing.
 //   tacc_bench_emulation [--agents 10,30,100] [--virtual-frames N] [--process-frames N]
 //                        [--raw-rounds N] [--seed S] [--baseline-bin DIR] [--modes LIST]
+//                        [--qos FILE]
 // --modes: a comma list of virtual, lookahead, frame (lookahead off), udp and shm (lookahead with
 // TACC_DDS_TRANSPORT=udp: the topics over UDP loopback, or =shm, the default: through shared
 // memory), baseline (DIR's binaries), raw; default all of them but udp and shm that apply.
+// qos: lookahead with TACC_DDS_QOS=FILE (--qos), another endpoint QoS file with this build's
+// binaries (e.g. the shipped tacc_qos.xml of another commit), interleaved in the same run.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <google/protobuf/util/json_util.h>
@@ -286,7 +289,7 @@ int main(int argc, char** argv) {
   using namespace tacc;
   auto flags = Flags::parse(argc, argv,
                             {"agents", "virtual-frames", "process-frames", "raw-rounds", "seed",
-                             "baseline-bin", "modes"});
+                             "baseline-bin", "modes", "qos"});
   if (!flags) {
     std::fprintf(stderr, "tacc_bench_emulation: %s\n", flags.error().message.c_str());
     return 2;
@@ -318,7 +321,7 @@ int main(int argc, char** argv) {
                                                   : "virtual,lookahead,frame,baseline,raw"));
   for (std::string m; std::getline(ml, m, ',');) {
     if (m != "virtual" && m != "lookahead" && m != "frame" && m != "udp" && m != "shm" &&
-        m != "baseline" && m != "raw") {
+        m != "baseline" && m != "raw" && m != "qos") {
       std::fprintf(stderr, "tacc_bench_emulation: --modes: unknown mode '%s'\n", m.c_str());
       return 2;
     }
@@ -326,6 +329,15 @@ int main(int argc, char** argv) {
   }
   if (modes.count("baseline") && baseline.empty()) {
     std::fprintf(stderr, "tacc_bench_emulation: --modes baseline needs --baseline-bin DIR\n");
+    return 2;
+  }
+  const std::string qos_file = flags->get_or("qos", "");
+  if ((modes.count("qos") > 0) == qos_file.empty()) {
+    std::fprintf(stderr, "tacc_bench_emulation: --modes qos and --qos FILE go together\n");
+    return 2;
+  }
+  if (!qos_file.empty() && !fs::is_regular_file(qos_file)) {
+    std::fprintf(stderr, "tacc_bench_emulation: --qos: %s is not a file\n", qos_file.c_str());
     return 2;
   }
 
@@ -375,6 +387,18 @@ int main(int argc, char** argv) {
                 raw.fps);
       unsetenv("TACC_DDS_TRANSPORT");
     }
+    if (modes.count("qos")) {
+      const char* before = std::getenv("TACC_DDS_QOS");
+      const std::string kept = before ? before : "";
+      setenv("TACC_DDS_QOS", qos_file.c_str(), 1);  // the processes spawned inherit it
+      print_row(n, "qos",
+                run_emulation(bin, scenario, work, n, "qos", true, pf, {"--lookahead", "on"}),
+                raw.fps);
+      if (before)
+        setenv("TACC_DDS_QOS", kept.c_str(), 1);
+      else
+        unsetenv("TACC_DDS_QOS");
+    }
     if (modes.count("baseline"))
       print_row(n, "baseline", run_emulation(baseline, scenario, work, n, "baseline", true, pf, {}),
                 raw.fps);
@@ -386,6 +410,6 @@ int main(int argc, char** argv) {
       "rounds/s.\n/ raw: frames/s over the raw barrier's rounds/s with as many processes. "
       "rt/frame: barrier round trips per frame\n(summary frame_protocol); silent: share of frames "
       "without any DDS sample. thr/agt, thr/chan: most threads\nseen in agent 0 and the channel "
-      "while running. MiB/agt: mean peak RSS of one agent process. cpu ms/f: CPU time (user + system)\nof the channel and all agents over the run, start-up included, per frame; csw/f: their voluntary\ncontext switches per frame (threads put to sleep and woken again).\n");
+      "while running. MiB/agt: mean peak RSS of one agent process. cpu ms/f: CPU time (user + system)\nof the channel and all agents over the run, start-up included, per frame; csw/f: their voluntary\ncontext switches per frame (threads put to sleep and woken again). qos: lookahead with --qos FILE\nas the endpoint QoS file (TACC_DDS_QOS).\n");
   return 0;
 }
