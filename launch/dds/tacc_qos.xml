@@ -30,12 +30,13 @@
       <!-- nackSupressionDuration: Fast DDS arms a timer per matched reader for every sample sent
            and, with the default of 0, wakes its timed-event thread once per sample to let the
            reader ask for it again; with 20 ms one wake covers every sample sent to that reader
-           in the next 20 ms. Measured at 30 agent processes: 100-102 voluntary context switches
-           per frame in the frame loop as 0, 74-82 with 20 ms (the agents' timed-event threads
-           28 -> 5 per frame); nothing else changes on the wire. A NACK that comes back within
-           those 20 ms of the sample's first sending is ignored, so a lost sample is repaired at
-           most 20 ms later than before: by the heartbeat after it (50 ms), the reader's answer
-           (5 ms) and the writer's (5 ms), 60 ms at worst before, 80 ms now. -->
+           in the next 20 ms. Measured at 30 agent processes: 95-110 voluntary context switches
+           per frame in the frame loop with 0, 65-87 with 20 ms (the agents' timed-event threads
+           28-31 -> 4.5-11 per frame), 1.17x frames/s (median of 14 pairs); nothing else changes
+           on the wire. A NACK that comes back while the sample is still under way (until that
+           timer fires) is ignored, so a lost sample is repaired at most 20 ms later than before:
+           by the heartbeat after it (50 ms), the reader's answer (5 ms) and the writer's (5 ms),
+           60 ms at worst before, 80 ms now (measured with dropped samples: 48.9 and 71.3 ms). -->
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
         <nackSupressionDuration><sec>0</sec><nanosec>20000000</nanosec></nackSupressionDuration>
