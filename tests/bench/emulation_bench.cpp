@@ -75,6 +75,24 @@ int threads_of(pid_t pid) {
   return n;
 }
 
+// Voluntary context switches of every thread of these processes so far (/proc/PID/task/*/status).
+double switches_now(const std::vector<pid_t>& pids) {
+  double total = 0.0;
+  for (pid_t pid : pids) {
+    std::error_code ec;
+    for (auto it = fs::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec);
+         !ec && it != fs::directory_iterator(); it.increment(ec)) {
+      std::ifstream status(it->path() / "status");
+      for (std::string line; std::getline(status, line);)
+        if (line.rfind("voluntary_ctxt_switches:", 0) == 0) {
+          total += std::strtod(line.c_str() + 24, nullptr);
+          break;
+        }
+    }
+  }
+  return total;
+}
+
 double cpu_s(const struct rusage& ru) {
   return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
          static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
@@ -117,6 +135,10 @@ struct Row {
   // Voluntary context switches of all those processes per frame (start-up included): how often
   // a thread slept and had to be woken, which sets most of a frame's cost here. -1: not measured.
   double switches_per_frame = -1.0;
+  // The same in the frame loop alone: sampled every 250 ms over the middle 70% of the loop (the
+  // summary's start-up and wall time place it), every thread of the channel and the agents. -1:
+  // not measured (virtual, raw, a loop too short for two samples).
+  double loop_switches_per_frame = -1.0;
   int frames = 0;
   int lost = 0;
   bool ok = true;
@@ -148,6 +170,7 @@ Row run_emulation(const fs::path& bin, const fs::path& scenario, const fs::path&
                               "--barrier-timeout-ms",
                               "30000"};
   ch.insert(ch.end(), extra.begin(), extra.end());
+  const auto spawned = Clock::now();
   const pid_t channel = spawn(ch, work / (tag + "_channel.log"));
   std::vector<pid_t> agents;
   if (process)
@@ -160,9 +183,15 @@ Row run_emulation(const fs::path& bin, const fs::path& scenario, const fs::path&
   // Threads, sampled while the channel runs.
   int status = 0;
   struct rusage ru {};
-  while (wait4(channel, &status, WNOHANG, &ru) == 0) {
+  std::vector<pid_t> all{channel};
+  all.insert(all.end(), agents.begin(), agents.end());
+  std::vector<std::pair<double, double>> sampled;  // (s since the channel's start, switches)
+  for (int poll = 0; wait4(channel, &status, WNOHANG, &ru) == 0; ++poll) {
     row.threads_channel = std::max(row.threads_channel, threads_of(channel));
     if (!agents.empty()) row.threads_agent = std::max(row.threads_agent, threads_of(agents[0]));
+    if (process && poll % 5 == 0)
+      sampled.emplace_back(std::chrono::duration<double>(Clock::now() - spawned).count(),
+                           switches_now(all));
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   row.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
@@ -183,6 +212,18 @@ Row run_emulation(const fs::path& bin, const fs::path& scenario, const fs::path&
     row.cpu_ms_per_frame = 1000.0 * cpu / row.frames;
     row.switches_per_frame = switches / row.frames;
   }
+  const double lo = s.startup_s() + 0.15 * s.wall_time_s();
+  const double hi = s.startup_s() + 0.85 * s.wall_time_s();
+  const std::pair<double, double>* first = nullptr;
+  const std::pair<double, double>* last = nullptr;
+  for (const auto& p : sampled)
+    if (p.first >= lo && p.first <= hi) {
+      if (!first) first = &p;
+      last = &p;
+    }
+  if (first && last != first && row.fps > 0)
+    row.loop_switches_per_frame =
+        (last->second - first->second) / ((last->first - first->first) * row.fps);
   row.lost = s.lost_nodes_size();
   if (s.has_frame_protocol() && s.frame_protocol().frames() > 0) {
     row.round_trips_per_frame = s.frame_protocol().round_trips_per_frame();
@@ -268,7 +309,7 @@ void print_row(int n, const std::string& mode, const Row& r, double raw_fps) {
     std::snprintf(b, sizeof b, fmt, v);
     return std::string(b);
   };
-  std::printf("%6d  %-10s %7d %9.0f %8.1f %8s %8s %8s %7s %8s %8s %8s %8s %8s %5d%s\n", n,
+  std::printf("%6d  %-10s %7d %9.0f %8.1f %8s %8s %8s %7s %8s %8s %8s %8s %8s %5d %8s%s\n", n,
               mode.c_str(),
               r.frames, r.fps, r.fps * kFrameS,
               raw_fps > 0 && mode != "raw" ? opt(r.fps / raw_fps, "%.3f").c_str() : "-",
@@ -278,7 +319,7 @@ void print_row(int n, const std::string& mode, const Row& r, double raw_fps) {
               opt(r.threads_channel > 0 ? r.threads_channel : -1, "%.0f").c_str(),
               opt(r.rss_agent_mib > 0 ? r.rss_agent_mib : -1, "%.1f").c_str(),
               opt(r.cpu_ms_per_frame, "%.3f").c_str(), opt(r.switches_per_frame, "%.1f").c_str(),
-              r.lost,
+              r.lost, opt(r.loop_switches_per_frame, "%.1f").c_str(),
               r.ok ? "" : "  (failed)");
   std::fflush(stdout);
 }
@@ -348,9 +389,9 @@ int main(int argc, char** argv) {
       fs::temp_directory_path() / ("tacc_bench_emulation_" + std::to_string(getpid()));
   fs::create_directories(work);
 
-  std::printf("%6s  %-10s %7s %9s %8s %8s %8s %8s %7s %8s %8s %8s %8s %8s %5s\n", "nodes",
+  std::printf("%6s  %-10s %7s %9s %8s %8s %8s %8s %7s %8s %8s %8s %8s %8s %5s %8s\n", "nodes",
               "mode", "frames", "frames/s", "x real", "/ raw", "rt/frame", "silent", "start s",
-              "thr/agt", "thr/chan", "MiB/agt", "cpu ms/f", "csw/f", "lost");
+              "thr/agt", "thr/chan", "MiB/agt", "cpu ms/f", "csw/f", "lost", "csw/f lp");
   for (int n : sizes) {
     agent::GeneratorOptions g;
     g.num_agents = n;
@@ -410,6 +451,6 @@ int main(int argc, char** argv) {
       "rounds/s.\n/ raw: frames/s over the raw barrier's rounds/s with as many processes. "
       "rt/frame: barrier round trips per frame\n(summary frame_protocol); silent: share of frames "
       "without any DDS sample. thr/agt, thr/chan: most threads\nseen in agent 0 and the channel "
-      "while running. MiB/agt: mean peak RSS of one agent process. cpu ms/f: CPU time (user + system)\nof the channel and all agents over the run, start-up included, per frame; csw/f: their voluntary\ncontext switches per frame (threads put to sleep and woken again). qos: lookahead with --qos FILE\nas the endpoint QoS file (TACC_DDS_QOS).\n");
+      "while running. MiB/agt: mean peak RSS of one agent process. cpu ms/f: CPU time (user + system)\nof the channel and all agents over the run, start-up included, per frame; csw/f: their voluntary\ncontext switches per frame (threads put to sleep and woken again); csw/f lp: the same in the middle\n70%% of the frame loop only (every thread's /proc status, sampled every 250 ms). qos: lookahead\nwith --qos FILE as the endpoint QoS file (TACC_DDS_QOS).\n");
   return 0;
 }
