@@ -32,9 +32,9 @@
            reader ask for it again; with 20 ms one wake covers every sample sent to that reader
            in the next 20 ms. Measured at 30 agent processes: 95-110 voluntary context switches
            per frame in the frame loop with 0, 65-87 with 20 ms (the agents' timed-event threads
-           28-31 -> 4.5-11 per frame), 1.14x frames/s (median of 16 pairs); nothing else changes
-           on the wire. A NACK that comes back while the sample is still under way (until that
-           timer fires) is ignored, so a lost sample is repaired at most 20 ms later than before:
+           28-31 -> 4.5-11 per frame), 1.14x frames/s (median of 16 pairs); the same messages go
+           on the wire. A sample still under way (until that timer fires) calls for no heartbeat
+           yet, and a NACK for it is ignored, so a lost sample is repaired at most 20 ms later than before:
            by the heartbeat after it (50 ms), the reader's answer (5 ms) and the writer's (5 ms),
            60 ms at worst before, 80 ms now (measured with dropped samples: 48.9 and 71.3 ms). -->
       <times>
