@@ -128,6 +128,20 @@ TEST_F(MatrixFiles, AThresholdGateIsThePolicyWithItsBiasMoved) {
   EXPECT_NEAR(moved(moved.size() - 1) - plain(plain.size() - 1), std::log(0.8 / 0.2), 1e-12);
 }
 
+// Every matrix file shipped in launch/scenarios loads: its scenarios and policies are where it
+// says.
+TEST(ShippedMatrices, EveryOneLoads) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(std::string(TACC_SOURCE_DIR) + "/launch/scenarios")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find("matrix") == std::string::npos || entry.path().extension() != ".json") continue;
+    ++files;
+    auto spec = load_matrix(entry.path().string());
+    EXPECT_TRUE(spec.ok()) << name << ": " << spec.error().message;
+  }
+  EXPECT_GE(files, 8);
+}
+
 TEST_F(MatrixFiles, BadMatrixFilesAreRefusedWithWhatIsWrong) {
   struct Case {
     std::string body;
