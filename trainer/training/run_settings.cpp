@@ -270,6 +270,9 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
     if (!has("scenario") && !has("family")) {
       o.scenario_path = r.scenario_file();
       o.family = r.scenario_is_family();
+      // The rule's default follows the run's kind, as for a fresh run (event-tstar for a
+      // family), not the resumed command line's (which names neither).
+      if (!has("select-rule")) o.select_rule = o.family ? SelectRule::kEventTstar : SelectRule::kReward;
     }
   }
   if (o.scenario_path.empty())  // older checkpoints: their policy's provenance, if any

@@ -177,8 +177,13 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
       s.episode_reward = state_.best_reward();
       s.kb_per_decision = state_.best_cost_kb();
       s.convergence_frame = state_.best_convergence_frame();
-      best_.restore(s, state_.best_feasible());
       auto policy = agent::GatePolicy::from_proto(state_.best_policy());
+      // Under event-tstar the kept best is judged per seed like every new candidate: its
+      // per-seed t* are not in the checkpoint, so it runs once more on the selection seeds
+      // (deterministic: the same episodes as when it was chosen).
+      if (policy && o_.rule == SelectRule::kEventTstar) s = score_of(*policy);
+      best_.restore(s, state_.best_feasible());
+      best_within_ = best_.best_within();
       if (!policy)
         status_ = policy.error();
       else
@@ -214,9 +219,18 @@ std::string joined(const std::vector<double>& values) {
 
 }  // namespace
 
+SelectionScore CheckpointSelection::score_of(const agent::GatePolicy& candidate) const {
+  const int n = static_cast<int>(o_.last_seed - o_.first_seed + 1);
+  std::vector<EpisodeOutcome> episodes(n);
+  parallel_for(n, o_.threads, [&](int e) {
+    const uint64_t seed = o_.first_seed + e;
+    episodes[e] = run_episode(scenarios_.at(seed), seed, candidate, true, e, o_.reward);
+  });
+  return score_episodes(episodes);
+}
+
 Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iteration,
                                      const std::string& trained_by) {
-  const int n = static_cast<int>(o_.last_seed - o_.first_seed + 1);
   const std::vector<double> thresholds = o_.thresholds.empty() ? std::vector<double>{0.5}
                                                                 : o_.thresholds;
   // selection.csv has one row per round: the round's best candidate by the rule.
@@ -225,17 +239,12 @@ Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iterat
   bool any_better = false;
   for (double threshold : thresholds) {
     const agent::GatePolicy candidate = policy.with_greedy_threshold(threshold);
-    std::vector<EpisodeOutcome> episodes(n);
-    parallel_for(n, o_.threads, [&](int e) {
-      const uint64_t seed = o_.first_seed + e;
-      episodes[e] = run_episode(scenarios_.at(seed), seed, candidate, true, e, o_.reward);
-    });
-    const SelectionScore score = score_episodes(episodes);
+    const SelectionScore score = score_of(candidate);
     if (o_.keep_candidates) {
       std::error_code ec;
       std::filesystem::create_directories(dir_ / "candidates", ec);
       char name[64];
-      std::snprintf(name, sizeof name, "iteration_%d_threshold_%g.pb", iteration, threshold);
+      std::snprintf(name, sizeof name, "iteration_%d_threshold_%.10g.pb", iteration, threshold);
       if (auto st = candidate.save((dir_ / "candidates" / name).string(), iteration, trained_by);
           !st)
         return st;

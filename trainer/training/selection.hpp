@@ -40,8 +40,8 @@ bool qualifies(const SelectionScore& score);
 //   reward: one within the cost limit (feasible) beats one over it; among the feasible the
 //     highest episode reward wins, among the infeasible the cheapest.
 //   event-tstar: one no slower than the event gate on any selection seed (the reference: t* at
-//     most F x the event gate's + N frames on every seed, SelectTolerance, by default a single
-//     episode's noise) beats one
+//     most F x the event gate's + N frames on every seed, or beyond that by at most E on average:
+//     SelectTolerance, by default 1 x + 1 frame and E = 0) beats one
 //     slower; among those the cheapest (bytes per decision) wins, among the slower the one with
 //     the least excess (the sum over the seeds of the t* beyond that bound, each over the event
 //     gate's t*). Seed by seed, not the mean: a family's large swarms, where the event gate is
@@ -100,6 +100,9 @@ class BestCandidate {
   // Puts back a best kept in a checkpoint (feasible as recorded; its t* is the score's).
   void restore(const SelectionScore& best, bool feasible);
   bool has_best() const { return have_best_; }
+  // Whether the best so far is within the reference (within_reference when it was offered or
+  // restored).
+  bool best_within() const { return best_within_; }
   bool best_feasible() const { return best_feasible_; }
 
  private:
@@ -173,6 +176,8 @@ class CheckpointSelection {
   const SelectionScore& reference() const { return reference_; }
 
  private:
+  // The greedy episodes of `candidate` on the selection seeds, scored.
+  SelectionScore score_of(const agent::GatePolicy& candidate) const;
   std::filesystem::path dir_;
   EpisodeScenarios scenarios_;
   SelectionOptions o_;

@@ -1,5 +1,6 @@
 #include "trainer/training/training_flags.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -278,7 +279,8 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   t.force = flags->has("force");
   for (const char* name :
        {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
-        "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained"})
+        "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
+        "select-rule"})
     if (flags->has(name)) t.given_flags.insert(name);
   if (auto st = parse_learning_flags(*flags, t.learner); !st) return st.error();
   for (const char* name : kLearningFlags)
@@ -291,6 +293,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto tolerance = parse_select_tolerance(flags->get_or("select-tolerance", "1,1,0"));
   if (!tolerance) return tolerance.error().with_context("--select-tolerance");
   t.select_tolerance = *tolerance;
+  if (flags->has("select-tolerance") && t.select_rule != SelectRule::kEventTstar)
+    return Error::invalid_argument("--select-tolerance is event-tstar's bound; --select-rule is "
+                                   "reward");
   t.select_keep_candidates = flags->has("select-keep-candidates");
   for (std::string rest = flags->get_or("select-thresholds", "0.5"); !rest.empty();) {
     const size_t comma = rest.find(',');
@@ -301,6 +306,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     if (item.empty() || *end != '\0' || !(value > 0 && value < 1))
       return Error::invalid_argument("--select-thresholds: each must be a number in (0, 1), got '" +
                                      item + "'");
+    if (std::find(t.select_thresholds.begin(), t.select_thresholds.end(), value) !=
+        t.select_thresholds.end())
+      return Error::invalid_argument("--select-thresholds: '" + item + "' is given twice");
     t.select_thresholds.push_back(value);
   }
   for (std::string rest = flags->get_or("drop-features", ""); !rest.empty();) {

@@ -186,6 +186,13 @@ Status TrainingRun::resume_files(const Checkpoint& c) {
   const fs::path per_threshold = o_.out_dir / "selection_thresholds.csv";
   if (fs::exists(per_threshold, ec))
     if (auto rows = cut_rows_after(per_threshold, start_, true); !rows) return rows.error();
+  // --select-keep-candidates' files of rounds after the checkpoint (a future the resume drops).
+  for (const auto& entry : fs::directory_iterator(o_.out_dir / "candidates", ec)) {
+    int iteration = 0;
+    if (std::sscanf(entry.path().filename().c_str(), "iteration_%d_", &iteration) == 1 &&
+        iteration > start_)
+      fs::remove(entry.path(), ec);
+  }
   return {};
 }
 
@@ -283,8 +290,8 @@ void TrainingRun::name_the_policy(const IterationRecord* last) const {
                   selection_->best_threshold(),
                   std::log((1 - selection_->best_threshold()) / selection_->best_threshold())));
     if (o_.select_rule == SelectRule::kEventTstar && !selection_->best_within_reference())
-      note("warning: no candidate was as fast as the event gate on every selection seed; the "
-           "one least beyond it is kept");
+      note("warning: no candidate was within the event gate's t* on the selection seeds "
+           "(--select-tolerance); the one least beyond it is kept");
     if (s.best_transmit_share() <= 0)
       note("warning: the selected policy never transmits on the selection seeds");
     return;
@@ -292,8 +299,9 @@ void TrainingRun::name_the_policy(const IterationRecord* last) const {
   if (selection_)
     note(
         format("no candidate qualified: none of the selection rounds converged on every "
-               "selection seed (%llu-%llu), so there is no best_policy.pb; %s is the final "
+               "selection seed%s (%llu-%llu), so there is no best_policy.pb; %s is the final "
                "iterate, not a selected policy: evaluate it (tacc_eval) before using it",
+               o_.select_rule == SelectRule::kEventTstar ? " the event gate converges on" : "",
                static_cast<unsigned long long>(o_.select_first_seed),
                static_cast<unsigned long long>(o_.select_last_seed), (out / "policy.pb").c_str()));
   else

@@ -148,17 +148,23 @@ TEST(RemoteEpisodes, SwarmsGetEveryPolicyAndEpisodeEModKWithItsSeedAndIndex) {
 }
 
 // Swarm 0's first episode lasts until swarm 1's thread has failed and ended: swarm 0 then runs
-// no other episode (episodes 2 and 4 were its).
+// no other episode (episodes 2 and 4 were its). Swarm 1 starts only once swarm 0 is in that
+// episode (on a loaded machine swarm 1 could otherwise fail before swarm 0 began at all).
 TEST(RemoteEpisodes, AFailedSwarmIsNamedAndStopsTheIteration) {
   std::vector<FakeLearner*> f;
   auto swarms = fake_swarms(2, f);
   swarms[1]->fail_at = 0;
-  std::latch swarm1_done(1);
-  swarms[0]->before_episode = [&swarm1_done] { swarm1_done.wait(); };
+  std::latch swarm0_in(1), swarm1_done(1);
+  swarms[0]->before_episode = [&swarm0_in, &swarm1_done, first = true]() mutable {
+    if (first) swarm0_in.count_down();
+    first = false;
+    swarm1_done.wait();
+  };
   RemoteEpisodes<FakeLearner> source(std::move(swarms), 5, RewardKind::kEq3, nullptr);
-  source.set_thread_starter([&swarm1_done](int s, std::function<void()> work) {
+  source.set_thread_starter([&swarm0_in, &swarm1_done](int s, std::function<void()> work) {
     if (s == 0) return std::thread(std::move(work));
-    return std::thread([work = std::move(work), &swarm1_done] {
+    return std::thread([work = std::move(work), &swarm0_in, &swarm1_done] {
+      swarm0_in.wait();
       work();
       swarm1_done.count_down();
     });

@@ -345,5 +345,29 @@ TEST(CheckpointSelection, EveryCandidateIsKeptWithItsPerSeedTStar) {
   fs::remove_all(dir);
 }
 
+// A best restored on --resume is judged per seed like the candidates after it: it is run once
+// more on the selection seeds, so the resumed run keeps what the uninterrupted one keeps.
+TEST(CheckpointSelection, AResumedBestIsJudgedSeedBySeedAsBefore) {
+  const fs::path dir = fresh_dir("tacc_selection_resume");
+  auto file = sar_scenario();
+  ASSERT_TRUE(file.ok());
+  SelectionOptions o{900001, 900003, 2, RewardKind::kConflicts, 1.0, SelectRule::kEventTstar,
+                     {0.5, 0.2}, {}, false};
+  const agent::GatePolicy policy = agent::GatePolicy::initial({agent::kObservationSize, 8, 1}, 7);
+  CheckpointSelection first(dir, *file, o);
+  ASSERT_TRUE(first.consider(policy, 10, "test").ok());
+  ASSERT_TRUE(first.state().has_best());
+  const idl::SelectionState state = first.state();
+  CheckpointSelection resumed(dir, *file, o, &state);
+  ASSERT_TRUE(resumed.status().ok()) << resumed.status().message();
+  EXPECT_EQ(resumed.best_within_reference(), first.best_within_reference());
+  // The same policy again beats neither (ties keep the earlier), whether resumed or not.
+  ASSERT_TRUE(first.consider(policy, 20, "test").ok());
+  ASSERT_TRUE(resumed.consider(policy, 20, "test").ok());
+  EXPECT_EQ(first.state().best_iteration(), 10u);
+  EXPECT_EQ(resumed.state().best_iteration(), 10u);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace tacc::trainer
