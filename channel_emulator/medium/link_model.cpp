@@ -146,11 +146,10 @@ bool LinkModel::delivered(int tx, int rx, int frame, int slot, int64_t bits) {
     prefix_frame_ = frame;
     prefix_tx_ = tx;
   }
-  const uint64_t key = chain(chain(prefix_, static_cast<uint64_t>(rx)), static_cast<uint64_t>(slot));
   // A link without bit errors (per 0) loses nothing to the first draw, which is uniform in
   // [0, 1): it is made only when the outage state needs the second.
   if (per <= 0.0 && !outage(tx, rx, frame)) return true;
-  Rng rng(key);
+  Rng rng(chain(chain(prefix_, static_cast<uint64_t>(rx)), static_cast<uint64_t>(slot)));
   if (rng.uniform() < per) return false;
   if (outage(tx, rx, frame) && rng.uniform() < ge_.bad_loss) return false;
   return true;

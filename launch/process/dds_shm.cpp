@@ -84,10 +84,14 @@ std::set<std::string> dds_shm_files(const fs::path& dir) {
   return out;
 }
 
-std::set<std::string> dead_dds_files(const fs::path& dir) {
+namespace {
+
+// The dead groups of `dir`: every file of a segment or port group that nobody locks or maps,
+// all regular and this user's, by group.
+std::map<std::string, std::vector<std::string>> dead_groups(const fs::path& dir) {
   std::map<std::string, std::vector<std::string>> groups;
   for (const std::string& name : dds_shm_files(dir)) groups[group_of(name)].push_back(name);
-  std::set<std::string> dead;
+  std::map<std::string, std::vector<std::string>> dead;
   if (groups.empty()) return dead;
   const std::set<std::string> mapped = mapped_files(dir);
   const uid_t me = geteuid();
@@ -98,18 +102,23 @@ std::set<std::string> dead_dds_files(const fs::path& dir) {
       unused = unused && !mapped.count(name) && lstat((dir / name).c_str(), &st) == 0 &&
                S_ISREG(st.st_mode) && st.st_uid == me;
     }
-    if (unused) dead.insert(names.begin(), names.end());
+    if (unused) dead.emplace(group, names);
   }
+  return dead;
+}
+
+}  // namespace
+
+std::set<std::string> dead_dds_files(const fs::path& dir) {
+  std::set<std::string> dead;
+  for (const auto& [group, names] : dead_groups(dir)) dead.insert(names.begin(), names.end());
   return dead;
 }
 
 std::vector<std::string> remove_dead_dds_files(const std::set<std::string>& before,
                                                const fs::path& dir) {
-  const std::set<std::string> dead = dead_dds_files(dir);
-  std::map<std::string, std::vector<std::string>> groups;
-  for (const std::string& name : dead) groups[group_of(name)].push_back(name);
   std::vector<std::string> removed;
-  for (const auto& [group, names] : groups) {
+  for (const auto& [group, names] : dead_groups(dir)) {
     // A segment or port that was there before the run is not the run's.
     bool new_since = true;
     for (const std::string& name : names) new_since = new_since && !before.count(name);

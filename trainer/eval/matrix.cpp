@@ -76,7 +76,7 @@ Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool s
     g->policy = std::make_shared<const agent::GatePolicy>(
         g->policy->without_feature(static_cast<int>(at - names.begin())));
   }
-  if (threshold != 0.5)
+  if (threshold != 0.5)  // 0.5 is the policy as it is: no copy
     g->policy = std::make_shared<const agent::GatePolicy>(
         g->policy->with_greedy_threshold(threshold));
   MatrixGate out{name, *g};

@@ -183,7 +183,6 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
       // (deterministic: the same episodes as when it was chosen).
       if (policy && o_.rule == SelectRule::kEventTstar) s = score_of(*policy);
       best_.restore(s, state_.best_feasible());
-      best_within_ = best_.best_within();
       if (!policy)
         status_ = policy.error();
       else
@@ -196,6 +195,9 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
   }
   if (status_ && !csv_)
     status_ = Error::io_error((dir / "selection.csv").string() + ": cannot write");
+  if (std::error_code ec; status_ && o_.keep_candidates &&
+                          !std::filesystem::create_directories(dir / "candidates", ec) && ec)
+    status_ = Error::io_error((dir / "candidates").string() + ": cannot create: " + ec.message());
   // The event gate's t* per selection seed, the reference of every candidate's
   // convergence_frames in selection_thresholds.csv (the same on every resume).
   if (status_ && o_.rule == SelectRule::kEventTstar) {
@@ -206,6 +208,18 @@ CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
           << (reference_.converged[d] ? 1 : 0) << "\n";
     if (!ref) status_ = Error::io_error((dir / "selection_reference.csv").string() + ": cannot write");
   }
+}
+
+std::string candidate_file_name(int iteration, double threshold) {
+  char name[64];
+  std::snprintf(name, sizeof name, "iteration_%d_threshold_%.10g.pb", iteration, threshold);
+  return name;
+}
+
+std::optional<int> candidate_iteration(const std::string& file_name) {
+  int iteration = 0;
+  if (std::sscanf(file_name.c_str(), "iteration_%d_threshold_", &iteration) != 1) return {};
+  return iteration;
 }
 
 namespace {
@@ -240,15 +254,12 @@ Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iterat
   for (double threshold : thresholds) {
     const agent::GatePolicy candidate = policy.with_greedy_threshold(threshold);
     const SelectionScore score = score_of(candidate);
-    if (o_.keep_candidates) {
-      std::error_code ec;
-      std::filesystem::create_directories(dir_ / "candidates", ec);
-      char name[64];
-      std::snprintf(name, sizeof name, "iteration_%d_threshold_%.10g.pb", iteration, threshold);
-      if (auto st = candidate.save((dir_ / "candidates" / name).string(), iteration, trained_by);
+    if (o_.keep_candidates)
+      if (auto st = candidate.save(
+              (dir_ / "candidates" / candidate_file_name(iteration, threshold)).string(),
+              iteration, trained_by);
           !st)
         return st;
-    }
     const bool feasible = best_.feasible(score);
     const bool better = best_.offer(score);
     if (round.offer(score) || threshold == thresholds.front()) round_score = score;
@@ -266,7 +277,6 @@ Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iterat
       state_.set_best_transmit_share(score.transmit_share);
       *state_.mutable_best_policy() = candidate.to_proto(iteration, trained_by);
       best_threshold_ = threshold;
-      best_within_ = best_.within_reference(score);
     }
     if (thresholds.size() > 1) {
       if (!thresholds_csv_.is_open()) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -136,6 +137,11 @@ struct SelectionOptions {
   bool keep_candidates = false;
 };
 
+// --select-keep-candidates' file of a candidate, in DIR/candidates/, and the iteration of such a
+// file name (nullopt for another name).
+std::string candidate_file_name(int iteration, double threshold);
+std::optional<int> candidate_iteration(const std::string& file_name);
+
 // The selection rounds of one run, writing into `dir`. Not thread-safe.
 class CheckpointSelection {
  public:
@@ -164,7 +170,7 @@ class CheckpointSelection {
   // its moved bias but reads 0.5 here).
   double best_threshold() const { return best_threshold_; }
   // Whether the best kept in this process is within the reference (event-tstar).
-  bool best_within_reference() const { return best_within_; }
+  bool best_within_reference() const { return best_.best_within(); }
 
   // The best so far, with its policy, for the checkpoint.
   const idl::SelectionState& state() const { return state_; }
@@ -187,7 +193,6 @@ class CheckpointSelection {
   std::ofstream csv_;
   std::ofstream thresholds_csv_;
   double best_threshold_ = 0.5;
-  bool best_within_ = false;
   Status status_;
 };
 

@@ -187,12 +187,10 @@ Status TrainingRun::resume_files(const Checkpoint& c) {
   if (fs::exists(per_threshold, ec))
     if (auto rows = cut_rows_after(per_threshold, start_, true); !rows) return rows.error();
   // --select-keep-candidates' files of rounds after the checkpoint (a future the resume drops).
-  for (const auto& entry : fs::directory_iterator(o_.out_dir / "candidates", ec)) {
-    int iteration = 0;
-    if (std::sscanf(entry.path().filename().c_str(), "iteration_%d_", &iteration) == 1 &&
-        iteration > start_)
+  for (const auto& entry : fs::directory_iterator(o_.out_dir / "candidates", ec))
+    if (const auto iteration = candidate_iteration(entry.path().filename().string());
+        iteration && *iteration > start_)
       fs::remove(entry.path(), ec);
-  }
   return {};
 }
 
