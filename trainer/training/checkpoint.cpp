@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "agent/gate/gate_policy.hpp"
+#include "trainer/env/inprocess.hpp"
 #include "trainer/training/run_settings.hpp"
 
 namespace tacc::trainer {
@@ -86,7 +87,7 @@ Status check(const idl::TrainerCheckpoint& c) {
     return Error::corruption("aggregation '" + c.aggregation() + "' unknown");
   if (!c.algorithm().empty() && !parse_algorithm(c.algorithm()))
     return Error::corruption("algorithm '" + c.algorithm() + "' unknown");
-  if (!c.reward().empty() && c.reward() != "eq3" && c.reward() != "conflicts")
+  if (!c.reward().empty() && !parse_reward(c.reward()))
     return Error::corruption("reward '" + c.reward() + "' unknown");
   if (c.has_run())
     if (auto st = check_run_settings(c.run()); !st) return st.error().with_context("run");

@@ -55,6 +55,20 @@ class CheckpointTest : public ::testing::Test {
   fs::path dir_;
 };
 
+// Every --reward a run can be trained with is one its checkpoint can be resumed with (a run with
+// conflict-share or conflict-time, the shipped general gates' reward, was refused as corrupt).
+TEST_F(CheckpointTest, EveryRewardOfTheTrainerIsReadBack) {
+  for (const char* reward : {"eq3", "conflicts", "conflict-share", "conflict-time"}) {
+    Mocpo trained(options(3));
+    CheckpointRun r = run();
+    r.reward = reward;
+    ASSERT_TRUE(Checkpoint::of(trained, 2, r, "tacc_trainer --test").save(dir_).ok()) << reward;
+    auto loaded = Checkpoint::load(dir_ / "checkpoint.pb");
+    ASSERT_TRUE(loaded.ok()) << reward << ": " << loaded.error().message;
+    EXPECT_EQ(loaded->proto().reward(), reward);
+  }
+}
+
 TEST_F(CheckpointTest, RoundTripRestoresEveryNetworkAndLambdaWithItsIntegral) {
   Mocpo trained(options(3));
   trained.set_lambda_state(0.7, 0.5);
