@@ -77,6 +77,7 @@ ChannelFeedback feedback_from_wire(const dds::Downlink& s) {
   f.queue_capacity = s.queue_capacity();
   f.slot_occupancy = std::isfinite(s.slot_occupancy()) ? s.slot_occupancy() : 0.0;
   f.last_delivered = s.last_delivered();
+  f.reception_share = std::isfinite(s.reception_share()) ? s.reception_share() : 1.0;
   return f;
 }
 
@@ -86,6 +87,7 @@ Status to_wire(const std::vector<ReceivedMessage>& deliveries, const ChannelFeed
   s->queue_capacity(static_cast<uint16_t>(std::min(feedback.queue_capacity, 65535)));
   s->slot_occupancy(static_cast<float>(feedback.slot_occupancy));
   s->last_delivered(feedback.last_delivered);
+  s->reception_share(static_cast<float>(feedback.reception_share));
   s->node(static_cast<uint16_t>(node));
   s->run_id(run_id);
   s->episode(episode);

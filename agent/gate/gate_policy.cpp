@@ -82,8 +82,10 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
   if (p.feature_set() > static_cast<uint32_t>(kLatestFeatureSet))
     return fail("feature_set " + std::to_string(p.feature_set()) + ", this build reads 1 to " +
                 std::to_string(static_cast<int>(kLatestFeatureSet)));
-  const FeatureSet set =
-      p.feature_set() == 2 ? FeatureSet::kV2 : FeatureSet::kV1;  // 0 (absent) and 1: the first
+  // 0 (absent) is the first set: every file written before the set was recorded.
+  const FeatureSet set = p.feature_set() == 0
+                             ? FeatureSet::kV1
+                             : *feature_set_of(static_cast<int>(p.feature_set()));
   const auto& names = feature_names(set);
   if (p.observation_spec_size() != feature_count(set))
     return fail("observation_spec has " + std::to_string(p.observation_spec_size()) +

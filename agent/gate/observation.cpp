@@ -298,7 +298,10 @@ double ObservationTracker::clique_share(int clique, int num_heard) const {
 
 void ObservationTracker::fill_local(Observation& o, size_t outgoing, int frame,
                                     const ChannelFeedback& fb, const SendState& send) const {
-  feature(o, Feature::kStaleness) = std::min(1.0, (frame - last_sent_) / 50.0);
+  if (set_ == FeatureSet::kV3)
+    feature(o, Feature::kReceptionShare) = std::clamp(fb.reception_share, 0.0, 1.0);
+  else
+    feature(o, Feature::kStaleness) = std::min(1.0, (frame - last_sent_) / 50.0);
   if (set_ == FeatureSet::kV1) {
     feature(o, Feature::kTime) = std::min(1.0, static_cast<double>(frame) / episode_frames_);
   } else {

@@ -128,6 +128,13 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
   std::vector<int>& delivered_from = delivered_from_;
   granted_to.assign(n, 0);
   delivered_from.assign(n, 0);
+  grants_now_.assign(n, 0);
+  received_now_.assign(n, 0);
+  if (heard_at_.empty()) {
+    heard_at_.assign(static_cast<size_t>(n) * n, 0);
+    neighbour_grants_.assign(n, 0.0);
+    neighbour_received_.assign(n, 0.0);
+  }
   tdma_.schedule(frame_, &grants_);
   for (const TdmaGrant& g : grants_) {
     slots += g.num_slots;
@@ -143,10 +150,15 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
     queued_[g.sender].pop_front();
     for (int r = 0; r < n; ++r) {
       if (r == g.sender || down_[r]) continue;
+      int& heard = heard_at_[static_cast<size_t>(r) * n + g.sender];
+      const bool neighbour = heard > 0 && frame_ - heard <= kNeighbourWindowFrames;
+      grants_now_[r] += neighbour;
       if (!link_.delivered(g.sender, r, frame_, g.first_slot, bits)) {
         ++losses;
         continue;
       }
+      received_now_[r] += neighbour;
+      heard = frame_;
       next_downlinks_[r].deliveries.push_back({g.sender, g.first_slot, shared});
       ++delivered_from[g.sender];
       auto* dr = rec.add_deliveries();
@@ -160,8 +172,15 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
     agent::ChannelFeedback& fb = next_downlinks_[a].feedback;
     fb.queue_length = tdma_.queued(a);
     fb.queue_capacity = scenario_.channel.queue_capacity;
-    fb.slot_occupancy = static_cast<double>(slots) / scenario_.channel.slots_per_frame;
+    // Rounded to float as the Downlink carries them: every node kind sees the same values.
+    fb.slot_occupancy =
+        static_cast<float>(static_cast<double>(slots) / scenario_.channel.slots_per_frame);
     if (granted_to[a] > 0) fb.last_delivered = delivered_from[a] > 0;
+    double& grants = neighbour_grants_[a];
+    double& received = neighbour_received_[a];
+    grants = kReceptionDecay * grants + grants_now_[a];
+    received = kReceptionDecay * received + received_now_[a];
+    if (grants > 0.0) fb.reception_share = static_cast<float>(std::min(1.0, received / grants));
   }
   rec.set_queued_after(tdma_.total_queued());
 }

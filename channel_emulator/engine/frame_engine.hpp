@@ -31,6 +31,13 @@ struct EngineOptions {
   int realtime_misses_before_down = 0;  // 0: never
 };
 
+// The reception share each node's feedback carries (agent::ChannelFeedback::reception_share): a
+// node's neighbours are the agents it received from in the last kNeighbourWindowFrames frames (the
+// window of the gate's observation); per frame, the counts of their grants and of those the node
+// received are added to the counts before, weighted by kReceptionDecay.
+inline constexpr int kNeighbourWindowFrames = 20;
+inline constexpr double kReceptionDecay = 0.9;
+
 class FrameEngine {
  public:
   FrameEngine(const agent::Scenario& scenario, const EngineOptions& options,
@@ -70,6 +77,12 @@ class FrameEngine {
   // Per frame, kept for their memory.
   CollectResult got_;
   std::vector<int> granted_to_, delivered_from_;
+  // The reception share of each receiver (ChannelFeedback::reception_share): [r * n + s] the last
+  // frame r received from s (0: never), and the averaged counts of r's neighbours' grants and of
+  // those r received.
+  std::vector<int> heard_at_;
+  std::vector<double> neighbour_grants_, neighbour_received_;
+  std::vector<int> grants_now_, received_now_;
   std::vector<TdmaGrant> grants_;
   // Per sender, the messages queued in tdma_ (the same order: FIFO, whole messages), each
   // decoded once when its uplink was checked and then shared by its receivers.

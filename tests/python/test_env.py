@@ -78,11 +78,13 @@ def test_the_parallel_api_shape():
     space = env.observation_space("uav_3")
     assert space["shape"] == (tacc.observation_size,)
     assert space["features"] == list(tacc.feature_names)  # the latest set by default
-    assert space["feature_set"] == tacc.latest_feature_set == 2
+    assert space["feature_set"] == tacc.latest_feature_set == 3
+    assert space["features"][3] == "reception_share"
     old = tacc.ParallelEnv(SAR, feature_set=1).observation_space("uav_0")
     assert old["features"] == tacc.feature_names_of(1) != tacc.feature_names_of(2)
-    with pytest.raises(ValueError, match="feature_set: must be 1 or 2"):
-        tacc.ParallelEnv(SAR, feature_set=3)
+    assert tacc.feature_names_of(2)[3] == "staleness"
+    with pytest.raises(ValueError, match="feature_set: must be 1 to 3, got 4"):
+        tacc.ParallelEnv(SAR, feature_set=4)
     assert len(tacc.feature_names) == tacc.observation_size
     assert env.action_space("uav_3")["n"] == 2
     with pytest.raises(KeyError, match="unknown agent"):

@@ -78,11 +78,12 @@ trainer::RewardKind reward_kind(const std::string& name) {
   return *r;
 }
 
-// An observation feature set by its number (1 or 2; features.hpp); ValueError otherwise.
+// An observation feature set by its number (1 to the latest; features.hpp); ValueError otherwise.
 agent::FeatureSet feature_set_arg(int set) {
-  if (set == static_cast<int>(agent::FeatureSet::kV1)) return agent::FeatureSet::kV1;
-  if (set == static_cast<int>(agent::FeatureSet::kV2)) return agent::FeatureSet::kV2;
-  raise(Error::invalid_argument("feature_set: must be 1 or 2, got " + std::to_string(set)));
+  if (const auto s = agent::feature_set_of(set)) return *s;
+  raise(Error::invalid_argument(
+      "feature_set: must be 1 to " +
+      std::to_string(static_cast<int>(agent::kLatestFeatureSet)) + ", got " + std::to_string(set)));
 }
 
 py::dict outcome_dict(const trainer::EpisodeOutcome& o) {
@@ -519,7 +520,7 @@ PYBIND11_MODULE(_core, m) {
           l.append(std::string(n));
         return l;
       },
-      py::arg("feature_set"), "The names of feature set 1 or 2, in input order.");
+      py::arg("feature_set"), "The names of feature set 1, 2 or 3, in input order.");
 
   py::class_<ScenarioFile>(m, "ScenarioFile")
       .def_static("load", &load_scenario, py::arg("path"))

@@ -158,12 +158,31 @@ TEST(GatePolicy, AFileRecordsItsFeatureSetAndOlderFilesReadAsTheFirst) {
   EXPECT_NE(r.error().message.find("expected 'bk_clique_share' (feature set 1)"),
             std::string::npos)
       << r.error().message;
-  idl::Policy future = p2;
-  future.set_feature_set(3);
+  // Set 3 replaces staleness by reception_share: set 2's names under set 3 are refused.
+  idl::Policy relabelled = p2;
+  relabelled.set_feature_set(3);
+  relabelled.set_checksum(policy_checksum(relabelled));
+  r = GatePolicy::from_proto(relabelled);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("observation_spec[3] is 'staleness', expected "
+                                   "'reception_share' (feature set 3)"),
+            std::string::npos)
+      << r.error().message;
+  const GatePolicy v3 = GatePolicy::initial({kObservationSize, 4, 1}, 3, FeatureSet::kV3);
+  const idl::Policy p3 = v3.to_proto(1);
+  EXPECT_EQ(p3.feature_set(), 3u);
+  EXPECT_EQ(p3.observation_spec(3), "reception_share");
+  EXPECT_EQ(p3.observation_spec(4), "floor_progress");
+  auto back3 = GatePolicy::from_proto(p3);
+  ASSERT_TRUE(back3.ok()) << back3.error().message;
+  EXPECT_EQ(back3->feature_set(), FeatureSet::kV3);
+  idl::Policy future = p3;
+  future.set_feature_set(4);
   future.set_checksum(policy_checksum(future));
   r = GatePolicy::from_proto(future);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("feature_set 3"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("feature_set 4, this build reads 1 to 3"), std::string::npos)
+      << r.error().message;
 }
 
 TEST(GatePolicy, CorruptOrMismatchedPoliciesAreRefusedWithTheReason) {

@@ -100,8 +100,8 @@ TEST(Observation, IncrementalFeaturesEqualTheReferenceDefinitions) {
     const Scenario s = line(n, m);
     std::vector<AllocationAgent> agents;
     for (int a = 0; a < n; ++a) agents.emplace_back(s, a, AllocationOptions{});
-    // Both feature sets, alternating over the seeds.
-    const FeatureSet set = seed % 2 ? FeatureSet::kV1 : FeatureSet::kV2;
+    // Every feature set, in turn over the seeds.
+    const FeatureSet set = static_cast<FeatureSet>(1 + seed % 3);
     ObservationTracker tr(n, m, 0, 300, 8, set);
     int frame = 1;
     for (int step = 0; step < 120; ++step) {
@@ -121,7 +121,7 @@ TEST(Observation, IncrementalFeaturesEqualTheReferenceDefinitions) {
       std::vector<BidEntry> pending;
       agents[0].pending_entries(frame, &pending);
       const ChannelFeedback fb{static_cast<int>(rng.below(5)), 4, rng.uniform(),
-                               rng.bernoulli(0.5)};
+                               rng.bernoulli(0.5), rng.uniform()};
       const SendState send{rng.bernoulli(0.5), static_cast<int>(rng.below(20)), 10,
                            static_cast<int>(rng.below(25)), 20};
       const Observation fast = tr.observe(agents[0], pending, frame, fb, send);
@@ -175,6 +175,32 @@ TEST(Observation, FeatureSetTwoReplacesTheSizeAndLengthDependentFeatures) {
   EXPECT_DOUBLE_EQ(feature(c, Feature::kFloorProgress), 0.0);
   EXPECT_DOUBLE_EQ(feature(c, Feature::kSilence), 1.0);
   EXPECT_DOUBLE_EQ(feature(c, Feature::kCliqueHeardShare), 1.0);
+}
+
+TEST(Observation, FeatureSetThreeReplacesStalenessByTheReceptionShare) {
+  const Scenario s = line(5, 4);
+  AllocationAgent me(s, 0, {});
+  ObservationTracker v2(5, 4, 0, 100, 20, FeatureSet::kV2);
+  ObservationTracker v3(5, 4, 0, 100, 20, FeatureSet::kV3);
+  for (ObservationTracker* tr : {&v2, &v3}) {
+    tr->on_message(msg(1, {{1, 1, 0.5f, 3}, {2, 2, 0.4f, 3}}), 5);
+    tr->on_message(msg(3, {{3, 3, 0.3f, 4}}), 6);
+  }
+  ChannelFeedback fb{2, 4, 0.25, true, 0.375};
+  const SendState send{true, 4, 10, 5, 20};
+  const Observation b = v2.observe(me, {}, 10, fb, send);
+  const Observation c = v3.observe(me, {}, 10, fb, send);
+  EXPECT_EQ(c, v3.observe_reference(me, {}, 10, fb, send));
+  EXPECT_DOUBLE_EQ(feature(b, Feature::kStaleness), 10.0 / 50.0);  // never sent: from frame 0
+  EXPECT_DOUBLE_EQ(feature(c, Feature::kReceptionShare), 0.375);
+  for (int i = 0; i < kObservationSize; ++i) {
+    if (i == feature_index(Feature::kReceptionShare)) continue;
+    EXPECT_EQ(b(i), c(i)) << i;
+  }
+  // A share out of range (a faulty channel) is clamped; the default is "nothing lost yet".
+  fb.reception_share = 7.0;
+  EXPECT_DOUBLE_EQ(feature(v3.observe(me, {}, 10, fb, send), Feature::kReceptionShare), 1.0);
+  EXPECT_DOUBLE_EQ(ChannelFeedback{}.reception_share, 1.0);
 }
 
 TEST(Observation, ValueOfMessageCountsWhatTheRulesWouldChange) {

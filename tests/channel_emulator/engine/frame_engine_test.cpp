@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "agent/scenario/scenario.hpp"
@@ -150,6 +151,76 @@ TEST(FrameEngine, ANodeMissingTheBarrierIsMarkedDownOnce) {
   for (const auto& f : frames)
     for (const auto& d : f.deliveries())
       EXPECT_NE(d.receiver(), 0u);  // nothing goes to a dead node
+}
+
+// Wraps a virtual host and keeps the feedback every downlink carried.
+class FeedbackRecorder : public NodeHost {
+ public:
+  FeedbackRecorder(const agent::Scenario& s, std::vector<int> nodes)
+      : inner_(s, nodes, s.seed), ids_(std::move(nodes)) {}
+  const std::vector<int>& nodes() const override { return ids_; }
+  void send(int frame, const std::vector<Downlink>& d) override {
+    for (int node : ids_) seen[frame].push_back(d[node].feedback.reception_share);
+    inner_.send(frame, d);
+  }
+  void collect(int frame, CollectResult& r) override { inner_.collect(frame, r); }
+  std::map<int, std::vector<double>> seen;  // frame -> reception share per node
+
+ private:
+  VirtualHost inner_;
+  std::vector<int> ids_;
+};
+
+// The reception share of each node's feedback, recomputed from the frame records alone: of the
+// grants to the agents a node received from in the last 20 frames, the share it received,
+// averaged with weight 0.9 per frame, rounded to float; 1 before any such grant.
+TEST(FrameEngine, TheReceptionShareIsWhatTheRecordSaysEachNodeReceivedOfItsNeighbours) {
+  const auto s = sar();
+  const int n = s.num_agents();
+  auto host = std::make_unique<FeedbackRecorder>(s, all_nodes(s));
+  FeedbackRecorder* rec = host.get();
+  std::vector<std::unique_ptr<NodeHost>> hosts;
+  hosts.push_back(std::move(host));
+  EngineOptions o;
+  o.seed = s.seed;
+  o.frames = 200;
+  FrameEngine e(s, o, std::move(hosts));  // owns the recorder
+  std::vector<idl::FrameRecord> frames;
+  while (!e.done()) frames.push_back(e.step());
+  std::vector<int> heard(static_cast<size_t>(n) * n, 0);
+  std::vector<double> grants(n, 0.0), received(n, 0.0), share(n, 1.0);
+  int losses = 0, below_one = 0;
+  for (const auto& f : frames) {
+    const int frame = static_cast<int>(f.frame());
+    ASSERT_EQ(rec->seen[frame], share) << "frame " << frame;  // what frame - 1 left
+    losses += f.link_losses();
+    std::vector<int> g_now(n, 0), r_now(n, 0);
+    for (const auto& g : f.grants()) {
+      const int src = static_cast<int>(g.sender());
+      for (int r = 0; r < n; ++r) {
+        if (r == src) continue;
+        int& h = heard[static_cast<size_t>(r) * n + src];
+        const bool neighbour = h > 0 && frame - h <= 20;
+        g_now[r] += neighbour;
+        bool got = false;
+        for (const auto& d : f.deliveries())
+          got |= static_cast<int>(d.source()) == src && static_cast<int>(d.receiver()) == r &&
+                 d.slot() == g.first_slot();
+        if (!got) continue;
+        r_now[r] += neighbour;
+        h = frame;
+      }
+    }
+    for (int r = 0; r < n; ++r) {
+      grants[r] = 0.9 * grants[r] + g_now[r];
+      received[r] = 0.9 * received[r] + r_now[r];
+      if (grants[r] > 0.0) share[r] = static_cast<float>(std::min(1.0, received[r] / grants[r]));
+      below_one += share[r] < 1.0;
+    }
+  }
+  // The run lost messages, and the shares said so.
+  EXPECT_GT(losses, 0);
+  EXPECT_GT(below_one, 0);
 }
 
 TEST(Emulation, VirtualRunOnSarConvergesAndReplayReproducesIt) {

@@ -734,7 +734,7 @@ TEST_F(TrainingRunTest, DroppedFeaturesKeepZeroWeightsThroughTraining) {
   o_.dropped_features = {"time_of_day"};
   auto bad = open();
   ASSERT_FALSE(bad.ok());
-  EXPECT_EQ(bad.error().message, "--drop-features: feature set 2 has no feature 'time_of_day'");
+  EXPECT_EQ(bad.error().message, "--drop-features: feature set 3 has no feature 'time_of_day'");
 }
 
 }  // namespace
