@@ -2,10 +2,9 @@
 // nodes, future frames, other nodes' identities, undecodable or oversized payloads. The channel
 // must drop and count them, keep waiting for the genuine uplinks, and produce the same episode
 // as without the intruder.
-#include <fcntl.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
-#include <sys/file.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -17,6 +16,7 @@
 #include "agent/dds/dds_wire.hpp"
 #include "idl/dds/tacc_ddsPubSubTypes.h"
 #include "idl/run_summary.pb.h"
+#include "launch/process/processes.hpp"
 #include "tests/integration/process_util.hpp"
 
 namespace {
@@ -28,19 +28,6 @@ using tacc::testing::run_command;
 
 using tacc::testing::kBin;
 using tacc::testing::kSar;
-
-int lock_free_domain(int* fd_out) {
-  for (int d = 150; d <= 232; ++d) {
-    const std::string path = "/tmp/tacc-dds-domain-" + std::to_string(d) + ".lock";
-    const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0) {
-      *fd_out = fd;
-      return d;
-    }
-    if (fd >= 0) close(fd);
-  }
-  return -1;
-}
 
 // frames.csv without the invalid_uplinks column (the 12th).
 std::string without_invalid_column(const std::string& csv) {
@@ -58,9 +45,9 @@ std::string without_invalid_column(const std::string& csv) {
 }
 
 TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
-  int lock_fd = -1;
-  const int domain = lock_free_domain(&lock_fd);
-  ASSERT_GE(domain, 0);
+  tacc::launch::DomainLock held;  // a domain no run uses meanwhile (tacc_launch's lock)
+  ASSERT_TRUE(held.acquire(-1));
+  const int domain = held.domain();
   const fs::path dir =
       fs::temp_directory_path() / ("tacc_hostile_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
@@ -171,7 +158,6 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
   EXPECT_EQ(without_invalid_column(read_file(dir / "run" / "frames.csv")),
             without_invalid_column(read_file(dir / "reference" / "frames.csv")));
   fs::remove_all(dir);
-  close(lock_fd);
 }
 
 // Heartbeats for node 0 from another writer on the run's domain (another run's: an agent of a
@@ -181,9 +167,9 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
 // channel took it, and node 0 "never connected" (a CI failure, reproduced with a stale agent of
 // another run in 1 of 6 launches). Every node must start, and the episode be the virtual one.
 TEST(HostileHeartbeats, ANodeStartsWhileAnotherRunWritesItsHeartbeats) {
-  int lock_fd = -1;
-  const int domain = lock_free_domain(&lock_fd);
-  ASSERT_GE(domain, 0);
+  tacc::launch::DomainLock held;  // a domain no run uses meanwhile (tacc_launch's lock)
+  ASSERT_TRUE(held.acquire(-1));
+  const int domain = held.domain();
   const fs::path dir =
       fs::temp_directory_path() / ("tacc_hostile_hb_test_" + std::to_string(getpid()));
   fs::remove_all(dir);
@@ -231,7 +217,6 @@ TEST(HostileHeartbeats, ANodeStartsWhileAnotherRunWritesItsHeartbeats) {
   ASSERT_EQ(ref.exit_code, 0) << ref.output;
   EXPECT_EQ(read_file(dir / "run" / "frames.csv"), read_file(dir / "reference" / "frames.csv"));
   fs::remove_all(dir);
-  close(lock_fd);
 }
 
 }  // namespace

@@ -369,5 +369,29 @@ TEST(CheckpointSelection, AResumedBestIsJudgedSeedBySeedAsBefore) {
   fs::remove_all(dir);
 }
 
+// The case that tells the two apart: a best within a loose per-seed bound (every seed's t* at most
+// the event gate's + 1000 frames) whose mean t* is far above the event gate's. Judged on its means
+// alone, as the checkpoint's fields would have it, the resumed best would not be within.
+TEST(CheckpointSelection, AResumedBestWithinPerSeedButSlowerOnAverageStaysWithin) {
+  const fs::path dir = fresh_dir("tacc_selection_resume_loose");
+  auto file = sar_scenario();
+  ASSERT_TRUE(file.ok());
+  file->set_episode_frames(600);  // time for a gate that holds back to converge by the floor
+  SelectionOptions o{900001, 900003, 2, RewardKind::kConflicts, 1.0, SelectRule::kEventTstar,
+                     {0.99}, {1.0, 1000.0, 0.0}, false};
+  // Greedy at P > 0.99 the gate mostly holds back; the safety floor's repairs converge it.
+  const agent::GatePolicy policy = agent::GatePolicy::initial({agent::kObservationSize, 8, 1}, 7);
+  CheckpointSelection first(dir, *file, o);
+  ASSERT_TRUE(first.consider(policy, 10, "test").ok());
+  ASSERT_TRUE(first.state().has_best());
+  ASSERT_TRUE(first.best_within_reference());
+  ASSERT_GT(first.state().best_convergence_frame(), first.reference_tstar());  // slower on average
+  const idl::SelectionState state = first.state();
+  CheckpointSelection resumed(dir, *file, o, &state);
+  ASSERT_TRUE(resumed.status().ok()) << resumed.status().message();
+  EXPECT_TRUE(resumed.best_within_reference());
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace tacc::trainer
