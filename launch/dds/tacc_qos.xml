@@ -21,7 +21,9 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <!-- Data sharing (on by default between local processes) keeps segments in /dev/shm
-             that a killed process never removes; the frame topics go over UDP loopback only. -->
+             that a killed process never removes. Fast DDS 2.9 refuses it on keyed types
+             (Uplink, Downlink); registered unkeyed they ran 0.87x frames/s at 30 processes
+             (README, What was measured). -->
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <!-- A lost sample is repaired at the writer's next heartbeat: Fast DDS's default period of
@@ -57,8 +59,7 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <!-- Data sharing (on by default between local processes) keeps segments in /dev/shm
-             that a killed process never removes; the frame topics go over UDP loopback only. -->
+        <!-- Data sharing: off, as for the writer. -->
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>

@@ -130,7 +130,8 @@ struct Row {
   double rss_channel_mib = 0.0;
   // CPU time (user + system) of the channel and every agent over the whole run (start-up
   // included), per frame, in ms: the cost of a frame, which a loaded machine changes far less
-  // than the wall time. -1: not measured (raw).
+  // than the wall time. raw: per round, the hub's thread over the rounds and every child's whole
+  // life (a round is one round trip to each of the n processes). -1: not measured.
   double cpu_ms_per_frame = -1.0;
   // Voluntary context switches of all those processes per frame (start-up included): how often
   // a thread slept and had to be woken, which sets most of a frame's cost here. -1: not measured.
@@ -271,6 +272,8 @@ Row run_raw_barrier(int n, int rounds) {
   }
   row.threads_agent = 1;
   bool ok = true;
+  struct rusage hub0 {};
+  getrusage(RUSAGE_THREAD, &hub0);
   const auto t0 = Clock::now();
   for (uint32_t r = 1; ok && r <= static_cast<uint32_t>(rounds); ++r) {
     for (const sockaddr_in& a : addrs)
@@ -286,19 +289,27 @@ Row run_raw_barrier(int n, int rounds) {
     }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  struct rusage hub1 {};
+  getrusage(RUSAGE_THREAD, &hub1);
   const uint32_t stop = 0;
   for (const sockaddr_in& a : addrs)
     sendto(hub, &stop, sizeof stop, 0, reinterpret_cast<const sockaddr*>(&a), sizeof a);
   double total = 0.0;
+  // CPU and voluntary context switches per round: the hub's over the rounds, the children's over
+  // their whole life (a fork and an exit each besides the rounds).
+  double cpu = cpu_s(hub1) - cpu_s(hub0);
+  double switches = static_cast<double>(hub1.ru_nvcsw - hub0.ru_nvcsw);
   for (pid_t p : children) {
     int c = 0;
-    total += wait_rss_mib(p, &c);
+    total += wait_rss_mib(p, &c, &cpu, &switches);
   }
   close(hub);
   row.ok = ok;
   row.frames = rounds;
   row.fps = ok && wall > 0 ? rounds / wall : 0.0;
   row.rss_agent_mib = total / n;
+  row.cpu_ms_per_frame = 1000.0 * cpu / rounds;
+  row.switches_per_frame = switches / rounds;
   return row;
 }
 
@@ -451,6 +462,6 @@ int main(int argc, char** argv) {
       "rounds/s.\n/ raw: frames/s over the raw barrier's rounds/s with as many processes. "
       "rt/frame: barrier round trips per frame\n(summary frame_protocol); silent: share of frames "
       "without any DDS sample. thr/agt, thr/chan: most threads\nseen in agent 0 and the channel "
-      "while running. MiB/agt: mean peak RSS of one agent process. cpu ms/f: CPU time (user + system)\nof the channel and all agents over the run, start-up included, per frame; csw/f: their voluntary\ncontext switches per frame (threads put to sleep and woken again); csw/f lp: the same in the middle\n70%% of the frame loop only (every thread's /proc status, sampled every 250 ms). qos: lookahead\nwith --qos FILE as the endpoint QoS file (TACC_DDS_QOS).\n");
+      "while running. MiB/agt: mean peak RSS of one agent process. cpu ms/f: CPU time (user + system)\nof the channel and all agents over the run, start-up included, per frame; csw/f: their voluntary\ncontext switches per frame (threads put to sleep and woken again); csw/f lp: the same in the middle\n70%% of the frame loop only (every thread's /proc status, sampled every 250 ms). qos: lookahead\nwith --qos FILE as the endpoint QoS file (TACC_DDS_QOS). raw: cpu ms/f and csw/f per round (one\nround trip to each process), the hub's thread over the rounds and the children's whole life.\n");
   return 0;
 }
