@@ -373,7 +373,9 @@ void AgentClient::answer(AgentNode& node, const dds::Downlink& down, uint64_t ru
   for (; *expected <= f; ++*expected) {
     // Frames before f: with lookahead, frames the channel skipped (their uplinks are the ones
     // the last claim implies: nothing is written); without, frames lost on the way (a realtime
-    // node far behind), answered late. Both are stepped with no deliveries.
+    // node far behind), answered late. Both are stepped with no deliveries and no feedback:
+    // with lookahead the gate decides (and reads the feedback) only in frames the channel sends
+    // for, so a feature that accumulated feedback over frames would need the skipped ones.
     static const std::vector<ReceivedMessage> kNone;
     const bool current = *expected == f;
     NodeFrameOutput out = node.step(*expected, current && deliveries ? *deliveries : kNone,

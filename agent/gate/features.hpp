@@ -110,10 +110,15 @@ static_assert(feature_count(FeatureSet::kV2) == kObservationSize);
 static_assert(feature_count(FeatureSet::kV3) == kObservationSize);
 
 constexpr int feature_index(Feature f) { return static_cast<int>(f); }
-constexpr std::string_view feature_name(Feature f) { return kFeatureNames[feature_index(f)]; }
+// The name of f in feature set s (set 1 when not given: the enum's first names).
+constexpr std::string_view feature_name(Feature f, FeatureSet s = FeatureSet::kV1) {
+  return feature_names(s)[feature_index(f)];
+}
 static_assert(feature_index(Feature::kOutgoingShare) + 1 == kObservationSize);
 static_assert(feature_name(Feature::kBkCliqueShare) == "bk_clique_share");
 static_assert(feature_name(Feature::kOutgoingShare) == "outgoing_share");
+static_assert(feature_name(Feature::kReceptionShare, FeatureSet::kV3) == "reception_share");
+static_assert(feature_name(Feature::kSilence, FeatureSet::kV3) == "silence");
 
 // Feature f of an observation.
 inline double& feature(Observation& o, Feature f) { return o(feature_index(f)); }

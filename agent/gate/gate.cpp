@@ -52,7 +52,7 @@ Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint6
       floor_rounds_(scenario.nodes.floor_rounds) {
   if (o_.kind == GateKind::kPolicy || o_.kind == GateKind::kExternal)
     tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames,
-                     20, o_.kind == GateKind::kPolicy && o_.policy ? o_.policy->feature_set()
+                     kObservationWindowFrames, o_.kind == GateKind::kPolicy && o_.policy ? o_.policy->feature_set()
                                                                   : o_.feature_set);
 }
 

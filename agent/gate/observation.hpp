@@ -47,15 +47,17 @@
 //                           number of tasks (3 changed tasks read 0.15 at m = 20 and 0.017 at
 //                           m = 180) and repeats changed_since_send's information.
 //
-// Feature set kV3 (the latest; tacc_general3.pb and the gates before it are of kV2) is kV2 with
-// one feature replaced:
+// Feature set kV3 (the latest; tacc_general4.pb is of it, tacc_general3.pb and tacc_general2.pb
+// of kV2, the first gates of kV1) is kV2 with one feature replaced:
 //
 //  3 reception_share        of the messages the agent's recent neighbours (the agents it heard in
 //                           the last 20 frames) were granted slots for, the share it received,
 //                           exponentially averaged over frames (weight 0.9 per frame; the
 //                           channel's ChannelFeedback::reception_share, below). A TDMA receiver
 //                           knows whose slots were scheduled and which it decoded. Low when links
-//                           lose messages, whatever the load; slot_occupancy alone cannot tell a
+//                           to the agents it hears lose messages, whatever the load (a node that
+//                           hears nobody reads 1: silence covers it; a neighbour lost altogether
+//                           counts for the window only); slot_occupancy alone cannot tell a
 //                           busy channel (hold back) from a lossy one (repeat), and a gate trained
 //                           on both read the repairs of a lossy channel as congestion. Replaces
 //                           staleness, which repeated refresh_progress in frames instead of rounds.
@@ -94,13 +96,19 @@ namespace tacc::agent {
 // What the channel tells a node about its medium access after a frame (the Downlink's feedback).
 // The shares are rounded to float, as the Downlink carries them, so that every node kind sees the
 // same values.
+// The window of "recently heard" (frames): the neighbour graph of the observation and the
+// reception share's neighbours (channel::FrameEngine) both use it.
+inline constexpr int kObservationWindowFrames = 20;
+
 struct ChannelFeedback {
   int queue_length = 0;
   int queue_capacity = 4;
   double slot_occupancy = 0.0;
   bool last_delivered = false;
-  // Of the messages granted to the agents this node heard in the last 20 frames, the share it
-  // received, exponentially averaged (channel::FrameEngine computes it; 1 before any).
+  // Of the messages granted to the agents this node heard in the last kObservationWindowFrames
+  // frames, the share it received, exponentially averaged (channel::FrameEngine computes it; 1
+  // before any). Only partial loss lowers it: a node that never heard anyone reads 1 (silence
+  // says so), and a neighbour lost altogether leaves the count after the window.
   double reception_share = 1.0;
 };
 

@@ -180,6 +180,7 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
     double& received = neighbour_received_[a];
     grants = kReceptionDecay * grants + grants_now_[a];
     received = kReceptionDecay * received + received_now_[a];
+    if (grants < 1e-30) grants = received = 0.0;  // no neighbour for ~650 frames: keep the share
     if (grants > 0.0) fb.reception_share = static_cast<float>(std::min(1.0, received / grants));
   }
   rec.set_queued_after(tdma_.total_queued());

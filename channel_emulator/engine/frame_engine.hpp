@@ -35,7 +35,7 @@ struct EngineOptions {
 // node's neighbours are the agents it received from in the last kNeighbourWindowFrames frames (the
 // window of the gate's observation); per frame, the counts of their grants and of those the node
 // received are added to the counts before, weighted by kReceptionDecay.
-inline constexpr int kNeighbourWindowFrames = 20;
+inline constexpr int kNeighbourWindowFrames = agent::kObservationWindowFrames;
 inline constexpr double kReceptionDecay = 0.9;
 
 class FrameEngine {

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "agent/gate/gate_policy.hpp"
 #include "idl/eval_summary.pb.h"
 #include "idl/run_summary.pb.h"
 #include "tests/integration/process_util.hpp"
@@ -140,8 +141,15 @@ TEST_F(Emulation, LookaheadSkipsRoundTripsAndFramesCsvStaysByteIdentical) {
 }
 
 TEST_F(Emulation, GatesRunTheSameInAgentProcessesAndVirtualNodes) {
-  for (const char* gate : {"event", "random:0.5"}) {
-    const std::string tag = gate[0] == 'e' ? "event" : "random";
+  // A policy of the latest feature set: agent processes read its channel features from the
+  // Downlink (the wire conversion itself: DdsWire.TheFeedbackCrossesTheWireUnchanged).
+  const std::string set3 = (root_ / "set3.pb").string();
+  ASSERT_TRUE(tacc::agent::GatePolicy::initial({tacc::agent::kObservationSize, 16, 2}, 3,
+                                               tacc::agent::FeatureSet::kV3)
+                  .save(set3));
+  const std::string policy_gate = "policy:" + set3;
+  for (const std::string& gate : {std::string("event"), std::string("random:0.5"), policy_gate}) {
+    const std::string tag = gate[0] == 'e' ? "event" : gate[0] == 'r' ? "random" : "policy";
     auto r = launch("gate_" + tag, {"--nodes", "mixed:6", "--gate", gate});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     auto v =

@@ -44,6 +44,21 @@ std::string without_invalid_column(const std::string& csv) {
   return out.str();
 }
 
+// The sum of frames.csv's invalid_uplinks column (the 12th) over the frames.
+int64_t invalid_column_sum(const std::string& csv) {
+  std::stringstream in(csv);
+  std::string line;
+  std::getline(in, line);  // the header
+  int64_t sum = 0;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::string cell;
+    for (int col = 0; col <= 11 && std::getline(cells, cell, ','); ++col)
+      if (col == 11) sum += std::stoll(cell);
+  }
+  return sum;
+}
+
 TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
   tacc::launch::DomainLock held;  // a domain no run uses meanwhile (tacc_launch's lock)
   ASSERT_TRUE(held.acquire(-1));
@@ -143,9 +158,12 @@ TEST(HostileUplinks, AreDroppedCountedAndChangeNothingElse) {
       google::protobuf::util::JsonStringToMessage(read_file(dir / "run" / "summary.json"), &s)
           .ok());
   // How many forgeries land inside the episode depends on how fast the 800 frames run (one
-  // every 3 ms of wall time: 40-50 on an idle machine, more under load), so only "many" is
-  // asserted; every one that landed is counted (the identity checks above name the refusals).
-  EXPECT_GT(s.channel().invalid_uplinks(), 10);
+  // every 3 ms of wall time: 9-50 seen, fewer the faster the emulator), so only "some" is
+  // asserted; every one that landed is counted, frame by frame in frames.csv's invalid_uplinks
+  // column and in the summary alike (the identity checks above name the refusals).
+  EXPECT_GT(s.channel().invalid_uplinks(), 0);
+  EXPECT_EQ(invalid_column_sum(read_file(dir / "run" / "frames.csv")),
+            static_cast<int64_t>(s.channel().invalid_uplinks()));
   EXPECT_EQ(s.lost_nodes_size(), 0);
   EXPECT_EQ(s.channel().missing_uplinks(), 0);
   EXPECT_EQ(s.channel().late_uplinks(),

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <vector>
 
 namespace tacc::agent {
@@ -57,6 +58,30 @@ TEST(DdsWire, ADownlinkCarriesAtMostTheBoundedDeliveriesAndPayload) {
   auto st = to_wire(deliveries(3, kMaxWireMessageBytes / 2), {}, 1, 5, 0, 0, &down);
   ASSERT_FALSE(st);
   EXPECT_EQ(st.error().code, Code::kCorruption);
+}
+
+// The gate's channel-access features cross the wire unchanged (the engine rounds its shares to
+// float, as the Downlink carries them); a non-finite share from a faulty channel reads as the
+// feature's neutral value.
+TEST(DdsWire, TheFeedbackCrossesTheWireUnchanged) {
+  ChannelFeedback fb;
+  fb.queue_length = 3;
+  fb.queue_capacity = 8;
+  fb.slot_occupancy = 0.171875;
+  fb.last_delivered = true;
+  fb.reception_share = 0.375;
+  dds::Downlink down;
+  ASSERT_TRUE(to_wire(deliveries(1, 2), fb, 1, 5, 0, 0, &down));
+  const ChannelFeedback back = feedback_from_wire(down);
+  EXPECT_EQ(back.queue_length, 3);
+  EXPECT_EQ(back.queue_capacity, 8);
+  EXPECT_EQ(back.slot_occupancy, 0.171875);
+  EXPECT_TRUE(back.last_delivered);
+  EXPECT_EQ(back.reception_share, 0.375);
+  down.reception_share(std::numeric_limits<float>::quiet_NaN());
+  down.slot_occupancy(std::numeric_limits<float>::infinity());
+  EXPECT_EQ(feedback_from_wire(down).reception_share, 1.0);
+  EXPECT_EQ(feedback_from_wire(down).slot_occupancy, 0.0);
 }
 
 TEST(DdsWire, ADeliveryOutsideItsPayloadIsCorruption) {

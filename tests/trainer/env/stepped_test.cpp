@@ -42,7 +42,8 @@ EpisodeOutcome drive(const idl::Scenario& file, uint64_t seed, const agent::Gate
 TEST(SteppedEpisode, ExternalActionsReproduceTheInProcessEpisodeOfTheSameGate) {
   const auto file = agent::load_scenario_file(kSar);
   ASSERT_TRUE(file.ok());
-  for (const agent::FeatureSet set : {agent::FeatureSet::kV1, agent::FeatureSet::kV2}) {
+  for (const agent::FeatureSet set :
+       {agent::FeatureSet::kV1, agent::FeatureSet::kV2, agent::FeatureSet::kV3}) {
     for (uint64_t seed : {5u, 9u}) {
       const auto policy = agent::GatePolicy::initial({agent::kObservationSize, 16, 2}, 3, set);
       std::vector<Decision> got;

@@ -28,8 +28,9 @@ class ParallelEnv:
     conflicts of every frame, as tacc_trainer --reward conflicts) or "conflict-share" (minus eq.
     19's conflict ratio per frame); frames_csv: keep frames.csv's
     text as tacc_channel writes it (frames_csv()); feature_set: the observation's feature set, 1
-    or 2 (None: the latest, tacc.latest_feature_set); a policy that drives the agents must read the
-    same set (Policy.feature_set: the shipped swarm_30uav.pb and sar_10uav_20tasks.pb read set 1)."""
+    to 3 (None: the latest, tacc.latest_feature_set); a policy that drives the agents must read the
+    same set (Policy.feature_set: the shipped swarm_30uav.pb and sar_10uav_20tasks.pb read set 1,
+    tacc_general2.pb and tacc_general3.pb set 2, tacc_general4.pb set 3)."""
 
     metadata = {"name": "tacc_gate_v0", "is_parallelizable": True}
 
