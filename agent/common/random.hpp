@@ -3,6 +3,7 @@
 // so a draw never depends on the order in which other streams were used.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <initializer_list>
 
@@ -31,6 +32,16 @@ class Rng {
       h = splitmix64(st) ^ (h << 1);
     }
     return Rng(h);
+  }
+
+  // The generator's whole state, and a generator continuing from it (a training checkpoint
+  // keeps its learner's stream so that a resumed run draws what the uninterrupted one would).
+  // An all-zero state is xoshiro's fixed point; from_state refuses none, callers check.
+  std::array<uint64_t, 4> state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  static Rng from_state(const std::array<uint64_t, 4>& state) {
+    Rng r;
+    for (int i = 0; i < 4; ++i) r.s_[i] = state[i];
+    return r;
   }
 
   uint64_t next() {

@@ -31,6 +31,15 @@ class Adam {
         o_.learning_rate * (m_.array() / c1) / ((v_.array() / c2).sqrt() + o_.epsilon);
   }
   int steps() const { return t_; }
+  // The moments and step count (a training checkpoint keeps them so that a resumed run takes the
+  // steps the uninterrupted one would). restore() expects vectors of the optimiser's size.
+  const Eigen::VectorXd& first_moment() const { return m_; }
+  const Eigen::VectorXd& second_moment() const { return v_; }
+  void restore(const Eigen::VectorXd& m, const Eigen::VectorXd& v, int steps) {
+    m_ = m;
+    v_ = v;
+    t_ = steps;
+  }
 
  private:
   AdamOptions o_;

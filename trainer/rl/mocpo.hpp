@@ -95,9 +95,17 @@ class Mocpo {
   // penalty updates.
   UpdateStats update(std::vector<Sample> samples);
 
-  // Parameters of all three networks and the optimisers' step counts, for checkpoints.
+  // Parameters of all three networks, the optimisers and the minibatch stream, for checkpoints.
   agent::Mlp& mutable_critic() { return critic_; }
   agent::Mlp& mutable_penalty() { return penalty_; }
+  const Adam& actor_optimizer() const { return actor_opt_; }
+  const Adam& critic_optimizer() const { return critic_opt_; }
+  const Adam& penalty_optimizer() const { return penalty_opt_; }
+  Adam& mutable_actor_optimizer() { return actor_opt_; }
+  Adam& mutable_critic_optimizer() { return critic_opt_; }
+  Adam& mutable_penalty_optimizer() { return penalty_opt_; }
+  const Rng& rng() const { return rng_; }
+  void set_rng(const Rng& rng) { rng_ = rng; }
 
  private:
   MocpoOptions o_;

@@ -1,6 +1,8 @@
 #include "trainer/training/checkpoint.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -27,6 +29,52 @@ idl::NetworkWeights weights_of(const agent::Mlp& m) {
   w.set_layers(m.shape().layers);
   for (int i = 0; i < m.parameters().size(); ++i) w.add_parameters(m.parameters()(i));
   return w;
+}
+
+idl::AdamState adam_state_of(const Adam& a) {
+  idl::AdamState s;
+  for (double x : a.first_moment()) s.add_first_moment(x);
+  for (double x : a.second_moment()) s.add_second_moment(x);
+  s.set_steps(static_cast<uint64_t>(a.steps()));
+  return s;
+}
+
+// One optimiser's state for a network of `parameters` parameters: sizes, finite moments, second
+// moments >= 0, a step count an int holds.
+Status check_adam(const idl::AdamState& s, int parameters) {
+  if (s.first_moment_size() != parameters || s.second_moment_size() != parameters)
+    return Error::corruption("moments of " + std::to_string(s.first_moment_size()) + " and " +
+                             std::to_string(s.second_moment_size()) + " values for " +
+                             std::to_string(parameters) + " parameters");
+  for (double x : s.first_moment())
+    if (!std::isfinite(x)) return Error::corruption("a non-finite first moment");
+  for (double x : s.second_moment())
+    if (!std::isfinite(x) || x < 0) return Error::corruption("a second moment not finite and >= 0");
+  if (s.steps() > static_cast<uint64_t>(std::numeric_limits<int>::max()))
+    return Error::corruption("steps " + std::to_string(s.steps()) + " out of range");
+  return {};
+}
+
+// The learner's state, when the checkpoint has one, against the checkpoint's networks.
+Status check_learner(const idl::TrainerCheckpoint& c) {
+  if (!c.has_learner()) return {};
+  const idl::LearnerState& l = c.learner();
+  if (auto st = check_adam(l.actor(), c.policy().actor().parameters_size()); !st)
+    return st.error().with_context("learner: actor");
+  if (auto st = check_adam(l.critic(), c.critic().parameters_size()); !st)
+    return st.error().with_context("learner: critic");
+  if (auto st = check_adam(l.penalty(), c.penalty().parameters_size()); !st)
+    return st.error().with_context("learner: penalty");
+  if (l.rng_state_size() != 4 ||
+      std::all_of(l.rng_state().begin(), l.rng_state().end(), [](uint64_t w) { return !w; }))
+    return Error::corruption("learner: rng_state must be 4 words, not all 0");
+  return {};
+}
+
+void restore_adam(const idl::AdamState& s, Adam& a) {
+  a.restore(Eigen::Map<const Eigen::VectorXd>(s.first_moment().data(), s.first_moment_size()),
+            Eigen::Map<const Eigen::VectorXd>(s.second_moment().data(), s.second_moment_size()),
+            static_cast<int>(s.steps()));
 }
 
 Status load_weights(const idl::NetworkWeights& w, agent::Mlp& m) {
@@ -91,6 +139,7 @@ Status check(const idl::TrainerCheckpoint& c) {
     return Error::corruption("reward '" + c.reward() + "' unknown");
   if (c.has_run())
     if (auto st = check_run_settings(c.run()); !st) return st.error().with_context("run");
+  if (auto st = check_learner(c); !st) return st;
   return check_selection(c.selection(), c.iteration());
 }
 
@@ -119,6 +168,11 @@ Checkpoint Checkpoint::of(const Mocpo& m, int iteration, const CheckpointRun& ru
   *c.mutable_run() = run.settings;
   *c.mutable_run()->mutable_learning() = learning_settings(m.options());
   *c.mutable_selection() = run.selection;
+  idl::LearnerState& l = *c.mutable_learner();
+  *l.mutable_actor() = adam_state_of(m.actor_optimizer());
+  *l.mutable_critic() = adam_state_of(m.critic_optimizer());
+  *l.mutable_penalty() = adam_state_of(m.penalty_optimizer());
+  for (uint64_t w : m.rng().state()) l.add_rng_state(w);
   c.set_checksum(checkpoint_checksum(c));
   return Checkpoint(std::move(c));
 }
@@ -172,6 +226,14 @@ Status Checkpoint::restore(Mocpo& m) const {
   // Older checkpoints have no integral: lambda itself was the integral then.
   m.set_lambda_state(proto_.lambda(),
                      proto_.has_lambda_integral() ? proto_.lambda_integral() : proto_.lambda());
+  if (auto st = check_learner(proto_); !st) return st;
+  if (proto_.has_learner()) {
+    const idl::LearnerState& l = proto_.learner();
+    restore_adam(l.actor(), m.mutable_actor_optimizer());
+    restore_adam(l.critic(), m.mutable_critic_optimizer());
+    restore_adam(l.penalty(), m.mutable_penalty_optimizer());
+    m.set_rng(Rng::from_state({l.rng_state(0), l.rng_state(1), l.rng_state(2), l.rng_state(3)}));
+  }
   return {};
 }
 

@@ -65,7 +65,9 @@ class Checkpoint {
   Status save(const std::filesystem::path& dir) const;
 
   // Puts the policy, critic, penalty, lambda and its integral into `mocpo` (checkpoints without an
-  // integral, from before the PI Lagrangian, restore lambda as the integral). Errors: corruption
+  // integral, from before the PI Lagrangian, restore lambda as the integral), and the optimisers'
+  // moments and the minibatch stream when the checkpoint has them (written since they were
+  // added: then a resumed run makes the uninterrupted run's updates). Errors: corruption
   // (the policy is refused, a network's shape differs from mocpo's), invalid argument (trained with
   // another algorithm than mocpo's). On error `mocpo` may be partly restored: discard it.
   Status restore(Mocpo& mocpo) const;

@@ -123,6 +123,10 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
     limit_kb = checkpoint->cost_limit_kb();
     note(format("resumed after iteration %d (lambda %.4f), to iteration %d", start_,
                 mocpo_.lambda(), o_.iterations));
+    if (!checkpoint->proto().has_learner())
+      note(
+          "the checkpoint predates the kept optimiser state: the Adam moments and the minibatch "
+          "draws restart, so the iterations after it are not the uninterrupted run's");
     if (!checkpoint->proto().has_run())
       note(
           "the checkpoint predates recorded run settings: --episodes-per-iteration, "

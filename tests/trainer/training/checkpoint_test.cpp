@@ -252,6 +252,20 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
          c.mutable_selection()->set_best_iteration(4);
        },
        "ckpt: selection: best_policy: policy refused: format_version 0, this build reads 1"},
+      {[](auto& c) { c.mutable_learner()->mutable_critic()->add_first_moment(0.0); },
+       "ckpt: learner: critic: moments of 5058 and 5057 values for 5057 parameters"},
+      {[](auto& c) { c.mutable_learner()->mutable_actor()->set_first_moment(2, std::nan("")); },
+       "ckpt: learner: actor: a non-finite first moment"},
+      {[](auto& c) { c.mutable_learner()->mutable_penalty()->set_second_moment(0, -1e-9); },
+       "ckpt: learner: penalty: a second moment not finite and >= 0"},
+      {[](auto& c) { c.mutable_learner()->mutable_actor()->set_steps(1ull << 40); },
+       "ckpt: learner: actor: steps 1099511627776 out of range"},
+      {[](auto& c) { c.mutable_learner()->mutable_rng_state()->RemoveLast(); },
+       "ckpt: learner: rng_state must be 4 words, not all 0"},
+      {[](auto& c) {
+         for (int i = 0; i < 4; ++i) c.mutable_learner()->set_rng_state(i, 0);
+       },
+       "ckpt: learner: rng_state must be 4 words, not all 0"},
   };
   for (const auto& [edit, message] : cases) {
     auto c = parse_edited(edit);

@@ -150,6 +150,67 @@ TEST_F(TrainingRunTest, ResumeRestoresLambdaAndItsIntegralAndContinuesTheCurve) 
   EXPECT_TRUE(policy.ok());
 }
 
+// training.csv's rows without the columns that measure the machine (wall_s, decisions_per_s).
+std::vector<std::string> curve_rows(const fs::path& p) {
+  std::stringstream in(read_file(p));
+  std::vector<std::string> out;
+  bool header = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {
+      header = true;
+      continue;
+    }
+    std::stringstream cells(line);
+    std::string cell, row;
+    for (int col = 0; std::getline(cells, cell, ','); ++col)
+      if (col != 13 && col != 14) row += cell + ",";
+    out.push_back(row);
+  }
+  return out;
+}
+
+// The checkpoint keeps the optimisers' moments and the minibatch stream: a run stopped after
+// iteration 2 and resumed to 4 makes the updates of the run trained to 4 in one go, weight for
+// weight.
+TEST_F(TrainingRunTest, AResumedRunIsTheUninterruptedRun) {
+  o_.iterations = 4;
+  ASSERT_TRUE(train().ok());
+  const auto whole = curve_rows(dir_ / "training.csv");
+  auto whole_policy = agent::GatePolicy::load((dir_ / "policy.pb").string());
+  ASSERT_TRUE(whole_policy.ok());
+  fs::remove_all(dir_);
+  o_.iterations = 2;
+  ASSERT_TRUE(train().ok());
+  auto checkpoint = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(checkpoint.ok()) << checkpoint.error().message;
+  EXPECT_TRUE(checkpoint->proto().has_learner());
+  EXPECT_GT(checkpoint->proto().learner().actor().steps(), 0u);
+  resume_with({"iterations"});
+  o_.iterations = 4;
+  o_.cost_limit_bytes = -1;  // the checkpoint's
+  ASSERT_TRUE(train().ok());
+  EXPECT_EQ(notes_.find("predates the kept optimiser state"), std::string::npos) << notes_;
+  EXPECT_EQ(curve_rows(dir_ / "training.csv"), whole);
+  auto resumed_policy = agent::GatePolicy::load((dir_ / "policy.pb").string());
+  ASSERT_TRUE(resumed_policy.ok());
+  EXPECT_EQ(resumed_policy->actor().parameters(), whole_policy->actor().parameters());
+
+  // A checkpoint of before (no learner state) still resumes, and says what it cannot keep.
+  auto old = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(old.ok());
+  idl::TrainerCheckpoint proto = old->proto();
+  proto.clear_learner();
+  proto.set_checksum(checkpoint_checksum(proto));
+  ASSERT_TRUE(Checkpoint(proto).save(dir_));
+  resume_with({"iterations"});
+  o_.iterations = 5;
+  o_.cost_limit_bytes = -1;
+  ASSERT_TRUE(train().ok());
+  EXPECT_NE(notes_.find("the Adam moments and the minibatch draws restart"), std::string::npos)
+      << notes_;
+}
+
 TEST_F(TrainingRunTest, ThePoliciesAndTheCurveSayWhatMadeThem) {
   o_.command_line = "tacc_trainer --scenario 'my sar.json' --seed 1";
   auto run = open();
