@@ -28,19 +28,24 @@ std::string read_file(const fs::path& p) {
   return s.str();
 }
 
-// The first column of a CSV's rows (its "#" lines and header skipped).
-std::vector<int> row_iterations(const fs::path& p) {
+// A CSV's data rows: its "#" lines and header skipped.
+std::vector<std::string> data_rows(const fs::path& p) {
   std::stringstream in(read_file(p));
-  std::vector<int> out;
+  std::vector<std::string> out;
   bool header = false;
   for (std::string line; std::getline(in, line);) {
     if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      header = true;
-      continue;
-    }
-    out.push_back(std::stoi(line.substr(0, line.find(','))));
+    if (header) out.push_back(line);
+    header = true;
   }
+  return out;
+}
+
+// The first column of a CSV's rows.
+std::vector<int> row_iterations(const fs::path& p) {
+  std::vector<int> out;
+  for (const std::string& line : data_rows(p))
+    out.push_back(std::stoi(line.substr(0, line.find(','))));
   return out;
 }
 
@@ -152,15 +157,8 @@ TEST_F(TrainingRunTest, ResumeRestoresLambdaAndItsIntegralAndContinuesTheCurve) 
 
 // training.csv's rows without the columns that measure the machine (wall_s, decisions_per_s).
 std::vector<std::string> curve_rows(const fs::path& p) {
-  std::stringstream in(read_file(p));
   std::vector<std::string> out;
-  bool header = false;
-  for (std::string line; std::getline(in, line);) {
-    if (line.empty() || line[0] == '#') continue;
-    if (!header) {
-      header = true;
-      continue;
-    }
+  for (const std::string& line : data_rows(p)) {
     std::stringstream cells(line);
     std::string cell, row;
     for (int col = 0; std::getline(cells, cell, ','); ++col)
