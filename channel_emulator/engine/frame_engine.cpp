@@ -19,6 +19,9 @@ FrameEngine::FrameEngine(const agent::Scenario& s, const EngineOptions& o,
       down_(s.num_agents(), false),
       consecutive_misses_(s.num_agents(), 0),
       next_downlinks_(s.num_agents()),
+      heard_at_(static_cast<size_t>(s.num_agents()) * s.num_agents(), 0),
+      neighbour_grants_(s.num_agents(), 0.0),
+      neighbour_received_(s.num_agents(), 0.0),
       queued_(s.num_agents()) {
   for (int a = 0; a < s.num_agents(); ++a) next_downlinks_[a].node = a;
 }
@@ -130,11 +133,6 @@ void FrameEngine::finish_frame(idl::FrameRecord* out) {
   delivered_from.assign(n, 0);
   grants_now_.assign(n, 0);
   received_now_.assign(n, 0);
-  if (heard_at_.empty()) {
-    heard_at_.assign(static_cast<size_t>(n) * n, 0);
-    neighbour_grants_.assign(n, 0.0);
-    neighbour_received_.assign(n, 0.0);
-  }
   tdma_.schedule(frame_, &grants_);
   for (const TdmaGrant& g : grants_) {
     slots += g.num_slots;

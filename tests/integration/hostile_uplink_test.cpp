@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "agent/dds/contract.hpp"
 #include "agent/dds/dds_participant.hpp"
@@ -29,33 +30,38 @@ using tacc::testing::run_command;
 using tacc::testing::kBin;
 using tacc::testing::kSar;
 
-// frames.csv without the invalid_uplinks column (the 12th).
-std::string without_invalid_column(const std::string& csv) {
-  std::stringstream in(csv), out;
+// frames.csv's invalid_uplinks column (the 12th).
+constexpr int kInvalidColumn = 11;
+
+// Every line of frames.csv split at its commas.
+std::vector<std::vector<std::string>> csv_cells(const std::string& csv) {
+  std::stringstream in(csv);
+  std::vector<std::vector<std::string>> rows;
   for (std::string line; std::getline(in, line);) {
     std::stringstream cells(line);
-    std::string cell;
-    int col = 0;
-    while (std::getline(cells, cell, ',')) {
-      if (col++ != 11) out << cell << ',';
-    }
-    out << '\n';
+    rows.emplace_back();
+    for (std::string cell; std::getline(cells, cell, ',');) rows.back().push_back(cell);
   }
-  return out.str();
+  return rows;
 }
 
-// The sum of frames.csv's invalid_uplinks column (the 12th) over the frames.
-int64_t invalid_column_sum(const std::string& csv) {
-  std::stringstream in(csv);
-  std::string line;
-  std::getline(in, line);  // the header
-  int64_t sum = 0;
-  while (std::getline(in, line)) {
-    std::stringstream cells(line);
-    std::string cell;
-    for (int col = 0; col <= 11 && std::getline(cells, cell, ','); ++col)
-      if (col == 11) sum += std::stoll(cell);
+// frames.csv without the invalid_uplinks column.
+std::string without_invalid_column(const std::string& csv) {
+  std::string out;
+  for (const auto& row : csv_cells(csv)) {
+    for (size_t col = 0; col < row.size(); ++col)
+      if (col != kInvalidColumn) out += row[col] + ',';
+    out += '\n';
   }
+  return out;
+}
+
+// The sum of frames.csv's invalid_uplinks column over the frames (its header skipped).
+int64_t invalid_column_sum(const std::string& csv) {
+  const auto rows = csv_cells(csv);
+  int64_t sum = 0;
+  for (size_t r = 1; r < rows.size(); ++r)
+    if (rows[r].size() > kInvalidColumn) sum += std::stoll(rows[r][kInvalidColumn]);
   return sum;
 }
 

@@ -345,8 +345,10 @@ TEST(CheckpointSelection, EveryCandidateIsKeptWithItsPerSeedTStar) {
   fs::remove_all(dir);
 }
 
-// A best restored on --resume is judged per seed like the candidates after it: it is run once
-// more on the selection seeds, so the resumed run keeps what the uninterrupted one keeps.
+// A best restored on --resume keeps its place: the same policy offered again beats it neither in
+// the resumed selection nor in the uninterrupted one (ties keep the earlier). On SAR every
+// converging candidate has the event gate's t*, so this case cannot tell per-seed judging from
+// judging on means; the next test does.
 TEST(CheckpointSelection, AResumedBestIsJudgedSeedBySeedAsBefore) {
   const fs::path dir = fresh_dir("tacc_selection_resume");
   auto file = sar_scenario();
