@@ -61,6 +61,59 @@ double Mocpo::log_prob(const agent::Observation& o, bool action) const {
   return agent::bernoulli::log_prob(z, action);
 }
 
+const char* to_string(EpisodeWeights w) {
+  return w == EpisodeWeights::kEpisodes ? "episodes" : "decisions";
+}
+
+Result<EpisodeWeights> parse_episode_weights(const std::string& text) {
+  if (text == "decisions") return EpisodeWeights::kDecisions;
+  if (text == "episodes") return EpisodeWeights::kEpisodes;
+  return Error::invalid_argument("expected decisions|episodes, got '" + text + "'");
+}
+
+namespace {
+
+// The samples' episodes, each with the indices of its samples (in order of first appearance).
+std::vector<std::vector<size_t>> by_episode(const std::vector<Sample>& samples) {
+  std::vector<std::vector<size_t>> groups;
+  std::vector<int> ids;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const auto at = std::find(ids.begin(), ids.end(), samples[i].episode);
+    if (at == ids.end()) {
+      ids.push_back(samples[i].episode);
+      groups.push_back({i});
+    } else {
+      groups[at - ids.begin()].push_back(i);
+    }
+  }
+  return groups;
+}
+
+}  // namespace
+
+void standardise_within_episodes(std::vector<Sample>& samples) {
+  for (const std::vector<size_t>& g : by_episode(samples)) {
+    double mean = 0, sq = 0;
+    for (size_t i : g) mean += samples[i].advantage;
+    mean /= g.size();
+    for (size_t i : g) sq += (samples[i].advantage - mean) * (samples[i].advantage - mean);
+    const double sd = std::sqrt(sq / g.size()) + 1e-8;
+    for (size_t i : g) samples[i].advantage = (samples[i].advantage - mean) / sd;
+  }
+}
+
+void weigh_episodes_alike(std::vector<Sample>& samples) {
+  const std::vector<std::vector<size_t>> groups = by_episode(samples);
+  for (const std::vector<size_t>& g : groups) {
+    const double w = static_cast<double>(samples.size()) /
+                     (static_cast<double>(groups.size()) * static_cast<double>(g.size()));
+    for (size_t i : g) {
+      samples[i].advantage *= w;
+      samples[i].cost_advantage *= w;
+    }
+  }
+}
+
 std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& trajectories) const {
   std::vector<Sample> out;
   for (const auto& traj : trajectories) {
@@ -90,7 +143,7 @@ std::vector<Sample> Mocpo::prepare(const std::vector<std::vector<Step>>& traject
       const Decision& d = traj[i].decision;
       out.push_back({d.observation, d.action, d.log_prob, d.cost / o_.cost_scale, adv[i], cadv[i],
                      adv[i] + value[i], cadv[i] + cost_value[i], d.agent,
-                     static_cast<int64_t>(d.episode) * 100'000'000 + d.frame});
+                     static_cast<int64_t>(d.episode) * 100'000'000 + d.frame, d.episode});
     }
   }
   return out;
@@ -129,8 +182,10 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
     for (auto& s : samples) get(s) = (get(s) - mean) / sd;
     return sd;
   };
+  if (o_.episode_weights == EpisodeWeights::kEpisodes) standardise_within_episodes(samples);
   normalise([](Sample& s) -> double& { return s.advantage; });
   const double cost_sd = normalise([](Sample& s) -> double& { return s.cost_advantage; });
+  if (o_.episode_weights == EpisodeWeights::kEpisodes) weigh_episodes_alike(samples);
 
   // The actor's step, then the critic and penalty regressions to their returns (eq. 16-17) on
   // the same minibatches. Whichever first needs the minibatches draws them from rng_.

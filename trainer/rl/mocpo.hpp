@@ -32,6 +32,21 @@
 
 namespace tacc::trainer {
 
+// How the actor's loss weighs the samples of an iteration's episodes.
+//   decisions: every decision alike (PPO's batch mean). A scenario family's largest swarms then
+//     fill the batch: a 60-UAV episode of 400 frames has about 80 times the decisions of a 10-UAV
+//     one of 30 frames, and its advantages (under a reward of about -t*) are larger too, so the
+//     small swarms hardly shape the gate.
+//   episodes: every episode alike. Each episode's reward advantages are standardised within it
+//     (a frame saved counts relative to what that episode's decisions can change), and each
+//     episode's samples carry the weight N / (E x n_e) in the actor's loss (N samples, E episodes,
+//     n_e of this episode's), the cost advantages too, so that the weights average 1. The cost
+//     constraint itself stays per decision (J_c is the batch mean), as are the critics'
+//     regressions.
+enum class EpisodeWeights { kDecisions, kEpisodes };
+const char* to_string(EpisodeWeights w);
+Result<EpisodeWeights> parse_episode_weights(const std::string& text);
+
 struct MocpoOptions {
   // 2 x 32: inference 0.1-0.15 us per decision in single precision (2 x 64: 0.4 us), within the
   // 1 us budget for features plus inference; the gate's decision rule is simple enough.
@@ -53,12 +68,20 @@ struct MocpoOptions {
   double cost_limit = 0.0;  // c_sup, in the cost's units per decision
   bool constrained = true;  // false: MOCPO-unconstrained (lambda fixed at 0)
   double cost_scale = 1.0;  // costs are divided by this before entering the losses
+  // How the actor's loss weighs an iteration's samples (--episode-weights).
+  EpisodeWeights episode_weights = EpisodeWeights::kDecisions;
   uint64_t seed = 1;
   // The actor update: MOCPO's, or a baseline's (trainer/rl/baselines.hpp) on the same samples and
   // networks. The baselines keep lambda at 0 (MACPO handles its constraint in its own step).
   Algorithm algorithm = Algorithm::kMocpo;
   BaselineOptions baseline;
 };
+
+// EpisodeWeights::kEpisodes' two steps (Mocpo::update runs them around the batch's
+// normalisation): each episode's reward advantages to mean 0 and standard deviation 1 within it;
+// then both advantages of each episode's samples times N / (E x n_e).
+void standardise_within_episodes(std::vector<Sample>& samples);
+void weigh_episodes_alike(std::vector<Sample>& samples);
 
 class ActorUpdate;
 

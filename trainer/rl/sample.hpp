@@ -18,6 +18,7 @@ struct Sample {
   double ret = 0.0, cost_ret = 0.0;
   int agent = 0;      // who decided
   int64_t joint = 0;  // (episode, frame): the decisions taken in the same joint step share it
+  int episode = 0;    // the iteration's episode it came from
 };
 
 struct UpdateStats {

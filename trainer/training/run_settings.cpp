@@ -56,6 +56,7 @@ constexpr LearningFlag kLearningSettingOf[] = {
     {"gamma", [](const idl::LearningSettings& s) { return s.gamma(); }},
     {"epochs", [](const idl::LearningSettings& s) { return double(s.epochs()); }},
     {"minibatch", [](const idl::LearningSettings& s) { return double(s.minibatch()); }},
+    {"episode-weights", [](const idl::LearningSettings& s) { return double(s.episode_weights()); }},
 };
 
 // The first learning flag in `given` whose value is not the checkpoint's. The network sizes of a
@@ -74,7 +75,10 @@ std::optional<Error> learning_contradiction(const TrainingOptions& given,
     if (!given.given_flags.count(f.flag)) continue;
     const double a = f.value(wanted), b = f.value(saved);
     if (std::fabs(a - b) > 1e-12 * std::max({1.0, std::fabs(a), std::fabs(b)}))
-      return contradiction(f.flag, format("%g", a), format("%g", b));
+      return f.flag == std::string("episode-weights")
+                 ? contradiction(f.flag, a != 0 ? "episodes" : "decisions",
+                                 b != 0 ? "episodes" : "decisions")
+                 : contradiction(f.flag, format("%g", a), format("%g", b));
   }
   return std::nullopt;
 }
@@ -111,6 +115,7 @@ idl::LearningSettings learning_settings(const MocpoOptions& o) {
   s.set_actor_layers(static_cast<uint32_t>(o.actor.layers));
   s.set_critic_hidden(static_cast<uint32_t>(o.critic.hidden));
   s.set_critic_layers(static_cast<uint32_t>(o.critic.layers));
+  s.set_episode_weights(o.episode_weights == EpisodeWeights::kEpisodes ? 1 : 0);
   return s;
 }
 
@@ -143,6 +148,7 @@ void apply_learning_settings(const idl::LearningSettings& s, MocpoOptions& o) {
                                        static_cast<int>(s.actor_layers())};
   if (s.critic_hidden() > 0) o.critic = {o.critic.inputs, static_cast<int>(s.critic_hidden()),
                                          static_cast<int>(s.critic_layers())};
+  o.episode_weights = s.episode_weights() == 1 ? EpisodeWeights::kEpisodes : EpisodeWeights::kDecisions;
 }
 
 Status check_run_settings(const idl::TrainerRunSettings& r) {
@@ -169,6 +175,9 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
   for (const idl::AdamSettings* a : {&s.actor_adam(), &s.critic_adam()})
     for (double v : {a->learning_rate(), a->beta1(), a->beta2(), a->epsilon(), a->max_grad_norm()})
       if (!std::isfinite(v)) return bad("learning: a non-finite Adam setting");
+  if (s.episode_weights() > 1)
+    return bad("learning: episode_weights " + std::to_string(s.episode_weights()) +
+               " is neither 0 (decisions) nor 1 (episodes)");
   if (s.gamma() < 0 || s.gamma() > 1 || s.gae_lambda() < 0 || s.gae_lambda() > 1)
     return bad("learning: gamma and gae_lambda must be within [0, 1]");
   if (s.cost_scale() <= 0) return bad("learning: cost_scale must be > 0");

@@ -40,7 +40,12 @@ std::vector<FlagSpec> learning_flags() {
       flag_value("epochs", "K", "passes over each iteration's samples, 1 to 1000",
                  std::to_string(d.epochs)),
       flag_value("minibatch", "M", "samples per gradient step, 1 to 16777216",
-                 std::to_string(d.minibatch))};
+                 std::to_string(d.minibatch)),
+      flag_value("episode-weights", "decisions|episodes",
+                 "how the gate's loss weighs an iteration's samples: every decision alike, or "
+                 "every episode alike (advantages standardised within each episode; for scenario "
+                 "families, where the large swarms' decisions would fill the batch) (default: "
+                 "episodes with --family, else decisions)")};
 }
 
 Status parse_learning_flags(const Flags& flags, MocpoOptions& o) {
@@ -56,6 +61,8 @@ Status parse_learning_flags(const Flags& flags, MocpoOptions& o) {
   auto gamma = flags.get_double("gamma", o.gamma, 0, 1);
   auto epochs = flags.get_int("epochs", o.epochs, 1, 1000);
   auto minibatch = flags.get_int("minibatch", o.minibatch, 1, 1 << 24);
+  auto weights = parse_episode_weights(flags.get_or("episode-weights", to_string(o.episode_weights)));
+  if (!weights) return weights.error().with_context("--episode-weights");
   if (auto e = first_error(actor_hidden, actor_layers, critic_hidden, critic_layers, actor_lr,
                            critic_lr, clip, entropy, gae_lambda, gamma, epochs, minibatch))
     return Error::invalid_argument(*e);
@@ -75,6 +82,7 @@ Status parse_learning_flags(const Flags& flags, MocpoOptions& o) {
   o.gamma = *gamma;
   o.epochs = static_cast<int>(*epochs);
   o.minibatch = static_cast<int>(*minibatch);
+  o.episode_weights = *weights;
   return {};
 }
 
@@ -282,6 +290,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
         "select-rule"})
     if (flags->has(name)) t.given_flags.insert(name);
+  // A family's swarms differ in size, and every episode counts alike by default (mocpo.hpp's
+  // EpisodeWeights); a single scenario's episodes are alike anyway.
+  if (family) t.learner.episode_weights = EpisodeWeights::kEpisodes;
   if (auto st = parse_learning_flags(*flags, t.learner); !st) return st.error();
   for (const char* name : kLearningFlags)
     if (flags->has(name)) t.given_flags.insert(name);

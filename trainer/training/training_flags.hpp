@@ -38,7 +38,8 @@ Status check_swarms_for_episodes(int swarms, int episodes);
 // contradicts the checkpoint (run_settings.hpp).
 inline constexpr const char* kLearningFlags[] = {
     "actor-hidden", "actor-layers", "critic-hidden", "critic-layers", "actor-lr", "critic-lr",
-    "clip",         "entropy",      "gae-lambda",    "gamma",         "epochs",   "minibatch"};
+    "clip",         "entropy",      "gae-lambda",    "gamma",         "epochs",   "minibatch",
+    "episode-weights"};
 
 // The learning flags' rows of a tool's flag table, their defaults MocpoOptions'
 // (trainer/rl/mocpo.hpp); tacc_experiment has them too and passes them on to its trainers.

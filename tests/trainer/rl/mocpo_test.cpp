@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "tests/trainer/rl/bandit.hpp"
 
 namespace tacc::trainer {
@@ -121,6 +123,90 @@ TEST(Mocpo, PaddedStepsAreStatesOfTheGaeChainButNotSamples) {
   EXPECT_NEAR(a[0].advantage, 1.75, 1e-12);
   EXPECT_NEAR(b[0].advantage, 2.5, 1e-12);
   EXPECT_NEAR(a[1].advantage, 1.0, 1e-12);
+}
+
+// Two episodes per batch that the gate cannot tell apart: in episode 0 (900 decisions)
+// transmitting earns -1 plus noise uniform in [-5, 5], in episode 1 (100 decisions) +1. Every
+// decision alike, the batch says transmitting loses (0.9 x -1 + 0.1 x 1 < 0) and the gate stops.
+// Every episode alike, each episode's advantages count relative to their own spread: the small
+// episode's clear gain outweighs the large one's noisy loss, and the gate transmits.
+std::vector<std::vector<Step>> two_episodes(const Mocpo& m, Rng& rng) {
+  std::vector<std::vector<Step>> t;
+  for (int episode = 0; episode < 2; ++episode) {
+    for (int i = 0; i < (episode == 0 ? 900 : 100); ++i) {
+      Step s;
+      Decision& d = s.decision;
+      d.episode = episode;
+      d.frame = i + 1;
+      d.observation = obs(rng.uniform());
+      d.action = m.policy().decide(d.observation, rng, false);
+      d.log_prob = m.log_prob(d.observation, d.action);
+      d.value = m.value(d.observation);
+      d.cost_value = m.cost_value(d.observation);
+      if (d.action) s.reward = episode == 0 ? -1.0 + rng.uniform(-5, 5) : 1.0;
+      s.last = true;
+      t.push_back({s});
+    }
+  }
+  return t;
+}
+
+// Seeded: 150 iterations of the two episodes each way, for 3 learner seeds.
+TEST(Mocpo, EpisodeWeightsLetASmallEpisodeCountAsMuchAsALargeOne) {
+  for (uint64_t seed = 10; seed < 13; ++seed) {
+    double p[2];
+    for (EpisodeWeights w : {EpisodeWeights::kDecisions, EpisodeWeights::kEpisodes}) {
+      MocpoOptions o = bandit_options(false);
+      o.episode_weights = w;
+      o.seed = seed;
+      Mocpo m(o);
+      Rng rng(seed);
+      for (int it = 0; it < 150; ++it) m.update(m.prepare(two_episodes(m, rng)));
+      p[static_cast<int>(w)] = m.policy().transmit_probability(obs(0.5));
+    }
+    EXPECT_LT(p[0], 0.1) << seed;  // decisions: the large episode decides
+    EXPECT_GT(p[1], 0.9) << seed;  // episodes: the small episode's clear gain does
+  }
+}
+
+// The two steps on their own: within each episode the reward advantages have mean 0 and
+// deviation 1; then each episode's samples (both advantages) carry N / (E n_e), which averages 1.
+TEST(Mocpo, EpisodeWeightsStandardiseWithinAndWeighAcrossEpisodes) {
+  std::vector<Sample> s(6);
+  const double adv[6] = {1, 3, 10, 20, 30, 40};  // episode 0: 2 samples, episode 1: 4
+  for (int i = 0; i < 6; ++i) {
+    s[i].episode = i < 2 ? 0 : 1;
+    s[i].advantage = adv[i];
+    s[i].cost_advantage = 1.0;
+  }
+  standardise_within_episodes(s);
+  EXPECT_NEAR(s[0].advantage, -1.0, 1e-6);
+  EXPECT_NEAR(s[1].advantage, 1.0, 1e-6);
+  const double sd1 = std::sqrt((15.0 * 15 + 5.0 * 5 + 5.0 * 5 + 15.0 * 15) / 4);  // mean 25
+  EXPECT_NEAR(s[2].advantage, -15.0 / sd1, 1e-6);
+  EXPECT_NEAR(s[5].advantage, 15.0 / sd1, 1e-6);
+  weigh_episodes_alike(s);
+  EXPECT_NEAR(s[0].advantage, -1.5, 1e-6);  // 6 / (2 x 2)
+  EXPECT_NEAR(s[0].cost_advantage, 1.5, 1e-12);
+  EXPECT_NEAR(s[2].cost_advantage, 0.75, 1e-12);  // 6 / (2 x 4)
+  double weights = 0;
+  for (const Sample& x : s) weights += x.cost_advantage;
+  EXPECT_NEAR(weights, 6.0, 1e-12);
+}
+
+// One episode per batch: the weights are all 1 and standardising within it is the batch's own
+// normalisation, so both ways learn the same weights.
+TEST(Mocpo, OneEpisodePerBatchLearnsTheSameEitherWay) {
+  Eigen::VectorXd weights[2];
+  for (EpisodeWeights w : {EpisodeWeights::kDecisions, EpisodeWeights::kEpisodes}) {
+    MocpoOptions o = bandit_options(true);
+    o.episode_weights = w;
+    Mocpo m(o);
+    Rng rng(5);
+    for (int it = 0; it < 20; ++it) m.update(m.prepare(testing::play(m, rng, 256)));
+    weights[static_cast<int>(w)] = m.policy().actor().parameters();
+  }
+  EXPECT_LT((weights[0] - weights[1]).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 }  // namespace

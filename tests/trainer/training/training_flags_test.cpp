@@ -121,7 +121,8 @@ TEST(TrainingFlags, LearningFlagsReachTheLearner) {
   auto c = parse({"--scenario", "s.json", "--out", "dir", "--actor-hidden", "16", "--actor-layers",
                   "3", "--critic-hidden", "48", "--critic-layers", "1", "--actor-lr", "0.001",
                   "--critic-lr", "0.002", "--clip", "0.1", "--entropy", "0", "--gae-lambda", "0.9",
-                  "--gamma", "0.95", "--epochs", "2", "--minibatch", "64"});
+                  "--gamma", "0.95", "--epochs", "2", "--minibatch", "64",
+                  "--episode-weights", "episodes"});
   ASSERT_TRUE(c.ok()) << c.error().message;
   const MocpoOptions& m = c->training.learner;
   EXPECT_EQ(m.actor, (agent::MlpShape{d.actor.inputs, 16, 3}));
@@ -134,10 +135,20 @@ TEST(TrainingFlags, LearningFlagsReachTheLearner) {
   EXPECT_DOUBLE_EQ(m.gamma, 0.95);
   EXPECT_EQ(m.epochs, 2);
   EXPECT_EQ(m.minibatch, 64);
+  EXPECT_EQ(m.episode_weights, EpisodeWeights::kEpisodes);
+  EXPECT_EQ(plain->training.learner.episode_weights, EpisodeWeights::kDecisions);
+  auto family = parse({"--family", "f.json", "--out", "dir"});
+  ASSERT_TRUE(family.ok()) << family.error().message;
+  EXPECT_EQ(family->training.learner.episode_weights, EpisodeWeights::kEpisodes);
+  EXPECT_FALSE(family->training.given_flags.count("episode-weights"));
+  auto family_decisions =
+      parse({"--family", "f.json", "--out", "dir", "--episode-weights", "decisions"});
+  ASSERT_TRUE(family_decisions.ok()) << family_decisions.error().message;
+  EXPECT_EQ(family_decisions->training.learner.episode_weights, EpisodeWeights::kDecisions);
   for (const char* flag : kLearningFlags) EXPECT_TRUE(c->training.given_flags.count(flag)) << flag;
   for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
            {"--clip", "0"}, {"--actor-layers", "9"}, {"--gae-lambda", "1.5"}, {"--epochs", "x"},
-           {"--actor-lr", "-1"}}) {
+           {"--actor-lr", "-1"}, {"--episode-weights", "swarms"}}) {
     auto bad = parse({"--scenario", "s.json", "--out", "dir", flag, value});
     ASSERT_FALSE(bad.ok()) << flag;
     EXPECT_EQ(bad.error().message.rfind(flag + ":", 0), 0u) << bad.error().message;

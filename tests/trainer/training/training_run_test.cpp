@@ -421,6 +421,7 @@ TEST_F(TrainingRunTest, LearningSettingsAreRecordedAndKeptByAResume) {
   o_.learner.gae_lambda = 0.9;
   o_.learner.epochs = 2;
   o_.learner.actor_adam.learning_rate = 1e-3;
+  o_.learner.episode_weights = EpisodeWeights::kEpisodes;
   ASSERT_TRUE(train().ok());
   auto policy = agent::GatePolicy::load((dir_ / "policy.pb").string());
   ASSERT_TRUE(policy.ok()) << policy.error().message;
@@ -434,6 +435,7 @@ TEST_F(TrainingRunTest, LearningSettingsAreRecordedAndKeptByAResume) {
   EXPECT_DOUBLE_EQ(l.gae_lambda(), 0.9);
   EXPECT_EQ(l.epochs(), 2u);
   EXPECT_DOUBLE_EQ(l.actor_adam().learning_rate(), 1e-3);
+  EXPECT_EQ(l.episode_weights(), 1u);
   auto checkpoint = Checkpoint::load(dir_ / "checkpoint.pb");
   ASSERT_TRUE(checkpoint.ok());
   EXPECT_EQ(checkpoint->proto().run().learning().SerializeAsString(), l.SerializeAsString());
@@ -452,6 +454,7 @@ TEST_F(TrainingRunTest, LearningSettingsAreRecordedAndKeptByAResume) {
   EXPECT_EQ(m.critic.hidden, 16);
   EXPECT_DOUBLE_EQ(m.clip, 0.3);
   EXPECT_EQ(m.epochs, 2);
+  EXPECT_EQ(m.episode_weights, EpisodeWeights::kEpisodes);
 }
 
 TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues) {
@@ -489,6 +492,8 @@ TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues
            "--critic-lr 0.01 contradicts the checkpoint's 0.001"},
           {"epochs", [](auto& o) { o.learner.epochs = 7; },
            "--epochs 7 contradicts the checkpoint's 4"},
+          {"episode-weights", [](auto& o) { o.learner.episode_weights = EpisodeWeights::kEpisodes; },
+           "--episode-weights episodes contradicts the checkpoint's decisions"},
       };
   const std::string checkpoint = read_file(dir_ / "checkpoint.pb");
   for (const auto& [flag, change, message] : cases) {
