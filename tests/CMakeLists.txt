@@ -127,7 +127,24 @@ target_link_libraries(integration_tests PRIVATE tacc_trainer_dds tacc_training t
 target_compile_definitions(integration_tests PRIVATE TACC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TACC_ALLOCATE_BIN="$<TARGET_FILE:tacc_allocate>" TACC_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(integration_tests tacc_allocate tacc_channel tacc_agent tacc_launch tacc_replay tacc_trainer tacc_eval tacc_experiment tacc_sar tacc_security)
-gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 120)
+# The tests that kill a process on purpose (kill -9) leave Fast DDS files in /dev/shm until their
+# launcher removes them at the end of the run; every integration test checks at its end that no
+# dead file appeared since it began, and one running beside a kill test saw that test's files (and
+# failed, or waited 60 s for them). So the kill tests run alone (RUN_SERIAL), the others two at a time.
+set(kill_tests
+  Emulation.KilledAgentIsNamedInTheSummaryAndTheOthersStillConverge
+  Emulation.TheChannelDyingStopsEveryAgent
+  ProcessRunVerdict.AKilledAgentMakesTheRunInvalidAndTheTableSaysWhy
+  SarStudy.RunsThatAreNotResultsSaySoInTheTablesAndTheStudyExits1
+  DdsTraining.AgentKilledDuringTrainingIsNamedAndNothingIsLeftRunning
+  DdsTraining.AnAgentKilledInOneOfTwoSwarmsIsNamedAndBothSwarmsGo
+  MultiHost.AnAgentKilledOnItsHostIsNamedAndTheOthersConverge
+  MultiHost.CtrlCAndADeadChannelTearEveryHostDown)
+list(JOIN kill_tests ":" kill_filter)
+gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${kill_filter}"
+  PROPERTIES LABELS integration TIMEOUT 120)
+gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${kill_filter}"
+  PROPERTIES LABELS integration TIMEOUT 120 RUN_SERIAL TRUE)
 # Start-up: a launch that cannot connect every node, and the discovery star in a network namespace
 # of its own (label integration). A hundred agent processes running a whole episode is its own
 # binary with the label `scale`, not run by `launch/tacc test` or CI: it starts fully in about 4 of
