@@ -36,7 +36,7 @@ const ToolFlags& experiment_tool_flags() {
     // The learning flags (network sizes, learning rates, clip, ...), passed on to every trainer.
     for (FlagSpec& f : trainer::learning_flags()) t.flags.push_back(std::move(f));
     t.footer =
-        "The learning flags (--actor-hidden to --minibatch) are passed on to every tacc_trainer "
+        "The learning flags (--actor-hidden to --episode-weights) are passed on to every tacc_trainer "
         "run, which\nrecords them in its checkpoint and policy; not given: the trainer's "
         "defaults.\n"
         "Exit codes: 0 done, 2 bad input, 1 a step failed (named), 130 interrupted.";

@@ -41,8 +41,13 @@ namespace tacc::trainer {
 //     (a frame saved counts relative to what that episode's decisions can change), and each
 //     episode's samples carry the weight N / (E x n_e) in the actor's loss (N samples, E episodes,
 //     n_e of this episode's), the cost advantages too, so that the weights average 1. The cost
-//     constraint itself stays per decision (J_c is the batch mean), as are the critics'
-//     regressions.
+//     constraint itself stays per decision (J_c and lambda's ascent use the batch mean), as do
+//     the critics' regressions and the entropy bonus. Known limits: the weighted cost term pulls
+//     mostly on the small episodes' costs while lambda answers the per-decision cost, mostly the
+//     large ones'; a small episode's weight (about 20 for a 10-UAV episode among 60-UAV ones)
+//     meets Adam's gradient-norm clip; and the baselines' per-agent trust-region steps are
+//     normalised, so that the weights mostly cancel there (tacc_trainer's family default is
+//     episodes for mocpo only).
 enum class EpisodeWeights { kDecisions, kEpisodes };
 const char* to_string(EpisodeWeights w);
 Result<EpisodeWeights> parse_episode_weights(const std::string& text);

@@ -290,9 +290,10 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
         "select-rule"})
     if (flags->has(name)) t.given_flags.insert(name);
-  // A family's swarms differ in size, and every episode counts alike by default (mocpo.hpp's
-  // EpisodeWeights); a single scenario's episodes are alike anyway.
-  if (family) t.learner.episode_weights = EpisodeWeights::kEpisodes;
+  // A family's swarms differ in size, and under MOCPO every episode counts alike by default
+  // (mocpo.hpp's EpisodeWeights); a single scenario's episodes are alike anyway, and the baselines'
+  // per-agent trust-region steps are normalised, so that the weights mostly cancel there.
+  if (family && t.algorithm == Algorithm::kMocpo) t.learner.episode_weights = EpisodeWeights::kEpisodes;
   if (auto st = parse_learning_flags(*flags, t.learner); !st) return st.error();
   for (const char* name : kLearningFlags)
     if (flags->has(name)) t.given_flags.insert(name);

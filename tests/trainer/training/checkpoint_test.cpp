@@ -241,6 +241,8 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
        "ckpt: run: learning: epochs not within 1..1000"},
       {[](auto& c) { c.mutable_run()->mutable_learning()->set_gamma(std::nan("")); },
        "ckpt: run: learning: a non-finite setting"},
+      {[](auto& c) { c.mutable_run()->mutable_learning()->set_episode_weights(2); },
+       "ckpt: run: learning: episode_weights 2 is neither 0 (decisions) nor 1 (episodes)"},
       {[](auto& c) {
          c.mutable_selection()->set_has_best(true);
          c.mutable_selection()->set_best_iteration(5);  // after the checkpoint's 4

@@ -145,6 +145,9 @@ TEST(TrainingFlags, LearningFlagsReachTheLearner) {
       parse({"--family", "f.json", "--out", "dir", "--episode-weights", "decisions"});
   ASSERT_TRUE(family_decisions.ok()) << family_decisions.error().message;
   EXPECT_EQ(family_decisions->training.learner.episode_weights, EpisodeWeights::kDecisions);
+  auto family_baseline = parse({"--family", "f.json", "--out", "dir", "--algorithm", "hatrpo"});
+  ASSERT_TRUE(family_baseline.ok()) << family_baseline.error().message;
+  EXPECT_EQ(family_baseline->training.learner.episode_weights, EpisodeWeights::kDecisions);
   for (const char* flag : kLearningFlags) EXPECT_TRUE(c->training.given_flags.count(flag)) << flag;
   for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
            {"--clip", "0"}, {"--actor-layers", "9"}, {"--gae-lambda", "1.5"}, {"--epochs", "x"},
