@@ -62,7 +62,7 @@ class DdsTraining : public ::testing::Test {
     root_ = fs::temp_directory_path() / ("tacc_dds_training_test_" + std::to_string(::getpid()));
     fs::remove_all(root_);
     fs::create_directories(root_);
-    shm_before_ = tacc::testing::dds_shm_entries();
+    shm_before_ = tacc::testing::dds_shm_snapshot();
   }
   void TearDown() override {
     fs::remove_all(root_);

@@ -34,7 +34,7 @@ class Emulation : public ::testing::Test {
     fs::create_directories(root_);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
-  void SetUp() override { shm_before_ = tacc::testing::dds_shm_entries(); }
+  void SetUp() override { shm_before_ = tacc::testing::dds_shm_snapshot(); }
   void TearDown() override {
     for (const auto& dir : launched_)
       for (pid_t pid : tacc::testing::launched_pids(dir)) {

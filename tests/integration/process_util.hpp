@@ -148,9 +148,17 @@ inline std::vector<pid_t> processes_with(const std::vector<std::string>& parts,
 // are in use and not listed.
 inline std::set<std::string> dds_shm_entries() { return launch::dead_dds_files(); }
 
-// The entries of dds_shm_entries() that were not in `before` and are still there once each run
-// that may remove them has ended: a concurrent test's launcher removes what its own killed
-// processes left when its run ends, so an entry is waited for (up to 60 s) before it counts.
+// Every Fast DDS file in /dev/shm, alive or dead: what a test takes at its start as `before`. A
+// file already there is not the test's leftover, even if it looked alive then: a stale file of an
+// earlier killed run reads as in use while a concurrent participant checks it (Fast DDS's zombie
+// test locks it for a moment) or maps a port file of the same number, and compared with the dead
+// files alone it was counted as this test's (seen: a segment of 07:02 "left" by a test at 12:13).
+inline std::set<std::string> dds_shm_snapshot() { return launch::dds_shm_files(); }
+
+// The entries of dds_shm_entries() that were not in `before` (dds_shm_snapshot()) and are still
+// there once each run that may remove them has ended: a concurrent test's launcher removes what
+// its own killed processes left when its run ends, so an entry is waited for (up to 60 s) before
+// it counts.
 inline std::set<std::string> dds_shm_left(const std::set<std::string>& before) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (true) {

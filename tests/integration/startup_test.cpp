@@ -45,7 +45,7 @@ class Startup : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("tacc_startup_test_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    shm_before_ = tacc::testing::dds_shm_entries();
+    shm_before_ = tacc::testing::dds_shm_snapshot();
   }
   void TearDown() override {
     for (const auto& d : launched_)
