@@ -107,10 +107,7 @@ void weigh_episodes_alike(std::vector<Sample>& samples) {
   for (const std::vector<size_t>& g : groups) {
     const double w = static_cast<double>(samples.size()) /
                      (static_cast<double>(groups.size()) * static_cast<double>(g.size()));
-    for (size_t i : g) {
-      samples[i].advantage *= w;
-      samples[i].cost_advantage *= w;
-    }
+    for (size_t i : g) samples[i].advantage *= w;
   }
 }
 

@@ -39,15 +39,15 @@ namespace tacc::trainer {
 //     small swarms hardly shape the gate.
 //   episodes: every episode alike. Each episode's reward advantages are standardised within it
 //     (a frame saved counts relative to what that episode's decisions can change), and each
-//     episode's samples carry the weight N / (E x n_e) in the actor's loss (N samples, E episodes,
-//     n_e of this episode's), the cost advantages too, so that the weights average 1. The cost
-//     constraint itself stays per decision (J_c and lambda's ascent use the batch mean), as do
-//     the critics' regressions and the entropy bonus. Known limits: the weighted cost term pulls
-//     mostly on the small episodes' costs while lambda answers the per-decision cost, mostly the
-//     large ones'; a small episode's weight (about 20 for a 10-UAV episode among 60-UAV ones)
-//     meets Adam's gradient-norm clip; and the baselines' per-agent trust-region steps are
-//     normalised, so that the weights mostly cancel there (tacc_trainer's family default is
-//     episodes for mocpo only).
+//     episode's samples carry the weight N / (E x n_e) in the reward term of the actor's loss
+//     (N samples, E episodes, n_e of this episode's), so that the weights average 1. The cost
+//     term stays per decision, as the constraint is (J_c and lambda's ascent use the batch mean;
+//     weighting the cost advantages too pulled mostly on the small episodes' costs while lambda
+//     answered the large ones', and the seeds agreed less: README, fifth training), as do the
+//     critics' regressions and the entropy bonus. Known limits: a small episode's weight (about
+//     20 for a 10-UAV episode among 60-UAV ones) meets Adam's gradient-norm clip; and the
+//     baselines' per-agent trust-region steps are normalised, so that the weights mostly cancel
+//     there (tacc_trainer's family default is episodes for mocpo only).
 enum class EpisodeWeights { kDecisions, kEpisodes };
 const char* to_string(EpisodeWeights w);
 Result<EpisodeWeights> parse_episode_weights(const std::string& text);
@@ -84,7 +84,7 @@ struct MocpoOptions {
 
 // EpisodeWeights::kEpisodes' two steps (Mocpo::update runs them around the batch's
 // normalisation): each episode's reward advantages to mean 0 and standard deviation 1 within it;
-// then both advantages of each episode's samples times N / (E x n_e).
+// then each episode's reward advantages times N / (E x n_e) (the cost advantages unchanged).
 void standardise_within_episodes(std::vector<Sample>& samples);
 void weigh_episodes_alike(std::vector<Sample>& samples);
 

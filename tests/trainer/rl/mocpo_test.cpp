@@ -170,7 +170,8 @@ TEST(Mocpo, EpisodeWeightsLetASmallEpisodeCountAsMuchAsALargeOne) {
 }
 
 // The two steps on their own: within each episode the reward advantages have mean 0 and
-// deviation 1; then each episode's samples (both advantages) carry N / (E n_e), which averages 1.
+// deviation 1; then each episode's reward advantages carry N / (E n_e), which averages 1, and
+// the cost advantages are left as they were.
 TEST(Mocpo, EpisodeWeightsStandardiseWithinAndWeighAcrossEpisodes) {
   std::vector<Sample> s(6);
   const double adv[6] = {1, 3, 10, 20, 30, 40};  // episode 0: 2 samples, episode 1: 4
@@ -185,13 +186,14 @@ TEST(Mocpo, EpisodeWeightsStandardiseWithinAndWeighAcrossEpisodes) {
   const double sd1 = std::sqrt((15.0 * 15 + 5.0 * 5 + 5.0 * 5 + 15.0 * 15) / 4);  // mean 25
   EXPECT_NEAR(s[2].advantage, -15.0 / sd1, 1e-6);
   EXPECT_NEAR(s[5].advantage, 15.0 / sd1, 1e-6);
+  const double before[6] = {s[0].advantage, s[1].advantage, s[2].advantage,
+                            s[3].advantage, s[4].advantage, s[5].advantage};
   weigh_episodes_alike(s);
   EXPECT_NEAR(s[0].advantage, -1.5, 1e-6);  // 6 / (2 x 2)
-  EXPECT_NEAR(s[0].cost_advantage, 1.5, 1e-12);
-  EXPECT_NEAR(s[2].cost_advantage, 0.75, 1e-12);  // 6 / (2 x 4)
-  double weights = 0;
-  for (const Sample& x : s) weights += x.cost_advantage;
-  EXPECT_NEAR(weights, 6.0, 1e-12);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(s[i].advantage, before[i] * (i < 2 ? 1.5 : 0.75), 1e-12) << i;  // 6 / (2 x 4)
+    EXPECT_EQ(s[i].cost_advantage, 1.0) << i;  // the cost term stays per decision
+  }
 }
 
 // One episode per batch: the weights are all 1 and standardising within it is the batch's own
