@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ranges>
 
 #include "agent/gate/bernoulli.hpp"
 #include "trainer/rl/actor_update.hpp"
@@ -74,19 +73,6 @@ Result<EpisodeWeights> parse_episode_weights(const std::string& text) {
 
 namespace {
 
-// get(s) of every sample s of `range` to mean 0 and standard deviation 1 over the range; returns
-// the deviation (+ 1e-8). The batch's normalisation and the per-episode one (EpisodeWeights).
-template <class Range, class Get>
-double standardise(Range&& range, Get get) {
-  double mean = 0, sq = 0, n = 0;
-  for (Sample& s : range) mean += get(s), n += 1;
-  mean /= n;
-  for (Sample& s : range) sq += (get(s) - mean) * (get(s) - mean);
-  const double sd = std::sqrt(sq / n) + 1e-8;
-  for (Sample& s : range) get(s) = (get(s) - mean) / sd;
-  return sd;
-}
-
 // The samples' episodes, each with the indices of its samples (in order of first appearance).
 std::vector<std::vector<size_t>> by_episode(const std::vector<Sample>& samples) {
   std::vector<std::vector<size_t>> groups;
@@ -106,9 +92,14 @@ std::vector<std::vector<size_t>> by_episode(const std::vector<Sample>& samples) 
 }  // namespace
 
 void standardise_within_episodes(std::vector<Sample>& samples) {
-  for (const std::vector<size_t>& g : by_episode(samples))
-    standardise(std::views::transform(g, [&](size_t i) -> Sample& { return samples[i]; }),
-                [](Sample& x) -> double& { return x.advantage; });
+  for (const std::vector<size_t>& g : by_episode(samples)) {
+    double mean = 0, sq = 0;
+    for (size_t i : g) mean += samples[i].advantage;
+    mean /= g.size();
+    for (size_t i : g) sq += (samples[i].advantage - mean) * (samples[i].advantage - mean);
+    const double sd = std::sqrt(sq / g.size()) + 1e-8;
+    for (size_t i : g) samples[i].advantage = (samples[i].advantage - mean) / sd;
+  }
 }
 
 void weigh_episodes_alike(std::vector<Sample>& samples) {
@@ -179,9 +170,18 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
   st.lambda = lambda_;
 
   // Normalise advantages over the batch.
+  auto normalise = [&](auto get) {
+    double mean = 0, sq = 0;
+    for (auto& s : samples) mean += get(s);
+    mean /= samples.size();
+    for (auto& s : samples) sq += (get(s) - mean) * (get(s) - mean);
+    const double sd = std::sqrt(sq / samples.size()) + 1e-8;
+    for (auto& s : samples) get(s) = (get(s) - mean) / sd;
+    return sd;
+  };
   if (o_.episode_weights == EpisodeWeights::kEpisodes) standardise_within_episodes(samples);
-  standardise(samples, [](Sample& s) -> double& { return s.advantage; });
-  const double cost_sd = standardise(samples, [](Sample& s) -> double& { return s.cost_advantage; });
+  normalise([](Sample& s) -> double& { return s.advantage; });
+  const double cost_sd = normalise([](Sample& s) -> double& { return s.cost_advantage; });
   if (o_.episode_weights == EpisodeWeights::kEpisodes) weigh_episodes_alike(samples);
 
   // The actor's step, then the critic and penalty regressions to their returns (eq. 16-17) on
