@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <sstream>
 
 #include "agent/common/random.hpp"
@@ -56,6 +57,50 @@ uint32_t draw(Rng& rng, const idl::IntRange& r) {
   return r.min() + static_cast<uint32_t>(rng.below(uint64_t{r.max()} - r.min() + 1));
 }
 double or_default(double v, double d) { return v > 0 ? v : d; }
+
+// The loss parameters' draws (idl/scenario_family.proto channel_correlation). With no
+// correlation they come from the family's stream in its order, as before the field existed, so
+// that every earlier family draws the same scenarios; with one, from a stream of their own, each
+// through the Gaussian copula with the scenario's shared factor.
+class LossDraws {
+ public:
+  LossDraws(Rng& family_stream, uint64_t seed, double correlation)
+      : family_(family_stream),
+        own_(Rng::stream(seed, {streams::kScenarioFamily, kLossStream})),
+        shared_weight_(std::sqrt(correlation)),
+        own_weight_(std::sqrt(1.0 - correlation)),
+        correlated_(correlation > 0) {
+    if (correlated_) factor_ = normal();
+  }
+  double operator()(const idl::RealRange& r) {
+    if (!correlated_) return draw(family_, r);
+    return std::min(r.max(), r.min() + (r.max() - r.min()) * quantile());
+  }
+  uint32_t operator()(const idl::IntRange& r) {
+    if (!correlated_) return draw(family_, r);
+    const uint64_t span = uint64_t{r.max()} - r.min() + 1;
+    const auto k = static_cast<uint64_t>(quantile() * static_cast<double>(span));
+    return r.min() + static_cast<uint32_t>(std::min(k, span - 1));
+  }
+
+ private:
+  static constexpr uint64_t kLossStream = 1;
+  // Box-Muller (one of the pair), from the stream of its own.
+  double normal() {
+    const double radius = std::sqrt(-2.0 * std::log(1.0 - own_.uniform()));
+    return radius * std::cos(2.0 * std::numbers::pi * own_.uniform());
+  }
+  // Phi(sqrt(rho) z0 + sqrt(1 - rho) z): uniform in [0, 1], correlated through z0.
+  double quantile() {
+    const double z = shared_weight_ * factor_ + own_weight_ * normal();
+    return 0.5 * std::erfc(-z / std::numbers::sqrt2);
+  }
+  Rng& family_;
+  Rng own_;
+  double shared_weight_, own_weight_;
+  bool correlated_;
+  double factor_ = 0.0;
+};
 
 idl::Vec2 point(double x, double y) {
   idl::Vec2 v;
@@ -122,6 +167,8 @@ Status check_family(const idl::ScenarioFamily& f) {
     c.fail("service_time_s", "must be in [0, 1e6]");
   if (!(f.discount() >= 0 && f.discount() <= 1)) c.fail("discount", "must be in [0, 1]");
   if (f.name().size() > 256) c.fail("name", "at most 256 bytes");
+  if (!(f.channel_correlation() >= 0 && f.channel_correlation() <= 1))
+    c.fail("channel_correlation", "must be in [0, 1]");
   return c.status();
 }
 
@@ -138,10 +185,11 @@ idl::Scenario sample_family(const idl::ScenarioFamily& f, uint64_t seed) {
       std::lround(f.episode_frames_base() + f.episode_frames_per_agent() * n)));
   s.set_seed(seed);
 
+  LossDraws loss(rng, seed, f.channel_correlation());
   auto* ch = s.mutable_channel();
-  ch->set_path_loss_exponent(draw(rng, f.path_loss_exponent()));
-  ch->set_shadowing_sigma_db(draw(rng, f.shadowing_sigma_db()));
-  ch->mutable_outage()->set_p_good_to_bad(draw(rng, f.outage_p_good_to_bad()));
+  ch->set_path_loss_exponent(loss(f.path_loss_exponent()));
+  ch->set_shadowing_sigma_db(loss(f.shadowing_sigma_db()));
+  ch->mutable_outage()->set_p_good_to_bad(loss(f.outage_p_good_to_bad()));
   ch->set_slots_per_frame(draw(rng, f.slots_per_frame()));
   ch->set_queue_capacity(draw(rng, f.queue_capacity()));
   auto* nodes = s.mutable_nodes();
@@ -149,17 +197,17 @@ idl::Scenario sample_family(const idl::ScenarioFamily& f, uint64_t seed) {
   nodes->set_compute_frames_max(nodes->compute_frames_min() + draw(rng, f.compute_frames_span()));
 
   const double strip = side / 6;  // the agents' start strip along the south edge
-  const int zones = static_cast<int>(draw(rng, f.interference_zones()));
+  const int zones = static_cast<int>(loss(f.interference_zones()));
   for (int z = 0; z < zones; ++z) {
     auto* zone = s.mutable_map()->add_interference_zones();
     *zone->mutable_center() = point(rng.uniform(0, side), rng.uniform(0, side));
-    zone->set_radius_m(side * draw(rng, f.zone_radius_share()));
-    zone->set_noise_rise_db(draw(rng, f.zone_noise_rise_db()));
+    zone->set_radius_m(side * loss(f.zone_radius_share()));
+    zone->set_noise_rise_db(loss(f.zone_noise_rise_db()));
   }
-  const int obstacles = static_cast<int>(draw(rng, f.obstacles()));
+  const int obstacles = static_cast<int>(loss(f.obstacles()));
   for (int o = 0; o < obstacles; ++o) {
     // A convex quadrilateral around a centre north of the strip, each corner jittered.
-    const double w = side * draw(rng, f.obstacle_size_share());
+    const double w = side * loss(f.obstacle_size_share());
     const double cx = rng.uniform(w / 2, side - w / 2);
     const double cy = rng.uniform(std::min(strip + w / 2, side - w / 2), side - w / 2);
     auto* poly = s.mutable_map()->add_obstacles();

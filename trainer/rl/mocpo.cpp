@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "agent/gate/bernoulli.hpp"
 #include "trainer/rl/actor_update.hpp"
@@ -89,17 +90,24 @@ std::vector<std::vector<size_t>> by_episode(const std::vector<Sample>& samples) 
   return groups;
 }
 
+// The samples' `field` at `indices` to mean 0 and standard deviation 1 among them (1e-8 keeps a
+// constant field finite); returns the standard deviation used.
+double standardise(std::vector<Sample>& samples, const std::vector<size_t>& indices,
+                   double Sample::*field) {
+  double mean = 0, sq = 0;
+  for (size_t i : indices) mean += samples[i].*field;
+  mean /= indices.size();
+  for (size_t i : indices) sq += (samples[i].*field - mean) * (samples[i].*field - mean);
+  const double sd = std::sqrt(sq / indices.size()) + 1e-8;
+  for (size_t i : indices) samples[i].*field = (samples[i].*field - mean) / sd;
+  return sd;
+}
+
 }  // namespace
 
 void standardise_within_episodes(std::vector<Sample>& samples) {
-  for (const std::vector<size_t>& g : by_episode(samples)) {
-    double mean = 0, sq = 0;
-    for (size_t i : g) mean += samples[i].advantage;
-    mean /= g.size();
-    for (size_t i : g) sq += (samples[i].advantage - mean) * (samples[i].advantage - mean);
-    const double sd = std::sqrt(sq / g.size()) + 1e-8;
-    for (size_t i : g) samples[i].advantage = (samples[i].advantage - mean) / sd;
-  }
+  for (const std::vector<size_t>& g : by_episode(samples))
+    standardise(samples, g, &Sample::advantage);
 }
 
 void weigh_episodes_alike(std::vector<Sample>& samples) {
@@ -170,18 +178,11 @@ UpdateStats Mocpo::update(std::vector<Sample> samples) {
   st.lambda = lambda_;
 
   // Normalise advantages over the batch.
-  auto normalise = [&](auto get) {
-    double mean = 0, sq = 0;
-    for (auto& s : samples) mean += get(s);
-    mean /= samples.size();
-    for (auto& s : samples) sq += (get(s) - mean) * (get(s) - mean);
-    const double sd = std::sqrt(sq / samples.size()) + 1e-8;
-    for (auto& s : samples) get(s) = (get(s) - mean) / sd;
-    return sd;
-  };
+  std::vector<size_t> all(samples.size());
+  std::iota(all.begin(), all.end(), size_t{0});
   if (o_.episode_weights == EpisodeWeights::kEpisodes) standardise_within_episodes(samples);
-  normalise([](Sample& s) -> double& { return s.advantage; });
-  const double cost_sd = normalise([](Sample& s) -> double& { return s.cost_advantage; });
+  standardise(samples, all, &Sample::advantage);
+  const double cost_sd = standardise(samples, all, &Sample::cost_advantage);
   if (o_.episode_weights == EpisodeWeights::kEpisodes) weigh_episodes_alike(samples);
 
   // The actor's step, then the critic and penalty regressions to their returns (eq. 16-17) on
