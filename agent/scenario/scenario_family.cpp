@@ -167,8 +167,11 @@ Status check_family(const idl::ScenarioFamily& f) {
     c.fail("service_time_s", "must be in [0, 1e6]");
   if (!(f.discount() >= 0 && f.discount() <= 1)) c.fail("discount", "must be in [0, 1]");
   if (f.name().size() > 256) c.fail("name", "at most 256 bytes");
-  if (!(f.channel_correlation() >= 0 && f.channel_correlation() <= 1))
-    c.fail("channel_correlation", "must be in [0, 1]");
+  if (!(f.channel_correlation() >= 0 && f.channel_correlation() <= 1)) {
+    std::ostringstream v;
+    v << f.channel_correlation();
+    c.fail("channel_correlation", v.str() + " must be in [0, 1]");
+  }
   return c.status();
 }
 

@@ -7,10 +7,12 @@
 // placed uniformly in the rest; the obstacles are quadrilaterals and the interference zones
 // circles with uniformly drawn centres; every range is drawn uniformly, integers with both ends
 // included, each on its own unless channel_correlation makes the loss parameters move together
-// (idl/scenario_family.proto says which and how; each stays uniform over its range). Agent starts and task positions are regions, drawn by resolve_scenario with the
-// episode seed as for any scenario file; everything else is drawn here from the stream
-// (seed, streams::kScenarioFamily). A draw is therefore deterministic in (family, seed), and a
-// family with min == max everywhere gives one scenario (up to the positions).
+// (idl/scenario_family.proto says which and how; each stays uniform over its range). Agent
+// starts and task positions are regions, drawn by resolve_scenario with the episode seed as for
+// any scenario file; everything else is drawn here from the stream (seed,
+// streams::kScenarioFamily), and with channel_correlation > 0 the loss parameters from the
+// stream (seed, {streams::kScenarioFamily, 1}). A draw is therefore deterministic in (family,
+// seed), and a family with min == max everywhere gives one scenario (up to the positions).
 #pragma once
 
 #include <cstdint>

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -117,6 +118,17 @@ TEST(ScenarioFamily, WithoutACorrelationTheLossParametersAreDrawnOnTheirOwn) {
   EXPECT_LT(std::abs(spearman(d.exponent, d.shadowing)), 0.12);
   EXPECT_LT(std::abs(spearman(d.exponent, d.outage)), 0.12);
   EXPECT_LT(d.all_harsh, 15);  // expected 600 / 125 = 4.8
+  // The draws of a family without the field are those made before it existed (the values of
+  // the sampler before channel_correlation, to 17 digits; its whole draws for seeds 7 and 900026
+  // serialised the same as this one's).
+  const idl::Scenario s = sample_family(*f, 7);
+  EXPECT_EQ(s.agents_size(), 30);
+  EXPECT_DOUBLE_EQ(s.channel().path_loss_exponent(), 2.0119177606227181);
+  EXPECT_DOUBLE_EQ(s.channel().shadowing_sigma_db(), 8.1484975064912675);
+  EXPECT_DOUBLE_EQ(s.channel().outage().p_good_to_bad(), 0.012435417900792436);
+  EXPECT_EQ(s.map().interference_zones_size(), 0);
+  EXPECT_EQ(s.map().obstacles_size(), 6);
+  EXPECT_EQ(s.channel().slots_per_frame(), 58u);
 }
 
 TEST(ScenarioFamily, ACorrelationMovesTheLossParametersTogetherAndLeavesTheRestAlone) {
@@ -134,6 +146,18 @@ TEST(ScenarioFamily, ACorrelationMovesTheLossParametersTogetherAndLeavesTheRestA
   const double mean_exponent =
       std::accumulate(d.exponent.begin(), d.exponent.end(), 0.0) / d.exponent.size();
   const double mid = (f->path_loss_exponent().min() + f->path_loss_exponent().max()) / 2;
+  // Uniform, not only centred: each tenth of the range holds 60 of the 600 draws, give or take
+  // 3.5 standard deviations (sd 7.3).
+  std::array<int, 10> tenths{};
+  for (double e : d.exponent) {
+    const double share = (e - f->path_loss_exponent().min()) /
+                         (f->path_loss_exponent().max() - f->path_loss_exponent().min());
+    ++tenths[std::min(9, static_cast<int>(share * 10))];
+  }
+  for (int t = 0; t < 10; ++t) {
+    EXPECT_GE(tenths[t], 34) << "tenth " << t;
+    EXPECT_LE(tenths[t], 86) << "tenth " << t;
+  }
   EXPECT_NEAR(mean_exponent, mid,
               0.04 * (f->path_loss_exponent().max() - f->path_loss_exponent().min()));
   // The swarm and the slots do not follow the channel's loss.
@@ -197,9 +221,11 @@ TEST(ScenarioFamily, BadFamiliesAreRefusedNamingEveryBadField) {
   };
   EXPECT_TRUE(parse_family_json(with_correlation("0.5")).ok())
       << parse_family_json(with_correlation("0.5")).error().message;
-  EXPECT_NE(err(with_correlation("1.5")).find("channel_correlation: must be in [0, 1]"),
+  EXPECT_NE(err(with_correlation("1.5")).find("channel_correlation: 1.5 must be in [0, 1]"),
             std::string::npos);
-  EXPECT_NE(err(with_correlation("-0.1")).find("channel_correlation: must be in [0, 1]"),
+  EXPECT_NE(err(with_correlation("-0.1")).find("channel_correlation: -0.1 must be in [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(err(with_correlation("\"NaN\"")).find("channel_correlation: nan must be in [0, 1]"),
             std::string::npos);
   EXPECT_NE(err(R"({"agnets": {"min": 2}})").find("invalid family JSON"), std::string::npos);
   EXPECT_NE(err(R"({"name": "a", "name": "b"})").find("duplicate key"), std::string::npos);
