@@ -28,6 +28,10 @@ class RangeChecker {
     bound(field, "max", r.max(), lo, hi);
     if (r.min() > r.max()) fail(field, "min " + num(r.min()) + " is above max " + num(r.max()));
   }
+  void check(const char* field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))  // NaN fails too
+      fail(field, num(v) + " must be in [" + num(lo) + ", " + num(hi) + "]");
+  }
   void fail(const std::string& field, const std::string& why) {
     problems_ += (problems_.empty() ? "" : "\n") + field + ": " + why;
   }
@@ -167,11 +171,7 @@ Status check_family(const idl::ScenarioFamily& f) {
     c.fail("service_time_s", "must be in [0, 1e6]");
   if (!(f.discount() >= 0 && f.discount() <= 1)) c.fail("discount", "must be in [0, 1]");
   if (f.name().size() > 256) c.fail("name", "at most 256 bytes");
-  if (!(f.channel_correlation() >= 0 && f.channel_correlation() <= 1)) {
-    std::ostringstream v;
-    v << f.channel_correlation();
-    c.fail("channel_correlation", v.str() + " must be in [0, 1]");
-  }
+  c.check("channel_correlation", f.channel_correlation(), 0.0, 1.0);
   return c.status();
 }
 
