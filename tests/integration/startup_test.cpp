@@ -174,7 +174,7 @@ class StartupNetwork : public Startup {
     Startup::TearDown();
   }
   struct Counters {
-    long veth_tx = 0, lo_tx = 0, multicast_out = 0;
+    long veth_tx = 0, lo_tx = 0, lo_tx_bytes = 0, multicast_out = 0;
   };
   long read_number(const std::string& path) {
     auto r = run_command({"ip", "netns", "exec", ns_, "cat", path});
@@ -198,7 +198,8 @@ class StartupNetwork : public Startup {
   }
   Counters counters() {
     return {read_number("/sys/class/net/" + veth_ + "/statistics/tx_packets"),
-            read_number("/sys/class/net/lo/statistics/tx_packets"), multicast_out()};
+            read_number("/sys/class/net/lo/statistics/tx_packets"),
+            read_number("/sys/class/net/lo/statistics/tx_bytes"), multicast_out()};
   }
   // A 10-process run of the SAR scenario inside the namespace, with TACC_DDS_DISCOVERY=`mode`,
   // TACC_DDS_TRANSPORT=`transport` and tacc_launch --security `security`.
@@ -215,7 +216,7 @@ class StartupNetwork : public Startup {
               mode != "server" ? "profile" : security == "on" ? "unicast-star" : "server");
     const Counters after = counters();
     return {after.veth_tx - before.veth_tx, after.lo_tx - before.lo_tx,
-            after.multicast_out - before.multicast_out};
+            after.lo_tx_bytes - before.lo_tx_bytes, after.multicast_out - before.multicast_out};
   }
   std::string ns_, peer_, veth_;
 };
@@ -231,7 +232,12 @@ TEST_F(StartupNetwork, TheDiscoveryServerRunSendsNothingOffLoopbackAndNoMulticas
   const Counters shm = run_in_namespace("star_shm", "server", "off", "shm");
   EXPECT_EQ(shm.veth_tx, 0);
   EXPECT_GT(shm.lo_tx, 50);
-  EXPECT_GT(star.lo_tx, 3 * shm.lo_tx);
+  // Bytes, not packets: what is left on loopback is discovery's small periodic messages, whose
+  // number grows with the run's wall time. Measured in 25 runs beside a -j2 integration run:
+  // 460-770 packets, 133-248 kB, against the UDP run's 2000-2400 packets, 840-970 kB. The packet
+  // ratio fell to 2.7 (a 3x bound on it failed in CI); the byte ratio stayed above 3.5.
+  EXPECT_GT(star.lo_tx_bytes, 2 * shm.lo_tx_bytes)
+      << "UDP run " << star.lo_tx << " packets, shared-memory run " << shm.lo_tx;
   EXPECT_EQ(shm.multicast_out, 0);
   // And multicast: Fast DDS's simple discovery announces itself on loopback multicast (and on
   // nothing else either).
