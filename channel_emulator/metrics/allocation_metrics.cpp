@@ -53,9 +53,12 @@ AllocationQuality evaluate_allocation(const agent::Scenario& s,
 void ConvergenceTracker::record(int step, int conflicted_tasks, int64_t bytes) {
   last_step_ = step;
   last_conflicted_ = conflicted_tasks;
-  if (conflicted_tasks > 0) last_conflict_step_ = step;
   max_conflicted_ = std::max(max_conflicted_, conflicted_tasks);
   total_bytes_ += bytes;
+  if (conflicted_tasks > 0) {
+    last_conflict_step_ = step;
+    bytes_through_last_conflict_ = total_bytes_;
+  }
 }
 
 int ConvergenceTracker::convergence_step() const {

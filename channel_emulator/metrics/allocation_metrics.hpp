@@ -52,6 +52,10 @@ class ConvergenceTracker {
   bool censored() const { return !converged(); }
   int max_conflicted() const { return max_conflicted_; }
   int64_t total_bytes() const { return total_bytes_; }
+  // The bytes of the steps before t* (1 to t* - 1: up to the last step with a conflict; every
+  // step while censored) and from t* on. They add up to total_bytes().
+  int64_t bytes_before_convergence() const { return bytes_through_last_conflict_; }
+  int64_t bytes_after_convergence() const { return total_bytes_ - bytes_through_last_conflict_; }
   int steps() const { return last_step_; }
   // eq. 20 over the steps recorded (an episode's t_max once it is complete).
   double overhead_bytes_per_step() const;
@@ -63,6 +67,7 @@ class ConvergenceTracker {
   int last_conflict_step_ = 0;  // last step after which there was a conflict
   int max_conflicted_ = 0;
   int64_t total_bytes_ = 0;
+  int64_t bytes_through_last_conflict_ = 0;  // total_bytes_ after last_conflict_step_
 };
 
 }  // namespace tacc::channel

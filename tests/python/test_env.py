@@ -1,5 +1,8 @@
 """tacc.ParallelEnv against the C++ tools: the same frame engine, byte for byte."""
 
+import csv
+import io
+
 import numpy as np
 import pytest
 
@@ -37,6 +40,13 @@ def test_policy_episode_reproduces_the_cpp_tools_byte_for_byte(channel_run, eval
     assert figures["convergence_frame"] == summary["convergence_frames"]["mean"]
     assert figures["total_reward"] == summary["total_reward"]["mean"]
     assert figures["mean_conflict_ratio"] == summary["mean_conflict_ratio"]["mean"]
+    # eq. 20's bytes split at t*: frames.csv's bytes of frames 1 to t* - 1, and of t* on.
+    rows = list(csv.DictReader(io.StringIO(env.frames_csv())))
+    t = figures["convergence_frame"]
+    assert figures["bytes_before_convergence"] == sum(
+        int(r["bytes"]) for r in rows if int(r["frame"]) < t)
+    assert figures["bytes_after_convergence"] == sum(
+        int(r["bytes"]) for r in rows if int(r["frame"]) >= t) > 0
     # And the C++ in-process episode through the binding.
     cpp = tacc.run_cpp_episode(SWARM, SEED, f"policy:{SWARM_POLICY}", greedy=True)
     assert cpp == figures

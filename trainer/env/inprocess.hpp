@@ -27,6 +27,11 @@ struct EpisodeOutcome {
   double conflict_ratio = 0.0;       // at the end (eq. 19)
   double mean_conflict_ratio = 0.0;  // eq. 19 averaged over the episode's frames
   double bytes_per_frame = 0.0;      // eq. 20
+  // eq. 20's bytes split at t*: frames 1 to t* - 1 (every frame when censored) and t* to the
+  // end. Where a gate saves: before convergence (fewer messages while the allocation settles)
+  // or after it (fewer refreshes of a settled one).
+  int64_t bytes_before_convergence = 0;
+  int64_t bytes_after_convergence = 0;
   double mean_reward = 0.0;          // sum of reward over the episode
   double total_reward = 0.0;         // J (eq. 1) of the final allocation
 };

@@ -106,6 +106,8 @@ void fill_outcome(const channel::EpisodeMetrics& metrics, int frames, double las
   out.convergence_frame = metrics.convergence().convergence_step();
   out.conflict_ratio = last_conflict_ratio;
   out.bytes_per_frame = metrics.convergence().overhead_bytes_per_step();
+  out.bytes_before_convergence = metrics.convergence().bytes_before_convergence();
+  out.bytes_after_convergence = metrics.convergence().bytes_after_convergence();
   out.total_reward = metrics.allocation().total_reward;
 }
 

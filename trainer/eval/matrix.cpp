@@ -87,9 +87,23 @@ Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool s
 // Per-seed values of one (variant, gate) and the references on the same seeds.
 struct Cell {
   std::vector<double> tstar, bytes, conflicts;
+  // B/frame before t* and from t* on, of the episodes with frames in that phase
+  // (EpisodeOutcome::bytes_before_convergence).
+  std::vector<double> before, after;
   std::vector<uint64_t> censored;
   int converged = 0;
 };
+
+// B/frame over frames 1 to t* - 1 (every frame of a censored episode) and over t* to the end;
+// -1 when the phase has no frame.
+double before_convergence(const EpisodeOutcome& e) {
+  const int frames = e.converged ? e.convergence_frame - 1 : e.frames;
+  return frames > 0 ? static_cast<double>(e.bytes_before_convergence) / frames : -1.0;
+}
+double after_convergence(const EpisodeOutcome& e) {
+  const int frames = e.converged ? e.frames - e.convergence_frame + 1 : 0;
+  return frames > 0 ? static_cast<double>(e.bytes_after_convergence) / frames : -1.0;
+}
 
 Cell cell_of(const std::vector<EpisodeOutcome>& outcomes, size_t first, int n, uint64_t seed0) {
   Cell c;
@@ -98,6 +112,8 @@ Cell cell_of(const std::vector<EpisodeOutcome>& outcomes, size_t first, int n, u
     c.tstar.push_back(e.convergence_frame);
     c.bytes.push_back(e.bytes_per_frame);
     c.conflicts.push_back(e.mean_conflict_ratio);
+    if (const double b = before_convergence(e); b >= 0) c.before.push_back(b);
+    if (const double a = after_convergence(e); a >= 0) c.after.push_back(a);
     if (e.converged)
       ++c.converged;
     else
@@ -253,6 +269,11 @@ idl::MatrixResult run_matrix(const MatrixSpec& spec, int threads,
       *row.mutable_mean_conflict_ratio() = stat(c.conflicts, event.conflicts, acbba.conflicts);
       row.set_floor_convergence_frames(f.convergence_frames());
       row.set_frames_above_floor(row.convergence_frames().mean() - f.convergence_frames());
+      *row.mutable_bytes_per_frame_before_convergence() =
+          stat(c.before, event.before, acbba.before);
+      *row.mutable_bytes_per_frame_after_convergence() = stat(c.after, event.after, acbba.after);
+      row.set_episodes_before_convergence(static_cast<int>(c.before.size()));
+      row.set_episodes_after_convergence(static_cast<int>(c.after.size()));
     }
   }
   if (episodes) {
@@ -264,7 +285,8 @@ idl::MatrixResult run_matrix(const MatrixSpec& spec, int threads,
       episodes->push_back({spec.variants[v].name,
                            g < per_variant - 1 ? spec.gates[g].name : std::string("floor"),
                            spec.first_seed + job % n, e.converged, e.convergence_frame,
-                           e.bytes_per_frame, e.mean_conflict_ratio});
+                           e.bytes_per_frame, e.mean_conflict_ratio, before_convergence(e),
+                           after_convergence(e)});
     }
   }
   return r;
@@ -293,6 +315,26 @@ std::string matrix_markdown(const idl::MatrixResult& r) {
   return out;
 }
 
+std::string phases_markdown(const idl::MatrixResult& r) {
+  std::string out =
+      "Where the bytes go: B/frame before t* (frames 1 to t* - 1; a censored episode's every "
+      "frame) and from t* on (the settled allocation's refreshes and repairs), each over the "
+      "episodes with such frames.\n\n| variant | gate | before t* | vs event | episodes | "
+      "after t* | vs event | episodes |\n|---|---|---|---|---|---|---|---|\n";
+  const auto cell = [](const idl::MatrixStat& s, int episodes) {
+    if (episodes == 0) return std::string("- | - | 0");
+    return fmt("%.0f", s.mean()) + " +- " + fmt("%.0f", s.ci95()) + " | " +
+           pct(s.change_vs_event_pct()) + " | " + std::to_string(episodes);
+  };
+  for (const idl::MatrixRow& row : r.rows())
+    out += "| " + row.variant() + " | " + row.gate() + " | " +
+           cell(row.bytes_per_frame_before_convergence(), row.episodes_before_convergence()) +
+           " | " +
+           cell(row.bytes_per_frame_after_convergence(), row.episodes_after_convergence()) +
+           " |\n";
+  return out;
+}
+
 Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
                     const std::vector<MatrixEpisode>& episodes) {
   std::error_code ec;
@@ -302,7 +344,9 @@ Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
       "variant,gate,episodes,converged,censored_seeds,tstar_frames,tstar_ci95,tstar_lower_bound,"
       "tstar_vs_event_pct,tstar_vs_acbba_pct,floor_tstar_frames,frames_above_floor,"
       "bytes_per_frame,bytes_ci95,bytes_vs_event_pct,bytes_vs_acbba_pct,mean_conflict_ratio,"
-      "conflict_ci95,conflict_vs_event_pct,conflict_vs_acbba_pct\n";
+      "conflict_ci95,conflict_vs_event_pct,conflict_vs_acbba_pct,bytes_before_tstar,"
+      "before_ci95,before_vs_event_pct,before_vs_acbba_pct,before_episodes,bytes_after_tstar,"
+      "after_ci95,after_vs_event_pct,after_vs_acbba_pct,after_episodes\n";
   for (const idl::MatrixRow& row : r.rows()) {
     const auto line = [](const idl::MatrixStat& s, const char* f) {
       return fmt(f, s.mean()) + "," + fmt(f, s.ci95()) + ",";
@@ -317,7 +361,13 @@ Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
         changes(row.convergence_frames()) + "," + fmt("%.2f", row.floor_convergence_frames()) +
         "," + fmt("%.2f", row.frames_above_floor()) + "," +
         line(row.overhead_bytes_per_frame(), "%.1f") + changes(row.overhead_bytes_per_frame()) +
-        "," + line(row.mean_conflict_ratio(), "%.5f") + changes(row.mean_conflict_ratio()) + "\n";
+        "," + line(row.mean_conflict_ratio(), "%.5f") + changes(row.mean_conflict_ratio()) + "," +
+        line(row.bytes_per_frame_before_convergence(), "%.1f") +
+        changes(row.bytes_per_frame_before_convergence()) + "," +
+        std::to_string(row.episodes_before_convergence()) + "," +
+        line(row.bytes_per_frame_after_convergence(), "%.1f") +
+        changes(row.bytes_per_frame_after_convergence()) + "," +
+        std::to_string(row.episodes_after_convergence()) + "\n";
   }
   if (auto st = channel::write_text_file(dir / "matrix.csv", csv); !st) return st;
   std::string md = "# Hold-out matrix: " + r.name() + "\n\nSeeds " +
@@ -327,6 +377,7 @@ Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
                    "episode length, so a t* with censored seeds is a lower bound (>=). floor t*: "
                    "the always gate on an ideal medium with the same compute delays.\n\n" +
                    matrix_markdown(r);
+  md += "\n" + phases_markdown(r);
   md += "\n| variant | floor t* (frames) | converged |\n|---|---|---|\n";
   for (const idl::FloorRow& f : r.floors())
     md += "| " + f.variant() + " | " + fmt("%.1f", f.convergence_frames()) + " +- " +
@@ -336,11 +387,16 @@ Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
         ")\n";
   if (auto st = channel::write_text_file(dir / "matrix.md", md); !st) return st;
   std::string ep =
-      "variant,gate,seed,converged,convergence_frame,bytes_per_frame,mean_conflict_ratio\n";
+      "variant,gate,seed,converged,convergence_frame,bytes_per_frame,mean_conflict_ratio,"
+      "bytes_before_tstar,bytes_after_tstar\n";
+  // A phase without frames is left empty.
+  const auto phase = [](double v) { return v < 0 ? std::string() : fmt("%.2f", v); };
   for (const MatrixEpisode& e : episodes)
     ep += e.variant + "," + e.gate + "," + std::to_string(e.seed) + "," +
           (e.converged ? "1," : "0,") + std::to_string(e.convergence_frame) + "," +
-          fmt("%.2f", e.bytes_per_frame) + "," + fmt("%.6f", e.mean_conflict_ratio) + "\n";
+          fmt("%.2f", e.bytes_per_frame) + "," + fmt("%.6f", e.mean_conflict_ratio) + "," +
+          phase(e.bytes_per_frame_before_convergence) + "," +
+          phase(e.bytes_per_frame_after_convergence) + "\n";
   return channel::write_text_file(dir / "episodes.csv", ep);
 }
 

@@ -67,6 +67,9 @@ struct MatrixEpisode {
   int convergence_frame = 0;
   double bytes_per_frame = 0.0;
   double mean_conflict_ratio = 0.0;
+  // bytes_per_frame before t* and from t* on (MatrixRow's split); -1 for a phase without frames.
+  double bytes_per_frame_before_convergence = -1.0;
+  double bytes_per_frame_after_convergence = -1.0;
 };
 
 // Called after each finished episode with the count done and the total (one call at a time is not
@@ -85,5 +88,7 @@ Status write_matrix(const std::filesystem::path& dir, const idl::MatrixResult& r
 
 // The Markdown table (matrix.md's body): one line per (variant, gate).
 std::string matrix_markdown(const idl::MatrixResult& result);
+// The second table of matrix.md: each row's B/frame before t* and from t* on.
+std::string phases_markdown(const idl::MatrixResult& result);
 
 }  // namespace tacc::trainer

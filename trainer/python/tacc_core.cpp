@@ -94,6 +94,9 @@ py::dict outcome_dict(const trainer::EpisodeOutcome& o) {
   d["conflict_ratio"] = o.conflict_ratio;
   d["mean_conflict_ratio"] = o.mean_conflict_ratio;
   d["bytes_per_frame"] = o.bytes_per_frame;
+  // eq. 20's bytes split at t*: frames 1 to t* - 1 (every frame when censored), t* to the end
+  d["bytes_before_convergence"] = o.bytes_before_convergence;
+  d["bytes_after_convergence"] = o.bytes_after_convergence;
   d["episode_reward"] = o.mean_reward;  // the sum of the per-frame reward
   d["total_reward"] = o.total_reward;
   return d;

@@ -59,6 +59,31 @@ TEST(ConvergenceTracker, ConvergenceIsTheStepAfterTheLastConflict) {
   EXPECT_DOUBLE_EQ(t.overhead_bytes_per_step(), 50.0);
 }
 
+// The bytes split at t*: steps 1 to t* - 1 (up to the last conflict) and t* on; censored, all
+// of them come before.
+TEST(ConvergenceTracker, TheBytesSplitAtTheConvergenceStep) {
+  ConvergenceTracker t(10);
+  t.record(1, 0, 100);
+  t.record(2, 3, 100);
+  EXPECT_EQ(t.bytes_before_convergence(), 200);
+  t.record(3, 1, 50);
+  t.record(4, 0, 7);
+  t.record(5, 0, 3);
+  ASSERT_EQ(t.convergence_step(), 4);
+  EXPECT_EQ(t.bytes_before_convergence(), 250);
+  EXPECT_EQ(t.bytes_after_convergence(), 10);
+  EXPECT_EQ(t.bytes_before_convergence() + t.bytes_after_convergence(), t.total_bytes());
+  t.record(6, 2, 40);  // a late conflict moves t* and the split
+  EXPECT_EQ(t.bytes_before_convergence(), 300);
+  EXPECT_EQ(t.bytes_after_convergence(), 0);
+  ConvergenceTracker calm(4);  // never a conflict: t* = 1, every byte after it
+  calm.record(1, 0, 5);
+  calm.record(2, 0, 5);
+  EXPECT_EQ(calm.convergence_step(), 1);
+  EXPECT_EQ(calm.bytes_before_convergence(), 0);
+  EXPECT_EQ(calm.bytes_after_convergence(), 10);
+}
+
 // eq. 20 over the episode: a run stopped after step 3 of 8 that repeats its last step (30
 // bytes) gives the overhead of the 8 steps, (100 + 50 + 30 + 5 x 30) / 8.
 TEST(ConvergenceTracker, RepeatingTheLastStepCountsTheSkippedStepsInEq20) {

@@ -65,8 +65,9 @@ TEST_F(MatrixFiles, EveryRowIsJudgedAgainstTheEventGateAndAcbbaOnTheSameSeeds) {
     EXPECT_DOUBLE_EQ(row.frames_above_floor(),
                      row.convergence_frames().mean() - row.floor_convergence_frames());
   }
-  // A gate that never transmits: with the floor its held-back messages still go out and the
-  // episodes converge; without it they are censored, named, and their t* is the episode length.
+  // A gate that never transmits: with the floor its held-back messages still go out (too late
+  // for SAR's 136 frames); without it nothing goes out. The episodes are censored, named, and
+  // their t* is the episode length.
   const idl::MatrixRow& floored = r.rows(2);
   const idl::MatrixRow& censored = r.rows(5);
   ASSERT_EQ(floored.variant(), "sar");
@@ -79,6 +80,40 @@ TEST_F(MatrixFiles, EveryRowIsJudgedAgainstTheEventGateAndAcbbaOnTheSameSeeds) {
   EXPECT_EQ(censored.convergence_frames().mean(), 136.0);
   EXPECT_NE(matrix_markdown(r).find("| sar_nofloor | random:0 | 0/3 | >= 136.0"), std::string::npos)
       << matrix_markdown(r);
+  // Where the bytes go: each episode's two phases add up to its eq. 20 (136 frames); a censored
+  // episode is all "before"; the rows are means over the episodes with such frames.
+  for (const MatrixEpisode& e : episodes) {
+    ASSERT_GE(e.bytes_per_frame_before_convergence, e.converged ? -1.0 : 0.0) << e.gate;
+    if (!e.converged) {
+      EXPECT_EQ(e.bytes_per_frame_after_convergence, -1.0);
+      EXPECT_NEAR(e.bytes_per_frame_before_convergence, e.bytes_per_frame, 1e-9);
+      continue;
+    }
+    const int before = e.convergence_frame - 1, after = 136 - e.convergence_frame + 1;
+    EXPECT_NEAR(std::max(0.0, e.bytes_per_frame_before_convergence) * before +
+                    e.bytes_per_frame_after_convergence * after,
+                e.bytes_per_frame * 136, 1e-6)
+        << e.variant << " " << e.gate << " " << e.seed;
+  }
+  EXPECT_EQ(censored.episodes_before_convergence(), 3);
+  EXPECT_EQ(censored.episodes_after_convergence(), 0);
+  EXPECT_EQ(floored.episodes_after_convergence(), floored.converged_episodes());
+  EXPECT_NEAR(floored.bytes_per_frame_before_convergence().mean(),
+              floored.overhead_bytes_per_frame().mean(), 1e-9);  // censored: all before
+  for (const idl::MatrixRow& row : r.rows()) {
+    if (row.gate() == "event") {
+      ASSERT_EQ(row.converged_episodes(), 3);
+      EXPECT_EQ(row.episodes_after_convergence(), 3);
+      EXPECT_GT(row.bytes_per_frame_after_convergence().mean(), 0.0);
+      // While conflicts remain the event gate sends more per frame than once they are gone.
+      EXPECT_GT(row.bytes_per_frame_before_convergence().mean(),
+                row.bytes_per_frame_after_convergence().mean());
+      EXPECT_EQ(row.bytes_per_frame_after_convergence().change_vs_event_pct(), 0.0);
+    }
+  }
+  const std::string phases = phases_markdown(r);
+  EXPECT_NE(phases.find("| sar_nofloor | random:0 | 0 +- 0 | "), std::string::npos) << phases;
+  EXPECT_NE(phases.find(" | - | - | 0 |"), std::string::npos) << phases;
   // The floor: the protocol's own traffic on an ideal medium is no slower than any gate here.
   for (const idl::MatrixRow& row : r.rows())
     EXPECT_LE(row.floor_convergence_frames(), row.convergence_frames().mean())
@@ -98,6 +133,16 @@ TEST_F(MatrixFiles, ThreadsDoNotChangeTheResultAndTheFilesAreWritten) {
   idl::MatrixResult back;
   ASSERT_TRUE(read_json_file((dir_ / "out/matrix.json").string(), &back));
   EXPECT_EQ(back.rows_size(), 6);
+  // The CSV files keep their first columns and add the two phases after them.
+  std::ifstream csv(dir_ / "out/matrix.csv"), ep(dir_ / "out/episodes.csv");
+  std::string header, ep_header;
+  std::getline(csv, header);
+  std::getline(ep, ep_header);
+  EXPECT_EQ(header.rfind("variant,gate,episodes,converged,censored_seeds,tstar_frames,", 0), 0u);
+  EXPECT_NE(header.find(",conflict_vs_acbba_pct,bytes_before_tstar,before_ci95,"), std::string::npos);
+  EXPECT_EQ(ep_header,
+            "variant,gate,seed,converged,convergence_frame,bytes_per_frame,mean_conflict_ratio,"
+            "bytes_before_tstar,bytes_after_tstar");
 }
 
 TEST_F(MatrixFiles, TheIdealMediumDeliversEveryMessageOfTheProtocol) {

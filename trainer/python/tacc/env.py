@@ -123,7 +123,8 @@ class ParallelEnv:
 
     def episode_figures(self):
         """The episode's figures so far (conflict ratio, bytes per frame, convergence frame,
-        total reward, ...), as tacc_eval computes them."""
+        total reward, the bytes before and from the convergence frame on, ...), as tacc_eval
+        computes them."""
         return self._live().outcome()
 
     def close(self):
