@@ -14,6 +14,12 @@ double mean_message_bytes(const EpisodeOutcome& episode) {
   return sent ? bytes / sent : 0.0;
 }
 
+void weigh_cost_before_convergence(EpisodeOutcome& episode, double weight) {
+  if (weight == 1.0) return;
+  for (auto& d : episode.decisions)
+    if (!episode.converged || d.frame < episode.convergence_frame) d.cost *= weight;
+}
+
 CostLimit supportable_cost_limit(const agent::Scenario& s, double mean_bytes) {
   const double slots_per_msg = std::max(1.0, std::ceil(8 * mean_bytes / s.channel.mtu_bits));
   const double rounds_per_frame = 2.0 / (s.nodes.compute_frames_min + s.nodes.compute_frames_max);

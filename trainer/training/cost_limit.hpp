@@ -31,6 +31,11 @@ CostLimit supportable_cost_limit(const agent::Scenario& scenario, double mean_by
 CostLimit derive_cost_limit(const idl::Scenario& file, const agent::Scenario& scenario,
                             uint64_t seed, const agent::GatePolicy& policy);
 
+// --cost-before-tstar: multiplies by `weight` the cost of the decisions `episode` took before its
+// t* (frames 1 to t* - 1; every decision of an unconverged episode), which the learner then
+// charges against c_sup; the others keep their bytes. weight 1 changes nothing.
+void weigh_cost_before_convergence(EpisodeOutcome& episode, double weight);
+
 // A c_sup given as such; `source` says by whom ("--cost-limit-bytes").
 CostLimit given_cost_limit(double kb_per_decision, const std::string& source);
 

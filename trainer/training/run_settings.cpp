@@ -210,6 +210,7 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
   r.set_select_first_seed(o.select_first_seed);
   r.set_select_last_seed(o.select_last_seed);
   r.set_iterations(static_cast<uint32_t>(o.iterations));
+  if (o.cost_before_tstar != 1.0) r.set_cost_before_tstar(o.cost_before_tstar);
   return r;
 }
 
@@ -268,6 +269,11 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
                            seeds(r.select_first_seed(), r.select_last_seed()));
     o.select_first_seed = r.select_first_seed();
     o.select_last_seed = r.select_last_seed();
+    const double before = r.has_cost_before_tstar() ? r.cost_before_tstar() : 1.0;
+    if (has("cost-before-tstar") && given.cost_before_tstar != before)
+      return contradiction("cost-before-tstar", format("%g", given.cost_before_tstar),
+                           format("%g", before));
+    o.cost_before_tstar = before;
     if (auto e = learning_contradiction(given, p)) return *e;
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
     if (has("scenario") && r.scenario_is_family())

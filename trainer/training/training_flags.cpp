@@ -124,6 +124,11 @@ const ToolFlags& trainer_tool_flags() {
                   "(eq. 5-6)",
                   "-1"),
        flag_switch("unconstrained", "no cost constraint (the Lagrangian term off)"),
+       flag_value("cost-before-tstar", "W",
+                  "the weight in the cost of the bytes an episode sends before its t* (every "
+                  "byte of an unconverged one), 0 to 1: 1 charges every byte alike; 0 only what "
+                  "is sent once the allocation has settled",
+                  "1"),
        flag_value("checkpoint-every", "K", "checkpoint every K iterations", "10"),
        flag_value("reward", "conflicts|conflict-share|conflict-time|eq3",
                   "conflicts: minus the conflicts every frame; conflict-share: minus the "
@@ -216,6 +221,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto threads = flags->get_int("threads", 2, 1, 256);
   auto every = flags->get_int("checkpoint-every", 10, 1, 1'000'000);
   auto limit_bytes = flags->get_double("cost-limit-bytes", -1, -1, 1e9);
+  auto cost_before = flags->get_double("cost-before-tstar", 1, 0, 1);
   auto domain = flags->get_int("domain", -1, -1, 232);
   auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
   auto swarms = flags->get_int("swarms", 1, 1, kMaxSwarms);
@@ -228,7 +234,8 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (!select_every) return select_every.error();
   if (!select_seeds) return select_seeds.error();
   if (auto e =
-          first_error(iterations, seed, episodes, threads, every, limit_bytes, domain, dds_timeout))
+          first_error(iterations, seed, episodes, threads, every, limit_bytes, cost_before, domain,
+                      dds_timeout))
     return Error::invalid_argument(*e);
   if (!swarms) return Error::invalid_argument(swarms.error().message);
   TrainerCommand c;
@@ -283,11 +290,16 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   t.checkpoint_every = static_cast<int>(*every);
   t.cost_limit_bytes = *limit_bytes;
   t.constrained = !flags->has("unconstrained");
+  t.cost_before_tstar = *cost_before;
+  if (!t.constrained && flags->has("cost-before-tstar"))
+    return Error::invalid_argument(
+        "--cost-before-tstar weighs the cost of the constraint, which --unconstrained turns off");
   t.resume = flags->has("resume");
   t.force = flags->has("force");
   for (const char* name :
        {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
+        "cost-before-tstar",
         "select-rule"})
     if (flags->has(name)) t.given_flags.insert(name);
   // A family's swarms differ in size, and under MOCPO every episode counts alike by default

@@ -139,6 +139,9 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
           ? derive_cost_limit(file_, probe_, o_.seed, mocpo_.policy())
           : given_cost_limit(limit_kb, checkpoint ? "from the checkpoint" : "--cost-limit-bytes");
   note(limit.derivation);
+  if (o_.cost_before_tstar != 1.0)
+    note(format("the bytes an episode sends before its t* count %g x in the cost "
+                "(--cost-before-tstar)", o_.cost_before_tstar));
   cost_limit_kb_ = limit.kb_per_decision;
   mocpo_.set_cost_limit(cost_limit_kb_);
   const auto& names = agent::feature_names(mocpo_.policy().feature_set());
@@ -325,6 +328,7 @@ IterationRecord TrainingRun::learn(std::vector<EpisodeOutcome>& episodes, int it
   r.episodes = static_cast<int>(episodes.size());
   double sent = 0, decisions = 0;
   for (auto& ep : episodes) {
+    weigh_cost_before_convergence(ep, o_.cost_before_tstar);
     for (auto& d : ep.decisions) {
       d.value = mocpo_.value(d.observation);
       d.cost_value = mocpo_.cost_value(d.observation);

@@ -42,6 +42,11 @@ struct TrainingOptions {
   double cost_limit_bytes = -1.0;  // c_sup in bytes per decision; < 0: the checkpoint's when
                                    // resuming, else eq. 5-6 (trainer/training/cost_limit.hpp)
   bool constrained = true;         // false: lambda stays 0
+  // The weight in the cost of the bytes of decisions taken before their episode's t* (every
+  // decision of a censored episode), in [0, 1]: 1 charges every byte alike (eq. 5-6); 0 only the
+  // bytes sent once the allocation has settled (its refreshes), so that the constraint pulls on
+  // what is redundant after convergence and not on the messages that make it (--cost-before-tstar).
+  double cost_before_tstar = 1.0;
   bool resume = false;             // continue from out_dir/checkpoint.pb
   bool force = false;              // a fresh run replaces the run out_dir holds (run_files.hpp)
   Aggregation aggregation = Aggregation::kSplice;

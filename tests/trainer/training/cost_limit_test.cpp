@@ -55,6 +55,33 @@ TEST(CostLimit, MeanMessageBytesCountsOnlyTheDecisionsThatTransmitted) {
   EXPECT_DOUBLE_EQ(mean_message_bytes(e), 200.0);
 }
 
+// --cost-before-tstar: the decisions before t* (frames 1 to t* - 1) cost `weight` x their bytes,
+// the others their bytes; an unconverged episode's all count as before.
+TEST(CostLimit, TheCostBeforeConvergenceIsWeighed) {
+  EpisodeOutcome e;
+  e.converged = true;
+  e.convergence_frame = 10;
+  for (int frame : {3, 9, 10, 40}) {
+    Decision d;
+    d.frame = frame;
+    d.action = true;
+    d.cost = 100;
+    e.decisions.push_back(d);
+  }
+  EpisodeOutcome same = e;
+  weigh_cost_before_convergence(same, 1.0);
+  for (const Decision& d : same.decisions) EXPECT_EQ(d.cost, 100);
+  weigh_cost_before_convergence(e, 0.25);
+  std::vector<double> costs;
+  for (const Decision& d : e.decisions) costs.push_back(d.cost);
+  EXPECT_EQ(costs, (std::vector<double>{25, 25, 100, 100}));
+  EpisodeOutcome stuck = same;
+  stuck.converged = false;
+  stuck.convergence_frame = 136;  // the episode's length
+  weigh_cost_before_convergence(stuck, 0.0);
+  for (const Decision& d : stuck.decisions) EXPECT_EQ(d.cost, 0.0);
+}
+
 TEST(CostLimit, AGivenLimitSaysWhereItCameFrom) {
   const CostLimit c = given_cost_limit(0.04, "--cost-limit-bytes");
   EXPECT_EQ(c.kb_per_decision, 0.04);

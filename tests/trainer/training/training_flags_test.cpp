@@ -279,6 +279,27 @@ TEST(TrainingFlags, BadFlagsAreNamed) {
   auto range = parse({"--scenario", "s", "--out", "d", "--episodes-per-iteration", "65"});
   ASSERT_FALSE(range.ok());
   EXPECT_NE(range.error().message.find("--episodes-per-iteration"), std::string::npos);
+  for (const char* w : {"1.5", "-0.1", "nan", "half"}) {
+    auto bad = parse({"--scenario", "s", "--out", "d", "--cost-before-tstar", w});
+    ASSERT_FALSE(bad.ok()) << w;
+    EXPECT_NE(bad.error().message.find("--cost-before-tstar"), std::string::npos)
+        << bad.error().message;
+  }
+  auto loose = parse({"--scenario", "s", "--out", "d", "--cost-before-tstar", "0", "--unconstrained"});
+  ASSERT_FALSE(loose.ok());
+  EXPECT_EQ(loose.error().message,
+            "--cost-before-tstar weighs the cost of the constraint, which --unconstrained turns off");
+}
+
+TEST(TrainingFlags, TheCostBeforeTstarWeighsTheEarlyBytes) {
+  auto plain = parse({"--scenario", "s", "--out", "d"});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->training.cost_before_tstar, 1.0);
+  EXPECT_FALSE(plain->training.given_flags.count("cost-before-tstar"));
+  auto c = parse({"--scenario", "s", "--out", "d", "--cost-before-tstar", "0.25"});
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->training.cost_before_tstar, 0.25);
+  EXPECT_TRUE(c->training.given_flags.count("cost-before-tstar"));
 }
 
 }  // namespace

@@ -457,6 +457,38 @@ TEST_F(TrainingRunTest, LearningSettingsAreRecordedAndKeptByAResume) {
   EXPECT_EQ(m.episode_weights, EpisodeWeights::kEpisodes);
 }
 
+// --cost-before-tstar is recorded in the checkpoint only when it is not 1 (so that every other
+// run's checkpoint stays as it was), a bare resume continues with it, and it changes what the
+// learner is charged: a weight of 0 leaves only the bytes after t* in the cost.
+TEST_F(TrainingRunTest, TheCostBeforeTstarIsKeptByTheCheckpointAndChangesTheCost) {
+  const TrainingOptions first = o_;
+  ASSERT_TRUE(train().ok());
+  auto plain = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain->proto().run().has_cost_before_tstar());
+  const std::string plain_log = read_file(dir_ / "training.csv");
+
+  o_ = first;
+  o_.force = true;
+  o_.cost_before_tstar = 0.0;
+  ASSERT_TRUE(train().ok()) << notes_;
+  EXPECT_NE(notes_.find("count 0 x in the cost (--cost-before-tstar)"), std::string::npos) << notes_;
+  auto weighed = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(weighed.ok());
+  ASSERT_TRUE(weighed->proto().run().has_cost_before_tstar());
+  EXPECT_EQ(weighed->proto().run().cost_before_tstar(), 0.0);
+  EXPECT_NE(read_file(dir_ / "training.csv"), plain_log);  // the learner saw other costs
+
+  TrainingOptions bare;
+  bare.out_dir = o_.out_dir;
+  bare.trained_by = o_.trained_by;
+  o_ = bare;
+  resume_with({});
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  EXPECT_EQ((*run)->options().cost_before_tstar, 0.0);
+}
+
 TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues) {
   o_.select_every = 2;
   o_.select_first_seed = 900001;
@@ -494,6 +526,8 @@ TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues
            "--epochs 7 contradicts the checkpoint's 4"},
           {"episode-weights", [](auto& o) { o.learner.episode_weights = EpisodeWeights::kEpisodes; },
            "--episode-weights episodes contradicts the checkpoint's decisions"},
+          {"cost-before-tstar", [](auto& o) { o.cost_before_tstar = 0.5; },
+           "--cost-before-tstar 0.5 contradicts the checkpoint's 1"},
       };
   const std::string checkpoint = read_file(dir_ / "checkpoint.pb");
   for (const auto& [flag, change, message] : cases) {
