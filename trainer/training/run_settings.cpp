@@ -248,6 +248,15 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
                          format("%g (c_sup in bytes per decision)", saved_bytes));
   o.cost_limit_bytes = saved_bytes;
 
+  // Checkpoints without the weight (older ones, and every run with 1) charged every byte alike.
+  const double before = p.has_run() && p.run().has_cost_before_tstar()
+                            ? p.run().cost_before_tstar()
+                            : 1.0;
+  if (has("cost-before-tstar") && given.cost_before_tstar != before)
+    return contradiction("cost-before-tstar", format("%g", given.cost_before_tstar),
+                         format("%g", before));
+  o.cost_before_tstar = before;
+
   if (p.has_run()) {
     const idl::TrainerRunSettings& r = p.run();
     if (has("episodes-per-iteration") &&
@@ -269,11 +278,6 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
                            seeds(r.select_first_seed(), r.select_last_seed()));
     o.select_first_seed = r.select_first_seed();
     o.select_last_seed = r.select_last_seed();
-    const double before = r.has_cost_before_tstar() ? r.cost_before_tstar() : 1.0;
-    if (has("cost-before-tstar") && given.cost_before_tstar != before)
-      return contradiction("cost-before-tstar", format("%g", given.cost_before_tstar),
-                           format("%g", before));
-    o.cost_before_tstar = before;
     if (auto e = learning_contradiction(given, p)) return *e;
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
     if (has("scenario") && r.scenario_is_family())

@@ -127,7 +127,8 @@ const ToolFlags& trainer_tool_flags() {
        flag_value("cost-before-tstar", "W",
                   "the weight in the cost of the bytes an episode sends before its t* (every "
                   "byte of an unconverged one), 0 to 1: 1 charges every byte alike; 0 only what "
-                  "is sent once the allocation has settled",
+                  "is sent once the allocation has settled (the cost, training.csv's "
+                  "mean_cost_kb, is the weighted one; c_sup is not scaled)",
                   "1"),
        flag_value("checkpoint-every", "K", "checkpoint every K iterations", "10"),
        flag_value("reward", "conflicts|conflict-share|conflict-time|eq3",
@@ -299,8 +300,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   for (const char* name :
        {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
-        "cost-before-tstar",
-        "select-rule"})
+        "cost-before-tstar", "select-rule"})
     if (flags->has(name)) t.given_flags.insert(name);
   // A family's swarms differ in size, and under MOCPO every episode counts alike by default
   // (mocpo.hpp's EpisodeWeights); a single scenario's episodes are alike anyway, and the baselines'

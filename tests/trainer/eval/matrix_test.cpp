@@ -97,7 +97,8 @@ TEST_F(MatrixFiles, EveryRowIsJudgedAgainstTheEventGateAndAcbbaOnTheSameSeeds) {
   }
   EXPECT_EQ(censored.episodes_before_convergence(), 3);
   EXPECT_EQ(censored.episodes_after_convergence(), 0);
-  EXPECT_EQ(floored.episodes_after_convergence(), floored.converged_episodes());
+  ASSERT_EQ(floored.converged_episodes(), 0);  // below: a censored row's split
+  EXPECT_EQ(floored.episodes_after_convergence(), 0);
   EXPECT_NEAR(floored.bytes_per_frame_before_convergence().mean(),
               floored.overhead_bytes_per_frame().mean(), 1e-9);  // censored: all before
   for (const idl::MatrixRow& row : r.rows()) {
@@ -139,7 +140,8 @@ TEST_F(MatrixFiles, ThreadsDoNotChangeTheResultAndTheFilesAreWritten) {
   std::getline(csv, header);
   std::getline(ep, ep_header);
   EXPECT_EQ(header.rfind("variant,gate,episodes,converged,censored_seeds,tstar_frames,", 0), 0u);
-  EXPECT_NE(header.find(",conflict_vs_acbba_pct,bytes_before_tstar,before_ci95,"), std::string::npos);
+  EXPECT_NE(header.find(",conflict_vs_acbba_pct,bytes_before_tstar,before_ci95,"),
+            std::string::npos);
   EXPECT_EQ(ep_header,
             "variant,gate,seed,converged,convergence_frame,bytes_per_frame,mean_conflict_ratio,"
             "bytes_before_tstar,bytes_after_tstar");

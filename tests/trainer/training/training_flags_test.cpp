@@ -285,10 +285,12 @@ TEST(TrainingFlags, BadFlagsAreNamed) {
     EXPECT_NE(bad.error().message.find("--cost-before-tstar"), std::string::npos)
         << bad.error().message;
   }
-  auto loose = parse({"--scenario", "s", "--out", "d", "--cost-before-tstar", "0", "--unconstrained"});
+  auto loose = parse(
+      {"--scenario", "s", "--out", "d", "--cost-before-tstar", "0", "--unconstrained"});
   ASSERT_FALSE(loose.ok());
   EXPECT_EQ(loose.error().message,
-            "--cost-before-tstar weighs the cost of the constraint, which --unconstrained turns off");
+            "--cost-before-tstar weighs the cost of the constraint, which --unconstrained turns "
+            "off");
 }
 
 TEST(TrainingFlags, TheCostBeforeTstarWeighsTheEarlyBytes) {

@@ -466,18 +466,23 @@ TEST_F(TrainingRunTest, TheCostBeforeTstarIsKeptByTheCheckpointAndChangesTheCost
   auto plain = Checkpoint::load(dir_ / "checkpoint.pb");
   ASSERT_TRUE(plain.ok());
   EXPECT_FALSE(plain->proto().run().has_cost_before_tstar());
-  const std::string plain_log = read_file(dir_ / "training.csv");
+  const std::vector<std::string> plain_curve = curve_rows(dir_ / "training.csv");
 
   o_ = first;
   o_.force = true;
   o_.cost_before_tstar = 0.0;
   ASSERT_TRUE(train().ok()) << notes_;
-  EXPECT_NE(notes_.find("count 0 x in the cost (--cost-before-tstar)"), std::string::npos) << notes_;
+  EXPECT_NE(notes_.find("count 0 x in the cost (--cost-before-tstar)"), std::string::npos)
+      << notes_;
   auto weighed = Checkpoint::load(dir_ / "checkpoint.pb");
   ASSERT_TRUE(weighed.ok());
   ASSERT_TRUE(weighed->proto().run().has_cost_before_tstar());
   EXPECT_EQ(weighed->proto().run().cost_before_tstar(), 0.0);
-  EXPECT_NE(read_file(dir_ / "training.csv"), plain_log);  // the learner saw other costs
+  // The learner saw other costs: lambda and the mean cost differ from the first iteration on.
+  const std::vector<std::string> weighed_curve = curve_rows(dir_ / "training.csv");
+  ASSERT_EQ(weighed_curve.size(), plain_curve.size());
+  ASSERT_FALSE(plain_curve.empty());
+  EXPECT_NE(weighed_curve.front(), plain_curve.front());
 
   TrainingOptions bare;
   bare.out_dir = o_.out_dir;

@@ -1,0 +1,44 @@
+"""The examples of trainer/python/examples that need nothing beyond the package."""
+
+import importlib.util
+
+import pytest
+
+from conftest import SAR, SOURCE
+
+GENERAL = SOURCE / "launch" / "policies" / "tacc_general7.pb"
+
+
+def load_example(name):
+    spec = importlib.util.spec_from_file_location(
+        name, SOURCE / "trainer" / "python" / "examples" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_holding_everything_after_tstar_sends_only_the_floor():
+    example = load_example("silent_after_tstar")
+    for spec in ("event", str(GENERAL)):
+        decide, feature_set = example.gate_of(spec)
+        figures, _, _ = example.episode(SAR, 3, decide, feature_set)
+        assert figures["converged"]
+        t = figures["convergence_frame"]
+        # Counting from t*, the gate's own run sends what the episode's split says it does.
+        _, own, own_messages = example.episode(SAR, 3, decide, feature_set, t)
+        assert own == figures["bytes_after_convergence"] > 0
+        # Holding from t* is the same episode up to t*: the same t*, fewer bytes after it, and
+        # still some (the safety floor's messages).
+        held, silent, silent_messages = example.episode(SAR, 3, decide, feature_set, t, hold=True)
+        assert held["convergence_frame"] == t
+        assert held["bytes_before_convergence"] == figures["bytes_before_convergence"]
+        assert 0 < silent < own and 0 < silent_messages < own_messages
+    result, converged = example.measure(SAR, "event", range(3, 5))
+    assert converged == 2 and result["silent"][0] < result["gate"][0]
+
+
+def test_bad_seeds_are_refused():
+    example = load_example("silent_after_tstar")
+    with pytest.raises(SystemExit) as e:
+        example.main(["--scenario", str(SAR), "--gate", "event", "--seeds", "5-2"])
+    assert e.value.code == 2
