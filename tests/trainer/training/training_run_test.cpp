@@ -100,6 +100,14 @@ class TrainingRunTest : public ::testing::Test {
     o_.given_flags = std::move(flags);
     notes_.clear();
   }
+  // A bare --resume of the same directory: every other option at its default.
+  void bare_resume(std::set<std::string> flags = {}) {
+    TrainingOptions defaults;
+    defaults.out_dir = o_.out_dir;
+    defaults.trained_by = o_.trained_by;
+    o_ = defaults;
+    resume_with(std::move(flags));
+  }
 
   fs::path dir_;
   TrainingOptions o_;
@@ -386,11 +394,7 @@ TEST_F(TrainingRunTest, AResumeTakesEverySettingThatShapesTheRunFromTheCheckpoin
   o_.iterations = 2;
   ASSERT_TRUE(train().ok());
 
-  TrainingOptions defaults;  // a bare --resume: every other field at its default
-  defaults.out_dir = o_.out_dir;
-  defaults.trained_by = o_.trained_by;
-  o_ = defaults;
-  resume_with({});
+  bare_resume();
   auto run = open();
   ASSERT_TRUE(run.ok()) << run.error().message;
   const TrainingOptions& r = (*run)->options();
@@ -440,12 +444,8 @@ TEST_F(TrainingRunTest, LearningSettingsAreRecordedAndKeptByAResume) {
   ASSERT_TRUE(checkpoint.ok());
   EXPECT_EQ(checkpoint->proto().run().learning().SerializeAsString(), l.SerializeAsString());
 
-  TrainingOptions defaults;  // a bare --resume
-  defaults.out_dir = o_.out_dir;
-  defaults.trained_by = o_.trained_by;
-  defaults.iterations = 3;
-  o_ = defaults;
-  resume_with({"iterations"});
+  bare_resume({"iterations"});
+  o_.iterations = 3;
   auto run = open();
   ASSERT_TRUE(run.ok()) << run.error().message;
   const MocpoOptions& m = (*run)->learner().options();
@@ -484,11 +484,7 @@ TEST_F(TrainingRunTest, TheCostBeforeTstarIsKeptByTheCheckpointAndChangesTheCost
   ASSERT_FALSE(plain_curve.empty());
   EXPECT_NE(weighed_curve.front(), plain_curve.front());
 
-  TrainingOptions bare;
-  bare.out_dir = o_.out_dir;
-  bare.trained_by = o_.trained_by;
-  o_ = bare;
-  resume_with({});
+  bare_resume();
   auto run = open();
   ASSERT_TRUE(run.ok()) << run.error().message;
   EXPECT_EQ((*run)->options().cost_before_tstar, 0.0);
