@@ -253,4 +253,15 @@ Result<std::pair<uint64_t, uint64_t>> Flags::get_seed_range(const std::string& n
   }
 }
 
+std::vector<std::string> split_list(const std::string& text, char separator) {
+  std::vector<std::string> items;
+  if (text.empty()) return items;
+  for (size_t from = 0;;) {
+    const size_t at = text.find(separator, from);
+    items.push_back(text.substr(from, at == std::string::npos ? std::string::npos : at - from));
+    if (at == std::string::npos) return items;
+    from = at + 1;
+  }
+}
+
 }  // namespace tacc

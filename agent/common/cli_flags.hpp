@@ -109,4 +109,8 @@ std::optional<std::string> first_error(const R&... results) {
 // command line.
 Error usage_error(const ToolFlags& tool, const std::string& what);
 
+// The items of a comma-separated flag value, every one kept: "a,,b" and "a," give an empty item
+// (which the flag's own check then names), "" gives none.
+std::vector<std::string> split_list(const std::string& text, char separator = ',');
+
 }  // namespace tacc

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <limits>
-#include <sstream>
+
+#include "agent/common/cli_flags.hpp"
 
 namespace tacc::launch {
 
@@ -32,9 +33,7 @@ const std::vector<Method>& all_methods() {
 Result<std::vector<Method>> parse_methods(const std::string& list) {
   if (list.empty()) return all_methods();
   std::vector<Method> methods;
-  std::stringstream ss(list);
-  std::string name;
-  while (std::getline(ss, name, ',')) {
+  for (const std::string& name : split_list(list)) {
     auto it = std::find_if(all_methods().begin(), all_methods().end(),
                            [&](const Method& m) { return m.name == name; });
     if (it == all_methods().end())

@@ -35,9 +35,7 @@ std::string quoted(const fs::path& p) {
 
 Result<std::vector<double>> parse_budgets(const std::string& list) {
   std::vector<double> budgets;
-  std::stringstream ss(list);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
+  for (const std::string& item : split_list(list)) {
     char* end = nullptr;
     const double b = std::strtod(item.c_str(), &end);
     if (end == item.c_str() || *end != '\0' || !(b > 0 && b <= 3600))

@@ -42,7 +42,8 @@ Result<std::pair<uint64_t, uint64_t>> parse_seeds(const std::string& text) {
 
 Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool sampled) {
   std::string spec = name == "acbba" ? "full" : name;
-  // "ablate:FEATURE:policy:FILE": the policy with one feature cut off (GatePolicy::without_feature).
+  // "ablate:FEATURE:policy:FILE": the policy with one feature cut off
+  // (GatePolicy::without_feature).
   std::string ablated;
   if (spec.rfind("ablate:", 0) == 0) {
     const size_t colon = spec.find(':', 7);
@@ -61,7 +62,8 @@ Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool s
     threshold = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
     if (t.empty() || end != t.c_str() + t.size() || !(threshold > 0.0 && threshold < 1.0) ||
         spec.compare(colon + 1, 7, "policy:") != 0)
-      return Error::invalid_argument("'" + name + "': must be threshold:T:policy:FILE, T in (0, 1)");
+      return Error::invalid_argument("'" + name +
+                                     "': must be threshold:T:policy:FILE, T in (0, 1)");
     spec = spec.substr(colon + 1);
   }
   if (spec.rfind("policy:", 0) == 0) spec = "policy:" + resolve(base, spec.substr(7));
@@ -77,8 +79,8 @@ Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool s
         g->policy->without_feature(static_cast<int>(at - names.begin())));
   }
   if (threshold != 0.5)  // 0.5 is the policy as it is: no copy
-    g->policy = std::make_shared<const agent::GatePolicy>(
-        g->policy->with_greedy_threshold(threshold));
+    g->policy =
+        std::make_shared<const agent::GatePolicy>(g->policy->with_greedy_threshold(threshold));
   MatrixGate out{name, *g};
   out.gate.greedy = !sampled;
   return out;
@@ -122,16 +124,6 @@ Cell cell_of(const std::vector<EpisodeOutcome>& outcomes, size_t first, int n, u
   return c;
 }
 
-idl::MatrixStat stat(const std::vector<double>& x, const std::vector<double>& event,
-                     const std::vector<double>& acbba) {
-  idl::MatrixStat s;
-  s.set_mean(mean(x));
-  s.set_ci95(ci95_half_width(x));
-  s.set_change_vs_event_pct(change_pct(s.mean(), mean(event)));
-  s.set_change_vs_acbba_pct(change_pct(s.mean(), mean(acbba)));
-  return s;
-}
-
 std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
@@ -151,9 +143,28 @@ std::string tstar_text(const idl::MatrixRow& r) {
          fmt("%.1f", t.ci95());
 }
 
-std::string pct(double v) { return fmt("%+.1f%%", v); }
+// A change in percent, "-" where the stat has none (its baseline had no value).
+std::string pct_vs_event(const idl::MatrixStat& s) {
+  return s.has_change_vs_event_pct() ? fmt("%+.1f%%", s.change_vs_event_pct()) : "-";
+}
+std::string pct_vs_acbba(const idl::MatrixStat& s) {
+  return s.has_change_vs_acbba_pct() ? fmt("%+.1f%%", s.change_vs_acbba_pct()) : "-";
+}
 
 }  // namespace
+
+idl::MatrixStat matrix_stat(const std::vector<double>& x, const std::vector<double>& event,
+                            const std::vector<double>& acbba) {
+  idl::MatrixStat s;
+  s.set_mean(mean(x));
+  s.set_ci95(ci95_half_width(x));
+  // No change is defined against a baseline without values or with a mean of 0: left unset.
+  if (const double base = mean(event); !event.empty() && base != 0)
+    s.set_change_vs_event_pct(change_pct(s.mean(), base));
+  if (const double base = mean(acbba); !acbba.empty() && base != 0)
+    s.set_change_vs_acbba_pct(change_pct(s.mean(), base));
+  return s;
+}
 
 Result<MatrixSpec> load_matrix(const std::string& path) {
   std::error_code ec;
@@ -263,15 +274,17 @@ idl::MatrixResult run_matrix(const MatrixSpec& spec, int threads,
       row.set_gate(spec.gates[g].name);
       row.set_episodes(n);
       row.set_converged_episodes(c.converged);
-      *row.mutable_convergence_frames() = stat(c.tstar, event.tstar, acbba.tstar);
+      *row.mutable_convergence_frames() = matrix_stat(c.tstar, event.tstar, acbba.tstar);
       for (uint64_t s : c.censored) row.add_censored_seeds(s);
-      *row.mutable_overhead_bytes_per_frame() = stat(c.bytes, event.bytes, acbba.bytes);
-      *row.mutable_mean_conflict_ratio() = stat(c.conflicts, event.conflicts, acbba.conflicts);
+      *row.mutable_overhead_bytes_per_frame() = matrix_stat(c.bytes, event.bytes, acbba.bytes);
+      *row.mutable_mean_conflict_ratio() =
+          matrix_stat(c.conflicts, event.conflicts, acbba.conflicts);
       row.set_floor_convergence_frames(f.convergence_frames());
       row.set_frames_above_floor(row.convergence_frames().mean() - f.convergence_frames());
       *row.mutable_bytes_per_frame_before_convergence() =
-          stat(c.before, event.before, acbba.before);
-      *row.mutable_bytes_per_frame_after_convergence() = stat(c.after, event.after, acbba.after);
+          matrix_stat(c.before, event.before, acbba.before);
+      *row.mutable_bytes_per_frame_after_convergence() =
+          matrix_stat(c.after, event.after, acbba.after);
       row.set_episodes_before_convergence(static_cast<int>(c.before.size()));
       row.set_episodes_after_convergence(static_cast<int>(c.after.size()));
     }
@@ -282,11 +295,10 @@ idl::MatrixResult run_matrix(const MatrixSpec& spec, int threads,
       const int v = job / (per_variant * n);
       const int g = job / n % per_variant;
       const EpisodeOutcome& e = outcomes[job];
-      episodes->push_back({spec.variants[v].name,
-                           g < per_variant - 1 ? spec.gates[g].name : std::string("floor"),
-                           spec.first_seed + job % n, e.converged, e.convergence_frame,
-                           e.bytes_per_frame, e.mean_conflict_ratio, before_convergence(e),
-                           after_convergence(e)});
+      episodes->push_back(
+          {spec.variants[v].name, g < per_variant - 1 ? spec.gates[g].name : std::string("floor"),
+           spec.first_seed + job % n, e.converged, e.convergence_frame, e.bytes_per_frame,
+           e.mean_conflict_ratio, before_convergence(e), after_convergence(e)});
     }
   }
   return r;
@@ -303,14 +315,13 @@ std::string matrix_markdown(const idl::MatrixResult& r) {
     const auto& c = row.mean_conflict_ratio();
     out += "| " + row.variant() + " | " + row.gate() + " | " +
            std::to_string(row.converged_episodes()) + "/" + std::to_string(row.episodes()) + " | " +
-           tstar_text(row) + " | " + pct(t.change_vs_event_pct()) + " | " +
-           pct(t.change_vs_acbba_pct()) + " | " + fmt("%.1f", row.floor_convergence_frames()) +
-           " | " + fmt("%+.1f", row.frames_above_floor()) + " | " +
+           tstar_text(row) + " | " + pct_vs_event(t) + " | " + pct_vs_acbba(t) + " | " +
+           fmt("%.1f", row.floor_convergence_frames()) + " | " +
+           fmt("%+.1f", row.frames_above_floor()) + " | " +
            (row.censored_seeds_size() ? seeds_text(row.censored_seeds(), ',') : "-") + " | " +
-           fmt("%.0f", b.mean()) + " +- " + fmt("%.0f", b.ci95()) + " | " +
-           pct(b.change_vs_event_pct()) + " | " + pct(b.change_vs_acbba_pct()) + " | " +
-           fmt("%.4f", c.mean()) + " +- " + fmt("%.4f", c.ci95()) + " | " +
-           pct(c.change_vs_event_pct()) + " | " + pct(c.change_vs_acbba_pct()) + " |\n";
+           fmt("%.0f", b.mean()) + " +- " + fmt("%.0f", b.ci95()) + " | " + pct_vs_event(b) +
+           " | " + pct_vs_acbba(b) + " | " + fmt("%.4f", c.mean()) + " +- " +
+           fmt("%.4f", c.ci95()) + " | " + pct_vs_event(c) + " | " + pct_vs_acbba(c) + " |\n";
   }
   return out;
 }
@@ -323,14 +334,13 @@ std::string phases_markdown(const idl::MatrixResult& r) {
       "after t* | vs event | episodes |\n|---|---|---|---|---|---|---|---|\n";
   const auto cell = [](const idl::MatrixStat& s, int episodes) {
     if (episodes == 0) return std::string("- | - | 0");
-    return fmt("%.0f", s.mean()) + " +- " + fmt("%.0f", s.ci95()) + " | " +
-           pct(s.change_vs_event_pct()) + " | " + std::to_string(episodes);
+    return fmt("%.0f", s.mean()) + " +- " + fmt("%.0f", s.ci95()) + " | " + pct_vs_event(s) +
+           " | " + std::to_string(episodes);
   };
   for (const idl::MatrixRow& row : r.rows())
     out += "| " + row.variant() + " | " + row.gate() + " | " +
            cell(row.bytes_per_frame_before_convergence(), row.episodes_before_convergence()) +
-           " | " +
-           cell(row.bytes_per_frame_after_convergence(), row.episodes_after_convergence()) +
+           " | " + cell(row.bytes_per_frame_after_convergence(), row.episodes_after_convergence()) +
            " |\n";
   return out;
 }
@@ -352,22 +362,24 @@ Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
       return fmt(f, s.mean()) + "," + fmt(f, s.ci95()) + ",";
     };
     const auto changes = [](const idl::MatrixStat& s) {
-      return fmt("%.2f", s.change_vs_event_pct()) + "," + fmt("%.2f", s.change_vs_acbba_pct());
+      // An empty cell where no change is defined.
+      return (s.has_change_vs_event_pct() ? fmt("%.2f", s.change_vs_event_pct()) : "") + "," +
+             (s.has_change_vs_acbba_pct() ? fmt("%.2f", s.change_vs_acbba_pct()) : "");
     };
-    csv +=
-        row.variant() + "," + row.gate() + "," + std::to_string(row.episodes()) + "," +
-        std::to_string(row.converged_episodes()) + "," + seeds_text(row.censored_seeds(), ';') +
-        "," + line(row.convergence_frames(), "%.2f") + (row.censored_seeds_size() ? "1," : "0,") +
-        changes(row.convergence_frames()) + "," + fmt("%.2f", row.floor_convergence_frames()) +
-        "," + fmt("%.2f", row.frames_above_floor()) + "," +
-        line(row.overhead_bytes_per_frame(), "%.1f") + changes(row.overhead_bytes_per_frame()) +
-        "," + line(row.mean_conflict_ratio(), "%.5f") + changes(row.mean_conflict_ratio()) + "," +
-        line(row.bytes_per_frame_before_convergence(), "%.1f") +
-        changes(row.bytes_per_frame_before_convergence()) + "," +
-        std::to_string(row.episodes_before_convergence()) + "," +
-        line(row.bytes_per_frame_after_convergence(), "%.1f") +
-        changes(row.bytes_per_frame_after_convergence()) + "," +
-        std::to_string(row.episodes_after_convergence()) + "\n";
+    csv += row.variant() + "," + row.gate() + "," + std::to_string(row.episodes()) + "," +
+           std::to_string(row.converged_episodes()) + "," + seeds_text(row.censored_seeds(), ';') +
+           "," + line(row.convergence_frames(), "%.2f") +
+           (row.censored_seeds_size() ? "1," : "0,") + changes(row.convergence_frames()) + "," +
+           fmt("%.2f", row.floor_convergence_frames()) + "," +
+           fmt("%.2f", row.frames_above_floor()) + "," +
+           line(row.overhead_bytes_per_frame(), "%.1f") + changes(row.overhead_bytes_per_frame()) +
+           "," + line(row.mean_conflict_ratio(), "%.5f") + changes(row.mean_conflict_ratio()) +
+           "," + line(row.bytes_per_frame_before_convergence(), "%.1f") +
+           changes(row.bytes_per_frame_before_convergence()) + "," +
+           std::to_string(row.episodes_before_convergence()) + "," +
+           line(row.bytes_per_frame_after_convergence(), "%.1f") +
+           changes(row.bytes_per_frame_after_convergence()) + "," +
+           std::to_string(row.episodes_after_convergence()) + "\n";
   }
   if (auto st = channel::write_text_file(dir / "matrix.csv", csv); !st) return st;
   std::string md = "# Hold-out matrix: " + r.name() + "\n\nSeeds " +

@@ -86,6 +86,12 @@ idl::MatrixResult run_matrix(const MatrixSpec& spec, int threads,
 Status write_matrix(const std::filesystem::path& dir, const idl::MatrixResult& result,
                     const std::vector<MatrixEpisode>& episodes);
 
+// One cell's statistic: the mean of x with its 95% CI and the change against the event gate's
+// and ACBBA's values of the same variant, each left unset when that baseline has no value or a
+// mean of 0 (no change is defined there).
+idl::MatrixStat matrix_stat(const std::vector<double>& x, const std::vector<double>& event,
+                            const std::vector<double>& acbba);
+
 // The Markdown table (matrix.md's body): one line per (variant, gate).
 std::string matrix_markdown(const idl::MatrixResult& result);
 // The second table of matrix.md: each row's B/frame before t* and from t* on.

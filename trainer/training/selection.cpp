@@ -8,6 +8,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "agent/common/cli_flags.hpp"
+
 namespace tacc::trainer {
 
 const char* const kSelectionCsvHeader =
@@ -47,13 +49,7 @@ Result<SelectTolerance> parse_select_tolerance(const std::string& text) {
         "must be F,N or F,N,E (t* at most F x the event gate's + N frames, beyond it a mean "
         "relative excess of E; F in [1, 10], N in [0, 1000], E in [0, 1]), got '" + text + "'");
   };
-  std::vector<std::string> parts;
-  for (size_t from = 0;;) {
-    const size_t comma = text.find(',', from);
-    parts.push_back(text.substr(from, comma == std::string::npos ? comma : comma - from));
-    if (comma == std::string::npos) break;
-    from = comma + 1;
-  }
+  const std::vector<std::string> parts = split_list(text);
   if (parts.size() < 2 || parts.size() > 3) return bad();
   double v[3] = {0, 0, 0};
   const double hi[3] = {10.0, 1000.0, 1.0}, lo[3] = {1.0, 0.0, 0.0};

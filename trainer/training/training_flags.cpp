@@ -321,10 +321,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     return Error::invalid_argument("--select-tolerance is event-tstar's bound; --select-rule is "
                                    "reward");
   t.select_keep_candidates = flags->has("select-keep-candidates");
-  for (std::string rest = flags->get_or("select-thresholds", "0.5"); !rest.empty();) {
-    const size_t comma = rest.find(',');
-    const std::string item = rest.substr(0, comma);
-    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+  for (const std::string& item : split_list(flags->get_or("select-thresholds", "0.5"))) {
     char* end = nullptr;
     const double value = std::strtod(item.c_str(), &end);
     if (item.empty() || *end != '\0' || !(value > 0 && value < 1))
@@ -335,11 +332,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
       return Error::invalid_argument("--select-thresholds: '" + item + "' is given twice");
     t.select_thresholds.push_back(value);
   }
-  for (std::string rest = flags->get_or("drop-features", ""); !rest.empty();) {
-    const size_t comma = rest.find(',');
-    t.dropped_features.push_back(rest.substr(0, comma));
-    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
-  }
+  t.dropped_features = split_list(flags->get_or("drop-features", ""));
   c.profile = flags->get_or("profile", "");
   c.domain = static_cast<int>(*domain);
   c.dds_timeout_s = *dds_timeout;

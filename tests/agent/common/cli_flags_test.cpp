@@ -133,5 +133,18 @@ TEST(Flags, HelpNamesEveryFlagWithItsDescriptionAndDefault) {
     EXPECT_NE(help.find(part), std::string::npos) << part << "\n" << help;
 }
 
+// Every item of a list is kept, empty ones too, so that "0.4," is named as bad input rather
+// than read as "0.4".
+TEST(Flags, ListsKeepEveryItemSoThatEmptyOnesAreNamed) {
+  using V = std::vector<std::string>;
+  EXPECT_EQ(split_list(""), V{});
+  EXPECT_EQ(split_list("a"), V{"a"});
+  EXPECT_EQ(split_list("0.4,0.3"), (V{"0.4", "0.3"}));
+  EXPECT_EQ(split_list("a,"), (V{"a", ""}));
+  EXPECT_EQ(split_list(",a"), (V{"", "a"}));
+  EXPECT_EQ(split_list("a,,b"), (V{"a", "", "b"}));
+  EXPECT_EQ(split_list("1-3;5", ';'), (V{"1-3", "5"}));
+}
+
 }  // namespace
 }  // namespace tacc

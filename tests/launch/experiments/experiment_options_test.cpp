@@ -50,6 +50,7 @@ TEST(ExperimentMethods, AListIsTakenInItsOrderAndAnUnknownNameRefused) {
   auto bad = parse_methods("mocpo,ppo");
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().message, "--methods: unknown method 'ppo'");
+  EXPECT_EQ(parse_methods("mocpo,").error().message, "--methods: unknown method ''");
 }
 
 TEST(ExperimentOptions, SmokeShrinksTheDefaultsButNotWhatIsGiven) {
@@ -112,7 +113,7 @@ TEST(SarOptions, BudgetsAreSecondsInRange) {
   auto b = parse_budgets("0.5,1,3600");
   ASSERT_TRUE(b);
   EXPECT_EQ(*b, (std::vector<double>{0.5, 1, 3600}));
-  for (const char* bad : {"0.5,-1", "0", "3601", "1,x", "1s", ""}) {
+  for (const char* bad : {"0.5,-1", "0", "3601", "1,x", "1s", "", "1,", "1,,2"}) {
     auto r = parse_budgets(bad);
     ASSERT_FALSE(r) << bad;
     EXPECT_EQ(r.error().message.rfind("--budgets: ", 0), 0u) << r.error().message;

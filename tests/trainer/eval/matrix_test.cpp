@@ -122,6 +122,40 @@ TEST_F(MatrixFiles, EveryRowIsJudgedAgainstTheEventGateAndAcbbaOnTheSameSeeds) {
   EXPECT_EQ(r.floors(0).converged_episodes(), 3);
 }
 
+// A change is defined only against a baseline with values and a mean other than 0; the tables
+// print "-" and matrix.csv an empty cell where it is not (e.g. a phase the event gate never
+// reached), never "+0.0%".
+TEST(MatrixStat, NoChangeAgainstABaselineWithoutValuesOrWithAMeanOfZero) {
+  const idl::MatrixStat both = matrix_stat({2.0, 4.0}, {4.0, 4.0}, {1.0, 3.0});
+  EXPECT_DOUBLE_EQ(both.mean(), 3.0);
+  ASSERT_TRUE(both.has_change_vs_event_pct());
+  EXPECT_DOUBLE_EQ(both.change_vs_event_pct(), -25.0);
+  ASSERT_TRUE(both.has_change_vs_acbba_pct());
+  EXPECT_DOUBLE_EQ(both.change_vs_acbba_pct(), 50.0);
+  const idl::MatrixStat none = matrix_stat({2.0, 4.0}, {}, {0.0, 0.0});
+  EXPECT_FALSE(none.has_change_vs_event_pct());
+  EXPECT_FALSE(none.has_change_vs_acbba_pct());
+  const idl::MatrixStat same = matrix_stat({4.0}, {4.0}, {4.0});  // a real +0.0% stays
+  ASSERT_TRUE(same.has_change_vs_event_pct());
+  EXPECT_EQ(same.change_vs_event_pct(), 0.0);
+
+  idl::MatrixResult r;
+  idl::MatrixRow& row = *r.add_rows();
+  row.set_variant("v");
+  row.set_gate("g");
+  row.set_episodes(2);
+  *row.mutable_bytes_per_frame_before_convergence() = both;
+  row.set_episodes_before_convergence(2);
+  *row.mutable_bytes_per_frame_after_convergence() = none;
+  row.set_episodes_after_convergence(2);
+  const std::string phases = phases_markdown(r);
+  EXPECT_NE(phases.find("| v | g | 3 +- 13 | -25.0% | 2 | 3 +- 13 | - | 2 |"), std::string::npos)
+      << phases;
+  EXPECT_EQ(matrix_markdown(r).find("+0.0%"), std::string::npos) << matrix_markdown(r);
+  EXPECT_EQ(to_json_file_text(none).find("change_vs"), std::string::npos)
+      << to_json_file_text(none);
+}
+
 TEST_F(MatrixFiles, ThreadsDoNotChangeTheResultAndTheFilesAreWritten) {
   auto spec = load_matrix(matrix(kTwoVariants));
   ASSERT_TRUE(spec.ok()) << spec.error().message;
@@ -179,7 +213,8 @@ TEST_F(MatrixFiles, AThresholdGateIsThePolicyWithItsBiasMoved) {
 // says.
 TEST(ShippedMatrices, EveryOneLoads) {
   int files = 0;
-  for (const auto& entry : fs::directory_iterator(std::string(TACC_SOURCE_DIR) + "/launch/scenarios")) {
+  for (const auto& entry :
+       fs::directory_iterator(std::string(TACC_SOURCE_DIR) + "/launch/scenarios")) {
     const std::string name = entry.path().filename().string();
     if (name.find("matrix") == std::string::npos || entry.path().extension() != ".json") continue;
     ++files;

@@ -258,6 +258,8 @@ TEST(TrainingFlags, BadFlagsAreNamed) {
        "--select-tolerance is event-tstar's bound; --select-rule is reward"},
       {{"--scenario", "s", "--out", "d", "--select-thresholds", "0.3,0.2,0.3"},
        "--select-thresholds: '0.3' is given twice"},
+      {{"--scenario", "s", "--out", "d", "--select-thresholds", "0.4,"},
+       "--select-thresholds: each must be a number in (0, 1), got ''"},
       {{"--family", "s", "--out", "d", "--select-tolerance", "0.5,1"},
        "--select-tolerance: must be F,N or F,N,E (t* at most F x the event gate's + N frames, "
        "beyond it a mean relative excess of E; F in [1, 10], N in [0, 1000], E in [0, 1]), got "
