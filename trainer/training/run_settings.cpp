@@ -38,6 +38,45 @@ Error contradiction(const std::string& flag, const std::string& given, const std
 
 std::string seeds(uint64_t a, uint64_t b) { return std::to_string(a) + "-" + std::to_string(b); }
 
+std::string thresholds_text(const std::vector<double>& t) {
+  std::string out;
+  for (double v : t) out += (out.empty() ? "" : ",") + format("%g", v);
+  return out.empty() ? "0.5" : out;
+}
+
+// The recorded selection settings into `o`, or the first selection flag of `given` that
+// contradicts them. --select-keep-candidates is a switch: the checkpoint's or the flag's.
+std::optional<Error> selection_contradiction(const TrainingOptions& given,
+                                             const idl::SelectionSettings& sel,
+                                             TrainingOptions& o) {
+  auto has = [&](const char* flag) { return given.given_flags.count(flag) > 0; };
+  const SelectRule rule = *parse_select_rule(sel.rule());  // checked when the file was read
+  if (has("select-rule") && given.select_rule != rule)
+    return contradiction("select-rule", to_string(given.select_rule), sel.rule());
+  o.select_rule = rule;
+  const SelectTolerance saved{sel.tolerance_factor(), sel.tolerance_frames(),
+                              sel.tolerance_mean_excess()};
+  const SelectTolerance& t = given.select_tolerance;
+  if (has("select-tolerance") &&
+      (t.factor != saved.factor || t.frames != saved.frames || t.mean_excess != saved.mean_excess))
+    return contradiction("select-tolerance", format("%g,%g,%g", t.factor, t.frames, t.mean_excess),
+                         format("%g,%g,%g", saved.factor, saved.frames, saved.mean_excess));
+  o.select_tolerance = saved;
+  const std::vector<double> thresholds(sel.thresholds().begin(), sel.thresholds().end());
+  if (has("select-thresholds") && given.select_thresholds != thresholds)
+    return contradiction("select-thresholds", thresholds_text(given.select_thresholds),
+                         thresholds_text(thresholds));
+  o.select_thresholds = thresholds;
+  o.select_keep_candidates = given.select_keep_candidates || sel.keep_candidates();
+  return std::nullopt;
+}
+
+std::string names_text(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ",") + n;
+  return out.empty() ? "none" : out;
+}
+
 // The learning flags (training_flags.hpp's kLearningFlags) and the recorded setting each sets.
 struct LearningFlag {
   const char* flag;
@@ -144,11 +183,14 @@ void apply_learning_settings(const idl::LearningSettings& s, MocpoOptions& o) {
   b.line_search_steps = static_cast<int>(s.baseline_line_search_steps());
   b.backtrack = s.baseline_backtrack();
   b.fvp_samples = static_cast<size_t>(s.baseline_fvp_samples());
-  if (s.actor_hidden() > 0) o.actor = {o.actor.inputs, static_cast<int>(s.actor_hidden()),
-                                       static_cast<int>(s.actor_layers())};
-  if (s.critic_hidden() > 0) o.critic = {o.critic.inputs, static_cast<int>(s.critic_hidden()),
-                                         static_cast<int>(s.critic_layers())};
-  o.episode_weights = s.episode_weights() == 1 ? EpisodeWeights::kEpisodes : EpisodeWeights::kDecisions;
+  if (s.actor_hidden() > 0)
+    o.actor = {o.actor.inputs, static_cast<int>(s.actor_hidden()),
+               static_cast<int>(s.actor_layers())};
+  if (s.critic_hidden() > 0)
+    o.critic = {o.critic.inputs, static_cast<int>(s.critic_hidden()),
+                static_cast<int>(s.critic_layers())};
+  o.episode_weights =
+      s.episode_weights() == 1 ? EpisodeWeights::kEpisodes : EpisodeWeights::kDecisions;
 }
 
 Status check_run_settings(const idl::TrainerRunSettings& r) {
@@ -166,6 +208,26 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
                                r.select_last_seed() - r.select_first_seed() >= 1000))
     return bad("select seeds " + seeds(r.select_first_seed(), r.select_last_seed()) +
                " not a range of 1..1000 seeds");
+  if (r.has_selection()) {
+    const idl::SelectionSettings& sel = r.selection();
+    if (!parse_select_rule(sel.rule()))
+      return bad("selection: rule '" + sel.rule() + "' is neither reward nor event-tstar");
+    const double f = sel.tolerance_factor(), n = sel.tolerance_frames(),
+                 e = sel.tolerance_mean_excess();
+    if (!(f >= 1 && f <= 10) || !(n >= 0 && n <= 1000) || !(e >= 0 && e <= 1))
+      return bad("selection: tolerance " + format("%g,%g,%g", f, n, e) +
+                 " not within [1, 10], [0, 1000], [0, 1]");
+    if (sel.thresholds_size() > 1000)
+      return bad("selection: " + std::to_string(sel.thresholds_size()) + " thresholds");
+    for (int i = 0; i < sel.thresholds_size(); ++i) {
+      const double t = sel.thresholds(i);
+      if (!(t > 0 && t < 1))
+        return bad("selection: threshold " + format("%g", t) + " not in (0, 1)");
+      for (int j = 0; j < i; ++j)
+        if (sel.thresholds(j) == t)
+          return bad("selection: threshold " + format("%g", t) + " twice");
+    }
+  }
   const idl::LearningSettings& s = r.learning();
   for (double v : {s.gamma(), s.gae_lambda(), s.clip(), s.entropy_coef(), s.lambda_init(),
                    s.lambda_lr(), s.lambda_kp(), s.cost_scale(), s.baseline_clip(),
@@ -211,6 +273,14 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
   r.set_select_last_seed(o.select_last_seed);
   r.set_iterations(static_cast<uint32_t>(o.iterations));
   if (o.cost_before_tstar != 1.0) r.set_cost_before_tstar(o.cost_before_tstar);
+  idl::SelectionSettings& sel = *r.mutable_selection();
+  sel.set_rule(to_string(o.select_rule));
+  sel.set_tolerance_factor(o.select_tolerance.factor);
+  sel.set_tolerance_frames(o.select_tolerance.frames);
+  sel.set_tolerance_mean_excess(o.select_tolerance.mean_excess);
+  for (double t : o.select_thresholds) sel.add_thresholds(t);
+  sel.set_keep_candidates(o.select_keep_candidates);
+  for (const std::string& f : o.dropped_features) r.add_dropped_features(f);
   return r;
 }
 
@@ -249,9 +319,8 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
   o.cost_limit_bytes = saved_bytes;
 
   // Checkpoints without the weight (older ones, and every run with 1) charged every byte alike.
-  const double before = p.has_run() && p.run().has_cost_before_tstar()
-                            ? p.run().cost_before_tstar()
-                            : 1.0;
+  const double before =
+      p.has_run() && p.run().has_cost_before_tstar() ? p.run().cost_before_tstar() : 1.0;
   if (has("cost-before-tstar") && given.cost_before_tstar != before)
     return contradiction("cost-before-tstar", format("%g", given.cost_before_tstar),
                          format("%g", before));
@@ -278,20 +347,31 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
                            seeds(r.select_first_seed(), r.select_last_seed()));
     o.select_first_seed = r.select_first_seed();
     o.select_last_seed = r.select_last_seed();
+    if (r.has_selection()) {  // and dropped_features, recorded with it
+      if (auto e = selection_contradiction(given, r.selection(), o)) return *e;
+      const std::vector<std::string> dropped(r.dropped_features().begin(),
+                                             r.dropped_features().end());
+      if (has("drop-features") && given.dropped_features != dropped)
+        return contradiction("drop-features", names_text(given.dropped_features),
+                             names_text(dropped));
+      o.dropped_features = dropped;
+    }
     if (auto e = learning_contradiction(given, p)) return *e;
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
     if (has("scenario") && r.scenario_is_family())
       return contradiction("scenario", given.scenario_path,
                            "a family, --family " + r.scenario_file());
     if (has("family") && !r.scenario_is_family())
-      return contradiction("family", given.scenario_path, "a scenario, --scenario " +
-                                                              r.scenario_file());
+      return contradiction("family", given.scenario_path,
+                           "a scenario, --scenario " + r.scenario_file());
     if (!has("scenario") && !has("family")) {
       o.scenario_path = r.scenario_file();
       o.family = r.scenario_is_family();
       // The rule's default follows the run's kind, as for a fresh run (event-tstar for a
-      // family), not the resumed command line's (which names neither).
-      if (!has("select-rule")) o.select_rule = o.family ? SelectRule::kEventTstar : SelectRule::kReward;
+      // family), not the resumed command line's (which names neither); a checkpoint that
+      // records its rule gave it above.
+      if (!has("select-rule") && !r.has_selection())
+        o.select_rule = o.family ? SelectRule::kEventTstar : SelectRule::kReward;
     }
   }
   if (o.scenario_path.empty())  // older checkpoints: their policy's provenance, if any

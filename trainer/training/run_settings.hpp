@@ -2,7 +2,11 @@
 // with them: every setting whose flag is not given comes from the checkpoint, and a flag given
 // with another value than the checkpoint's is refused with both values. Shaping: the scenario
 // (its digest), --seed, --reward, --aggregation, --algorithm, --episodes-per-iteration,
-// --unconstrained, --cost-limit-bytes (c_sup), --select-every, --select-seeds and the learner's
+// --unconstrained, --cost-limit-bytes (c_sup), --cost-before-tstar, --select-every,
+// --select-seeds, how the selection chooses (--select-rule, --select-tolerance,
+// --select-thresholds; --select-keep-candidates, a switch, is kept when either the checkpoint
+// or the resumed command has it; a checkpoint from before these were recorded takes the flags as
+// given) and the learner's
 // hyperparameters (the learning flags: --actor-hidden, --actor-layers, --critic-hidden,
 // --critic-layers, --actor-lr, --critic-lr, --clip, --entropy, --gae-lambda, --gamma, --epochs,
 // --minibatch; the other hyperparameters have no flags and a resumed run keeps the checkpoint's). --iterations is the run's

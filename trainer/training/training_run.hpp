@@ -55,15 +55,17 @@ struct TrainingOptions {
   int select_every = 0;                 // checkpoint selection every K iterations; 0: none
   uint64_t select_first_seed = 900001;  // the selection seeds, both included
   uint64_t select_last_seed = 900010;
-  // How selection chooses (selection.hpp; not recorded in the checkpoint: a resumed run uses the
-  // flag's, by default event-tstar for a family).
+  // How selection chooses (selection.hpp). Recorded in the checkpoint (run settings'
+  // selection): a resumed run keeps them; one from an older checkpoint uses the flags', by
+  // default event-tstar for a family.
   SelectRule select_rule = SelectRule::kReward;
   std::vector<double> select_thresholds;  // --select-thresholds (selection.hpp); empty: 0.5
   SelectTolerance select_tolerance;       // --select-tolerance (selection.hpp)
   bool select_keep_candidates = false;    // --select-keep-candidates (selection.hpp)
   // --drop-features: names of the policy's feature set whose first-layer weights are kept at zero
   // from the start and after every update, so the trained gate never reads them (the policy file
-  // keeps its set; the command line in its provenance names them). Not in the checkpoint.
+  // keeps its set; the command line in its provenance names them). In the checkpoint's run
+  // settings: a resumed run keeps them (one from an older checkpoint takes the flag as given).
   std::vector<std::string> dropped_features;
   std::string trained_by;  // the command line, recorded in the policies written
   // The command line quoted for a shell (agent/common/version.hpp's command_line): the

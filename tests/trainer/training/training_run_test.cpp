@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <fstream>
 #include <functional>
@@ -15,6 +16,7 @@
 
 #include "trainer/training/checkpoint.hpp"
 #include "trainer/training/run_files.hpp"
+#include "trainer/training/run_settings.hpp"
 
 namespace tacc::trainer {
 namespace {
@@ -525,10 +527,22 @@ TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues
            "--critic-lr 0.01 contradicts the checkpoint's 0.001"},
           {"epochs", [](auto& o) { o.learner.epochs = 7; },
            "--epochs 7 contradicts the checkpoint's 4"},
-          {"episode-weights", [](auto& o) { o.learner.episode_weights = EpisodeWeights::kEpisodes; },
+          {"episode-weights",
+           [](auto& o) { o.learner.episode_weights = EpisodeWeights::kEpisodes; },
            "--episode-weights episodes contradicts the checkpoint's decisions"},
           {"cost-before-tstar", [](auto& o) { o.cost_before_tstar = 0.5; },
            "--cost-before-tstar 0.5 contradicts the checkpoint's 1"},
+          {"select-rule", [](auto& o) { o.select_rule = SelectRule::kEventTstar; },
+           "--select-rule event-tstar contradicts the checkpoint's reward"},
+          {"select-tolerance", [](auto& o) { o.select_tolerance.mean_excess = 0.01; },
+           "--select-tolerance 1,1,0.01 contradicts the checkpoint's 1,1,0"},
+          {"select-thresholds",
+           [](auto& o) {
+             o.select_thresholds = {0.4, 0.3};
+           },
+           "--select-thresholds 0.4,0.3 contradicts the checkpoint's 0.5"},
+          {"drop-features", [](auto& o) { o.dropped_features = {"queue_fill"}; },
+           "--drop-features queue_fill contradicts the checkpoint's none"},
       };
   const std::string checkpoint = read_file(dir_ / "checkpoint.pb");
   for (const auto& [flag, change, message] : cases) {
@@ -789,6 +803,99 @@ TEST_F(TrainingRunTest, WhenNoCandidateQualifiesTheRunSaysSoAndKeepsNone) {
                         (dir_ / "policy.pb").string() + " is the final iterate"),
             std::string::npos)
       << notes_;
+}
+
+// How the selection chooses and the dropped features are recorded in the checkpoint: a bare
+// resume judges the rounds after it as before (not by the defaults: one threshold, 0.5), keeps
+// keeping candidates and keeps the features dropped. A checkpoint from before they were
+// recorded takes the flags as given.
+TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDroppedFeatures) {
+  o_.select_every = 2;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900001;
+  o_.select_rule = SelectRule::kEventTstar;
+  o_.select_tolerance = {1.5, 2.0, 0.01};
+  o_.select_thresholds = {0.4, 0.3};
+  o_.select_keep_candidates = true;
+  o_.dropped_features = {"queue_fill"};
+  ASSERT_TRUE(train().ok()) << notes_;
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok());
+  ASSERT_TRUE(c->proto().run().has_selection());
+  const idl::SelectionSettings& sel = c->proto().run().selection();
+  EXPECT_EQ(sel.rule(), "event-tstar");
+  EXPECT_EQ(sel.tolerance_factor(), 1.5);
+  EXPECT_EQ(sel.tolerance_frames(), 2.0);
+  EXPECT_EQ(sel.tolerance_mean_excess(), 0.01);
+  EXPECT_EQ(std::vector<double>(sel.thresholds().begin(), sel.thresholds().end()),
+            (std::vector<double>{0.4, 0.3}));
+  EXPECT_TRUE(sel.keep_candidates());
+
+  bare_resume({"iterations"});
+  o_.iterations = 4;
+  {
+    auto run = open();
+    ASSERT_TRUE(run.ok()) << run.error().message;
+    const TrainingOptions& r = (*run)->options();
+    EXPECT_EQ(r.select_rule, SelectRule::kEventTstar);
+    EXPECT_EQ(r.select_tolerance.factor, 1.5);
+    EXPECT_EQ(r.select_tolerance.frames, 2.0);
+    EXPECT_EQ(r.select_tolerance.mean_excess, 0.01);
+    EXPECT_EQ(r.select_thresholds, (std::vector<double>{0.4, 0.3}));
+    EXPECT_TRUE(r.select_keep_candidates);
+    EXPECT_EQ(r.dropped_features, std::vector<std::string>{"queue_fill"});
+  }
+  // The resumed rounds try both thresholds, as the first ones did.
+  ASSERT_TRUE(train().ok()) << notes_;
+  EXPECT_TRUE(fs::exists(dir_ / "candidates" / candidate_file_name(4, 0.4)));
+  EXPECT_TRUE(fs::exists(dir_ / "candidates" / candidate_file_name(4, 0.3)));
+
+  // An older checkpoint (no selection settings): the flags as given, here the defaults.
+  auto older = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(older.ok());
+  idl::TrainerCheckpoint p = older->proto();
+  p.mutable_run()->clear_selection();
+  p.set_checksum(checkpoint_checksum(p));
+  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  bare_resume({"iterations", "select-rule"});
+  o_.iterations = 6;
+  o_.select_rule = SelectRule::kEventTstar;
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  EXPECT_EQ(run->get()->options().select_tolerance.factor, 1.0);
+  EXPECT_TRUE(run->get()->options().select_thresholds.empty());
+  EXPECT_FALSE(run->get()->options().select_keep_candidates);
+  EXPECT_TRUE(run->get()->options().dropped_features.empty());
+}
+
+// A checkpoint whose selection settings are out of bounds is refused as corrupt, naming them.
+TEST(RunSettings, SelectionSettingsOutOfBoundsAreNamed) {
+  idl::TrainerRunSettings r = default_run_settings();
+  r.set_iterations(1);
+  r.set_episodes_per_iteration(1);
+  *r.mutable_learning() = learning_settings(MocpoOptions{});
+  ASSERT_TRUE(check_run_settings(r).ok()) << check_run_settings(r).message();
+  const std::vector<std::pair<std::function<void(idl::SelectionSettings&)>, std::string>> cases = {
+      {[](auto& s) { s.set_rule("fastest"); },
+       "selection: rule 'fastest' is neither reward nor event-tstar"},
+      {[](auto& s) { s.set_tolerance_factor(0.5); },
+       "selection: tolerance 0.5,1,0 not within [1, 10], [0, 1000], [0, 1]"},
+      {[](auto& s) { s.set_tolerance_mean_excess(std::nan("")); },
+       "selection: tolerance 1,1,nan not within [1, 10], [0, 1000], [0, 1]"},
+      {[](auto& s) { s.add_thresholds(1.0); }, "selection: threshold 1 not in (0, 1)"},
+      {[](auto& s) {
+         s.add_thresholds(0.3);
+         s.add_thresholds(0.3);
+       },
+       "selection: threshold 0.3 twice"},
+  };
+  for (const auto& [change, message] : cases) {
+    idl::TrainerRunSettings bad = r;
+    change(*bad.mutable_selection());
+    const Status st = check_run_settings(bad);
+    ASSERT_FALSE(st.ok()) << message;
+    EXPECT_EQ(st.message(), message);
+  }
 }
 
 // The learner's hyperparameters have no flags: a resumed run takes the checkpoint's, not this
