@@ -300,7 +300,8 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   for (const char* name :
        {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
-        "cost-before-tstar", "select-rule"})
+        "cost-before-tstar", "select-rule", "select-tolerance", "select-thresholds",
+        "drop-features"})
     if (flags->has(name)) t.given_flags.insert(name);
   // A family's swarms differ in size, and under MOCPO every episode counts alike by default
   // (mocpo.hpp's EpisodeWeights); a single scenario's episodes are alike anyway, and the baselines'

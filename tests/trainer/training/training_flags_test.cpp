@@ -108,6 +108,17 @@ TEST(TrainingFlags, EveryFlagReachesItsOption) {
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained"})
     EXPECT_TRUE(t.given_flags.count(name)) << name;
   EXPECT_FALSE(t.given_flags.count("threads"));  // does not shape the run
+  // The selection's flags and --drop-features too, since the checkpoint records them.
+  auto sel = parse({"--family", "f.json", "--out", "d", "--select-rule", "event-tstar",
+                    "--select-tolerance", "1,1,0.01", "--select-thresholds", "0.4,0.3",
+                    "--drop-features", "queue_fill"});
+  ASSERT_TRUE(sel.ok()) << sel.error().message;
+  for (const char* name : {"select-rule", "select-tolerance", "select-thresholds", "drop-features"})
+    EXPECT_TRUE(sel->training.given_flags.count(name)) << name;
+  auto none = parse({"--family", "f.json", "--out", "d"});
+  ASSERT_TRUE(none.ok());
+  for (const char* name : {"select-rule", "select-tolerance", "select-thresholds", "drop-features"})
+    EXPECT_FALSE(none->training.given_flags.count(name)) << name;
 }
 
 TEST(TrainingFlags, LearningFlagsReachTheLearner) {
