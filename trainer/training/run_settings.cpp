@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 
 namespace tacc::trainer {
@@ -38,10 +39,22 @@ Error contradiction(const std::string& flag, const std::string& given, const std
 
 std::string seeds(uint64_t a, uint64_t b) { return std::to_string(a) + "-" + std::to_string(b); }
 
+// The shortest of %g and %.17g that reads back as v: "0.4", but two values that differ past
+// the sixth digit still print apart.
+std::string shortest(double v) {
+  const std::string g = format("%g", v);
+  return std::strtod(g.c_str(), nullptr) == v ? g : format("%.17g", v);
+}
+
+// The thresholds a selection tries: none given means the one at 0.5 (selection.hpp).
+std::vector<double> effective_thresholds(const std::vector<double>& t) {
+  return t.empty() ? std::vector<double>{0.5} : t;
+}
+
 std::string thresholds_text(const std::vector<double>& t) {
   std::string out;
-  for (double v : t) out += (out.empty() ? "" : ",") + format("%g", v);
-  return out.empty() ? "0.5" : out;
+  for (double v : effective_thresholds(t)) out += (out.empty() ? "" : ",") + shortest(v);
+  return out;
 }
 
 // The recorded selection settings into `o`, or the first selection flag of `given` that
@@ -59,11 +72,14 @@ std::optional<Error> selection_contradiction(const TrainingOptions& given,
   const SelectTolerance& t = given.select_tolerance;
   if (has("select-tolerance") &&
       (t.factor != saved.factor || t.frames != saved.frames || t.mean_excess != saved.mean_excess))
-    return contradiction("select-tolerance", format("%g,%g,%g", t.factor, t.frames, t.mean_excess),
-                         format("%g,%g,%g", saved.factor, saved.frames, saved.mean_excess));
+    return contradiction(
+        "select-tolerance",
+        shortest(t.factor) + "," + shortest(t.frames) + "," + shortest(t.mean_excess),
+        shortest(saved.factor) + "," + shortest(saved.frames) + "," + shortest(saved.mean_excess));
   o.select_tolerance = saved;
   const std::vector<double> thresholds(sel.thresholds().begin(), sel.thresholds().end());
-  if (has("select-thresholds") && given.select_thresholds != thresholds)
+  if (has("select-thresholds") &&
+      effective_thresholds(given.select_thresholds) != effective_thresholds(thresholds))
     return contradiction("select-thresholds", thresholds_text(given.select_thresholds),
                          thresholds_text(thresholds));
   o.select_thresholds = thresholds;
@@ -217,7 +233,7 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
     if (!(f >= 1 && f <= 10) || !(n >= 0 && n <= 1000) || !(e >= 0 && e <= 1))
       return bad("selection: tolerance " + format("%g,%g,%g", f, n, e) +
                  " not within [1, 10], [0, 1000], [0, 1]");
-    if (sel.thresholds_size() > 1000)
+    if (sel.thresholds_size() > static_cast<int>(kMaxSelectThresholds))
       return bad("selection: " + std::to_string(sel.thresholds_size()) + " thresholds");
     for (int i = 0; i < sel.thresholds_size(); ++i) {
       const double t = sel.thresholds(i);
@@ -278,7 +294,7 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
   sel.set_tolerance_factor(o.select_tolerance.factor);
   sel.set_tolerance_frames(o.select_tolerance.frames);
   sel.set_tolerance_mean_excess(o.select_tolerance.mean_excess);
-  for (double t : o.select_thresholds) sel.add_thresholds(t);
+  for (double t : effective_thresholds(o.select_thresholds)) sel.add_thresholds(t);
   sel.set_keep_candidates(o.select_keep_candidates);
   for (const std::string& f : o.dropped_features) r.add_dropped_features(f);
   return r;
@@ -351,7 +367,11 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
       if (auto e = selection_contradiction(given, r.selection(), o)) return *e;
       const std::vector<std::string> dropped(r.dropped_features().begin(),
                                              r.dropped_features().end());
-      if (has("drop-features") && given.dropped_features != dropped)
+      // A set: the order they were named in does not matter.
+      std::vector<std::string> a = given.dropped_features, b = dropped;
+      std::sort(a.begin(), a.end());
+      std::sort(b.begin(), b.end());
+      if (has("drop-features") && a != b)
         return contradiction("drop-features", names_text(given.dropped_features),
                              names_text(dropped));
       o.dropped_features = dropped;
@@ -374,6 +394,10 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
         o.select_rule = o.family ? SelectRule::kEventTstar : SelectRule::kReward;
     }
   }
+  // Refused by the flags for a fresh run; a resume knows its rule only here.
+  if (has("select-tolerance") && o.select_rule != SelectRule::kEventTstar)
+    return Error::invalid_argument(
+        "--select-tolerance is event-tstar's bound; the resumed run's --select-rule is reward");
   if (o.scenario_path.empty())  // older checkpoints: their policy's provenance, if any
     o.scenario_path = p.policy().provenance().scenario_file();
   if (o.scenario_path.empty())

@@ -64,6 +64,10 @@ struct SelectTolerance {
   double bound(double event_tstar) const { return factor * event_tstar + frames; }
 };
 
+// The most greedy thresholds one selection tries (--select-thresholds; a checkpoint with more is
+// corrupt).
+inline constexpr size_t kMaxSelectThresholds = 1000;
+
 // "F,N" or "F,N,E" with F in [1, 10], N in [0, 1000] and E in [0, 1] (the --select-tolerance
 // text); the error names the given text.
 Result<SelectTolerance> parse_select_tolerance(const std::string& text);

@@ -318,7 +318,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto tolerance = parse_select_tolerance(flags->get_or("select-tolerance", "1,1,0"));
   if (!tolerance) return tolerance.error().with_context("--select-tolerance");
   t.select_tolerance = *tolerance;
-  if (flags->has("select-tolerance") && t.select_rule != SelectRule::kEventTstar)
+  // A resume without --select-rule takes the checkpoint's rule: resumed_options checks it there.
+  if (flags->has("select-tolerance") && t.select_rule != SelectRule::kEventTstar &&
+      !(t.resume && !flags->has("select-rule")))
     return Error::invalid_argument("--select-tolerance is event-tstar's bound; --select-rule is "
                                    "reward");
   t.select_keep_candidates = flags->has("select-keep-candidates");
@@ -333,6 +335,10 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
       return Error::invalid_argument("--select-thresholds: '" + item + "' is given twice");
     t.select_thresholds.push_back(value);
   }
+  if (t.select_thresholds.size() > kMaxSelectThresholds)
+    return Error::invalid_argument("--select-thresholds: at most " +
+                                   std::to_string(kMaxSelectThresholds) + " thresholds, got " +
+                                   std::to_string(t.select_thresholds.size()));
   t.dropped_features = split_list(flags->get_or("drop-features", ""));
   c.profile = flags->get_or("profile", "");
   c.domain = static_cast<int>(*domain);

@@ -115,6 +115,16 @@ TEST(TrainingFlags, EveryFlagReachesItsOption) {
   ASSERT_TRUE(sel.ok()) << sel.error().message;
   for (const char* name : {"select-rule", "select-tolerance", "select-thresholds", "drop-features"})
     EXPECT_TRUE(sel->training.given_flags.count(name)) << name;
+  // On a resume the rule is the checkpoint's: the tolerance is checked once it is read.
+  EXPECT_TRUE(parse({"--out", "d", "--resume", "--select-tolerance", "1,1,0.01"}).ok());
+  EXPECT_FALSE(parse({"--out", "d", "--resume", "--select-rule", "reward", "--select-tolerance",
+                      "1,1,0.01"})
+                   .ok());
+  std::string many;
+  for (int i = 1; i <= 1001; ++i) many += (i > 1 ? "," : "") + std::to_string(i / 1002.0);
+  auto too_many = parse({"--out", "d", "--scenario", "s", "--select-thresholds", many});
+  ASSERT_FALSE(too_many.ok());
+  EXPECT_EQ(too_many.error().message, "--select-thresholds: at most 1000 thresholds, got 1001");
   auto none = parse({"--family", "f.json", "--out", "d"});
   ASSERT_TRUE(none.ok());
   for (const char* name : {"select-rule", "select-tolerance", "select-thresholds", "drop-features"})

@@ -496,6 +496,7 @@ TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues
   o_.select_every = 2;
   o_.select_first_seed = 900001;
   o_.select_last_seed = 900001;
+  o_.select_rule = SelectRule::kEventTstar;  // whose bound --select-tolerance sets
   ASSERT_TRUE(train().ok());
   const TrainingOptions first = o_;
   const std::string tail =
@@ -532,8 +533,8 @@ TEST_F(TrainingRunTest, AFlagThatContradictsTheCheckpointIsRefusedWithBothValues
            "--episode-weights episodes contradicts the checkpoint's decisions"},
           {"cost-before-tstar", [](auto& o) { o.cost_before_tstar = 0.5; },
            "--cost-before-tstar 0.5 contradicts the checkpoint's 1"},
-          {"select-rule", [](auto& o) { o.select_rule = SelectRule::kEventTstar; },
-           "--select-rule event-tstar contradicts the checkpoint's reward"},
+          {"select-rule", [](auto& o) { o.select_rule = SelectRule::kReward; },
+           "--select-rule reward contradicts the checkpoint's event-tstar"},
           {"select-tolerance", [](auto& o) { o.select_tolerance.mean_excess = 0.01; },
            "--select-tolerance 1,1,0.01 contradicts the checkpoint's 1,1,0"},
           {"select-thresholds",
@@ -845,6 +846,13 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
     EXPECT_TRUE(r.select_keep_candidates);
     EXPECT_EQ(r.dropped_features, std::vector<std::string>{"queue_fill"});
   }
+  // Restating the checkpoint's values is no contradiction: the tolerance (event-tstar's, which
+  // the flags alone could not know on a resume), the features in another order.
+  bare_resume({"iterations", "select-tolerance", "drop-features"});
+  o_.iterations = 4;
+  o_.select_tolerance = {1.5, 2.0, 0.01};
+  o_.dropped_features = {"queue_fill"};
+  EXPECT_TRUE(open().ok());
   // The resumed rounds try both thresholds, as the first ones did.
   ASSERT_TRUE(train().ok()) << notes_;
   EXPECT_TRUE(fs::exists(dir_ / "candidates" / candidate_file_name(4, 0.4)));
@@ -866,6 +874,32 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
   EXPECT_TRUE(run->get()->options().select_thresholds.empty());
   EXPECT_FALSE(run->get()->options().select_keep_candidates);
   EXPECT_TRUE(run->get()->options().dropped_features.empty());
+}
+
+// No thresholds given means the one at 0.5, whichever way a run says so; dropped features are a
+// set; a tolerance on a resumed reward-rule run is refused once the rule is known.
+TEST_F(TrainingRunTest, AResumeComparesTheSelectionsSettingsByMeaning) {
+  o_.select_every = 2;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900001;
+  o_.dropped_features = {"queue_fill", "last_delivered"};
+  ASSERT_TRUE(train().ok()) << notes_;  // select_thresholds empty: 0.5
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok());
+  ASSERT_EQ(c->proto().run().selection().thresholds_size(), 1);
+  EXPECT_EQ(c->proto().run().selection().thresholds(0), 0.5);
+  bare_resume({"iterations", "select-thresholds", "drop-features"});
+  o_.iterations = 3;
+  o_.select_thresholds = {0.5};
+  o_.dropped_features = {"last_delivered", "queue_fill"};
+  EXPECT_TRUE(open().ok());
+  bare_resume({"iterations", "select-tolerance"});
+  o_.iterations = 3;
+  auto run = open();
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.error().message,
+            "--resume: --select-tolerance is event-tstar's bound; the resumed run's --select-rule "
+            "is reward");
 }
 
 // A checkpoint whose selection settings are out of bounds is refused as corrupt, naming them.
