@@ -144,11 +144,12 @@ std::string tstar_text(const idl::MatrixRow& r) {
 }
 
 // A change in percent, "-" where the stat has none (its baseline had no value).
+std::string pct(bool defined, double change) { return defined ? fmt("%+.1f%%", change) : "-"; }
 std::string pct_vs_event(const idl::MatrixStat& s) {
-  return s.has_change_vs_event_pct() ? fmt("%+.1f%%", s.change_vs_event_pct()) : "-";
+  return pct(s.has_change_vs_event_pct(), s.change_vs_event_pct());
 }
 std::string pct_vs_acbba(const idl::MatrixStat& s) {
-  return s.has_change_vs_acbba_pct() ? fmt("%+.1f%%", s.change_vs_acbba_pct()) : "-";
+  return pct(s.has_change_vs_acbba_pct(), s.change_vs_acbba_pct());
 }
 
 }  // namespace

@@ -57,6 +57,10 @@ std::string thresholds_text(const std::vector<double>& t) {
   return out;
 }
 
+SelectTolerance tolerance_of(const idl::SelectionSettings& sel) {
+  return {sel.tolerance_factor(), sel.tolerance_frames(), sel.tolerance_mean_excess()};
+}
+
 // The recorded selection settings into `o`, or the first selection flag of `given` that
 // contradicts them. --select-keep-candidates is a switch: the checkpoint's or the flag's.
 std::optional<Error> selection_contradiction(const TrainingOptions& given,
@@ -67,8 +71,7 @@ std::optional<Error> selection_contradiction(const TrainingOptions& given,
   if (has("select-rule") && given.select_rule != rule)
     return contradiction("select-rule", to_string(given.select_rule), sel.rule());
   o.select_rule = rule;
-  const SelectTolerance saved{sel.tolerance_factor(), sel.tolerance_frames(),
-                              sel.tolerance_mean_excess()};
+  const SelectTolerance saved = tolerance_of(sel);
   const SelectTolerance& t = given.select_tolerance;
   if (has("select-tolerance") &&
       (t.factor != saved.factor || t.frames != saved.frames || t.mean_excess != saved.mean_excess))
@@ -228,10 +231,10 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
     const idl::SelectionSettings& sel = r.selection();
     if (!parse_select_rule(sel.rule()))
       return bad("selection: rule '" + sel.rule() + "' is neither reward nor event-tstar");
-    const double f = sel.tolerance_factor(), n = sel.tolerance_frames(),
-                 e = sel.tolerance_mean_excess();
-    if (!(f >= 1 && f <= 10) || !(n >= 0 && n <= 1000) || !(e >= 0 && e <= 1))
-      return bad("selection: tolerance " + format("%g,%g,%g", f, n, e) +
+    const SelectTolerance tolerance = tolerance_of(sel);
+    if (!tolerance.in_bounds())
+      return bad("selection: tolerance " +
+                 format("%g,%g,%g", tolerance.factor, tolerance.frames, tolerance.mean_excess) +
                  " not within [1, 10], [0, 1000], [0, 1]");
     if (sel.thresholds_size() > static_cast<int>(kMaxSelectThresholds))
       return bad("selection: " + std::to_string(sel.thresholds_size()) + " thresholds");

@@ -52,13 +52,14 @@ Result<SelectTolerance> parse_select_tolerance(const std::string& text) {
   const std::vector<std::string> parts = split_list(text);
   if (parts.size() < 2 || parts.size() > 3) return bad();
   double v[3] = {0, 0, 0};
-  const double hi[3] = {10.0, 1000.0, 1.0}, lo[3] = {1.0, 0.0, 0.0};
   for (size_t i = 0; i < parts.size(); ++i) {
     char* end = nullptr;
     v[i] = std::strtod(parts[i].c_str(), &end);
-    if (parts[i].empty() || *end != '\0' || !(v[i] >= lo[i] && v[i] <= hi[i])) return bad();
+    if (parts[i].empty() || *end != '\0') return bad();
   }
-  return SelectTolerance{v[0], v[1], v[2]};
+  const SelectTolerance t{v[0], v[1], v[2]};
+  if (!t.in_bounds()) return bad();
+  return t;
 }
 
 // Every episode converged (a share summed from n terms of 1/n may fall a rounding short of 1).

@@ -62,6 +62,12 @@ struct SelectTolerance {
   double frames = 1.0;
   double mean_excess = 0.0;
   double bound(double event_tstar) const { return factor * event_tstar + frames; }
+  // factor in [1, 10], frames in [0, 1000], mean_excess in [0, 1] (false for NaN): the flag's
+  // bounds and a checkpoint's.
+  bool in_bounds() const {
+    return factor >= 1 && factor <= 10 && frames >= 0 && frames <= 1000 && mean_excess >= 0 &&
+           mean_excess <= 1;
+  }
 };
 
 // The most greedy thresholds one selection tries (--select-thresholds; a checkpoint with more is
