@@ -26,6 +26,16 @@ std::string pct(double v) {
   return b;
 }
 
+// The change vs ACBBA of `e`, NaN where it has none (an ACBBA mean of 0): an empty CSV cell.
+double change_of(const idl::Estimate& e) {
+  return e.has_change_vs_acbba_pct() ? e.change_vs_acbba_pct() : std::nan("");
+}
+
+// The same for the table: "-" where there is none.
+std::string change_text(const idl::Estimate& e) {
+  return e.has_change_vs_acbba_pct() ? pct(e.change_vs_acbba_pct()) : "-";
+}
+
 void write_csv(const fs::path& dir, const std::vector<ComparisonRow>& rows) {
   const auto& fmt = format_fixed;
   std::ofstream csv(dir / "comparison.csv");
@@ -38,13 +48,13 @@ void write_csv(const fs::path& dir, const std::vector<ComparisonRow>& rows) {
     const auto& e = r.eval;
     csv << r.name << "," << fmt(e.mean_conflict_ratio().mean(), 6) << ","
         << fmt(e.mean_conflict_ratio().ci95(), 6) << ","
-        << fmt(e.mean_conflict_ratio().change_vs_acbba_pct(), 2) << ","
+        << fmt(change_of(e.mean_conflict_ratio()), 2) << ","
         << fmt(e.conflict_ratio().mean(), 6) << "," << fmt(e.overhead_bytes_per_frame().mean(), 2)
         << "," << fmt(e.overhead_bytes_per_frame().ci95(), 2) << ","
-        << fmt(e.overhead_bytes_per_frame().change_vs_acbba_pct(), 2) << ","
+        << fmt(change_of(e.overhead_bytes_per_frame()), 2) << ","
         << fmt(e.convergence_frames().mean(), 2) << "," << fmt(e.convergence_frames().ci95(), 2)
         << "," << fmt(e.convergence_ms().mean(), 1) << "," << fmt(e.convergence_ms().ci95(), 1)
-        << "," << fmt(e.convergence_frames().change_vs_acbba_pct(), 2) << ","
+        << "," << fmt(change_of(e.convergence_frames()), 2) << ","
         << e.converged_episodes() << "," << e.episodes() << "," << fmt(r.train_s, 1) << ","
         << (r.method ? fmt(r.method->paper_conflicts, 2) : "") << ","
         << (r.method ? fmt(r.method->paper_overhead, 2) : "") << ","
@@ -88,12 +98,12 @@ void write_markdown(const fs::path& dir, const ComparisonSetup& setup,
     const auto& e = r.eval;
     md << "| " << r.name << " | " << fmt(e.mean_conflict_ratio().mean(), 4) << " +- "
        << fmt(e.mean_conflict_ratio().ci95(), 4) << " ("
-       << pct(e.mean_conflict_ratio().change_vs_acbba_pct()) << ") | "
+       << change_text(e.mean_conflict_ratio()) << ") | "
        << fmt(e.overhead_bytes_per_frame().mean(), 0) << " +- "
        << fmt(e.overhead_bytes_per_frame().ci95(), 0) << " ("
-       << pct(e.overhead_bytes_per_frame().change_vs_acbba_pct()) << ") | "
+       << change_text(e.overhead_bytes_per_frame()) << ") | "
        << fmt(e.convergence_frames().mean(), 1) << " +- " << fmt(e.convergence_frames().ci95(), 1)
-       << " (" << pct(e.convergence_frames().change_vs_acbba_pct()) << ") | "
+       << " (" << change_text(e.convergence_frames()) << ") | "
        << fmt(e.convergence_ms().mean(), 0) << " +- " << fmt(e.convergence_ms().ci95(), 0) << " | "
        << e.converged_episodes() << "/" << e.episodes() << " | "
        << (r.method ? pct(r.method->paper_conflicts) + " / " + pct(r.method->paper_overhead) +

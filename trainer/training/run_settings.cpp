@@ -96,6 +96,18 @@ std::string names_text(const std::vector<std::string>& names) {
   return out.empty() ? "none" : out;
 }
 
+}  // namespace
+
+std::string selection_settings_text(const TrainingOptions& o) {
+  const SelectTolerance& t = o.select_tolerance;
+  return std::string("--select-rule ") + to_string(o.select_rule) + " --select-tolerance " +
+         shortest(t.factor) + "," + shortest(t.frames) + "," + shortest(t.mean_excess) +
+         " --select-thresholds " + thresholds_text(o.select_thresholds) + " --drop-features " +
+         names_text(o.dropped_features);
+}
+
+namespace {
+
 // The learning flags (training_flags.hpp's kLearningFlags) and the recorded setting each sets.
 struct LearningFlag {
   const char* flag;

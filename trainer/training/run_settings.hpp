@@ -38,6 +38,10 @@ Status check_run_settings(const idl::TrainerRunSettings& s);
 idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string& scenario_file,
                                      const std::string& scenario_digest);
 
+// How `o`'s selection chooses and which features it drops, as flags: "--select-rule
+// event-tstar --select-tolerance 1,1,0 --select-thresholds 0.5 --drop-features none".
+std::string selection_settings_text(const TrainingOptions& o);
+
 // The options of a run resumed from `c`: `given` with every shaping setting whose flag is not in
 // given.given_flags taken from the checkpoint (the scenario file too, when --scenario is not
 // given: the checkpoint's, or for an older checkpoint its policy's provenance's). Errors: invalid

@@ -46,6 +46,8 @@ class ComparisonWriter : public ::testing::Test {
     acbba.eval.set_episodes(4);
     ComparisonRow event = acbba;
     event.name = "event";
+    // An ACBBA mean of 0 (tacc_eval leaves the change unset): no change is defined.
+    event.eval.mutable_mean_conflict_ratio()->clear_change_vs_acbba_pct();
     ComparisonRow mocpo;
     mocpo.name = "mocpo";
     mocpo.method = &all_methods()[0];
@@ -82,7 +84,9 @@ TEST_F(ComparisonWriter, CsvHasEveryFigureAtItsPrecision) {
   EXPECT_EQ(acbba,
             "acbba,0.250000,0.050000,0.00,0.100000,400.00,20.40,0.00,50.00,4.30,1104.0,"
             "93.8,0.00,3,4,,,,");
-  EXPECT_EQ(event.substr(0, 6), "event,");
+  EXPECT_EQ(event,
+            "event,0.250000,0.050000,,0.100000,400.00,20.40,0.00,50.00,4.30,1104.0,93.8,0.00,3,4,"
+            ",,,");
   EXPECT_EQ(mocpo,
             "mocpo,0.200000,0.010000,-20.00,0.000000,80.00,5.00,-80.00,10.00,1.00,220.8,"
             "22.1,-80.00,4,4,12.3,-28.13,-81.44,-84.61");
@@ -98,7 +102,7 @@ TEST_F(ComparisonWriter, MarkdownShowsMeansIntervalsChangesAndThePapersFigures) 
                     "| 1104 +- 94 | 3/4 | (reference) |\n"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| event | 0.2500 +- 0.0500 (+0.0%) | 400 +- 20 (+0.0%) | 50.0 +- 4.3 (+0.0%) "
+  EXPECT_NE(md.find("| event | 0.2500 +- 0.0500 (-) | 400 +- 20 (+0.0%) | 50.0 +- 4.3 (+0.0%) "
                     "| 1104 +- 94 | 3/4 |  |\n"),
             std::string::npos)
       << md;

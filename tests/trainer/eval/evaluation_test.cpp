@@ -55,6 +55,8 @@ TEST(Evaluation, AcbbaAgainstItselfChangesNothing) {
                                  &s->convergence_frames(), &s->total_reward()}) {
     EXPECT_EQ(e->mean(), e->acbba_mean());
     EXPECT_EQ(e->change_vs_acbba_pct(), 0.0);
+    // A change is defined only against a mean other than 0.
+    EXPECT_EQ(e->has_change_vs_acbba_pct(), e->acbba_mean() != 0) << e->acbba_mean();
   }
 }
 
@@ -82,6 +84,10 @@ TEST(Evaluation, TheSummaryIsWrittenAsJsonAndPrintedAsATable) {
   EXPECT_EQ(table.substr(0, table.find('\n')), "sar, gate event, seeds 1-4, 3/4 conflict-free");
   EXPECT_NE(table.find("overhead (B/frame)            120.500 +- 3.250    (ACBBA   1000.000, "
                        "-88.0%)\n"),
+            std::string::npos)
+      << table;
+  // No change against an ACBBA mean of 0 (here every other metric): "-", not "+0.0%".
+  EXPECT_NE(table.find("conflict ratio                  0.000 +- 0.000    (ACBBA      0.000, -)\n"),
             std::string::npos)
       << table;
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 7);

@@ -853,6 +853,7 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
   o_.select_tolerance = {1.5, 2.0, 0.01};
   o_.dropped_features = {"queue_fill"};
   EXPECT_TRUE(open().ok());
+  EXPECT_EQ(notes_.find("predates recorded selection settings"), std::string::npos) << notes_;
   // The resumed rounds try both thresholds, as the first ones did.
   ASSERT_TRUE(train().ok()) << notes_;
   EXPECT_TRUE(fs::exists(dir_ / "candidates" / candidate_file_name(4, 0.4)));
@@ -874,6 +875,12 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
   EXPECT_TRUE(run->get()->options().select_thresholds.empty());
   EXPECT_FALSE(run->get()->options().select_keep_candidates);
   EXPECT_TRUE(run->get()->options().dropped_features.empty());
+  // ... and says so, with what it goes on with.
+  EXPECT_NE(notes_.find("the checkpoint predates recorded selection settings: the rounds after "
+                        "it choose by --select-rule event-tstar --select-tolerance 1,1,0 "
+                        "--select-thresholds 0.5 --drop-features none"),
+            std::string::npos)
+      << notes_;
 }
 
 // No thresholds given means the one at 0.5, whichever way a run says so; dropped features are a
