@@ -6,7 +6,7 @@ import pytest
 
 from conftest import SAR, SOURCE
 
-GENERAL = SOURCE / "launch" / "policies" / "tacc_general7.pb"
+GENERAL = SOURCE / "launch" / "policies" / "tacc_general8.pb"
 
 
 def load_example(name):
