@@ -50,6 +50,16 @@ TEST(Features, NamesAndOrderAreThoseOfTheShippedPolicies) {
             static_cast<size_t>(kObservationSize));
 }
 
+// launch/policies/tacc_general.pb, the name issue 12 gives the general gate, is the default
+// general gate's file byte for byte (launch/policies/README.md): when the default changes, both
+// change together.
+TEST(Features, TheShippedGeneralGateIsTheDefaultOne) {
+  const idl::Policy general = read_policy("tacc_general.pb");
+  const idl::Policy default_gate = read_policy("tacc_general8.pb");
+  EXPECT_EQ(general.SerializeAsString(), default_gate.SerializeAsString());
+  EXPECT_TRUE(GatePolicy::from_proto(general).ok());
+}
+
 // What a policy writes is what it reads back, and what the shipped files hold.
 TEST(Features, APolicyFileListsTheFeatureNames) {
   const idl::Policy p = GatePolicy::initial({kObservationSize, 4, 1}, 1).to_proto();
