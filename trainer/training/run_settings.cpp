@@ -100,10 +100,15 @@ std::string names_text(const std::vector<std::string>& names) {
 
 std::string selection_settings_text(const TrainingOptions& o) {
   const SelectTolerance& t = o.select_tolerance;
-  return std::string("--select-rule ") + to_string(o.select_rule) + " --select-tolerance " +
-         shortest(t.factor) + "," + shortest(t.frames) + "," + shortest(t.mean_excess) +
-         " --select-thresholds " + thresholds_text(o.select_thresholds) + " --drop-features " +
-         names_text(o.dropped_features);
+  std::string text = std::string("--select-rule ") + to_string(o.select_rule);
+  if (o.select_rule == SelectRule::kEventTstar)
+    text += " --select-tolerance " + shortest(t.factor) + "," + shortest(t.frames) + "," +
+            shortest(t.mean_excess);
+  return text + " --select-thresholds " + thresholds_text(o.select_thresholds);
+}
+
+std::string dropped_features_text(const TrainingOptions& o) {
+  return names_text(o.dropped_features);
 }
 
 namespace {

@@ -38,9 +38,11 @@ Status check_run_settings(const idl::TrainerRunSettings& s);
 idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string& scenario_file,
                                      const std::string& scenario_digest);
 
-// How `o`'s selection chooses and which features it drops, as flags: "--select-rule
-// event-tstar --select-tolerance 1,1,0 --select-thresholds 0.5 --drop-features none".
+// How `o`'s selection chooses, as flags: "--select-rule event-tstar --select-tolerance 1,1,0
+// --select-thresholds 0.5" (the tolerance only under event-tstar, whose bound it is); and the
+// features it drops, "none" or "queue_fill,last_delivered".
 std::string selection_settings_text(const TrainingOptions& o);
+std::string dropped_features_text(const TrainingOptions& o);
 
 // The options of a run resumed from `c`: `given` with every shaping setting whose flag is not in
 // given.given_flags taken from the checkpoint (the scenario file too, when --scenario is not

@@ -132,11 +132,13 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
           "the checkpoint predates recorded run settings: --episodes-per-iteration, "
           "--unconstrained, the selection and the learner's settings are as given or this "
           "build's; the selection starts afresh");
-    else if (!checkpoint->proto().run().has_selection() && o_.select_every > 0)
-      note("the checkpoint predates recorded selection settings: the rounds after it choose "
-           "by " + selection_settings_text(o_) +
-           " (the flags as given here, or their defaults), which may not be what the run "
-           "chose by before");
+    else if (!checkpoint->proto().run().has_selection())
+      note("the checkpoint predates recorded selection settings and dropped features: the run "
+           "goes on with --drop-features " + dropped_features_text(o_) +
+           (o_.select_every > 0
+                ? ", and its selection rounds choose by " + selection_settings_text(o_)
+                : std::string()) +
+           " (the flags as given here, or their defaults), which may not be the run's own");
     if (auto st = resume_files(*checkpoint); !st) return st.error().with_context("--resume");
   }
   const CostLimit limit =

@@ -54,10 +54,16 @@ TEST(Features, NamesAndOrderAreThoseOfTheShippedPolicies) {
 // general gate's file byte for byte (launch/policies/README.md): when the default changes, both
 // change together.
 TEST(Features, TheShippedGeneralGateIsTheDefaultOne) {
-  const idl::Policy general = read_policy("tacc_general.pb");
-  const idl::Policy default_gate = read_policy("tacc_general8.pb");
-  EXPECT_EQ(general.SerializeAsString(), default_gate.SerializeAsString());
-  EXPECT_TRUE(GatePolicy::from_proto(general).ok());
+  const auto bytes = [](const std::string& name) {
+    std::ifstream in(std::string(TACC_SOURCE_DIR) + "/launch/policies/" + name, std::ios::binary);
+    std::stringstream buf;
+    buf << in.rdbuf();
+    return buf.str();
+  };
+  const std::string general = bytes("tacc_general.pb");
+  ASSERT_FALSE(general.empty());
+  EXPECT_EQ(general, bytes("tacc_general8.pb"));
+  EXPECT_TRUE(GatePolicy::from_proto(read_policy("tacc_general.pb")).ok());
 }
 
 // What a policy writes is what it reads back, and what the shipped files hold.

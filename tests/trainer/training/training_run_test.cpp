@@ -853,7 +853,7 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
   o_.select_tolerance = {1.5, 2.0, 0.01};
   o_.dropped_features = {"queue_fill"};
   EXPECT_TRUE(open().ok());
-  EXPECT_EQ(notes_.find("predates recorded selection settings"), std::string::npos) << notes_;
+  EXPECT_EQ(notes_.find("predates recorded selection"), std::string::npos) << notes_;
   // The resumed rounds try both thresholds, as the first ones did.
   ASSERT_TRUE(train().ok()) << notes_;
   EXPECT_TRUE(fs::exists(dir_ / "candidates" / candidate_file_name(4, 0.4)));
@@ -876,11 +876,52 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
   EXPECT_FALSE(run->get()->options().select_keep_candidates);
   EXPECT_TRUE(run->get()->options().dropped_features.empty());
   // ... and says so, with what it goes on with.
-  EXPECT_NE(notes_.find("the checkpoint predates recorded selection settings: the rounds after "
-                        "it choose by --select-rule event-tstar --select-tolerance 1,1,0 "
-                        "--select-thresholds 0.5 --drop-features none"),
+  EXPECT_NE(notes_.find("the checkpoint predates recorded selection settings and dropped "
+                        "features: the run goes on with --drop-features none, and its selection "
+                        "rounds choose by --select-rule event-tstar --select-tolerance 1,1,0 "
+                        "--select-thresholds 0.5 (the flags as given here"),
             std::string::npos)
       << notes_;
+}
+
+// The settings as a note gives them: the tolerance only under event-tstar, whose bound it is.
+TEST(SelectionSettingsText, NamesTheFlagsThatApply) {
+  TrainingOptions o;
+  o.select_rule = SelectRule::kReward;
+  o.select_thresholds = {0.4, 0.3};
+  EXPECT_EQ(selection_settings_text(o), "--select-rule reward --select-thresholds 0.4,0.3");
+  o.select_rule = SelectRule::kEventTstar;
+  o.select_tolerance = {1.1, 1, 0};
+  EXPECT_EQ(selection_settings_text(o),
+            "--select-rule event-tstar --select-tolerance 1.1,1,0 --select-thresholds 0.4,0.3");
+  EXPECT_EQ(dropped_features_text(o), "none");
+  o.dropped_features = {"queue_fill", "last_delivered"};
+  EXPECT_EQ(dropped_features_text(o), "queue_fill,last_delivered");
+}
+
+// A run without selection rounds whose checkpoint predates the dropped features' record is told
+// which it goes on with, and nothing of a selection.
+TEST_F(TrainingRunTest, AnOlderCheckpointWithoutSelectionNamesTheDroppedFeaturesOnly) {
+  o_.dropped_features = {"queue_fill"};
+  ASSERT_TRUE(train().ok()) << notes_;
+  auto older = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(older.ok());
+  idl::TrainerCheckpoint p = older->proto();
+  ASSERT_EQ(p.run().select_every(), 0u);
+  p.mutable_run()->clear_selection();
+  p.mutable_run()->clear_dropped_features();
+  p.set_checksum(checkpoint_checksum(p));
+  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  bare_resume({"iterations", "drop-features"});
+  o_.iterations = 3;
+  o_.dropped_features = {"queue_fill"};
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  EXPECT_NE(notes_.find("predates recorded selection settings and dropped features: the run goes "
+                        "on with --drop-features queue_fill (the flags as given here"),
+            std::string::npos)
+      << notes_;
+  EXPECT_EQ(notes_.find("selection rounds"), std::string::npos) << notes_;
 }
 
 // No thresholds given means the one at 0.5, whichever way a run says so; dropped features are a
