@@ -28,17 +28,15 @@ idl::Estimate estimate_of(const std::vector<EpisodeOutcome>& mine,
   out.set_mean(e.mean);
   out.set_ci95(e.ci95);
   out.set_acbba_mean(e.baseline_mean);
-  if (e.baseline_mean != 0) out.set_change_vs_acbba_pct(e.change_pct);
+  if (const auto c = defined_change_pct(e.mean, e.baseline_mean)) out.set_change_vs_acbba_pct(*c);
   return out;
 }
 
 void append_line(std::string& out, const char* name, const idl::Estimate& e) {
-  char change[32] = "-";  // no change against a mean of 0
-  if (e.has_change_vs_acbba_pct())
-    std::snprintf(change, sizeof change, "%+.1f%%", e.change_vs_acbba_pct());
+  const std::string change = change_text(e.has_change_vs_acbba_pct(), e.change_vs_acbba_pct());
   char line[160];
   std::snprintf(line, sizeof line, "%-26s %10.3f +- %-8.3f (ACBBA %10.3f, %s)\n", name, e.mean(),
-                e.ci95(), e.acbba_mean(), change);
+                e.ci95(), e.acbba_mean(), change.c_str());
   out += line;
 }
 

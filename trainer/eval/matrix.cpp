@@ -144,12 +144,11 @@ std::string tstar_text(const idl::MatrixRow& r) {
 }
 
 // A change in percent, "-" where the stat has none (its baseline had no value).
-std::string pct(bool defined, double change) { return defined ? fmt("%+.1f%%", change) : "-"; }
 std::string pct_vs_event(const idl::MatrixStat& s) {
-  return pct(s.has_change_vs_event_pct(), s.change_vs_event_pct());
+  return change_text(s.has_change_vs_event_pct(), s.change_vs_event_pct());
 }
 std::string pct_vs_acbba(const idl::MatrixStat& s) {
-  return pct(s.has_change_vs_acbba_pct(), s.change_vs_acbba_pct());
+  return change_text(s.has_change_vs_acbba_pct(), s.change_vs_acbba_pct());
 }
 
 }  // namespace
@@ -160,10 +159,8 @@ idl::MatrixStat matrix_stat(const std::vector<double>& x, const std::vector<doub
   s.set_mean(mean(x));
   s.set_ci95(ci95_half_width(x));
   // No change is defined against a baseline without values or with a mean of 0: left unset.
-  if (const double base = mean(event); !event.empty() && base != 0)
-    s.set_change_vs_event_pct(change_pct(s.mean(), base));
-  if (const double base = mean(acbba); !acbba.empty() && base != 0)
-    s.set_change_vs_acbba_pct(change_pct(s.mean(), base));
+  if (const auto c = defined_change_pct(s.mean(), mean(event))) s.set_change_vs_event_pct(*c);
+  if (const auto c = defined_change_pct(s.mean(), mean(acbba))) s.set_change_vs_acbba_pct(*c);
   return s;
 }
 

@@ -1,6 +1,7 @@
 #include "trainer/eval/statistics.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 namespace tacc::trainer {
 
@@ -35,6 +36,18 @@ double ci95_half_width(const std::vector<double>& x) {
 
 double change_pct(double value, double base) {
   return base != 0 ? (value - base) / std::abs(base) * 100 : 0.0;
+}
+
+std::optional<double> defined_change_pct(double value, double base) {
+  if (base == 0) return std::nullopt;
+  return change_pct(value, base);
+}
+
+std::string change_text(bool defined, double change_pct) {
+  if (!defined) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%+.1f%%", change_pct);
+  return text;
 }
 
 Estimate estimate(const std::vector<double>& x, const std::vector<double>& baseline) {

@@ -3,6 +3,8 @@
 // summary.json and whatever reports means over seeds use it.
 #pragma once
 
+#include <optional>
+#include <string>
 #include <vector>
 
 namespace tacc::trainer {
@@ -24,6 +26,13 @@ double ci95_half_width(const std::vector<double>& x);
 
 // (value - base) / |base| * 100: the change against `base` in percent; 0 when base is 0.
 double change_pct(double value, double base);
+
+// The change against `base` where one is defined: none against a mean of 0 (a baseline without
+// values has mean 0 too), which the tables print as "-" (change_text).
+std::optional<double> defined_change_pct(double value, double base);
+
+// "+12.3%", or "-" where no change is defined.
+std::string change_text(bool defined, double change_pct);
 
 // The mean of `x` with its 95% CI, and the same seeds' baseline mean and the change against it.
 struct Estimate {

@@ -57,6 +57,11 @@ std::string thresholds_text(const std::vector<double>& t) {
   return out;
 }
 
+// "F,N,E", each value as shortest() prints it.
+std::string tolerance_text(const SelectTolerance& t) {
+  return shortest(t.factor) + "," + shortest(t.frames) + "," + shortest(t.mean_excess);
+}
+
 SelectTolerance tolerance_of(const idl::SelectionSettings& sel) {
   return {sel.tolerance_factor(), sel.tolerance_frames(), sel.tolerance_mean_excess()};
 }
@@ -75,10 +80,7 @@ std::optional<Error> selection_contradiction(const TrainingOptions& given,
   const SelectTolerance& t = given.select_tolerance;
   if (has("select-tolerance") &&
       (t.factor != saved.factor || t.frames != saved.frames || t.mean_excess != saved.mean_excess))
-    return contradiction(
-        "select-tolerance",
-        shortest(t.factor) + "," + shortest(t.frames) + "," + shortest(t.mean_excess),
-        shortest(saved.factor) + "," + shortest(saved.frames) + "," + shortest(saved.mean_excess));
+    return contradiction("select-tolerance", tolerance_text(t), tolerance_text(saved));
   o.select_tolerance = saved;
   const std::vector<double> thresholds(sel.thresholds().begin(), sel.thresholds().end());
   if (has("select-thresholds") &&
@@ -99,11 +101,9 @@ std::string names_text(const std::vector<std::string>& names) {
 }  // namespace
 
 std::string selection_settings_text(const TrainingOptions& o) {
-  const SelectTolerance& t = o.select_tolerance;
   std::string text = std::string("--select-rule ") + to_string(o.select_rule);
   if (o.select_rule == SelectRule::kEventTstar)
-    text += " --select-tolerance " + shortest(t.factor) + "," + shortest(t.frames) + "," +
-            shortest(t.mean_excess);
+    text += " --select-tolerance " + tolerance_text(o.select_tolerance);
   return text + " --select-thresholds " + thresholds_text(o.select_thresholds);
 }
 
@@ -250,8 +250,7 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
       return bad("selection: rule '" + sel.rule() + "' is neither reward nor event-tstar");
     const SelectTolerance tolerance = tolerance_of(sel);
     if (!tolerance.in_bounds())
-      return bad("selection: tolerance " +
-                 format("%g,%g,%g", tolerance.factor, tolerance.frames, tolerance.mean_excess) +
+      return bad("selection: tolerance " + tolerance_text(tolerance) +
                  " not within [1, 10], [0, 1000], [0, 1]");
     if (sel.thresholds_size() > static_cast<int>(kMaxSelectThresholds))
       return bad("selection: " + std::to_string(sel.thresholds_size()) + " thresholds");
