@@ -20,6 +20,10 @@ Result<GateOptions> parse_gate(const std::string& spec) {
     g.kind = GateKind::kEvent;
     return g;
   }
+  if (spec == "news") {
+    g.kind = GateKind::kNews;
+    return g;
+  }
   if (spec.rfind("random:", 0) == 0) {
     char* end = nullptr;
     const double p = std::strtod(spec.c_str() + 7, &end);
@@ -41,7 +45,7 @@ Result<GateOptions> parse_gate(const std::string& spec) {
     return g;
   }
   return Error::invalid_argument(
-      "--gate: must be always, full, event, random:P or policy:FILE, got '" + spec + "'");
+      "--gate: must be always, full, event, news, random:P or policy:FILE, got '" + spec + "'");
 }
 
 Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint64_t episode_seed,
@@ -73,6 +77,7 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
       d.action = changed || refresh;
       break;
     }
+    case GateKind::kNews: d.action = agent.revision() != revision_at_send_; break;
     case GateKind::kRandom:
       d.action = rng_.bernoulli(o_.probability);
       d.log_prob = std::log(d.action ? o_.probability : 1 - o_.probability);

@@ -23,6 +23,10 @@ namespace tacc::agent {
 //  always     the ACBBA baseline: transmit whenever the protocol has something to say;
 //  event      transmit only when the agent's own beliefs or bundle changed since its last send,
 //             or when the staleness refresh is due (event-triggered baseline);
+//  news       transmit iff the agent's beliefs changed since its last send: the event gate without
+//             its staleness refresh, which the safety floor then sends after K rounds held back
+//             (a hand-made rule, and what the learned gates do on small swarms: README, "The
+//             news gate");
 //  random:P   transmit with probability P;
 //  policy     the learned gate (a GatePolicy), sampled or greedy;
 //  full       always-transmit in the paper's sense: at the end of every round the agent transmits
@@ -42,7 +46,7 @@ namespace tacc::agent {
 // it. `always` and `full` never hold anything back, and `event` holds for fewer than its refresh
 // period (10 rounds), so with K >= 10 it never fires for them. K's default (20) was chosen by
 // measurement (README, "The safety floor").
-enum class GateKind { kAlways, kEvent, kRandom, kPolicy, kFull, kExternal };
+enum class GateKind { kAlways, kEvent, kNews, kRandom, kPolicy, kFull, kExternal };
 
 struct GateOptions {
   GateKind kind = GateKind::kAlways;
@@ -54,7 +58,7 @@ struct GateOptions {
   FeatureSet feature_set = kLatestFeatureSet;
 };
 
-// "always" | "full" | "event" | "random:P" | "policy:FILE" (loads and validates FILE) |
+// "always" | "full" | "event" | "news" | "random:P" | "policy:FILE" (loads and validates FILE) |
 // "policy:topic" (a policy gate without a policy yet: tacc_agent waits for the weights topic;
 // an AgentNode must not be built with it until a policy is set). Errors: invalid_argument for a
 // bad spec or P outside [0, 1]; GatePolicy::load's not_found or corruption for FILE, with the

@@ -15,7 +15,8 @@ FlagSpec gate_flag(const std::string& default_spec) {
   return flag_value("gate", kGateValue,
                     "when a node transmits: always (ACBBA's own traffic), acbba (always-transmit "
                     "ACBBA, every round everything it knows; 'full' is its deprecated alias), "
-                    "event (when its beliefs changed), random:P, policy:FILE (a learned gate)",
+                    "event (when its beliefs changed, or a refresh is due), news (when its beliefs "
+                    "changed), random:P, policy:FILE (a learned gate)",
                     default_spec);
 }
 
@@ -39,7 +40,7 @@ Result<GateFlag> parse_gate_flag(const std::string& given) {
     if (options.error().code == Code::kInvalidArgument && given.rfind("random:", 0) != 0 &&
         given.rfind("policy:", 0) != 0)
       return Error::invalid_argument(
-          "--gate: must be always, acbba, event, random:P or "
+          "--gate: must be always, acbba, event, news, random:P or "
           "policy:FILE, got '" +
           given + "'");
     return options.error();

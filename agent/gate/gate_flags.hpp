@@ -5,7 +5,7 @@
 //               knows (GateKind::kFull). The name tacc_eval, tacc_experiment and tacc_sar give it
 //               in their outputs (summary.json's acbba_mean and change_vs_acbba_pct, the tables'
 //               rows); `full` is its deprecated alias (accepted with a warning);
-//  event, random:P, policy:FILE, policy:topic: as parse_gate() (agent/gate/gate.hpp) reads them.
+//  event, news, random:P, policy:FILE, policy:topic: as parse_gate() (agent/gate/gate.hpp) reads them.
 #pragma once
 
 #include <string>
@@ -17,7 +17,7 @@
 namespace tacc::agent {
 
 // The spellings as the usage line shows them.
-inline constexpr const char* kGateValue = "always|acbba|event|random:P|policy:FILE";
+inline constexpr const char* kGateValue = "always|acbba|event|news|random:P|policy:FILE";
 
 // The --gate entry of a tool's table; `default_spec` shown as its default.
 FlagSpec gate_flag(const std::string& default_spec);

@@ -42,3 +42,32 @@ def test_bad_seeds_are_refused():
     with pytest.raises(SystemExit) as e:
         example.main(["--scenario", str(SAR), "--gate", "event", "--seeds", "5-2"])
     assert e.value.code == 2
+
+
+def test_news_only_drops_the_repeats_and_keeps_the_news():
+    example = load_example("news_only")
+    # The event gate restricted to news is its rule without the staleness refresh: the same
+    # allocation on a lossless start, fewer bytes after t* (the floor refreshes every K + 1
+    # rounds, not every 10), but some (the floor is never switched off).
+    full = example.measure(SAR, "event", range(3, 5))
+    news = example.measure(SAR, "event", range(3, 5), news_only=True)
+    assert full["converged"] == 2 and news["converged"] == 2
+    assert 0 < news["after"][0] < full["after"][0]
+    # A policy file runs both ways too, and its news-only run never sends more after t*.
+    gate = example.measure(SAR, str(GENERAL), range(3, 4))
+    gate_news = example.measure(SAR, str(GENERAL), range(3, 4), news_only=True)
+    assert gate["converged"] == 1 and gate_news["converged"] == 1
+    assert 0 < gate_news["after"][0] <= gate["after"][0]
+    with pytest.raises(SystemExit) as e:
+        example.main(["--scenario", str(SAR), "--gate", "event", "--seeds", "x"])
+    assert e.value.code == 2
+
+
+def test_seed_ranges_read_as_the_tools_read_them():
+    import argparse
+    import tacc
+    assert tacc.seed_range("3-5") == range(3, 6)
+    assert tacc.seed_range("0-0") == range(0, 1)
+    for bad in ("5-2", "x", "1-", "-1-3", "1-2-3"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            tacc.seed_range(bad)

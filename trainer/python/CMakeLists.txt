@@ -20,7 +20,7 @@ set_target_properties(tacc_python_core PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 target_link_libraries(tacc_python_core PRIVATE tacc_env tacc_record)
 
-set(tacc_python_sources __init__.py env.py readers.py)
+set(tacc_python_sources __init__.py cli.py env.py readers.py)
 foreach(f ${tacc_python_sources})
   configure_file(tacc/${f} ${package_dir}/${f} COPYONLY)
   list(APPEND tacc_python_files ${package_dir}/${f})

@@ -388,7 +388,7 @@ class Policy {
 };
 
 // The C++ in-process episode (trainer::run_gated_episode: what tacc_eval and tacc_trainer run)
-// under a gate spec ("always", "acbba", "event", "random:P", "policy:FILE").
+// under a gate spec ("always", "acbba", "event", "news", "random:P", "policy:FILE").
 py::dict run_cpp_episode(const ScenarioFile& scenario, uint64_t seed, const std::string& gate,
                          bool greedy) {
   auto g = take(agent::parse_gate(gate == "acbba" ? "full" : gate));

@@ -117,6 +117,20 @@ Status check_selection(const idl::SelectionState& s, uint32_t iteration) {
   return {};
 }
 
+// --select-average's running average, when the checkpoint has one: one finite weight within the
+// policy reader's bound per parameter of the gate.
+Status check_selection_average(const idl::TrainerCheckpoint& c) {
+  if (c.selection_average_size() == 0) return {};
+  if (c.selection_average_size() != c.policy().actor().parameters_size())
+    return Error::corruption("selection_average: " + std::to_string(c.selection_average_size()) +
+                             " weights for a gate of " +
+                             std::to_string(c.policy().actor().parameters_size()));
+  for (double w : c.selection_average())
+    if (!std::isfinite(w) || std::fabs(w) > agent::kMaxPolicyWeight)
+      return Error::corruption("selection_average: a weight not finite and within +-1e6");
+  return {};
+}
+
 // Every count, index, shape and number of a checksummed checkpoint within its bounds.
 Status check(const idl::TrainerCheckpoint& c) {
   if (c.iteration() > static_cast<uint32_t>(kMaxIterations))
@@ -140,6 +154,7 @@ Status check(const idl::TrainerCheckpoint& c) {
   if (c.has_run())
     if (auto st = check_run_settings(c.run()); !st) return st.error().with_context("run");
   if (auto st = check_learner(c); !st) return st;
+  if (auto st = check_selection_average(c); !st) return st;
   return check_selection(c.selection(), c.iteration());
 }
 
@@ -173,6 +188,7 @@ Checkpoint Checkpoint::of(const Mocpo& m, int iteration, const CheckpointRun& ru
   *l.mutable_critic() = adam_state_of(m.critic_optimizer());
   *l.mutable_penalty() = adam_state_of(m.penalty_optimizer());
   for (uint64_t w : m.rng().state()) l.add_rng_state(w);
+  for (double w : run.selection_average) c.add_selection_average(w);
   c.set_checksum(checkpoint_checksum(c));
   return Checkpoint(std::move(c));
 }

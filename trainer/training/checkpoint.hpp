@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "agent/common/status.hpp"
 #include "idl/policy.pb.h"
@@ -36,6 +37,8 @@ struct CheckpointRun {
   std::string reward = "conflicts";                           // --reward: eq3 | conflicts
   idl::TrainerRunSettings settings = default_run_settings();  // the rest (run_settings.hpp)
   idl::SelectionState selection;                              // the selection's best so far
+  // --select-average's running average of the gate's weights (empty: none)
+  std::vector<double> selection_average;
 };
 
 // The checksum a checkpoint carries: FNV-1a 64 (hex) of `c` with its checksum field cleared.

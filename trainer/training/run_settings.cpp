@@ -89,6 +89,10 @@ std::optional<Error> selection_contradiction(const TrainingOptions& given,
                          thresholds_text(thresholds));
   o.select_thresholds = thresholds;
   o.select_keep_candidates = given.select_keep_candidates || sel.keep_candidates();
+  if (has("select-average") && given.select_average != sel.average())
+    return contradiction("select-average", shortest(given.select_average),
+                         shortest(sel.average()));
+  o.select_average = sel.average();
   return std::nullopt;
 }
 
@@ -104,7 +108,9 @@ std::string selection_settings_text(const TrainingOptions& o) {
   std::string text = std::string("--select-rule ") + to_string(o.select_rule);
   if (o.select_rule == SelectRule::kEventTstar)
     text += " --select-tolerance " + tolerance_text(o.select_tolerance);
-  return text + " --select-thresholds " + thresholds_text(o.select_thresholds);
+  text += " --select-thresholds " + thresholds_text(o.select_thresholds);
+  if (o.select_average > 0) text += " --select-average " + shortest(o.select_average);
+  return text;
 }
 
 std::string dropped_features_text(const TrainingOptions& o) {
@@ -262,6 +268,9 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
         if (sel.thresholds(j) == t)
           return bad("selection: threshold " + format("%g", t) + " twice");
     }
+    if (!(sel.average() >= 0 && sel.average() <= kMaxSelectAverage))
+      return bad("selection: average " + format("%g", sel.average()) + " not within [0, " +
+                 shortest(kMaxSelectAverage) + "]");
   }
   const idl::LearningSettings& s = r.learning();
   for (double v : {s.gamma(), s.gae_lambda(), s.clip(), s.entropy_coef(), s.lambda_init(),
@@ -315,6 +324,7 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
   sel.set_tolerance_mean_excess(o.select_tolerance.mean_excess);
   for (double t : effective_thresholds(o.select_thresholds)) sel.add_thresholds(t);
   sel.set_keep_candidates(o.select_keep_candidates);
+  sel.set_average(o.select_average);
   for (const std::string& f : o.dropped_features) r.add_dropped_features(f);
   return r;
 }

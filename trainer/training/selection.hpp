@@ -74,6 +74,10 @@ struct SelectTolerance {
 // corrupt).
 inline constexpr size_t kMaxSelectThresholds = 1000;
 
+// The largest decay of --select-average's moving average (0.999: a memory of about 1000
+// iterations); a checkpoint beyond it is corrupt.
+inline constexpr double kMaxSelectAverage = 0.999;
+
 // "F,N" or "F,N,E" with F in [1, 10], N in [0, 1000] and E in [0, 1] (the --select-tolerance
 // text); the error names the given text.
 Result<SelectTolerance> parse_select_tolerance(const std::string& text);

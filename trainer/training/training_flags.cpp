@@ -162,6 +162,11 @@ const ToolFlags& trainer_tool_flags() {
        flag_switch("select-keep-candidates",
                    "save every selection candidate (each round and threshold) as "
                    "DIR/candidates/iteration_K_threshold_T.pb"),
+       flag_value("select-average", "D",
+                  "the selection's candidates are the exponential moving average of the gate's "
+                  "weights over the iterations (decay D per iteration, 0 to 0.999) instead of "
+                  "the iterates; 0: the iterates",
+                  "0"),
        flag_value("drop-features", "A,B",
                   "feature names the trained gate must not read: their first-layer weights stay "
                   "zero (names of the latest feature set, as in the policy's observation_spec)"),
@@ -301,7 +306,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
        {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
         "cost-before-tstar", "select-rule", "select-tolerance", "select-thresholds",
-        "drop-features"})
+        "select-average", "drop-features"})
     if (flags->has(name)) t.given_flags.insert(name);
   // A family's swarms differ in size, and under MOCPO every episode counts alike by default
   // (mocpo.hpp's EpisodeWeights); a single scenario's episodes are alike anyway, and the baselines'
@@ -324,6 +329,13 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     return Error::invalid_argument("--select-tolerance is event-tstar's bound; --select-rule is "
                                    "reward");
   t.select_keep_candidates = flags->has("select-keep-candidates");
+  auto select_average = flags->get_double("select-average", 0, 0, kMaxSelectAverage);
+  if (!select_average) return select_average.error();
+  t.select_average = *select_average;
+  // A resume's selection rounds are the checkpoint's: resumed_options reads them there.
+  if (t.select_average > 0 && t.select_every == 0 && !t.resume)
+    return Error::invalid_argument("--select-average averages the selection's candidates: the run "
+                                   "has no selection rounds (--select-every 0)");
   for (const std::string& item : split_list(flags->get_or("select-thresholds", "0.5"))) {
     char* end = nullptr;
     const double value = std::strtod(item.c_str(), &end);

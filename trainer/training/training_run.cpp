@@ -140,6 +140,14 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
                 : std::string()) +
            " (the flags as given here, or their defaults), which may not be the run's own");
     if (auto st = resume_files(*checkpoint); !st) return st.error().with_context("--resume");
+    const auto& average = checkpoint->proto().selection_average();
+    if (o_.select_average > 0 && !average.empty())
+      average_ = Eigen::Map<const Eigen::VectorXd>(average.data(), average.size());
+    else if (o_.select_average > 0 && start_ > 0) {
+      note("the checkpoint has no running average of the gate's weights (--select-average): it "
+           "starts again from the checkpoint's weights");
+      average_ = mocpo_.policy().actor().parameters();
+    }
   }
   const CostLimit limit =
       limit_kb < 0
@@ -233,6 +241,10 @@ Status TrainingRun::run(EpisodeSource& source) {
                                               selection_->reference().converged.end(), 1)),
                   selection_->reference().converged.size(), o_.select_tolerance.factor,
                   o_.select_tolerance.frames, o_.select_tolerance.mean_excess));
+    if (o_.select_average > 0)
+      note(format("selection judges the moving average of the gate's weights (--select-average "
+                  "%g: a memory of about %.0f iterations), not the iterates",
+                  o_.select_average, 1 / (1 - o_.select_average)));
   }
   const auto t0 = Clock::now();
   const int end = o_.iterations;
@@ -266,8 +278,9 @@ Status TrainingRun::run(EpisodeSource& source) {
       const double per_it = r.wall_s / (it + 1 - start_);
       output_.progress(progress_line(r, end, per_it * (end - it - 1), source.progress_note()));
     }
+    if (o_.select_average > 0) average_weights();
     if (selection_ && (it + 1) % o_.select_every == 0)
-      if (auto st = selection_->consider(mocpo_.policy(), it + 1, o_.trained_by); !st) return st;
+      if (auto st = selection_->consider(candidate(), it + 1, o_.trained_by); !st) return st;
     if ((it + 1) % o_.checkpoint_every == 0)
       if (auto st = save(it + 1); !st) return st;
   }
@@ -373,9 +386,24 @@ Status TrainingRun::save(int iteration) const {
   run.reward = to_string(o_.reward);
   run.settings = run_settings(o_, provenance_.scenario_file(), provenance_.scenario_digest());
   if (selection_) run.selection = selection_->state();
+  run.selection_average.assign(average_.data(), average_.data() + average_.size());
   if (auto st = Checkpoint::of(mocpo_, iteration, run, o_.trained_by).save(o_.out_dir); !st)
     return st;
   return mocpo_.policy().save((o_.out_dir / "policy.pb").string(), iteration, o_.trained_by);
+}
+
+void TrainingRun::average_weights() {
+  const Eigen::VectorXd& w = mocpo_.policy().actor().parameters();
+  if (average_.size() != w.size())
+    average_ = w;
+  else
+    average_ = o_.select_average * average_ + (1 - o_.select_average) * w;
+}
+
+agent::GatePolicy TrainingRun::candidate() const {
+  agent::GatePolicy p = mocpo_.policy();
+  if (o_.select_average > 0) p.mutable_actor().mutable_parameters() = average_;
+  return p;
 }
 
 void TrainingRun::drop_features() {

@@ -62,6 +62,11 @@ struct TrainingOptions {
   std::vector<double> select_thresholds;  // --select-thresholds (selection.hpp); empty: 0.5
   SelectTolerance select_tolerance;       // --select-tolerance (selection.hpp)
   bool select_keep_candidates = false;    // --select-keep-candidates (selection.hpp)
+  // --select-average D: the selection's candidates are the exponential moving average of the
+  // gate's weights over the iterations (after the first update the weights themselves, then
+  // average <- D average + (1 - D) weights after every update) instead of the iterates; 0: the
+  // iterates. Recorded with the selection settings, and the average itself in the checkpoint.
+  double select_average = 0.0;
   // --drop-features: names of the policy's feature set whose first-layer weights are kept at zero
   // from the start and after every update, so the trained gate never reads them (the policy file
   // keeps its set; the command line in its provenance names them). In the checkpoint's run
@@ -138,6 +143,10 @@ class TrainingRun {
   void note(const std::string& text) const;
   // Zeroes the first-layer weights of the dropped features (--drop-features).
   void drop_features();
+  // --select-average: folds the gate's weights after an update into average_.
+  void average_weights();
+  // What a selection round judges: the gate, with --select-average its averaged weights.
+  agent::GatePolicy candidate() const;
   bool stopped() const { return stop_ && stop_->load(); }
 
   TrainingOptions o_;
@@ -154,6 +163,7 @@ class TrainingRun {
   std::optional<idl::SelectionState> resumed_selection_;  // the checkpoint's, when resuming
   std::optional<CheckpointSelection> selection_;          // with --select-every, during run()
   std::vector<int> dropped_;                              // --drop-features, as input indices
+  Eigen::VectorXd average_;  // --select-average's running average of the actor's weights
 };
 
 }  // namespace tacc::trainer

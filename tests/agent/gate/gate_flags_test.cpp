@@ -36,7 +36,7 @@ TEST(GateFlags, ABadSpecNamesTheSpellingsOfTheCommandLine) {
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().code, Code::kInvalidArgument);
   EXPECT_EQ(bad.error().message,
-            "--gate: must be always, acbba, event, random:P or policy:FILE, got 'sometimes'");
+            "--gate: must be always, acbba, event, news, random:P or policy:FILE, got 'sometimes'");
   auto p = parse_gate_flag("random:2");
   ASSERT_FALSE(p);
   EXPECT_NE(p.error().message.find("random:P needs 0 <= P <= 1"), std::string::npos);

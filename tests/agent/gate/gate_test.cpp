@@ -19,6 +19,7 @@ const std::string kPolicyFile = std::string(TACC_SOURCE_DIR) + "/launch/policies
 TEST(Gate, SpecsParseAndBadOnesAreRefused) {
   EXPECT_EQ(parse_gate("always")->kind, GateKind::kAlways);
   EXPECT_EQ(parse_gate("event")->kind, GateKind::kEvent);
+  EXPECT_EQ(parse_gate("news")->kind, GateKind::kNews);
   auto r = parse_gate("random:0.25");
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->kind, GateKind::kRandom);
@@ -54,7 +55,7 @@ TEST(Gate, ParseErrorsCarryTheirCodeAndSayWhatWasWrong) {
     Code code;
     std::string message;  // a part of it
   };
-  const std::string kinds = "--gate: must be always, full, event, random:P or policy:FILE, got '";
+  const std::string kinds = "--gate: must be always, full, event, news, random:P or policy:FILE, got '";
   const std::vector<Case> cases = {
       {"random:1.5", Code::kInvalidArgument,
        "--gate: random:P needs 0 <= P <= 1, got 'random:1.5'"},
@@ -116,6 +117,35 @@ TEST(Gate, EventGateSendsOnChangeOrWhenTheRefreshIsDue) {
   EXPECT_FALSE(g.decide(agent, 2, {}).action);  // nothing new, one round since the send
   g.on_round_end();
   EXPECT_TRUE(g.decide(agent, 3, {}).action);  // the refresh is due
+}
+
+// The news gate: the event gate's rule without the refresh. It sends on a change and holds a due
+// refresh, which the safety floor then sends after K rounds held.
+TEST(Gate, NewsGateSendsOnChangeAndLeavesTheRefreshToTheFloor) {
+  Scenario s = one_task();
+  s.nodes.floor_rounds = 3;
+  AllocationAgent agent(s, 0, {});
+  auto parsed = parse_gate("news");
+  ASSERT_TRUE(parsed.ok()) << parsed.error().message;
+  EXPECT_EQ(parsed->kind, GateKind::kNews);
+  Gate g(*parsed, s, 0, 1, /*refresh_rounds=*/2);
+  agent.compute(1);  // its first bid: a change
+  g.on_round_end();
+  const GateDecision first = g.decide(agent, 1, {});
+  EXPECT_TRUE(first.action);
+  EXPECT_FALSE(first.forced);
+  g.on_sent(agent, 1);
+  // Nothing new from here: the event gate would refresh at rounds 3, 5, ...; the news gate holds
+  // rounds 2-4 (the refresh due from round 3 on), and the floor sends at round 5.
+  std::vector<bool> sent;
+  for (int f = 2; f <= 9; ++f) {
+    g.on_round_end();
+    const GateDecision d = g.decide(agent, f, {});
+    EXPECT_FALSE(d.action) << "frame " << f;
+    sent.push_back(Gate::transmits(d));
+    if (Gate::transmits(d)) g.on_sent(agent, f);
+  }
+  EXPECT_EQ(sent, (std::vector<bool>{false, false, false, true, false, false, false, true}));
 }
 
 // The safety floor: a gate that holds back what the protocol has to send for K rounds in a row

@@ -268,6 +268,22 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
          for (int i = 0; i < 4; ++i) c.mutable_learner()->set_rng_state(i, 0);
        },
        "ckpt: learner: rng_state must be 4 words, not all 0"},
+      {[](auto& c) {
+         for (int i = 0; i < 3; ++i) c.add_selection_average(0.1);
+       },
+       "ckpt: selection_average: 3 weights for a gate of 1505"},
+      {[](auto& c) {
+         *c.mutable_selection_average() = c.policy().actor().parameters();
+         c.set_selection_average(7, std::nan(""));
+       },
+       "ckpt: selection_average: a weight not finite and within +-1e6"},
+      {[](auto& c) {
+         *c.mutable_selection_average() = c.policy().actor().parameters();
+         c.set_selection_average(0, -2e6);
+       },
+       "ckpt: selection_average: a weight not finite and within +-1e6"},
+      {[](auto& c) { c.mutable_run()->mutable_selection()->set_average(1.0); },
+       "ckpt: run: selection: average 1 not within [0, 0.999]"},
   };
   for (const auto& [edit, message] : cases) {
     auto c = parse_edited(edit);
@@ -276,6 +292,9 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
     EXPECT_EQ(c.error().message, message);
   }
   EXPECT_TRUE(parse_edited([](auto&) {}).ok());
+  EXPECT_TRUE(parse_edited([](auto& c) {
+                *c.mutable_selection_average() = c.policy().actor().parameters();
+              }).ok());
 }
 
 TEST(CheckpointParse, BytesBeyondTheSizeLimitAreRefusedUnread) {
@@ -312,6 +331,8 @@ TEST_F(CheckpointTest, TheRunSettingsAndTheSelectionRoundTrip) {
   r.selection.set_best_iteration(5);
   r.selection.set_best_reward(-2.5);
   *r.selection.mutable_best_policy() = trained.policy().to_proto(5, "x");
+  const Eigen::VectorXd average = 0.5 * trained.policy().actor().parameters();
+  r.selection_average.assign(average.data(), average.data() + average.size());
   ASSERT_TRUE(Checkpoint::of(trained, 7, r, "").save(dir_).ok());
   auto loaded = Checkpoint::load(dir_ / "checkpoint.pb");
   ASSERT_TRUE(loaded.ok()) << loaded.error().message;
@@ -331,6 +352,9 @@ TEST_F(CheckpointTest, TheRunSettingsAndTheSelectionRoundTrip) {
   EXPECT_EQ(back.baseline.max_kl, 0.02);
   EXPECT_EQ(loaded->proto().selection().best_iteration(), 5u);
   EXPECT_EQ(loaded->proto().selection().best_reward(), -2.5);
+  EXPECT_EQ(std::vector<double>(loaded->proto().selection_average().begin(),
+                                loaded->proto().selection_average().end()),
+            r.selection_average);
 }
 
 // 600 hostile variants of a real checkpoint (seeded: bit flips, cuts, splices, bytes appended)

@@ -37,6 +37,7 @@ TEST(TrainingFlags, DefaultsAreTheDocumentedOnes) {
   EXPECT_EQ(t.select_every, 0);
   EXPECT_EQ(t.select_first_seed, 900001u);
   EXPECT_EQ(t.select_last_seed, 900010u);
+  EXPECT_EQ(t.select_average, 0.0);  // the iterates
   EXPECT_FALSE(c->dds);
   EXPECT_FALSE(c->quiet);
   EXPECT_EQ(c->domain, -1);
@@ -115,6 +116,10 @@ TEST(TrainingFlags, EveryFlagReachesItsOption) {
   ASSERT_TRUE(sel.ok()) << sel.error().message;
   for (const char* name : {"select-rule", "select-tolerance", "select-thresholds", "drop-features"})
     EXPECT_TRUE(sel->training.given_flags.count(name)) << name;
+  auto averaged = parse({"--family", "f.json", "--out", "d", "--select-average", "0.9"});
+  ASSERT_TRUE(averaged.ok()) << averaged.error().message;
+  EXPECT_EQ(averaged->training.select_average, 0.9);
+  EXPECT_TRUE(averaged->training.given_flags.count("select-average"));
   // On a resume the rule is the checkpoint's: the tolerance is checked once it is read.
   EXPECT_TRUE(parse({"--out", "d", "--resume", "--select-tolerance", "1,1,0.01"}).ok());
   EXPECT_FALSE(parse({"--out", "d", "--resume", "--select-rule", "reward", "--select-tolerance",
@@ -277,6 +282,11 @@ TEST(TrainingFlags, BadFlagsAreNamed) {
        "--select-thresholds: each must be a number in (0, 1), got '1'"},
       {{"--scenario", "s", "--out", "d", "--select-tolerance", "1,1"},
        "--select-tolerance is event-tstar's bound; --select-rule is reward"},
+      {{"--family", "f", "--out", "d", "--select-average", "1"},
+       "--select-average: must be in [0.000000, 0.999000], got 1"},
+      {{"--scenario", "s", "--out", "d", "--select-average", "0.9"},
+       "--select-average averages the selection's candidates: the run has no selection rounds "
+       "(--select-every 0)"},
       {{"--scenario", "s", "--out", "d", "--select-thresholds", "0.3,0.2,0.3"},
        "--select-thresholds: '0.3' is given twice"},
       {{"--scenario", "s", "--out", "d", "--select-thresholds", "0.4,"},

@@ -884,6 +884,81 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
       << notes_;
 }
 
+// --select-average: each round judges the moving average of the gate's weights (the weights
+// themselves after the first update), the checkpoint keeps the average and its decay, and a
+// resume goes on averaging where the run stopped; a resume that contradicts the decay is
+// refused, and one from a checkpoint without the average says that it starts again.
+TEST_F(TrainingRunTest, SelectionJudgesTheMovingAverageOfTheWeightsAndAResumeKeepsIt) {
+  o_.select_every = 1;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900001;
+  o_.select_keep_candidates = true;
+  o_.select_average = 0.75;
+  o_.iterations = 2;
+  ASSERT_TRUE(train().ok()) << notes_;
+  EXPECT_NE(notes_.find("selection judges the moving average of the gate's weights "
+                        "(--select-average 0.75: a memory of about 4 iterations)"),
+            std::string::npos)
+      << notes_;
+  auto weights_of = [&](const fs::path& file) {
+    auto p = agent::GatePolicy::load(file.string());
+    EXPECT_TRUE(p.ok()) << file;
+    return p.ok() ? Eigen::VectorXd(p->actor().parameters()) : Eigen::VectorXd();
+  };
+  const Eigen::VectorXd first = weights_of(dir_ / "candidates" / candidate_file_name(1, 0.5));
+  const Eigen::VectorXd second = weights_of(dir_ / "candidates" / candidate_file_name(2, 0.5));
+  const Eigen::VectorXd after_two = weights_of(dir_ / "policy.pb");
+  ASSERT_EQ(first.size(), after_two.size());
+  EXPECT_GT((first - after_two).norm(), 0.0);  // the update moved the weights
+  EXPECT_LT((second - (0.75 * first + 0.25 * after_two)).lpNorm<Eigen::Infinity>(), 1e-12);
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->proto().run().selection().average(), 0.75);
+  ASSERT_EQ(c->proto().selection_average_size(), second.size());
+  EXPECT_LT((Eigen::Map<const Eigen::VectorXd>(c->proto().selection_average().data(),
+                                               c->proto().selection_average_size()) -
+             second)
+                .lpNorm<Eigen::Infinity>(),
+            1e-12);
+
+  bare_resume({"iterations", "select-average"});
+  o_.iterations = 3;
+  o_.select_average = 0.5;
+  auto contradicted = open();
+  ASSERT_FALSE(contradicted.ok());
+  EXPECT_NE(contradicted.error().message.find("--select-average 0.5"), std::string::npos)
+      << contradicted.error().message;
+  EXPECT_NE(contradicted.error().message.find("0.75"), std::string::npos)
+      << contradicted.error().message;
+
+  bare_resume({"iterations"});
+  o_.iterations = 3;
+  ASSERT_TRUE(train().ok()) << notes_;
+  const Eigen::VectorXd third = weights_of(dir_ / "candidates" / candidate_file_name(3, 0.5));
+  const Eigen::VectorXd after_three = weights_of(dir_ / "policy.pb");
+  EXPECT_LT((third - (0.75 * second + 0.25 * after_three)).lpNorm<Eigen::Infinity>(), 1e-12);
+  EXPECT_EQ(notes_.find("no running average"), std::string::npos) << notes_;
+
+  // A checkpoint without the average (as if written before it was kept): the average starts
+  // again from the checkpoint's weights, and the run says so.
+  auto without = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(without.ok());
+  idl::TrainerCheckpoint p = without->proto();
+  p.clear_selection_average();
+  p.set_checksum(checkpoint_checksum(p));
+  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  bare_resume({"iterations"});
+  o_.iterations = 4;
+  ASSERT_TRUE(train().ok()) << notes_;
+  EXPECT_NE(notes_.find("the checkpoint has no running average of the gate's weights "
+                        "(--select-average): it starts again from the checkpoint's weights"),
+            std::string::npos)
+      << notes_;
+  const Eigen::VectorXd fourth = weights_of(dir_ / "candidates" / candidate_file_name(4, 0.5));
+  const Eigen::VectorXd after_four = weights_of(dir_ / "policy.pb");
+  EXPECT_LT((fourth - (0.75 * after_three + 0.25 * after_four)).lpNorm<Eigen::Infinity>(), 1e-12);
+}
+
 // The settings as a note gives them: the tolerance only under event-tstar, whose bound it is.
 TEST(SelectionSettingsText, NamesTheFlagsThatApply) {
   TrainingOptions o;
@@ -894,6 +969,10 @@ TEST(SelectionSettingsText, NamesTheFlagsThatApply) {
   o.select_tolerance = {1.1, 1, 0};
   EXPECT_EQ(selection_settings_text(o),
             "--select-rule event-tstar --select-tolerance 1.1,1,0 --select-thresholds 0.4,0.3");
+  o.select_average = 0.9;  // named only when the candidates are averaged
+  EXPECT_EQ(selection_settings_text(o),
+            "--select-rule event-tstar --select-tolerance 1.1,1,0 --select-thresholds 0.4,0.3 "
+            "--select-average 0.9");
   EXPECT_EQ(dropped_features_text(o), "none");
   o.dropped_features = {"queue_fill", "last_delivered"};
   EXPECT_EQ(dropped_features_text(o), "queue_fill,last_delivered");
@@ -970,6 +1049,7 @@ TEST(RunSettings, SelectionSettingsOutOfBoundsAreNamed) {
          s.add_thresholds(0.3);
        },
        "selection: threshold 0.3 twice"},
+      {[](auto& s) { s.set_average(-0.1); }, "selection: average -0.1 not within [0, 0.999]"},
   };
   for (const auto& [change, message] : cases) {
     idl::TrainerRunSettings bad = r;

@@ -85,16 +85,11 @@ def main(argv=None):
     parser.add_argument("--scenario", required=True, help="a scenario file")
     parser.add_argument("--gate", action="append", required=True,
                         help="event or a policy file (repeatable)")
-    parser.add_argument("--seeds", default="1-10", help="A-B (default 1-10)")
+    parser.add_argument("--seeds", default="1-10", type=tacc.seed_range,
+                        help="A-B (default 1-10)")
     args = parser.parse_args(argv)
-    try:
-        first, last = (int(x) for x in args.seeds.split("-"))
-        if first < 0 or last < first:
-            raise ValueError
-    except ValueError:
-        parser.error(f"--seeds: must be A-B with 0 <= A <= B, got '{args.seeds}'")
     for spec in args.gate:
-        result, converged = measure(args.scenario, spec, range(first, last + 1))
+        result, converged = measure(args.scenario, spec, args.seeds)
         if result is None:
             print(f"{spec}: no seed converged, nothing after t*")
             continue

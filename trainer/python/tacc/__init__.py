@@ -5,6 +5,7 @@ tools (tacc_channel's virtual nodes, tacc_eval, tacc_trainer); the readers use t
 their checks. See trainer/python/README.md.
 """
 
+from tacc.cli import seed_range
 from tacc._core import (FormatError, Policy, feature_names, feature_names_of, latest_feature_set,
                         observation_size)
 from tacc.env import ParallelEnv
@@ -22,4 +23,5 @@ __all__ = [
     "read_record",
     "read_summary",
     "run_cpp_episode",
+    "seed_range",
 ]

@@ -52,5 +52,5 @@ def read_summary(path):
 
 def run_cpp_episode(scenario, seed, gate="always", greedy=False):
     """One episode of the C++ in-process environment (what tacc_eval and tacc_trainer run) under
-    a gate spec (always, acbba, event, random:P, policy:FILE): its figures as a dict."""
+    a gate spec (always, acbba, event, news, random:P, policy:FILE): its figures as a dict."""
     return _core.run_cpp_episode(_core.ScenarioFile.load(os.fspath(scenario)), seed, gate, greedy)
