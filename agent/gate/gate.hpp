@@ -24,9 +24,9 @@ namespace tacc::agent {
 //  event      transmit only when the agent's own beliefs or bundle changed since its last send,
 //             or when the staleness refresh is due (event-triggered baseline);
 //  news       transmit iff the agent's beliefs changed since its last send: the event gate without
-//             its staleness refresh, which the safety floor then sends after K rounds held back
-//             (a hand-made rule, and what the learned gates do on small swarms: README, "The
-//             news gate");
+//             its staleness refresh, which the safety floor then sends once the gate has held it
+//             K rounds (a hand-made rule, and about what the learned gates do where the channel
+//             has room: README, "The news gate");
 //  random:P   transmit with probability P;
 //  policy     the learned gate (a GatePolicy), sampled or greedy;
 //  full       always-transmit in the paper's sense: at the end of every round the agent transmits
@@ -44,7 +44,8 @@ namespace tacc::agent {
 // therefore never stands for more than K + 1 rounds; the message is an ordinary one and counts
 // as overhead. No gate option switches it off; a scenario can (K = 0) to reproduce runs without
 // it. `always` and `full` never hold anything back, and `event` holds for fewer than its refresh
-// period (10 rounds), so with K >= 10 it never fires for them. K's default (20) was chosen by
+// period (10 rounds), so with K >= 10 it never fires for them; `news` holds every refresh, so
+// for it the floor sends every one. K's default (20) was chosen by
 // measurement (README, "The safety floor").
 enum class GateKind { kAlways, kEvent, kNews, kRandom, kPolicy, kFull, kExternal };
 

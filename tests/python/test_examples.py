@@ -4,6 +4,8 @@ import importlib.util
 
 import pytest
 
+import tacc
+
 from conftest import SAR, SOURCE
 
 GENERAL = SOURCE / "launch" / "policies" / "tacc_general8.pb"
@@ -46,13 +48,21 @@ def test_bad_seeds_are_refused():
 
 def test_news_only_drops_the_repeats_and_keeps_the_news():
     example = load_example("news_only")
-    # The event gate restricted to news is its rule without the staleness refresh: the same
-    # allocation on a lossless start, fewer bytes after t* (the floor refreshes every K + 1
-    # rounds, not every 10), but some (the floor is never switched off).
+    # The event gate restricted to news is its rule without the staleness refresh: here the
+    # same t*, fewer bytes after it (the floor sends the refreshes, after K rounds held), but
+    # some (the floor is never switched off).
     full = example.measure(SAR, "event", range(3, 5))
     news = example.measure(SAR, "event", range(3, 5), news_only=True)
     assert full["converged"] == 2 and news["converged"] == 2
+    assert news["tstar"] == full["tstar"]
     assert 0 < news["after"][0] < full["after"][0]
+    # ... which is the C++ news gate (--gate news), episode for episode.
+    decide, feature_set = example.gate_of("event", news_only=True)
+    for seed in (3, 4):
+        python_side = example.episode(SAR, seed, decide, feature_set)
+        cpp_side = tacc.run_cpp_episode(SAR, seed, "news")
+        for key in ("convergence_frame", "bytes_per_frame", "bytes_after_convergence"):
+            assert python_side[key] == cpp_side[key], key
     # A policy file runs both ways too, and its news-only run never sends more after t*.
     gate = example.measure(SAR, str(GENERAL), range(3, 4))
     gate_news = example.measure(SAR, str(GENERAL), range(3, 4), news_only=True)
@@ -65,7 +75,6 @@ def test_news_only_drops_the_repeats_and_keeps_the_news():
 
 def test_seed_ranges_read_as_the_tools_read_them():
     import argparse
-    import tacc
     assert tacc.seed_range("3-5") == range(3, 6)
     assert tacc.seed_range("0-0") == range(0, 1)
     for bad in ("5-2", "x", "1-", "-1-3", "1-2-3"):

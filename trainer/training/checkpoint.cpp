@@ -121,6 +121,9 @@ Status check_selection(const idl::SelectionState& s, uint32_t iteration) {
 // policy reader's bound per parameter of the gate.
 Status check_selection_average(const idl::TrainerCheckpoint& c) {
   if (c.selection_average_size() == 0) return {};
+  if (!c.has_run() || !c.run().has_selection() || !(c.run().selection().average() > 0))
+    return Error::corruption("selection_average: an average without a recorded decay (the run's "
+                             "selection average is 0 or unrecorded)");
   if (c.selection_average_size() != c.policy().actor().parameters_size())
     return Error::corruption("selection_average: " + std::to_string(c.selection_average_size()) +
                              " weights for a gate of " +

@@ -271,6 +271,9 @@ Status check_run_settings(const idl::TrainerRunSettings& r) {
     if (!(sel.average() >= 0 && sel.average() <= kMaxSelectAverage))
       return bad("selection: average " + format("%g", sel.average()) + " not within [0, " +
                  shortest(kMaxSelectAverage) + "]");
+    if (sel.average() > 0 && r.select_every() == 0)
+      return bad("selection: average " + format("%g", sel.average()) +
+                 " without selection rounds (select_every 0)");
   }
   const idl::LearningSettings& s = r.learning();
   for (double v : {s.gamma(), s.gae_lambda(), s.clip(), s.entropy_coef(), s.lambda_init(),

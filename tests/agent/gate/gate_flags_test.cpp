@@ -13,7 +13,7 @@ TEST(GateFlags, AlwaysTransmitHasOneNameAndFullIsItsDeprecatedAlias) {
   EXPECT_TRUE(warning.empty());
   EXPECT_EQ(canonical_gate_spec("full", &warning), "acbba");
   EXPECT_NE(warning.find("--gate full is deprecated"), std::string::npos) << warning;
-  for (const char* spec : {"always", "event", "random:0.5", "policy:topic", "policy:x.pb"}) {
+  for (const char* spec : {"always", "event", "news", "random:0.5", "policy:topic", "policy:x.pb"}) {
     std::string none;
     EXPECT_EQ(canonical_gate_spec(spec, &none), spec);
     EXPECT_TRUE(none.empty()) << spec;

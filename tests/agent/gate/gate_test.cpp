@@ -119,8 +119,10 @@ TEST(Gate, EventGateSendsOnChangeOrWhenTheRefreshIsDue) {
   EXPECT_TRUE(g.decide(agent, 3, {}).action);  // the refresh is due
 }
 
-// The news gate: the event gate's rule without the refresh. It sends on a change and holds a due
-// refresh, which the safety floor then sends after K rounds held.
+// The news gate: the event gate's rule without the refresh. It sends a change, holds a due
+// refresh, which the safety floor then sends after K rounds held, and sends the next change at
+// once. As in a node, the gate is asked only when the protocol has something to send: here the
+// refresh, due from 2 rounds after the last send.
 TEST(Gate, NewsGateSendsOnChangeAndLeavesTheRefreshToTheFloor) {
   Scenario s = one_task();
   s.nodes.floor_rounds = 3;
@@ -135,17 +137,34 @@ TEST(Gate, NewsGateSendsOnChangeAndLeavesTheRefreshToTheFloor) {
   EXPECT_TRUE(first.action);
   EXPECT_FALSE(first.forced);
   g.on_sent(agent, 1);
-  // Nothing new from here: the event gate would refresh at rounds 3, 5, ...; the news gate holds
-  // rounds 2-4 (the refresh due from round 3 on), and the floor sends at round 5.
-  std::vector<bool> sent;
-  for (int f = 2; f <= 9; ++f) {
+  // Nothing new from here: the event gate would refresh at round 3; the news gate holds rounds
+  // 3-5 (round 2 has nothing due, so it is not asked) and the floor sends at round 6.
+  std::vector<int> sent_at;
+  int since_send = 0;
+  for (int f = 2; f <= 11; ++f) {
     g.on_round_end();
+    if (++since_send < 2) continue;  // nothing due: the node does not ask
     const GateDecision d = g.decide(agent, f, {});
     EXPECT_FALSE(d.action) << "frame " << f;
-    sent.push_back(Gate::transmits(d));
-    if (Gate::transmits(d)) g.on_sent(agent, f);
+    if (Gate::transmits(d)) {
+      g.on_sent(agent, f);
+      sent_at.push_back(f);
+      since_send = 0;
+    }
   }
-  EXPECT_EQ(sent, (std::vector<bool>{false, false, false, true, false, false, false, true}));
+  EXPECT_EQ(sent_at, (std::vector<int>{6, 11}));
+  // A new bid is news again: sent at once, by the gate itself.
+  BidMessage rival;
+  rival.sender = 1;
+  rival.entries.push_back({0, 1, 1e9f, 12});  // outbids agent 0 on task 0
+  const uint64_t before = agent.revision();
+  ASSERT_TRUE(agent.receive_decoded(rival, 12).ok());
+  agent.compute(12);
+  ASSERT_NE(agent.revision(), before);
+  g.on_round_end();
+  const GateDecision news = g.decide(agent, 12, {});
+  EXPECT_TRUE(news.action);
+  EXPECT_FALSE(news.forced);
 }
 
 // The safety floor: a gate that holds back what the protocol has to send for K rounds in a row

@@ -188,6 +188,14 @@ TEST_F(CheckpointTest, SavingIntoAMissingDirectoryIsAnIoError) {
 }
 
 // A checkpoint with `edit` applied and its checksum recomputed: the checks past the checksum.
+// A run whose selection rounds judge an average (--select-every 5 --select-average 0.9).
+void averaging(idl::TrainerCheckpoint& c) {
+  c.mutable_run()->set_select_every(5);
+  c.mutable_run()->set_select_first_seed(1);
+  c.mutable_run()->set_select_last_seed(2);
+  c.mutable_run()->mutable_selection()->set_average(0.9);
+}
+
 Result<Checkpoint> parse_edited(const std::function<void(idl::TrainerCheckpoint&)>& edit) {
   Mocpo trained(MocpoOptions{});
   CheckpointRun run;
@@ -269,21 +277,29 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
        },
        "ckpt: learner: rng_state must be 4 words, not all 0"},
       {[](auto& c) {
+         averaging(c);
          for (int i = 0; i < 3; ++i) c.add_selection_average(0.1);
        },
        "ckpt: selection_average: 3 weights for a gate of 1505"},
       {[](auto& c) {
+         averaging(c);
          *c.mutable_selection_average() = c.policy().actor().parameters();
          c.set_selection_average(7, std::nan(""));
        },
        "ckpt: selection_average: a weight not finite and within +-1e6"},
       {[](auto& c) {
+         averaging(c);
          *c.mutable_selection_average() = c.policy().actor().parameters();
          c.set_selection_average(0, -2e6);
        },
        "ckpt: selection_average: a weight not finite and within +-1e6"},
+      {[](auto& c) { *c.mutable_selection_average() = c.policy().actor().parameters(); },
+       "ckpt: selection_average: an average without a recorded decay (the run's selection "
+       "average is 0 or unrecorded)"},
       {[](auto& c) { c.mutable_run()->mutable_selection()->set_average(1.0); },
        "ckpt: run: selection: average 1 not within [0, 0.999]"},
+      {[](auto& c) { c.mutable_run()->mutable_selection()->set_average(0.5); },
+       "ckpt: run: selection: average 0.5 without selection rounds (select_every 0)"},
   };
   for (const auto& [edit, message] : cases) {
     auto c = parse_edited(edit);
@@ -293,6 +309,7 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
   }
   EXPECT_TRUE(parse_edited([](auto&) {}).ok());
   EXPECT_TRUE(parse_edited([](auto& c) {
+                averaging(c);
                 *c.mutable_selection_average() = c.policy().actor().parameters();
               }).ok());
 }
@@ -326,6 +343,7 @@ TEST_F(CheckpointTest, TheRunSettingsAndTheSelectionRoundTrip) {
   t.select_first_seed = 7;
   t.select_last_seed = 9;
   t.iterations = 40;
+  t.select_average = 0.5;
   r.settings = run_settings(t, "/s.json", "abcd");
   r.selection.set_has_best(true);
   r.selection.set_best_iteration(5);

@@ -959,6 +959,33 @@ TEST_F(TrainingRunTest, SelectionJudgesTheMovingAverageOfTheWeightsAndAResumeKee
   EXPECT_LT((fourth - (0.75 * after_three + 0.25 * after_four)).lpNorm<Eigen::Infinity>(), 1e-12);
 }
 
+// A resume that asks for an average on a run without selection rounds is refused, also from a
+// checkpoint that predates the recorded selection settings (which the flags could not check).
+TEST_F(TrainingRunTest, AnAverageWithoutSelectionRoundsIsRefusedOnResume) {
+  ASSERT_TRUE(train().ok()) << notes_;  // no selection rounds
+  bare_resume({"iterations", "select-average"});
+  o_.iterations = 3;
+  o_.select_average = 0.5;
+  auto recorded = open();
+  ASSERT_FALSE(recorded.ok());
+  EXPECT_NE(recorded.error().message.find("--select-average 0.5"), std::string::npos)
+      << recorded.error().message;
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok());
+  idl::TrainerCheckpoint p = c->proto();
+  p.mutable_run()->clear_selection();
+  p.set_checksum(checkpoint_checksum(p));
+  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  bare_resume({"iterations", "select-average"});
+  o_.iterations = 3;
+  o_.select_average = 0.5;
+  auto older = open();
+  ASSERT_FALSE(older.ok());
+  EXPECT_EQ(older.error().message,
+            "--resume: --select-average averages the selection's candidates: the resumed run has "
+            "no selection rounds (--select-every 0)");
+}
+
 // The settings as a note gives them: the tolerance only under event-tstar, whose bound it is.
 TEST(SelectionSettingsText, NamesTheFlagsThatApply) {
   TrainingOptions o;
