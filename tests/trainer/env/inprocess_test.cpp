@@ -131,21 +131,27 @@ TEST(InProcess, TheSafetyFloorRepairsTheLearnedGatesDeadlockAt50Uavs) {
 // The observation carries the event gate's signals: a hand-set policy "transmit iff
 // changed_since_send or refresh_progress = 1" (features 8 and 9) makes, greedily, exactly the event
 // gate's choices, frame for frame.
+// A greedy policy gate of one hidden unit: positive iff 10 x (the sum of the features named by
+// index) > `threshold`, the output saturating the sigmoid either way. Parameters: W0 (1 x 12),
+// b0, W1 (1 x 1), b1.
+agent::GateOptions hand_set_gate(std::initializer_list<int> features, double threshold) {
+  auto policy = agent::GatePolicy::initial({agent::kObservationSize, 1, 1}, 1);
+  Eigen::VectorXd p = Eigen::VectorXd::Zero(policy.actor().parameters().size());
+  for (int f : features) p(f) = 10.0;
+  p(agent::kObservationSize) = -threshold;
+  p(agent::kObservationSize + 1) = 100.0;
+  EXPECT_TRUE(policy.mutable_actor().set_parameters(p).ok());
+  agent::GateOptions gate;
+  gate.kind = agent::GateKind::kPolicy;
+  gate.policy = std::make_shared<const agent::GatePolicy>(policy);
+  gate.greedy = true;
+  return gate;
+}
+
 TEST(InProcess, APolicyOnTheSendFeaturesReproducesTheEventGate) {
   const auto s = sar();
-  auto policy = agent::GatePolicy::initial({agent::kObservationSize, 1, 1}, 1);
-  // Parameters: W0 (1 x 12), b0, W1 (1 x 1), b1. The hidden unit is positive iff
-  // 10 changed + 10 refresh_progress > 9.5; the output saturates the sigmoid either way.
-  Eigen::VectorXd p = Eigen::VectorXd::Zero(policy.actor().parameters().size());
-  p(8) = 10.0;
-  p(9) = 10.0;
-  p(agent::kObservationSize) = -9.5;
-  p(agent::kObservationSize + 1) = 100.0;
-  ASSERT_TRUE(policy.mutable_actor().set_parameters(p).ok());
-  agent::GateOptions learned;
-  learned.kind = agent::GateKind::kPolicy;
-  learned.policy = std::make_shared<const agent::GatePolicy>(policy);
-  learned.greedy = true;
+  // 10 changed + 10 refresh_progress > 9.5.
+  const agent::GateOptions learned = hand_set_gate({8, 9}, 9.5);
   agent::GateOptions event;
   event.kind = agent::GateKind::kEvent;
   for (uint64_t seed : {5, 6}) {
@@ -154,6 +160,28 @@ TEST(InProcess, APolicyOnTheSendFeaturesReproducesTheEventGate) {
     EXPECT_EQ(a.bytes_per_frame, b.bytes_per_frame) << "seed " << seed;
     EXPECT_GT(a.bytes_per_frame, 0.0);
     EXPECT_EQ(a.convergence_frame, b.convergence_frame) << "seed " << seed;
+  }
+}
+
+// The news gate through the nodes: a policy that reads only changed_since_send (transmit iff it
+// is set) is it, episode for episode, the safety floor included; beside the event gate it sends
+// less once the allocation has settled (the floor's refresh comes every 30 rounds, not 10).
+TEST(InProcess, ThePolicyOfChangedSinceSendAloneIsTheNewsGate) {
+  const auto s = sar();
+  const agent::GateOptions learned = hand_set_gate({8}, 5.0);  // 10 changed > 5
+  auto news = agent::parse_gate("news");
+  ASSERT_TRUE(news.ok()) << news.error().message;
+  agent::GateOptions event;
+  event.kind = agent::GateKind::kEvent;
+  for (uint64_t seed : {5, 6}) {
+    const auto a = run_gated_episode(s, seed, learned), b = run_gated_episode(s, seed, *news),
+               c = run_gated_episode(s, seed, event);
+    EXPECT_EQ(a.reward, b.reward) << "seed " << seed;
+    EXPECT_EQ(a.bytes_per_frame, b.bytes_per_frame) << "seed " << seed;
+    EXPECT_EQ(a.convergence_frame, b.convergence_frame) << "seed " << seed;
+    ASSERT_TRUE(b.converged && c.converged) << "seed " << seed;
+    EXPECT_GT(b.bytes_after_convergence, 0) << "seed " << seed;  // the floor's refreshes
+    EXPECT_LT(b.bytes_after_convergence, c.bytes_after_convergence) << "seed " << seed;
   }
 }
 
