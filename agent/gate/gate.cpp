@@ -72,12 +72,12 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
     case GateKind::kAlways:
     case GateKind::kFull: d.action = true; break;
     case GateKind::kEvent: {
-      const bool changed = agent.revision() != revision_at_send_;
+      const bool changed = changed_since_send(agent);
       const bool refresh = refresh_rounds_ > 0 && rounds_since_send_ >= refresh_rounds_;
       d.action = changed || refresh;
       break;
     }
-    case GateKind::kNews: d.action = agent.revision() != revision_at_send_; break;
+    case GateKind::kNews: d.action = changed_since_send(agent); break;
     case GateKind::kRandom:
       d.action = rng_.bernoulli(o_.probability);
       d.log_prob = std::log(d.action ? o_.probability : 1 - o_.probability);
@@ -99,7 +99,7 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
 Observation Gate::observe(const AllocationAgent& agent, int frame,
                           const ChannelFeedback& feedback) {
   agent.pending_entries(frame, &outgoing_);
-  const SendState send{agent.revision() != revision_at_send_, rounds_since_send_,
+  const SendState send{changed_since_send(agent), rounds_since_send_,
                        refresh_rounds_, held_rounds_, floor_rounds_};
   return tracker_->observe(agent, outgoing_, frame, feedback, send);
 }

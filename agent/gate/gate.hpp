@@ -115,6 +115,11 @@ class Gate {
   void on_sent(const AllocationAgent& agent, int frame);
 
  private:
+  // Whether the agent's beliefs or bundle changed since its last send (the event and news gates'
+  // rule, the observation's changed_since_send).
+  bool changed_since_send(const AllocationAgent& agent) const {
+    return agent.revision() != revision_at_send_;
+  }
   // The safety floor on a decision whose action is set.
   void apply_floor(GateDecision& d);
 

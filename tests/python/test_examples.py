@@ -73,6 +73,15 @@ def test_news_only_drops_the_repeats_and_keeps_the_news():
     assert e.value.code == 2
 
 
+def test_the_ci_is_tacc_evals():
+    # Student t at 4 degrees of freedom (2.776) x sd / sqrt(5); none for fewer than 2 values.
+    x = [30.0, 31.0, 35.0, 29.0, 40.0]
+    mean = sum(x) / 5
+    sd = (sum((v - mean) ** 2 for v in x) / 4) ** 0.5
+    assert tacc.ci95_half_width(x) == pytest.approx(2.776 * sd / 5 ** 0.5, rel=1e-12)
+    assert tacc.ci95_half_width([3.0]) == 0.0
+
+
 def test_seed_ranges_read_as_the_tools_read_them():
     import argparse
     assert tacc.seed_range("3-5") == range(3, 6)

@@ -18,7 +18,7 @@ set(package_dir ${PROJECT_BINARY_DIR}/python/tacc)
 pybind11_add_module(tacc_python_core MODULE NO_EXTRAS tacc_core.cpp)
 set_target_properties(tacc_python_core PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${package_dir})
-target_link_libraries(tacc_python_core PRIVATE tacc_env tacc_record)
+target_link_libraries(tacc_python_core PRIVATE tacc_env tacc_record tacc_evaluation)
 
 set(tacc_python_sources __init__.py cli.py env.py readers.py)
 foreach(f ${tacc_python_sources})

@@ -24,6 +24,7 @@
 #include "channel_emulator/record/run_output.hpp"
 #include "trainer/env/inprocess.hpp"
 #include "trainer/env/stepped.hpp"
+#include "trainer/eval/statistics.hpp"
 
 namespace py = pybind11;
 using namespace tacc;
@@ -524,6 +525,9 @@ PYBIND11_MODULE(_core, m) {
         return l;
       },
       py::arg("feature_set"), "The names of feature set 1, 2 or 3, in input order.");
+  m.def("ci95_half_width", &trainer::ci95_half_width, py::arg("values"),
+        "The half width of the 95% CI of the mean of `values` (Student t), as tacc_eval and the "
+        "hold-out matrix give it; 0 for fewer than 2 values.");
 
   py::class_<ScenarioFile>(m, "ScenarioFile")
       .def_static("load", &load_scenario, py::arg("path"))

@@ -426,10 +426,14 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
         o.select_rule = o.family ? SelectRule::kEventTstar : SelectRule::kReward;
     }
   }
-  // Refused by the flags for a fresh run; a resume knows its rule only here.
+  // Refused by the flags for a fresh run; a resume knows its rule and its rounds only here.
   if (has("select-tolerance") && o.select_rule != SelectRule::kEventTstar)
     return Error::invalid_argument(
         "--select-tolerance is event-tstar's bound; the resumed run's --select-rule is reward");
+  if (o.select_average > 0 && o.select_every == 0)
+    return Error::invalid_argument(
+        "--select-average averages the selection's candidates: the resumed run has no "
+        "selection rounds (--select-every 0)");
   if (o.scenario_path.empty())  // older checkpoints: their policy's provenance, if any
     o.scenario_path = p.policy().provenance().scenario_file();
   if (o.scenario_path.empty())

@@ -74,11 +74,6 @@ Result<std::unique_ptr<TrainingRun>> TrainingRun::open(const TrainingOptions& op
     if (!resolved) return resolved.error().with_context("--resume");
     o = std::move(*resolved);
     checkpoint = std::move(*c);
-    // The flags could not know the resumed run's selection rounds.
-    if (o.select_average > 0 && o.select_every == 0)
-      return Error::invalid_argument(
-          "--resume: --select-average averages the selection's candidates: the resumed run has "
-          "no selection rounds (--select-every 0)");
   }
   Result<idl::Scenario> file = idl::Scenario{};
   std::string digest;

@@ -96,6 +96,16 @@ class TrainingRunTest : public ::testing::Test {
                              (*run)->options().reward);
     return (*run)->run(source);
   }
+  // Loads dir_/checkpoint.pb, applies `edit`, seals it again and saves it back: a checkpoint as
+  // an older build (or a hand) would have left it.
+  void edit_checkpoint(const std::function<void(idl::TrainerCheckpoint&)>& edit) {
+    auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+    ASSERT_TRUE(c.ok()) << c.error().message;
+    idl::TrainerCheckpoint p = c->proto();
+    edit(p);
+    p.set_checksum(checkpoint_checksum(p));
+    ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  }
   // Back to a plain resume: nothing given but what `flags` names.
   void resume_with(std::set<std::string> flags) {
     o_.resume = true;
@@ -860,12 +870,7 @@ TEST_F(TrainingRunTest, ABareResumeKeepsTheSelectionsRuleBoundThresholdsAndDropp
   EXPECT_TRUE(fs::exists(dir_ / "candidates" / candidate_file_name(4, 0.3)));
 
   // An older checkpoint (no selection settings): the flags as given, here the defaults.
-  auto older = Checkpoint::load(dir_ / "checkpoint.pb");
-  ASSERT_TRUE(older.ok());
-  idl::TrainerCheckpoint p = older->proto();
-  p.mutable_run()->clear_selection();
-  p.set_checksum(checkpoint_checksum(p));
-  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  edit_checkpoint([](idl::TrainerCheckpoint& p) { p.mutable_run()->clear_selection(); });
   bare_resume({"iterations", "select-rule"});
   o_.iterations = 6;
   o_.select_rule = SelectRule::kEventTstar;
@@ -941,12 +946,7 @@ TEST_F(TrainingRunTest, SelectionJudgesTheMovingAverageOfTheWeightsAndAResumeKee
 
   // A checkpoint without the average (as if written before it was kept): the average starts
   // again from the checkpoint's weights, and the run says so.
-  auto without = Checkpoint::load(dir_ / "checkpoint.pb");
-  ASSERT_TRUE(without.ok());
-  idl::TrainerCheckpoint p = without->proto();
-  p.clear_selection_average();
-  p.set_checksum(checkpoint_checksum(p));
-  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  edit_checkpoint([](idl::TrainerCheckpoint& p) { p.clear_selection_average(); });
   bare_resume({"iterations"});
   o_.iterations = 4;
   ASSERT_TRUE(train().ok()) << notes_;
@@ -970,12 +970,7 @@ TEST_F(TrainingRunTest, AnAverageWithoutSelectionRoundsIsRefusedOnResume) {
   ASSERT_FALSE(recorded.ok());
   EXPECT_NE(recorded.error().message.find("--select-average 0.5"), std::string::npos)
       << recorded.error().message;
-  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
-  ASSERT_TRUE(c.ok());
-  idl::TrainerCheckpoint p = c->proto();
-  p.mutable_run()->clear_selection();
-  p.set_checksum(checkpoint_checksum(p));
-  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  edit_checkpoint([](idl::TrainerCheckpoint& p) { p.mutable_run()->clear_selection(); });
   bare_resume({"iterations", "select-average"});
   o_.iterations = 3;
   o_.select_average = 0.5;
@@ -1010,14 +1005,11 @@ TEST(SelectionSettingsText, NamesTheFlagsThatApply) {
 TEST_F(TrainingRunTest, AnOlderCheckpointWithoutSelectionNamesTheDroppedFeaturesOnly) {
   o_.dropped_features = {"queue_fill"};
   ASSERT_TRUE(train().ok()) << notes_;
-  auto older = Checkpoint::load(dir_ / "checkpoint.pb");
-  ASSERT_TRUE(older.ok());
-  idl::TrainerCheckpoint p = older->proto();
-  ASSERT_EQ(p.run().select_every(), 0u);
-  p.mutable_run()->clear_selection();
-  p.mutable_run()->clear_dropped_features();
-  p.set_checksum(checkpoint_checksum(p));
-  ASSERT_TRUE(Checkpoint(p).save(dir_).ok());
+  edit_checkpoint([](idl::TrainerCheckpoint& p) {
+    ASSERT_EQ(p.run().select_every(), 0u);
+    p.mutable_run()->clear_selection();
+    p.mutable_run()->clear_dropped_features();
+  });
   bare_resume({"iterations", "drop-features"});
   o_.iterations = 3;
   o_.dropped_features = {"queue_fill"};

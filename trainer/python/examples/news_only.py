@@ -8,8 +8,8 @@ has something it has not sent (changed_since_send) and the gate says so; whateve
 otherwise is sent by the protocol's safety floor after K rounds, as for every gate. Printed per
 gate and scenario, over the seeds: converged episodes, t* (a censored episode counts at its
 length, as in the hold-out matrix), B/frame over the episode and from t* on, each mean +- 95% CI
-(Student t). A gate's repeats are its own repair of lost messages before t*, and after t* its
-heartbeat beyond the floor's, which is where most of an episode's bytes are.
+(tacc_eval's: tacc.ci95_half_width). A gate's repeats are its own repair of lost messages before
+t*, and after t* its heartbeat beyond the floor's, which is where most of an episode's bytes are.
 
     PYTHONPATH=build/python /usr/bin/python3 trainer/python/examples/news_only.py \\
         --scenario launch/scenarios/swarm_30uav.json \\
@@ -17,25 +17,12 @@ heartbeat beyond the floor's, which is where most of an episode's bytes are.
 """
 
 import argparse
-import math
 import statistics
 import sys
 
 import tacc
 
 CHANGED_SINCE_SEND, REFRESH_PROGRESS = 8, 9  # the same positions in every feature set
-T95 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
-       2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-       2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
-
-
-def ci95(x):
-    """The 95% CI's half width of the mean of x (tacc_eval's: Student t)."""
-    n = len(x)
-    if n < 2:
-        return 0.0
-    t = T95[n - 2] if n - 1 <= 30 else 1.96 + 2.5 / (n - 1)
-    return t * statistics.stdev(x) / math.sqrt(n)
 
 
 def gate_of(spec, news_only=False):
@@ -73,7 +60,7 @@ def measure(scenario, spec, seeds, news_only=False):
         if f["converged"]:
             after.append(f["bytes_after_convergence"] /
                          max(1, f["frames"] - f["convergence_frame"] + 1))
-    pair = lambda x: (statistics.mean(x), ci95(x)) if x else None
+    pair = lambda x: (statistics.mean(x), tacc.ci95_half_width(x)) if x else None
     return {"converged": len(after), "tstar": pair(tstar), "bytes": pair(per_frame),
             "after": pair(after)}
 

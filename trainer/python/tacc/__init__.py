@@ -6,8 +6,8 @@ their checks. See trainer/python/README.md.
 """
 
 from tacc.cli import seed_range
-from tacc._core import (FormatError, Policy, feature_names, feature_names_of, latest_feature_set,
-                        observation_size)
+from tacc._core import (FormatError, Policy, ci95_half_width, feature_names, feature_names_of,
+                        latest_feature_set, observation_size)
 from tacc.env import ParallelEnv
 from tacc.readers import read_policy, read_record, read_summary, run_cpp_episode
 
@@ -15,6 +15,7 @@ __all__ = [
     "FormatError",
     "ParallelEnv",
     "Policy",
+    "ci95_half_width",
     "feature_names",
     "feature_names_of",
     "latest_feature_set",
