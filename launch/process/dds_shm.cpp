@@ -49,11 +49,16 @@ bool locked(const fs::path& path) {
   return held;
 }
 
-// The names of the files in `dir` that some process maps (those of processes whose maps this
-// user may read: its own).
-std::set<std::string> mapped_files(const fs::path& dir) {
-  std::set<std::string> out;
+// The files in `dir` that processes map (those of processes whose maps this user may read: its
+// own): by any process, and by any but this one.
+struct Mapped {
+  std::set<std::string> by_any;
+  std::set<std::string> by_others;
+};
+Mapped mapped_files(const fs::path& dir) {
+  Mapped out;
   const std::string prefix = dir.string() + "/";
+  const std::string self = std::to_string(getpid());
   std::error_code ec;
   for (auto it = fs::directory_iterator("/proc", ec); !ec && it != fs::directory_iterator();
        it.increment(ec)) {
@@ -65,7 +70,8 @@ std::set<std::string> mapped_files(const fs::path& dir) {
       if (at == std::string::npos) continue;
       std::string name = line.substr(at + prefix.size());
       if (ends_with(name, " (deleted)")) continue;
-      out.insert(name);
+      out.by_any.insert(name);
+      if (pid != self) out.by_others.insert(name);
     }
   }
   return out;
@@ -87,19 +93,28 @@ std::set<std::string> dds_shm_files(const fs::path& dir) {
 namespace {
 
 // The dead groups of `dir`: every file of a segment or port group that nobody locks or maps,
-// all regular and this user's, by group.
+// all regular and this user's, by group. A group whose lock file is there and held by no one has
+// a dead owner (a live one holds it, this process's own participants included: flock conflicts
+// between open files of one process too), so this process's own mappings of it do not count: they
+// can only be what its transport kept of a peer that died (a supervisor's participant that read
+// a killed child's segment would otherwise find it in use by itself and leave it). A group
+// without a lock file (a port) has only the mappings to tell, all of them.
 std::map<std::string, std::vector<std::string>> dead_groups(const fs::path& dir) {
   std::map<std::string, std::vector<std::string>> groups;
   for (const std::string& name : dds_shm_files(dir)) groups[group_of(name)].push_back(name);
   std::map<std::string, std::vector<std::string>> dead;
   if (groups.empty()) return dead;
-  const std::set<std::string> mapped = mapped_files(dir);
+  const Mapped mapped = mapped_files(dir);
   const uid_t me = geteuid();
   for (const auto& [group, names] : groups) {
-    bool unused = !locked(dir / (group + "_el"));
+    const fs::path lock = dir / (group + "_el");
+    std::error_code ec;
+    const bool has_lock = fs::exists(lock, ec);
+    bool unused = !locked(lock);
+    const std::set<std::string>& users = has_lock ? mapped.by_others : mapped.by_any;
     for (const std::string& name : names) {
       struct stat st {};
-      unused = unused && !mapped.count(name) && lstat((dir / name).c_str(), &st) == 0 &&
+      unused = unused && !users.count(name) && lstat((dir / name).c_str(), &st) == 0 &&
                S_ISREG(st.st_mode) && st.st_uid == me;
     }
     if (unused) dead.emplace(group, names);

@@ -21,15 +21,18 @@ std::set<std::string> dds_shm_files(const std::filesystem::path& dir = "/dev/shm
 
 // The Fast DDS files of `dir` that no live process uses: a segment or port (with its lock file and
 // semaphore) that belongs to this user, whose lock file is gone or held by no one (the test of
-// Fast DDS's `fastdds shm clean`), and that no process maps (/proc/*/maps).
+// Fast DDS's `fastdds shm clean`), and that no process maps (/proc/*/maps). A group whose lock
+// file is there but free has a dead owner: this process's own mappings of it (its transport's
+// leftovers of a peer that died) do not count, other processes' do.
 std::set<std::string> dead_dds_files(const std::filesystem::path& dir = "/dev/shm");
 
 // Removes the files of `dir` that Fast DDS processes left there since `before` was taken
 // (dds_shm_files) and no live process uses, and returns their names. A segment or port goes with
 // its lock file and semaphore, and only if: none of them was there before, all belong to this
 // user, its lock file is gone or held by no one (the test of Fast DDS's `fastdds shm clean`), and
-// no process maps any of them (/proc/*/maps). So files of another run started meanwhile (locked
-// and mapped while it runs) and other users' files stay.
+// no process maps any of them (/proc/*/maps; this one's mappings of a group with a free lock file
+// aside, as for dead_dds_files). So files of another run started meanwhile (locked and mapped
+// while it runs) and other users' files stay.
 std::vector<std::string> remove_dead_dds_files(const std::set<std::string>& before,
                                                const std::filesystem::path& dir = "/dev/shm");
 

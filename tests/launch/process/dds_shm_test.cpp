@@ -99,5 +99,32 @@ TEST_F(DdsShm, RemovesWhatAKilledProcessLeftAndNothingInUse) {
   EXPECT_TRUE(remove_dead_dds_files(before_run, dir_).empty());
 }
 
+TEST_F(DdsShm, ASegmentOfADeadOwnerThatOnlyThisProcessStillMapsIsDead) {
+  const auto before_run = dds_shm_files(dir_);
+  // A killed peer's segment that this process's transport still maps: its lock file is free.
+  touch("fastrtps_00000000000000aa");
+  touch("fastrtps_00000000000000aa_el");
+  map("fastrtps_00000000000000aa");
+  // A live owner's segment that this process also maps: its lock file is held.
+  touch("fastrtps_00000000000000bb");
+  hold_lock("fastrtps_00000000000000bb_el");
+  map("fastrtps_00000000000000bb");
+  // A port (no lock file) that this process maps: the mapping is all there is to tell, so it is
+  // in use.
+  touch("fastrtps_port47000");
+  map("fastrtps_port47000");
+
+  const auto dead = dead_dds_files(dir_);
+  EXPECT_EQ(dead, (std::set<std::string>{"fastrtps_00000000000000aa",
+                                         "fastrtps_00000000000000aa_el"}));
+  auto removed = remove_dead_dds_files(before_run, dir_);
+  std::sort(removed.begin(), removed.end());
+  EXPECT_EQ(removed, (std::vector<std::string>{"fastrtps_00000000000000aa",
+                                               "fastrtps_00000000000000aa_el"}));
+  for (const char* kept : {"fastrtps_00000000000000bb", "fastrtps_00000000000000bb_el",
+                           "fastrtps_port47000"})
+    EXPECT_TRUE(exists(kept)) << kept;
+}
+
 }  // namespace
 }  // namespace tacc::launch
