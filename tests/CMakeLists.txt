@@ -92,6 +92,7 @@ tacc_test(trainer_training_tests LIBS tacc_training SOURCES
   trainer/training/checkpoint_test.cpp
   trainer/training/cost_limit_test.cpp
   trainer/training/episode_source_test.cpp
+  trainer/training/restarts_test.cpp
   trainer/training/run_files_test.cpp
   trainer/training/selection_test.cpp
   trainer/training/training_flags_test.cpp

@@ -28,6 +28,7 @@ tacc_library(tacc_training
   training/episode_source.cpp
   training/run_files.cpp
   training/run_settings.cpp
+  training/restarts.cpp
   training/selection.cpp
   training/training_flags.cpp
   training/training_log.cpp

@@ -20,6 +20,9 @@
 // inprocess: the episodes run in this process on T threads. dds: the actor-learner deployment
 // (trainer/dds/dds_actors.hpp): one tacc_agent process per UAV, experience and policy weights over
 // DDS, episodes one after another; the same seeds give the same experience as inprocess.
+// --restarts K (in process): K independent runs, restart r with seed K (S - 1) + r in
+// DIR/restart_r/, at once on the threads; the best of their selected policies, judged again on the
+// selection seeds, becomes DIR/best_policy.pb (DIR/restarts.csv): trainer/training/restarts.hpp.
 // --swarms K: K such deployments in parallel, each on a DDS domain of its own, episode e of an
 // iteration on swarm e mod K (the same experience again); DIR/logs/swarm_S/agent_N.log and
 // DIR/swarms.csv (each swarm's experience counters per iteration) when K > 1.
@@ -40,6 +43,7 @@
 #include "trainer/dds/dds_actors.hpp"
 #include "agent/scenario/scenario.hpp"
 #include "trainer/training/checkpoint.hpp"
+#include "trainer/training/restarts.hpp"
 #include "trainer/training/run_settings.hpp"
 #include "trainer/training/training_flags.hpp"
 #include "trainer/training/training_run.hpp"
@@ -108,6 +112,16 @@ static int tool_main(int argc, char** argv) {
     output.progress = [](const std::string& s) { std::fprintf(stderr, "%s\n", s.c_str()); };
   if (command->dds)
     if (auto st = check_swarms_before_open(command->swarms, o); !st) return finish(st);
+  if (!command->dds) {  // --restarts (trainer/training/restarts.hpp)
+    auto restarts = trainer::restarts_to_run(o.out_dir, o.resume, command->restarts,
+                                             command->restarts_given);
+    if (!restarts) return finish(restarts.error());
+    if (*restarts > 1) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      return finish(trainer::run_restarts(o, *restarts, output, &g_stop));
+    }
+  }
   auto run = trainer::TrainingRun::open(o, output, &g_stop);
   if (!run) return finish(run.error());
   const trainer::TrainingOptions& settled = (*run)->options();  // the checkpoint's when resuming

@@ -1,5 +1,6 @@
 #include "trainer/training/run_files.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <fstream>
 #include <sstream>
@@ -15,7 +16,8 @@ constexpr const char* kRunFiles[] = {"training.csv",       "checkpoint.pb", "che
                                      "training.csv.tmp",   "logs",
                                      "swarms.csv",         "swarms.csv.tmp",
                                      "selection_thresholds.csv", "selection_thresholds.csv.tmp",
-                                     "selection_reference.csv", "candidates"};
+                                     "selection_reference.csv", "candidates",
+                                     "restarts.csv",       "restarts.csv.tmp"};
 
 std::string joined(const std::vector<std::string>& names) {
   std::string out;
@@ -30,6 +32,17 @@ std::vector<std::string> run_files_in(const fs::path& dir) {
   std::error_code ec;
   for (const char* name : kRunFiles)
     if (fs::exists(dir / name, ec)) found.push_back(name);
+  // --restarts' folders, restart_1 ... (trainer/training/restarts.hpp), in name order.
+  std::vector<std::string> restarts;
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() > 8 && name.rfind("restart_", 0) == 0 &&
+        name.find_first_not_of("0123456789", 8) == std::string::npos)
+      restarts.push_back(name);
+  }
+  std::sort(restarts.begin(), restarts.end());
+  found.insert(found.end(), restarts.begin(), restarts.end());
   return found;
 }
 

@@ -1,6 +1,6 @@
 // The files a training run keeps in its folder, DIR: training.csv, checkpoint.pb, policy.pb,
 // best_policy.pb, selection.csv, swarms.csv (--swarms K > 1) (and their .tmp while they are
-// replaced) and logs/ (--mode dds).
+// replaced), logs/ (--mode dds), and restarts.csv and the restart_r/ folders (--restarts K).
 // A fresh run refuses a folder that holds any of them unless told to replace the run (--force),
 // so that no file of an old run is left beside a new one; a resumed run cuts its CSV files back
 // to the checkpoint's iteration, so that a crash between checkpoints never repeats or loses a row.

@@ -128,9 +128,6 @@ void BestCandidate::restore(const SelectionScore& s, bool feasible) {
   best_within_ = within_reference(s);
 }
 
-namespace {
-
-// The event gate on the selection seeds (their scenarios as the candidates see them).
 SelectionScore event_score(const EpisodeScenarios& scenarios, const SelectionOptions& o) {
   const int n = static_cast<int>(o.last_seed - o.first_seed + 1);
   std::vector<EpisodeOutcome> episodes(n);
@@ -145,7 +142,16 @@ SelectionScore event_score(const EpisodeScenarios& scenarios, const SelectionOpt
   return score_episodes(episodes);
 }
 
-}  // namespace
+SelectionScore greedy_score(const EpisodeScenarios& scenarios, const agent::GatePolicy& policy,
+                            const SelectionOptions& o) {
+  const int n = static_cast<int>(o.last_seed - o.first_seed + 1);
+  std::vector<EpisodeOutcome> episodes(n);
+  parallel_for(n, o.threads, [&](int e) {
+    const uint64_t seed = o.first_seed + e;
+    episodes[e] = run_episode(scenarios.at(seed), seed, policy, true, e, o.reward);
+  });
+  return score_episodes(episodes);
+}
 
 CheckpointSelection::CheckpointSelection(const std::filesystem::path& dir,
                                          const idl::Scenario& scenario,
@@ -231,13 +237,7 @@ std::string joined(const std::vector<double>& values) {
 }  // namespace
 
 SelectionScore CheckpointSelection::score_of(const agent::GatePolicy& candidate) const {
-  const int n = static_cast<int>(o_.last_seed - o_.first_seed + 1);
-  std::vector<EpisodeOutcome> episodes(n);
-  parallel_for(n, o_.threads, [&](int e) {
-    const uint64_t seed = o_.first_seed + e;
-    episodes[e] = run_episode(scenarios_.at(seed), seed, candidate, true, e, o_.reward);
-  });
-  return score_episodes(episodes);
+  return greedy_score(scenarios_, candidate, o_);
 }
 
 Status CheckpointSelection::consider(const agent::GatePolicy& policy, int iteration,

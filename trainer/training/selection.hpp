@@ -151,6 +151,13 @@ struct SelectionOptions {
   bool keep_candidates = false;
 };
 
+// The event gate on the selection seeds (their scenarios as the candidates see them), and a
+// policy greedily on them: the scores a selection round compares (deterministic: the same
+// episodes every time). On o.threads threads.
+SelectionScore event_score(const EpisodeScenarios& scenarios, const SelectionOptions& o);
+SelectionScore greedy_score(const EpisodeScenarios& scenarios, const agent::GatePolicy& policy,
+                            const SelectionOptions& o);
+
 // --select-keep-candidates' file of a candidate, in DIR/candidates/, and the iteration of such a
 // file name (nullopt for another name).
 std::string candidate_file_name(int iteration, double threshold);

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "agent/common/cli_flags.hpp"
+#include "trainer/training/restarts.hpp"
 
 namespace tacc::trainer {
 
@@ -119,6 +120,13 @@ const ToolFlags& trainer_tool_flags() {
                    "(without it such a DIR is refused)"),
        flag_value("episodes-per-iteration", "E", "episodes per iteration, 1 to 64", "4"),
        flag_value("threads", "T", "inprocess: episode threads, 1 to 256", "2"),
+       flag_value("restarts", "K",
+                  "train K independent runs (restart r with seed K (S - 1) + r, in "
+                  "DIR/restart_r/), all at once on the threads, and keep the one whose selected "
+                  "policy the selection rule prefers, judged again on the selection seeds, as "
+                  "DIR/best_policy.pb (DIR/restarts.csv compares them); 1 to 64, in process, "
+                  "with checkpoint selection; --resume takes the count from DIR",
+                  "1"),
        flag_value("cost-limit-bytes", "B",
                   "the cost limit c_sup in bytes per decision; -1: derived from the scenario "
                   "(eq. 5-6)",
@@ -231,6 +239,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   auto domain = flags->get_int("domain", -1, -1, 232);
   auto dds_timeout = flags->get_double("dds-timeout-s", 60, 1, 3600);
   auto swarms = flags->get_int("swarms", 1, 1, kMaxSwarms);
+  auto restarts = flags->get_int("restarts", 1, 1, kMaxRestarts);
   // Checkpoint selection on held-out draws is the default of a family run: every 5 iterations, on
   // 30 draws (README, the third training of the general gate: with 10 draws and every 10 the
   // draws missed swarms where the kept gate was slower than the event gate).
@@ -244,8 +253,18 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
                       dds_timeout))
     return Error::invalid_argument(*e);
   if (!swarms) return Error::invalid_argument(swarms.error().message);
+  if (!restarts) return Error::invalid_argument(restarts.error().message);
   TrainerCommand c;
   c.dds = mode == "dds";
+  c.restarts = static_cast<int>(*restarts);
+  c.restarts_given = flags->has("restarts");
+  if (c.dds && c.restarts > 1)
+    return Error::invalid_argument("--restarts is for --mode inprocess (--swarms runs one run's "
+                                   "episodes on several DDS swarms)");
+  if (c.restarts > 1 && *select_every == 0 && !flags->has("resume"))
+    return Error::invalid_argument(
+        "--restarts keeps the restart whose selected policy is best: it needs checkpoint "
+        "selection (--select-every K > 0, the default with --family)");
   if (c.dds && family)
     return Error::invalid_argument(
         "--family is for --mode inprocess (the agent processes of --mode dds are one swarm)");

@@ -20,6 +20,10 @@ struct TrainerCommand {
   std::string hosts;
   int domain = -1;            // --domain (-1: a free one)
   int swarms = 1;             // --swarms: swarms in parallel, each on a DDS domain of its own
+  // --restarts: independent runs of which the best selected policy is kept (restarts.hpp); with
+  // --resume the count DIR's restart folders hold, `restarts_given` saying whether it was given.
+  int restarts = 1;
+  bool restarts_given = false;
   double dds_timeout_s = 60;  // --dds-timeout-s
   bool quiet = false;         // --quiet: no progress lines
   bool version = false;       // --version: nothing to run

@@ -216,6 +216,12 @@ Status TrainingRun::resume_files(const Checkpoint& c) {
   return {};
 }
 
+SelectionOptions TrainingRun::selection_options() const {
+  return SelectionOptions{o_.select_first_seed, o_.select_last_seed, o_.threads,
+                          o_.reward,            cost_limit_kb_,     o_.select_rule,
+                          o_.select_thresholds, o_.select_tolerance, o_.select_keep_candidates};
+}
+
 Status TrainingRun::run(EpisodeSource& source) {
   const fs::path& out = o_.out_dir;
   std::error_code ec;
@@ -223,11 +229,7 @@ Status TrainingRun::run(EpisodeSource& source) {
   std::ofstream csv(out / "training.csv", fresh ? std::ios::trunc : std::ios::app);
   if (fresh) csv << training_csv_preamble(provenance_) << kTrainingCsvHeader;
   if (o_.select_every > 0) {
-    selection_.emplace(out, scenarios_,
-                       SelectionOptions{o_.select_first_seed, o_.select_last_seed, o_.threads,
-                                        o_.reward, cost_limit_kb_, o_.select_rule,
-                                        o_.select_thresholds, o_.select_tolerance,
-                                        o_.select_keep_candidates},
+    selection_.emplace(out, scenarios_, selection_options(),
                        resumed_selection_ ? &*resumed_selection_ : nullptr);
     if (auto st = selection_->status(); !st) return st;
     if (o_.select_rule == SelectRule::kEventTstar)

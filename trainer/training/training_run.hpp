@@ -123,6 +123,8 @@ class TrainingRun {
   const agent::Scenario& resolved_scenario() const { return probe_; }
   int start_iteration() const { return start_; }  // iterations done before this run
   double cost_limit_kb() const { return cost_limit_kb_; }
+  // What the run's selection rounds go by (the seeds, threads, rule, bound and thresholds).
+  SelectionOptions selection_options() const;
   const Mocpo& learner() const { return mocpo_; }
   // What made this run's outputs (the scenario digest is of the file's message).
   const idl::Provenance& provenance() const { return provenance_; }

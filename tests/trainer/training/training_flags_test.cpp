@@ -184,6 +184,28 @@ TEST(TrainingFlags, LearningFlagsReachTheLearner) {
   }
 }
 
+TEST(TrainingFlags, RestartsAreInProcessWithSelectionAndWithinTheirRange) {
+  auto plain = parse({"--family", "f.json", "--out", "d"});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->restarts, 1);
+  EXPECT_FALSE(plain->restarts_given);
+  auto two = parse({"--family", "f.json", "--out", "d", "--restarts", "2"});
+  ASSERT_TRUE(two.ok()) << two.error().message;
+  EXPECT_EQ(two->restarts, 2);
+  EXPECT_TRUE(two->restarts_given);
+  for (const char* count : {"0", "65", "two"})
+    EXPECT_FALSE(parse({"--family", "f.json", "--out", "d", "--restarts", count}).ok()) << count;
+  auto dds = parse({"--scenario", "s.json", "--out", "d", "--mode", "dds", "--select-every", "5",
+                    "--restarts", "2"});
+  ASSERT_FALSE(dds.ok());
+  EXPECT_NE(dds.error().message.find("--restarts is for --mode inprocess"), std::string::npos);
+  auto unselected = parse({"--scenario", "s.json", "--out", "d", "--restarts", "2"});
+  ASSERT_FALSE(unselected.ok());
+  EXPECT_NE(unselected.error().message.find("needs checkpoint selection"), std::string::npos)
+      << unselected.error().message;
+  EXPECT_TRUE(parse({"--out", "d", "--resume", "--restarts", "2"}).ok());  // the checkpoint's
+}
+
 TEST(TrainingFlags, EqThreeStaysANamedReward) {
   auto c = parse({"--scenario", "s.json", "--out", "dir", "--reward", "eq3"});
   ASSERT_TRUE(c.ok()) << c.error().message;

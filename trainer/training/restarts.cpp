@@ -1,0 +1,266 @@
+#include "trainer/training/restarts.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agent/gate/gate_policy.hpp"
+#include "idl/policy.pb.h"
+#include "trainer/env/inprocess.hpp"
+#include "trainer/training/checkpoint.hpp"
+#include "trainer/training/episode_source.hpp"
+#include "trainer/training/run_files.hpp"
+#include "trainer/training/run_settings.hpp"
+#include "trainer/training/selection.hpp"
+
+namespace tacc::trainer {
+namespace {
+
+namespace fs = std::filesystem;
+
+// One restart's selected policy, judged again on the selection seeds.
+struct Judged {
+  int restart = 0;
+  uint64_t seed = 0;
+  bool has_best = false;
+  uint64_t iteration = 0;  // the best's version: the iteration it was chosen at
+  SelectionScore score;
+  bool qualifies = false, within = false, chosen = false;
+  double excess = 0.0;
+};
+
+std::string fixed(double v, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
+  return text;
+}
+
+// The version recorded in a policy file that GatePolicy::load has accepted.
+uint64_t policy_version(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  idl::Policy p;
+  return p.ParseFromIstream(&in) ? p.version() : 0;
+}
+
+Status write_restarts_csv(const fs::path& dir, const std::vector<Judged>& judged) {
+  const fs::path path = dir / "restarts.csv", tmp = dir / "restarts.csv.tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << "restart,seed,iteration,convergence_frame,bytes_per_decision,converged_share,"
+           "transmit_share,qualifies,within_reference,excess,chosen\n";
+    for (const Judged& j : judged) {
+      out << j.restart << "," << j.seed << "," << j.iteration << ",";
+      if (j.has_best)
+        out << fixed(j.score.convergence_frame, 3) << ","
+            << fixed(1000 * j.score.kb_per_decision, 4) << ","
+            << fixed(j.score.converged_share, 4) << "," << fixed(j.score.transmit_share, 6)
+            << "," << (j.qualifies ? 1 : 0) << "," << (j.within ? 1 : 0) << ","
+            << fixed(j.excess, 6) << "," << (j.chosen ? 1 : 0) << "\n";
+      else
+        out << ",,,,,,,0\n";
+    }
+    if (!out.flush()) return Error::io_error(tmp.string() + ": cannot write");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return Error::io_error(path.string() + ": cannot write: " + ec.message());
+  return {};
+}
+
+Status copy_best(const fs::path& from, const fs::path& dir) {
+  const fs::path to = dir / "best_policy.pb", tmp = dir / "best_policy.pb.tmp";
+  std::error_code ec;
+  fs::copy_file(from, tmp, fs::copy_options::overwrite_existing, ec);
+  if (!ec) fs::rename(tmp, to, ec);
+  if (ec) return Error::io_error(to.string() + ": cannot write: " + ec.message());
+  return {};
+}
+
+}  // namespace
+
+uint64_t restart_seed(uint64_t seed, int restarts, int r) {
+  return static_cast<uint64_t>(restarts) * (seed - 1) + static_cast<uint64_t>(r);
+}
+
+fs::path restart_dir(const fs::path& dir, int r) { return dir / ("restart_" + std::to_string(r)); }
+
+Result<int> restarts_in(const fs::path& dir) {
+  std::error_code ec;
+  int highest = 0, count = 0;
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind("restart_", 0) != 0 || !it->is_directory()) continue;
+    const std::string digits = name.substr(8);
+    if (digits.empty() || digits.size() > 2 || digits.find_first_not_of("0123456789") !=
+                                                    std::string::npos || digits[0] == '0')
+      continue;
+    highest = std::max(highest, std::stoi(digits));
+    ++count;
+  }
+  if (count != highest)
+    return Error::invalid_argument(dir.string() + " holds restart folders with a gap (" +
+                                   std::to_string(count) + " of restart_1..restart_" +
+                                   std::to_string(highest) + ")");
+  return count;
+}
+
+Result<int> restarts_to_run(const fs::path& dir, bool resume, int given, bool given_explicitly) {
+  if (!resume) return given;
+  auto found = restarts_in(dir);
+  if (!found) return found.error();
+  if (given_explicitly && *found != given && !(given == 1 && *found == 0))
+    return Error::invalid_argument(
+        "--resume: --restarts " + std::to_string(given) + " contradicts " + dir.string() +
+        ", which holds " +
+        (*found == 0 ? std::string("a single run") : std::to_string(*found) + " restarts"));
+  return std::max(1, *found);
+}
+
+Status run_restarts(const TrainingOptions& given, int restarts, TrainingOutput output,
+                    const std::atomic<bool>* stop) {
+  const fs::path& dir = given.out_dir;
+  if (restarts < 2 || restarts > kMaxRestarts)
+    return Error::invalid_argument("--restarts: must be 2 to " + std::to_string(kMaxRestarts));
+  if (!given.resume) {
+    if (auto st = claim_run_folder(dir, given.force); !st) return st;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) return Error::io_error(dir.string() + ": cannot create: " + ec.message());
+  }
+  std::mutex lines;  // the restarts' notes and progress lines, one at a time
+  auto say = [&](const std::function<void(const std::string&)>& to, const std::string& s) {
+    if (!to) return;
+    std::lock_guard<std::mutex> lock(lines);
+    to(s);
+  };
+  // All at once, the threads shared out (a restart gets at least one): K restarts on T < K
+  // cores take about K / T runs' time, not the ceil(K / T) rounds a pool of T would.
+  const int threads_each = std::max(1, given.threads / restarts);
+
+  // Resuming, a restart killed before its first checkpoint starts afresh with the settings of
+  // the first restart that has one (a bare --resume gives none), and the seed of its place.
+  std::optional<TrainingOptions> sibling;
+  if (given.resume) {
+    for (int r = 1; r <= restarts && !sibling; ++r) {
+      std::error_code ec;
+      const fs::path file = restart_dir(dir, r) / "checkpoint.pb";
+      if (!fs::exists(file, ec)) continue;
+      auto c = Checkpoint::load(file);
+      if (!c) return c.error().with_context("restart " + std::to_string(r));
+      TrainingOptions asked = given;
+      asked.given_flags.erase("seed");  // each restart's own, checked when it is opened
+      auto o = resumed_options(asked, *c);
+      if (!o) return o.error().with_context("restart " + std::to_string(r));
+      o->seed = c->proto().seed() - static_cast<uint64_t>(r - 1);  // restart 1's seed
+      sibling = std::move(*o);
+    }
+    if (!sibling)
+      return Error::invalid_argument(dir.string() + ": no restart has a checkpoint yet, so "
+                                     "there is nothing to resume (--force starts afresh)");
+  }
+
+  std::vector<std::unique_ptr<TrainingRun>> runs;
+  for (int r = 1; r <= restarts; ++r) {
+    const std::string name = "restart " + std::to_string(r);
+    std::error_code ec;
+    // A restart killed before its first checkpoint has nothing to keep: it starts afresh.
+    const bool afresh = given.resume && !fs::exists(restart_dir(dir, r) / "checkpoint.pb", ec);
+    TrainingOptions o = afresh ? *sibling : given;
+    o.out_dir = restart_dir(dir, r);
+    o.seed = afresh ? sibling->seed + static_cast<uint64_t>(r - 1)
+                    : restart_seed(given.seed, restarts, r);
+    o.threads = threads_each;
+    o.trained_by = given.trained_by + " (" + name + " of " + std::to_string(restarts) +
+                   ": training seed " + std::to_string(o.seed) + ")";
+    if (afresh) {
+      o.resume = false;
+      o.force = true;
+      say(output.note, name + ": no checkpoint yet, starts afresh");
+    }
+    TrainingOutput mine;
+    mine.note = [&, name](const std::string& s) { say(output.note, name + ": " + s); };
+    if (output.progress)
+      mine.progress = [&, name](const std::string& s) { say(output.progress, name + ": " + s); };
+    auto run = TrainingRun::open(o, mine, stop);
+    if (!run) return run.error().with_context(name);
+    runs.push_back(std::move(*run));
+  }
+
+  std::vector<Status> done(runs.size());
+  parallel_for(static_cast<int>(runs.size()), restarts, [&](int i) {
+    const TrainingOptions& o = runs[i]->options();
+    InProcessEpisodes source(runs[i]->episode_scenarios(), o.seed, o.threads, o.reward);
+    done[i] = runs[i]->run(source);
+  });
+  for (size_t i = 0; i < done.size(); ++i)
+    if (!done[i] && done[i].error().code == Code::kInterrupted)
+      return Error::interrupted("interrupted; every restart checkpointed in " + dir.string() +
+                                "/restart_r (--resume continues them)");
+  for (size_t i = 0; i < done.size(); ++i)
+    if (!done[i]) return done[i].error().with_context("restart " + std::to_string(i + 1));
+
+  // Every restart's best judged again, on the first restart's selection settings (the same
+  // seeds, rule and bound for all; a c_sup derived from the scenario is restart 1's).
+  SelectionOptions so = runs.front()->selection_options();
+  so.threads = std::max(1, given.threads);
+  const EpisodeScenarios& scenarios = runs.front()->episode_scenarios();
+  const SelectionScore reference =
+      so.rule == SelectRule::kEventTstar ? event_score(scenarios, so) : SelectionScore{};
+  BestCandidate best(so.cost_limit_kb, so.rule, reference, so.tolerance);
+  std::vector<Judged> judged;
+  int chosen = -1;
+  for (int r = 1; r <= restarts; ++r) {
+    Judged j;
+    j.restart = r;
+    j.seed = runs[r - 1]->options().seed;
+    const fs::path file = restart_dir(dir, r) / "best_policy.pb";
+    std::error_code ec;
+    if (fs::exists(file, ec)) {
+      auto policy = agent::GatePolicy::load(file.string());
+      if (!policy) return policy.error().with_context("restart " + std::to_string(r));
+      j.has_best = true;
+      j.iteration = policy_version(file);
+      j.score = greedy_score(scenarios, *policy, so);
+      j.qualifies = best.candidate_qualifies(j.score);
+      j.within = best.within_reference(j.score);
+      j.excess = best.excess(j.score);
+      if (best.offer(j.score)) chosen = r - 1;
+    }
+    judged.push_back(std::move(j));
+  }
+  if (chosen >= 0) judged[chosen].chosen = true;
+  if (auto st = write_restarts_csv(dir, judged); !st) return st;
+
+  if (chosen < 0) {
+    std::error_code ec;
+    fs::remove(dir / "best_policy.pb", ec);
+    say(output.note, "no restart kept a candidate (none converged on every selection seed), so "
+                     "there is no " + (dir / "best_policy.pb").string() +
+                     "; each restart's policy.pb is its final iterate, not a selected policy");
+    return {};
+  }
+  const Judged& w = judged[chosen];
+  if (auto st = copy_best(restart_dir(dir, w.restart) / "best_policy.pb", dir); !st) return st;
+  say(output.note, "policy to use: " + (dir / "best_policy.pb").string() + " (restart " +
+                       std::to_string(w.restart) + " of " + std::to_string(restarts) +
+                       ", training seed " + std::to_string(w.seed) + ", iteration " +
+                       std::to_string(w.iteration) + ": t* " +
+                       fixed(w.score.convergence_frame, 1) + ", " +
+                       fixed(1000 * w.score.kb_per_decision, 1) +
+                       " B per decision on the selection seeds; " +
+                       (dir / "restarts.csv").string() + " compares the restarts)");
+  if (so.rule == SelectRule::kEventTstar && !w.within)
+    say(output.note, "warning: no restart's policy was within the event gate's t* on the "
+                     "selection seeds (--select-tolerance); the one least beyond it is kept");
+  if (w.score.transmit_share <= 0)
+    say(output.note, "warning: the selected policy never transmits on the selection seeds");
+  return {};
+}
+
+}  // namespace tacc::trainer
