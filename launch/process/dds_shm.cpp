@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 
@@ -107,10 +108,9 @@ std::map<std::string, std::vector<std::string>> dead_groups(const fs::path& dir)
   const Mapped mapped = mapped_files(dir);
   const uid_t me = geteuid();
   for (const auto& [group, names] : groups) {
-    const fs::path lock = dir / (group + "_el");
-    std::error_code ec;
-    const bool has_lock = fs::exists(lock, ec);
-    bool unused = !locked(lock);
+    const std::string lock = group + "_el";
+    const bool has_lock = std::find(names.begin(), names.end(), lock) != names.end();
+    bool unused = !has_lock || !locked(dir / lock);
     const std::set<std::string>& users = has_lock ? mapped.by_others : mapped.by_any;
     for (const std::string& name : names) {
       struct stat st {};
