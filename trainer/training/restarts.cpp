@@ -94,13 +94,9 @@ Result<int> restarts_in(const fs::path& dir) {
   int highest = 0, count = 0;
   for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
        it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.rfind("restart_", 0) != 0 || !it->is_directory()) continue;
-    const std::string digits = name.substr(8);
-    if (digits.empty() || digits.size() > 2 || digits.find_first_not_of("0123456789") !=
-                                                    std::string::npos || digits[0] == '0')
-      continue;
-    highest = std::max(highest, std::stoi(digits));
+    const auto r = restart_folder_index(it->path().filename().string());
+    if (!r || !it->is_directory()) continue;
+    highest = std::max(highest, *r);
     ++count;
   }
   if (count != highest)

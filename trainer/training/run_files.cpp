@@ -27,6 +27,15 @@ std::string joined(const std::vector<std::string>& names) {
 
 }  // namespace
 
+std::optional<int> restart_folder_index(const std::string& name) {
+  if (name.rfind("restart_", 0) != 0) return std::nullopt;
+  const std::string digits = name.substr(8);
+  if (digits.empty() || digits.size() > 2 || digits[0] == '0' ||
+      digits.find_first_not_of("0123456789") != std::string::npos)
+    return std::nullopt;
+  return std::stoi(digits);
+}
+
 std::vector<std::string> run_files_in(const fs::path& dir) {
   std::vector<std::string> found;
   std::error_code ec;
@@ -37,9 +46,7 @@ std::vector<std::string> run_files_in(const fs::path& dir) {
   for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator();
        it.increment(ec)) {
     const std::string name = it->path().filename().string();
-    if (name.size() > 8 && name.rfind("restart_", 0) == 0 &&
-        name.find_first_not_of("0123456789", 8) == std::string::npos)
-      restarts.push_back(name);
+    if (restart_folder_index(name)) restarts.push_back(name);
   }
   std::sort(restarts.begin(), restarts.end());
   found.insert(found.end(), restarts.begin(), restarts.end());

@@ -7,12 +7,17 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "agent/common/status.hpp"
 
 namespace tacc::trainer {
+
+// The r of a --restarts folder name, "restart_r" with r in 1..99 written without leading zeros
+// (trainer/training/restarts.hpp); nullopt for any other name.
+std::optional<int> restart_folder_index(const std::string& name);
 
 // The names of the run files (and logs/) that `dir` holds, in a fixed order; none if `dir` does
 // not exist.
