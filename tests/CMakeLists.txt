@@ -38,6 +38,7 @@ tacc_test(agent_gate_tests LIBS tacc_gate SOURCES
   agent/gate/gate_flags_test.cpp
   agent/gate/gate_policy_input_test.cpp
   agent/gate/gate_policy_test.cpp
+  agent/gate/gate_policy_ensemble_test.cpp
   agent/gate/gate_test.cpp
   agent/gate/mlp_test.cpp
   agent/gate/observation_test.cpp

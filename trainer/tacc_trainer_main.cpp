@@ -121,6 +121,10 @@ static int tool_main(int argc, char** argv) {
       std::signal(SIGTERM, on_signal);
       return finish(trainer::run_restarts(o, *restarts, output, &g_stop));
     }
+    if (o.given_flags.count("combine") || o.given_flags.count("news-fits"))
+      return finish(Error::invalid_argument(
+          "--combine and --news-fits say what a run of restarts delivers, and " +
+          o.out_dir.string() + " holds a single run"));
   }
   auto run = trainer::TrainingRun::open(o, output, &g_stop);
   if (!run) return finish(run.error());

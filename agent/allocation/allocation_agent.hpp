@@ -30,6 +30,7 @@ class AllocationAgent {
   AllocationAgent(const Scenario& scenario, int id, const AllocationOptions& options);
 
   int id() const { return id_; }
+  Protocol protocol() const { return options_.protocol; }
   // Merges one message (the consensus rules, entry by entry). Messages from itself are ignored.
   // A message of the other protocol, or one whose ids do not fit this swarm, is refused whole
   // (nothing of it is applied) with the reason.

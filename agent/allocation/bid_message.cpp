@@ -72,8 +72,12 @@ class Reader {
 }  // namespace
 
 size_t encoded_size(const BidMessage& m) {
-  size_t n = kBidHeaderBytes + m.entries.size() * entry_bytes(m.protocol);
-  if (m.protocol == Protocol::kCbba) n += 2 + 4 * m.timestamps.size();
+  return encoded_size(m.protocol, m.entries.size(), m.timestamps.size());
+}
+
+size_t encoded_size(Protocol protocol, size_t entries, size_t timestamps) {
+  size_t n = kBidHeaderBytes + entries * entry_bytes(protocol);
+  if (protocol == Protocol::kCbba) n += 2 + 4 * timestamps;
   return n;
 }
 

@@ -48,6 +48,8 @@ inline constexpr size_t kBidHeaderBytes = 6;
 inline constexpr uint16_t kWireNoAgent = 0xFFFF;
 
 size_t encoded_size(const BidMessage& m);
+// The encoded size of a message of `entries` entries (and, for CBBA, `timestamps` timestamps).
+size_t encoded_size(Protocol protocol, size_t entries, size_t timestamps);
 std::vector<uint8_t> encode(const BidMessage& m);
 // The same into *out (resized), reusing its storage.
 void encode(const BidMessage& m, std::vector<uint8_t>* out);

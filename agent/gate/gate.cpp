@@ -53,7 +53,10 @@ Gate::Gate(const GateOptions& options, const Scenario& scenario, int self, uint6
     : o_(options),
       rng_(Rng::stream(episode_seed, {streams::kGate, static_cast<uint64_t>(self)})),
       refresh_rounds_(refresh_rounds),
-      floor_rounds_(scenario.nodes.floor_rounds) {
+      floor_rounds_(scenario.nodes.floor_rounds),
+      slots_per_frame_(scenario.channel.slots_per_frame),
+      mtu_bits_(scenario.channel.mtu_bits),
+      num_agents_(scenario.num_agents()) {
   if (o_.kind == GateKind::kPolicy || o_.kind == GateKind::kExternal)
     tracker_.emplace(scenario.num_agents(), scenario.num_tasks(), self, scenario.episode_frames,
                      kObservationWindowFrames, o_.kind == GateKind::kPolicy && o_.policy ? o_.policy->feature_set()
@@ -85,6 +88,10 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
     case GateKind::kExternal:
       throw std::logic_error("Gate::decide: an external gate decides through decide_external");
     case GateKind::kPolicy: {
+      if (o_.policy->news_fits() && news_fits(agent, frame, feedback)) {
+        d.action = d.news_fits = true;
+        break;
+      }
       d.observation = observe(agent, frame, feedback);
       const double p = o_.policy->transmit_probability(d.observation, inference_);
       d.action = bernoulli::draw(p, rng_, o_.greedy);
@@ -111,6 +118,19 @@ GateDecision Gate::decide_external(int frame, const Observation& observation, bo
   d.action = action;
   apply_floor(d);
   return d;
+}
+
+bool Gate::news_fits(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback) {
+  if (!changed_since_send(agent)) return false;
+  agent.pending_entries(frame, &outgoing_);
+  const Protocol protocol = agent.protocol();
+  const size_t bytes = encoded_size(protocol, outgoing_.size(),
+                                    protocol == Protocol::kCbba ? num_agents_ : 0);
+  const long need = static_cast<long>((8 * bytes + mtu_bits_ - 1) / mtu_bits_);
+  // The share is k / slots rounded to float: rounding recovers k.
+  const long free_slots =
+      slots_per_frame_ - std::lround(feedback.slot_occupancy * slots_per_frame_);
+  return free_slots >= std::max(1L, need);
 }
 
 void Gate::apply_floor(GateDecision& d) {

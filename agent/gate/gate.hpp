@@ -28,7 +28,13 @@ namespace tacc::agent {
 //             K rounds (a hand-made rule, and about what the learned gates do where the channel
 //             has room: README, "The news gate");
 //  random:P   transmit with probability P;
-//  policy     the learned gate (a GatePolicy), sampled or greedy;
+//  policy     the learned gate (a GatePolicy, one network or an ensemble), sampled or greedy;
+//             a policy with the news-fits rule (GatePolicy::news_fits) transmits without
+//             consulting its network when the agent's beliefs changed since its last send and
+//             the last frame left at least as many free slots as the message needs
+//             (ceil(8 x bytes / MTU)): news the channel had room for goes out at once, and the
+//             network decides only what the channel may not have room for (README, "The
+//             news-fits rule");
 //  full       always-transmit in the paper's sense: at the end of every round the agent transmits
 //             everything it knows, whether or not the protocol has something new to say;
 //  external   decided outside the node (the Python environment, trainer/env/stepped.hpp): the
@@ -76,6 +82,10 @@ struct GateDecision {
   // The safety floor sent what the gate held back: `action` and `log_prob` stay the gate's own
   // choice (false) and `bytes` is the floor's message, so a learner pays for holding back.
   bool forced = false;
+  // The news-fits rule sent it (`action` true, no observation, log_prob 0): not a decision of
+  // the network. Recorded like the others, so that a score counts its bytes; the trainer never
+  // trains a policy that has the rule (it only marks a delivered file with it).
+  bool news_fits = false;
 };
 
 // The gate of one node: what its kind needs to decide (the policy gate's observation tracker and
@@ -120,6 +130,9 @@ class Gate {
   bool changed_since_send(const AllocationAgent& agent) const {
     return agent.revision() != revision_at_send_;
   }
+  // The news-fits rule: whether the agent has news and the last frame's free slots would have
+  // carried its message.
+  bool news_fits(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback);
   // The safety floor on a decision whose action is set.
   void apply_floor(GateDecision& d);
 
@@ -132,6 +145,10 @@ class Gate {
   int refresh_rounds_ = 0;
   int rounds_since_send_ = 0;
   int floor_rounds_ = 0;  // K of the safety floor (0: off)
+  // The news-fits rule's view of the channel and the message size.
+  int slots_per_frame_ = 0;
+  int mtu_bits_ = 0;
+  int num_agents_ = 0;
   int held_rounds_ = 0;   // rounds in a row the gate held back what the protocol had to send
 };
 

@@ -38,6 +38,7 @@ GatePolicy GatePolicy::initial(const MlpShape& shape, uint64_t seed, FeatureSet 
 
 GatePolicy GatePolicy::without_feature(int index) const {
   GatePolicy g = *this;
+  for (GatePolicy& m : g.members_) m = m.without_feature(index);
   const int hidden = actor_.shape().hidden;
   // Layer 0's weights come first, hidden x inputs in column-major order: column `index` is
   // the feature's.
@@ -49,12 +50,20 @@ GatePolicy GatePolicy::without_feature(int index) const {
 
 GatePolicy GatePolicy::with_greedy_threshold(double threshold) const {
   GatePolicy g = *this;
+  for (GatePolicy& m : g.members_) m = m.with_greedy_threshold(threshold);
   // The output layer's bias is the last parameter (mlp.hpp): adding log((1-t)/t) to the logit
   // moves the greedy rule "logit > 0" to "P(transmit) > t".
   if (threshold != 0.5) {
     Eigen::VectorXd& p = g.mutable_actor().mutable_parameters();
     p(p.size() - 1) += std::log((1.0 - threshold) / threshold);
   }
+  return g;
+}
+
+GatePolicy GatePolicy::with_news_fits(bool on) const {
+  GatePolicy g = *this;
+  g.news_fits_ = on;
+  g.checksum_.clear();
   return g;
 }
 
@@ -72,9 +81,15 @@ Status GatePolicy::set_normalization(const Observation& mean, const Observation&
 
 Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
   auto fail = [](const std::string& why) { return Error::corruption("policy refused: " + why); };
-  if (p.format_version() != kPolicyFormatVersion)
+  const bool v2 = p.format_version() == kPolicyEnsembleFormatVersion;
+  if (p.format_version() != kPolicyFormatVersion && !v2)
     return fail("format_version " + std::to_string(p.format_version()) + ", this build reads " +
-                std::to_string(kPolicyFormatVersion));
+                std::to_string(kPolicyFormatVersion) + " and " +
+                std::to_string(kPolicyEnsembleFormatVersion));
+  const bool extended = p.members_size() > 0 || p.news_fits();
+  if (v2 != extended)
+    return fail(v2 ? "format_version 2 without members or news_fits"
+                   : "format_version 1 cannot carry members or news_fits");
   if (p.architecture() != kPolicyArchitecture)
     return fail("architecture '" + p.architecture() + "'");
   if (p.checksum() != policy_checksum(p))
@@ -134,9 +149,60 @@ Result<GatePolicy> GatePolicy::from_proto(const idl::Policy& p) {
   if (!(n.count() >= 0 && std::isfinite(n.count())))
     return fail("normalization.count must be finite and >= 0");
   if (auto st = g.set_normalization(mean, var, n.count()); !st) return fail(st.message());
+  g.news_fits_ = p.news_fits();
+  if (p.members_size() > 0) {
+    if (p.members_size() < 2 || p.members_size() > kMaxEnsembleMembers)
+      return fail("an ensemble has 2 to " + std::to_string(kMaxEnsembleMembers) +
+                  " members, this one " + std::to_string(p.members_size()));
+    for (int i = 0; i < p.members_size(); ++i) {
+      const std::string which = "members[" + std::to_string(i) + "]: ";
+      const idl::Policy& mp = p.members(i);
+      if (mp.format_version() != kPolicyFormatVersion)
+        return fail(which + "a member is a single policy of format_version 1, not " +
+                    std::to_string(mp.format_version()));
+      auto m = from_proto(mp);
+      if (!m) return fail(which + m.error().message);
+      if (m->feature_set_ != g.feature_set_)
+        return fail(which + "feature set " + std::to_string(static_cast<int>(m->feature_set_)) +
+                    ", the ensemble's is " + std::to_string(static_cast<int>(g.feature_set_)));
+      if (i == 0) {
+        if (m->actor_.shape().num_parameters() != g.actor_.shape().num_parameters() ||
+            m->actor_.parameters() != g.actor_.parameters() || m->mean_ != g.mean_ ||
+            m->variance_ != g.variance_)
+          return fail(which + "differs from the policy's own network (the first member)");
+        continue;
+      }
+      g.members_.push_back(std::move(*m));
+    }
+    g.member_files_.assign(p.members().begin(), p.members().end());
+  }
   g.checksum_ = p.checksum();
   g.provenance_ = p.provenance();
   g.learning_ = p.learning();
+  return g;
+}
+
+Result<GatePolicy> GatePolicy::ensemble(const std::vector<idl::Policy>& members) {
+  if (members.size() < 2 || members.size() > static_cast<size_t>(kMaxEnsembleMembers))
+    return Error::invalid_argument("an ensemble has 2 to " + std::to_string(kMaxEnsembleMembers) +
+                                   " members, not " + std::to_string(members.size()));
+  for (size_t i = 0; i < members.size(); ++i) {
+    const std::string which = "member " + std::to_string(i + 1) + ": ";
+    if (members[i].format_version() != kPolicyFormatVersion)
+      return Error::invalid_argument(which + "not a single policy (format_version " +
+                                     std::to_string(members[i].format_version()) + ")");
+    auto m = from_proto(members[i]);
+    if (!m) return Error::corruption(which + m.error().message);
+  }
+  idl::Policy top = members[0];
+  top.clear_provenance();
+  top.clear_trained_by();
+  top.set_format_version(kPolicyEnsembleFormatVersion);
+  for (const idl::Policy& m : members) *top.add_members() = m;
+  top.set_checksum(policy_checksum(top));
+  auto g = from_proto(top);
+  if (!g) return Error::invalid_argument(g.error().message);  // feature sets that differ
+  g->checksum_.clear();  // made in memory
   return g;
 }
 
@@ -161,6 +227,23 @@ Result<GatePolicy> GatePolicy::load(const std::string& path) {
 }
 
 idl::Policy GatePolicy::to_proto(uint64_t version, const std::string& trained_by) const {
+  idl::Policy p = single_proto(version, trained_by);
+  if (members_.empty() && !news_fits_) return p;
+  p.set_format_version(kPolicyEnsembleFormatVersion);
+  if (!members_.empty()) {
+    if (member_files_.size() == members_.size() + 1) {
+      for (const idl::Policy& m : member_files_) *p.add_members() = m;
+    } else {  // changed since read: written from the networks
+      *p.add_members() = single_proto(version, trained_by);
+      for (const GatePolicy& m : members_) *p.add_members() = m.single_proto(version, trained_by);
+    }
+  }
+  p.set_news_fits(news_fits_);
+  p.set_checksum(policy_checksum(p));
+  return p;
+}
+
+idl::Policy GatePolicy::single_proto(uint64_t version, const std::string& trained_by) const {
   idl::Policy p;
   p.set_format_version(kPolicyFormatVersion);
   p.set_architecture(kPolicyArchitecture);
@@ -235,7 +318,12 @@ double GatePolicy::transmit_probability(const Observation& o, Workspace& ws) con
     out = (out + ws.b_[l]).array().tanh();
   }
   const double logit = ws.w_[L].row(0).dot(ws.a_[L]) + ws.b_[L](0);
-  return bernoulli::sigmoid(logit);
+  double p = bernoulli::sigmoid(logit);
+  if (members_.empty()) return p;
+  if (ws.members_.size() != members_.size()) ws.members_.resize(members_.size());
+  for (size_t i = 0; i < members_.size(); ++i)
+    p += members_[i].transmit_probability(o, ws.members_[i]);
+  return p / static_cast<double>(1 + members_.size());
 }
 
 bool GatePolicy::decide(const Observation& o, Rng& rng, bool greedy, Workspace& ws) const {

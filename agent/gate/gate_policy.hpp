@@ -20,6 +20,11 @@
 namespace tacc::agent {
 
 inline constexpr uint32_t kPolicyFormatVersion = 1;
+// The format of an ensemble or of a policy with the news-fits rule (idl/policy.proto members,
+// news_fits): builds that read only version 1 refuse such a file rather than run another gate.
+inline constexpr uint32_t kPolicyEnsembleFormatVersion = 2;
+// Most members an ensemble may have.
+inline constexpr int kMaxEnsembleMembers = 64;
 inline constexpr const char* kPolicyArchitecture = "mlp-tanh-bernoulli";
 // Largest policy file, bytes (the shipped ones are 13 kB): room for about 2 million parameters,
 // e.g. 1024 hidden units x 2 layers. /dev/zero or a stray file is refused after reading 16 MiB.
@@ -47,6 +52,7 @@ class GatePolicy {
     std::vector<Eigen::MatrixXf> w_;
     std::vector<Eigen::VectorXf> b_;
     std::vector<Eigen::VectorXf> a_;  // [0] = normalised input, [l] = tanh output of layer l
+    std::vector<Workspace> members_;  // an ensemble's other members'
   };
 
   // A fresh policy with seeded weights (P(transmit) close to 0.5 everywhere) and identity
@@ -55,6 +61,12 @@ class GatePolicy {
   static GatePolicy initial(const MlpShape& shape, uint64_t seed,
                             FeatureSet set = FeatureSet::kV1);
   static Result<GatePolicy> from_proto(const idl::Policy& p);
+  // The ensemble of single policy files' messages (2 to kMaxEnsembleMembers, format_version 1,
+  // one feature set): its P(transmit) is the mean of theirs, each kept verbatim as a member (the
+  // provenance of each training stays with it). The ensemble's own provenance starts empty.
+  // Errors: invalid_argument (too few or too many, an ensemble among them, feature sets that
+  // differ), and each member's from_proto error, naming the member ("member 2: ...").
+  static Result<GatePolicy> ensemble(const std::vector<idl::Policy>& members);
   // A policy file's bytes (at most kMaxPolicyFileBytes): parsed, then from_proto's checks.
   static Result<GatePolicy> parse(const std::string& bytes);
   // Reads `path` (refused beyond kMaxPolicyFileBytes) and parses it; errors name the file.
@@ -72,7 +84,7 @@ class GatePolicy {
   // move with it. 0.5 returns the policy unchanged.
   GatePolicy with_greedy_threshold(double threshold) const;
 
-  // P(transmit | observation).
+  // P(transmit | observation): an ensemble's is the mean of its members'.
   double transmit_probability(const Observation& o, Workspace& ws) const;
   // The gate's action: a Bernoulli draw, or the more likely action when greedy.
   bool decide(const Observation& o, Rng& rng, bool greedy, Workspace& ws) const;
@@ -81,7 +93,17 @@ class GatePolicy {
   double transmit_probability(const Observation& o) const;
   bool decide(const Observation& o, Rng& rng, bool greedy) const;
 
+  // An ensemble's first member is the policy's own network (actor(), the normalisation); the
+  // others are members() (without_feature and with_greedy_threshold change every member alike).
   const Mlp& actor() const { return actor_; }
+  bool is_ensemble() const { return !members_.empty(); }
+  int ensemble_size() const { return 1 + static_cast<int>(members_.size()); }
+  const std::vector<GatePolicy>& members() const { return members_; }
+  // The news-fits rule (gate.hpp): news the last frame had room for goes out without asking
+  // the network. A setting of the file, not learned; off in every file the trainer writes unless
+  // asked (tacc_trainer --news-fits).
+  bool news_fits() const { return news_fits_; }
+  GatePolicy with_news_fits(bool on) const;
   // The feature set its observations must be computed with (the file's; kV1 for older files).
   FeatureSet feature_set() const { return feature_set_; }
   // Gives the policy a new revision, so that workspaces refill their single-precision copy of
@@ -89,6 +111,7 @@ class GatePolicy {
   Mlp& mutable_actor() {
     revision_ = next_revision();
     checksum_.clear();
+    member_files_.clear();  // the members are written again from the networks
     return actor_;
   }
   // The checksum of the Policy message the policy was read from (from_proto, load); empty for a
@@ -116,8 +139,14 @@ class GatePolicy {
   // training uses the double-precision actor.
   void fill(Workspace& ws) const;
 
+  // The Policy message of this single network (format 1, no members), as to_proto writes it.
+  idl::Policy single_proto(uint64_t version, const std::string& trained_by) const;
+
   Mlp actor_;
   FeatureSet feature_set_ = FeatureSet::kV1;
+  std::vector<GatePolicy> members_;         // an ensemble's members after the first
+  std::vector<idl::Policy> member_files_;   // every member's message as read (empty: write anew)
+  bool news_fits_ = false;
   Observation mean_ = Observation::Zero();
   Observation variance_ = Observation::Ones();
   Observation inv_std_ = Observation::Ones();

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <set>
+#include <sstream>
 
 #include "agent/common/json_output.hpp"
 #include "agent/scenario/scenario.hpp"
@@ -42,6 +43,28 @@ Result<std::pair<uint64_t, uint64_t>> parse_seeds(const std::string& text) {
 
 Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool sampled) {
   std::string spec = name == "acbba" ? "full" : name;
+  // "news-fits:GATE": GATE, a policy or an ensemble, with the news-fits rule
+  // (GatePolicy::with_news_fits).
+  const bool news_fits = spec.rfind("news-fits:", 0) == 0;
+  if (news_fits) spec = spec.substr(10);
+  // "ensemble:FILE,FILE,...": the ensemble of those single policy files (GatePolicy::ensemble);
+  // not combined with ablate: or threshold:.
+  if (spec.rfind("ensemble:", 0) == 0) {
+    std::vector<idl::Policy> members;
+    std::stringstream list(spec.substr(9));
+    for (std::string file; std::getline(list, file, ',');) {
+      auto p = agent::GatePolicy::load(resolve(base, file));
+      if (!p) return p.error().with_context("'" + name + "'");
+      members.push_back(p->to_proto());
+    }
+    auto e = agent::GatePolicy::ensemble(members);
+    if (!e) return e.error().with_context("'" + name + "'");
+    agent::GateOptions g;
+    g.kind = agent::GateKind::kPolicy;
+    g.policy = std::make_shared<const agent::GatePolicy>(e->with_news_fits(news_fits));
+    g.greedy = !sampled;
+    return MatrixGate{name, g};
+  }
   // "ablate:FEATURE:policy:FILE": the policy with one feature cut off
   // (GatePolicy::without_feature).
   std::string ablated;
@@ -81,6 +104,12 @@ Result<MatrixGate> gate_of(const std::string& name, const fs::path& base, bool s
   if (threshold != 0.5)  // 0.5 is the policy as it is: no copy
     g->policy =
         std::make_shared<const agent::GatePolicy>(g->policy->with_greedy_threshold(threshold));
+  if (news_fits) {
+    if (g->kind != agent::GateKind::kPolicy)
+      return Error::invalid_argument("'" + name + "': news-fits: is a policy's rule "
+                                     "(news-fits:policy:FILE or news-fits:ensemble:FILE,...)");
+    g->policy = std::make_shared<const agent::GatePolicy>(g->policy->with_news_fits(true));
+  }
   MatrixGate out{name, *g};
   out.gate.greedy = !sampled;
   return out;
@@ -343,6 +372,13 @@ std::string phases_markdown(const idl::MatrixResult& r) {
   return out;
 }
 
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
                     const std::vector<MatrixEpisode>& episodes) {
   std::error_code ec;
@@ -364,7 +400,8 @@ Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
       return (s.has_change_vs_event_pct() ? fmt("%.2f", s.change_vs_event_pct()) : "") + "," +
              (s.has_change_vs_acbba_pct() ? fmt("%.2f", s.change_vs_acbba_pct()) : "");
     };
-    csv += row.variant() + "," + row.gate() + "," + std::to_string(row.episodes()) + "," +
+    csv += csv_field(row.variant()) + "," + csv_field(row.gate()) + "," +
+           std::to_string(row.episodes()) + "," +
            std::to_string(row.converged_episodes()) + "," + seeds_text(row.censored_seeds(), ';') +
            "," + line(row.convergence_frames(), "%.2f") +
            (row.censored_seeds_size() ? "1," : "0,") + changes(row.convergence_frames()) + "," +
@@ -402,7 +439,7 @@ Status write_matrix(const fs::path& dir, const idl::MatrixResult& r,
   // A phase without frames is left empty.
   const auto phase = [](double v) { return v < 0 ? std::string() : fmt("%.2f", v); };
   for (const MatrixEpisode& e : episodes)
-    ep += e.variant + "," + e.gate + "," + std::to_string(e.seed) + "," +
+    ep += csv_field(e.variant) + "," + csv_field(e.gate) + "," + std::to_string(e.seed) + "," +
           (e.converged ? "1," : "0,") + std::to_string(e.convergence_frame) + "," +
           fmt("%.2f", e.bytes_per_frame) + "," + fmt("%.6f", e.mean_conflict_ratio) + "," +
           phase(e.bytes_per_frame_before_convergence) + "," +

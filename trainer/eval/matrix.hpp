@@ -82,6 +82,10 @@ idl::MatrixResult run_matrix(const MatrixSpec& spec, int threads,
                              std::vector<MatrixEpisode>* episodes = nullptr,
                              const MatrixProgress& progress = {});
 
+// A CSV field as RFC 4180 writes it: as it is, or in double quotes (quotes doubled) when it
+// holds a comma, a quote or a line break (a gate `ensemble:A.pb,B.pb` has commas).
+std::string csv_field(const std::string& text);
+
 // Writes dir/matrix.json, dir/matrix.csv, dir/matrix.md and dir/episodes.csv (creating dir).
 Status write_matrix(const std::filesystem::path& dir, const idl::MatrixResult& result,
                     const std::vector<MatrixEpisode>& episodes);

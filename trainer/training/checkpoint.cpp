@@ -140,6 +140,11 @@ Status check(const idl::TrainerCheckpoint& c) {
     return Error::corruption("iteration " + std::to_string(c.iteration()) + " beyond " +
                              std::to_string(kMaxIterations));
   if (auto p = agent::GatePolicy::from_proto(c.policy()); !p) return p.error();
+  // The trainer trains one network, without the news-fits rule (only a delivered file has it).
+  if (c.policy().format_version() != agent::kPolicyFormatVersion)
+    return Error::corruption("policy: an ensemble or a policy with the news-fits rule, which the "
+                             "trainer does not train (format_version " +
+                             std::to_string(c.policy().format_version()) + ")");
   if (auto st = check_weights(c.critic()); !st) return st.error().with_context("critic");
   if (auto st = check_weights(c.penalty()); !st) return st.error().with_context("penalty");
   if (!std::isfinite(c.lambda()) || c.lambda() < 0)

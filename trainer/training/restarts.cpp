@@ -81,6 +81,68 @@ Status copy_best(const fs::path& from, const fs::path& dir) {
   return {};
 }
 
+// A policy file GatePolicy::load has accepted, as its message.
+Result<idl::Policy> read_policy(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  idl::Policy p;
+  if (!p.ParseFromIstream(&in)) return Error::corruption(path.string() + ": not a Policy message");
+  return p;
+}
+
+// The delivered policy, judged on the selection seeds.
+struct Delivered {
+  agent::GatePolicy policy;
+  SelectionScore score;
+  std::string what;  // for the note
+};
+
+// DIR/best_policy.pb as options.ensemble and options.news_fits say: the ensemble of every
+// restart that kept a policy (restart order), or the chosen restart's policy; with the news-fits
+// rule when asked. Written atomically.
+Result<Delivered> deliver(const TrainingOptions& options, const std::string& command,
+                          const fs::path& dir,
+                          const std::vector<Judged>& judged, int chosen) {
+  std::vector<idl::Policy> members;
+  std::string names;
+  uint64_t version = 0;
+  for (const Judged& j : judged) {
+    if (!j.has_best || (!options.ensemble && !j.chosen)) continue;
+    auto p = read_policy(restart_dir(dir, j.restart) / "best_policy.pb");
+    if (!p) return p.error();
+    members.push_back(std::move(*p));
+    names += (names.empty() ? "" : ", ") + std::to_string(j.restart);
+    version = std::max(version, j.iteration);
+  }
+  Result<agent::GatePolicy> policy = members.size() >= 2
+                                         ? agent::GatePolicy::ensemble(members)
+                                         : agent::GatePolicy::from_proto(members.front());
+  if (!policy) return policy.error().with_context("restarts " + names);
+  std::string what = members.size() >= 2
+                         ? "the ensemble of restarts " + names + " of " +
+                               std::to_string(judged.size())
+                         : "restart " + names + " of " + std::to_string(judged.size());
+  if (options.ensemble && members.size() < 2)
+    what += " (the only one that kept a policy: no ensemble)";
+  if (members.size() >= 2) policy->set_provenance(members.front().provenance());
+  if (options.news_fits) {
+    *policy = policy->with_news_fits(true);
+    what += ", with the news-fits rule";
+  }
+  const fs::path to = dir / "best_policy.pb", tmp = dir / "best_policy.pb.tmp";
+  if (members.size() == 1 && !options.news_fits) {  // the restart's file itself
+    if (auto st = copy_best(restart_dir(dir, judged[chosen].restart) / "best_policy.pb", dir); !st)
+      return st.error();
+  } else {
+    const std::string trained_by =
+        members.size() == 1 ? members.front().trained_by() : command;
+    if (auto st = policy->save(tmp.string(), version, trained_by); !st) return st.error();
+    std::error_code ec;
+    fs::rename(tmp, to, ec);
+    if (ec) return Error::io_error(to.string() + ": cannot write: " + ec.message());
+  }
+  return Delivered{std::move(*policy), {}, what};
+}
+
 }  // namespace
 
 uint64_t restart_seed(uint64_t seed, int restarts, int r) {
@@ -230,7 +292,11 @@ Status run_restarts(const TrainingOptions& given, int restarts, TrainingOutput o
     }
     judged.push_back(std::move(j));
   }
+  // The options that shape the run are the checkpoint's on --resume: restart 1's.
+  const TrainingOptions& settings = runs.front()->options();
   if (chosen >= 0) judged[chosen].chosen = true;
+  if (chosen >= 0 && settings.ensemble)
+    for (Judged& j : judged) j.chosen = j.has_best;
   if (auto st = write_restarts_csv(dir, judged); !st) return st;
 
   if (chosen < 0) {
@@ -241,21 +307,42 @@ Status run_restarts(const TrainingOptions& given, int restarts, TrainingOutput o
                      "; each restart's policy.pb is its final iterate, not a selected policy");
     return {};
   }
+  auto delivered = deliver(settings, given.trained_by, dir, judged, chosen);
+  if (!delivered) return delivered.error();
+  // The best restart's score, or the delivered gate's own when it is not that file.
   const Judged& w = judged[chosen];
-  if (auto st = copy_best(restart_dir(dir, w.restart) / "best_policy.pb", dir); !st) return st;
-  say(output.note, "policy to use: " + (dir / "best_policy.pb").string() + " (restart " +
-                       std::to_string(w.restart) + " of " + std::to_string(restarts) +
-                       ", training seed " + std::to_string(w.seed) + ", iteration " +
-                       std::to_string(w.iteration) + ": t* " +
-                       fixed(w.score.convergence_frame, 1) + ", " +
-                       fixed(1000 * w.score.kb_per_decision, 1) +
+  const bool own = settings.ensemble || settings.news_fits;
+  const SelectionScore score = own ? greedy_score(scenarios, delivered->policy, so) : w.score;
+  const std::string from =
+      settings.ensemble ? delivered->what
+                        : delivered->what + ", training seed " + std::to_string(w.seed) +
+                              ", iteration " + std::to_string(w.iteration);
+  say(output.note, "policy to use: " + (dir / "best_policy.pb").string() + " (" + from +
+                       ": t* " + fixed(score.convergence_frame, 1) + ", " +
+                       fixed(1000 * score.kb_per_decision, 1) +
                        " B per decision on the selection seeds; " +
                        (dir / "restarts.csv").string() + " compares the restarts)");
-  if (so.rule == SelectRule::kEventTstar && !w.within)
-    say(output.note, "warning: no restart's policy was within the event gate's t* on the "
-                     "selection seeds (--select-tolerance); the one least beyond it is kept");
-  if (w.score.transmit_share <= 0)
-    say(output.note, "warning: the selected policy never transmits on the selection seeds");
+  if (so.rule == SelectRule::kEventTstar && !best.within_reference(score)) {
+    if (own) {
+      // Where: the selection seeds beyond the bound, and by how much at most.
+      int beyond = 0;
+      double most = 0.0;
+      const auto& ref = reference.convergence_frames;
+      for (size_t d = 0; d < ref.size() && d < score.convergence_frames.size(); ++d) {
+        const double over = score.convergence_frames[d] - so.tolerance.bound(ref[d]);
+        if (over > 0) ++beyond, most = std::max(most, over);
+      }
+      say(output.note, "warning: the delivered policy is beyond the event gate's bound "
+                       "(--select-tolerance) on " + std::to_string(beyond) + " of " +
+                       std::to_string(ref.size()) + " selection seeds, by at most " +
+                       fixed(most, 1) + " frames");
+    } else {
+      say(output.note, "warning: no restart's policy was within the event gate's t* on the "
+                       "selection seeds (--select-tolerance); the one least beyond it is kept");
+    }
+  }
+  if (score.transmit_share <= 0)
+    say(output.note, "warning: the delivered policy never transmits on the selection seeds");
   return {};
 }
 

@@ -329,6 +329,8 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
   sel.set_keep_candidates(o.select_keep_candidates);
   sel.set_average(o.select_average);
   for (const std::string& f : o.dropped_features) r.add_dropped_features(f);
+  r.set_ensemble(o.ensemble);
+  r.set_news_fits(o.news_fits);
   return r;
 }
 
@@ -407,6 +409,19 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
         return contradiction("drop-features", names_text(given.dropped_features),
                              names_text(dropped));
       o.dropped_features = dropped;
+    }
+    // What a run of restarts delivers: a switch and a choice, each the checkpoint's when
+    // recorded (an older checkpoint takes them as given).
+    if (r.has_ensemble()) {
+      if (has("combine") && given.ensemble != r.ensemble())
+        return contradiction("combine", given.ensemble ? "ensemble" : "best",
+                             r.ensemble() ? "ensemble" : "best");
+      o.ensemble = r.ensemble();
+    }
+    if (r.has_news_fits()) {
+      if (has("news-fits") && !r.news_fits())
+        return contradiction("news-fits", "", "delivery without the news-fits rule");
+      o.news_fits = r.news_fits();
     }
     if (auto e = learning_contradiction(given, p)) return *e;
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());

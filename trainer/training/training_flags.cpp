@@ -127,6 +127,14 @@ const ToolFlags& trainer_tool_flags() {
                   "DIR/best_policy.pb (DIR/restarts.csv compares them); 1 to 64, in process, "
                   "with checkpoint selection; --resume takes the count from DIR",
                   "1"),
+       flag_value("combine", "best|ensemble",
+                  "with --restarts: what DIR/best_policy.pb is, the best restart's selected "
+                  "policy or the ensemble of every restart's (its P(transmit) the mean of theirs)",
+                  "best"),
+       flag_switch("news-fits",
+                   "with --restarts: DIR/best_policy.pb gets the news-fits rule (news the last "
+                   "frame had free slots for is sent without asking the network); training and "
+                   "selection run without it"),
        flag_value("cost-limit-bytes", "B",
                   "the cost limit c_sup in bytes per decision; -1: derived from the scenario "
                   "(eq. 5-6)",
@@ -261,6 +269,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (c.dds && c.restarts > 1)
     return Error::invalid_argument("--restarts is for --mode inprocess (--swarms runs one run's "
                                    "episodes on several DDS swarms)");
+  if (c.restarts == 1 && !flags->has("resume") && (flags->has("combine") || flags->has("news-fits")))
+    return Error::invalid_argument(
+        "--combine and --news-fits say what a run of restarts delivers: give --restarts K (K >= 2)");
   if (c.restarts > 1 && *select_every == 0 && !flags->has("resume"))
     return Error::invalid_argument(
         "--restarts keeps the restart whose selected policy is best: it needs checkpoint "
@@ -325,7 +336,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
        {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
         "cost-before-tstar", "select-rule", "select-tolerance", "select-thresholds",
-        "select-average", "drop-features"})
+        "select-average", "drop-features", "combine", "news-fits"})
     if (flags->has(name)) t.given_flags.insert(name);
   // A family's swarms differ in size, and under MOCPO every episode counts alike by default
   // (mocpo.hpp's EpisodeWeights); a single scenario's episodes are alike anyway, and the baselines'
@@ -348,6 +359,11 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     return Error::invalid_argument("--select-tolerance is event-tstar's bound; --select-rule is "
                                    "reward");
   t.select_keep_candidates = flags->has("select-keep-candidates");
+  const std::string combine = flags->get_or("combine", "best");
+  if (combine != "best" && combine != "ensemble")
+    return Error::invalid_argument("--combine: must be best or ensemble, got '" + combine + "'");
+  t.ensemble = combine == "ensemble";
+  t.news_fits = flags->has("news-fits");
   auto select_average = flags->get_double("select-average", 0, 0, kMaxSelectAverage);
   if (!select_average) return select_average.error();
   t.select_average = *select_average;

@@ -72,6 +72,12 @@ struct TrainingOptions {
   // keeps its set; the command line in its provenance names them). In the checkpoint's run
   // settings: a resumed run keeps them (one from an older checkpoint takes the flag as given).
   std::vector<std::string> dropped_features;
+  // What a run of restarts delivers as DIR/best_policy.pb (restarts.hpp): --combine ensemble,
+  // the ensemble of every restart's selected policy instead of the best of them; --news-fits,
+  // the delivered file with the news-fits rule (agent/gate/gate.hpp). Both only with --restarts;
+  // neither changes the training or the selection. In the checkpoint's run settings.
+  bool ensemble = false;
+  bool news_fits = false;
   std::string trained_by;  // the command line, recorded in the policies written
   // The command line quoted for a shell (agent/common/version.hpp's command_line): the
   // provenance of the policies written and of training.csv.

@@ -62,7 +62,7 @@ TEST(Features, TheShippedGeneralGateIsTheDefaultOne) {
   };
   const std::string general = bytes("tacc_general.pb");
   ASSERT_FALSE(general.empty());
-  EXPECT_EQ(general, bytes("tacc_general8.pb"));
+  EXPECT_EQ(general, bytes("tacc_general9.pb"));
   EXPECT_TRUE(GatePolicy::from_proto(read_policy("tacc_general.pb")).ok());
 }
 

@@ -167,6 +167,51 @@ TEST(Gate, NewsGateSendsOnChangeAndLeavesTheRefreshToTheFloor) {
   EXPECT_FALSE(news.forced);
 }
 
+// The news-fits rule of a policy file: news goes out without the network when the last frame left
+// at least the slots its message needs; otherwise, and for anything but news, the network
+// decides (here one that never transmits).
+TEST(Gate, ThePolicysNewsFitsRuleSendsNewsTheLastFrameHadRoomFor) {
+  Scenario s = one_task();
+  s.channel.slots_per_frame = 10;
+  s.channel.mtu_bits = 100;  // the one-entry message, 18 bytes = 144 bits, needs 2 slots
+  GatePolicy silent = GatePolicy::initial({kObservationSize, 4, 1}, 1, kLatestFeatureSet);
+  Eigen::VectorXd& w = silent.mutable_actor().mutable_parameters();
+  w(w.size() - 1) = -50;  // P(transmit) about 0
+  auto decide = [&](const GatePolicy& policy, double occupancy, bool news) {
+    AllocationAgent agent(s, 0, {});
+    GateOptions o;
+    o.kind = GateKind::kPolicy;
+    o.greedy = true;
+    o.policy = std::make_shared<const GatePolicy>(policy);
+    Gate g(o, s, 0, 1, /*refresh_rounds=*/2);
+    agent.compute(1);  // its first bid: news
+    if (!news) {
+      g.on_sent(agent, 1);
+      g.on_round_end();
+      g.on_round_end();  // the refresh is due: something to send, but no news
+    }
+    ChannelFeedback fb;
+    fb.slot_occupancy = static_cast<float>(occupancy);
+    return g.decide(agent, 3, fb);
+  };
+  const GatePolicy rule = silent.with_news_fits(true);
+  for (double occupancy : {0.0, 0.5, 0.8}) {  // 10, 5 and 2 free slots: room for 2
+    const GateDecision d = decide(rule, occupancy, true);
+    EXPECT_TRUE(d.action) << occupancy;
+    EXPECT_TRUE(d.news_fits) << occupancy;
+    EXPECT_EQ(d.log_prob, 0.0);
+    EXPECT_FALSE(decide(silent, occupancy, true).action) << "without the rule";
+  }
+  for (double occupancy : {0.9, 1.0}) {  // 1 and 0 free slots: the network holds it
+    const GateDecision d = decide(rule, occupancy, true);
+    EXPECT_FALSE(d.action) << occupancy;
+    EXPECT_FALSE(d.news_fits) << occupancy;
+  }
+  const GateDecision refresh = decide(rule, 0.0, false);  // no news: the network's choice
+  EXPECT_FALSE(refresh.action);
+  EXPECT_FALSE(refresh.news_fits);
+}
+
 // The safety floor: a gate that holds back what the protocol has to send for K rounds in a row
 // is overruled at the next such round; the count starts again from the send.
 TEST(Gate, TheSafetyFloorSendsWhatAGateHeldBackForKRoundsInARow) {

@@ -156,6 +156,13 @@ TEST(MatrixStat, NoChangeAgainstABaselineWithoutValuesOrWithAMeanOfZero) {
       << to_json_file_text(none);
 }
 
+TEST(MatrixCsv, AFieldWithACommaOrAQuoteIsQuoted) {
+  EXPECT_EQ(csv_field("policy:a.pb"), "policy:a.pb");
+  EXPECT_EQ(csv_field("ensemble:a.pb,b.pb"), "\"ensemble:a.pb,b.pb\"");
+  EXPECT_EQ(csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
+  EXPECT_EQ(csv_field("two\nlines"), "\"two\nlines\"");
+}
+
 TEST_F(MatrixFiles, ThreadsDoNotChangeTheResultAndTheFilesAreWritten) {
   auto spec = load_matrix(matrix(kTwoVariants));
   ASSERT_TRUE(spec.ok()) << spec.error().message;
@@ -207,6 +214,37 @@ TEST_F(MatrixFiles, AThresholdGateIsThePolicyWithItsBiasMoved) {
   EXPECT_EQ(spec->gates[3].name, "threshold:0.2:policy:" + file);
   EXPECT_TRUE(spec->gates[3].gate.greedy);
   EXPECT_NEAR(moved(moved.size() - 1) - plain(plain.size() - 1), std::log(0.8 / 0.2), 1e-12);
+}
+
+// "ensemble:FILE,FILE" is the ensemble of those policies, "news-fits:GATE" the gate with the rule.
+TEST_F(MatrixFiles, EnsembleAndNewsFitsGatesAreBuiltFromTheirFiles) {
+  const std::string dir = std::string(TACC_SOURCE_DIR) + "/launch/policies/";
+  const std::string a = dir + "tacc_general7.pb", b = dir + "tacc_general8.pb";
+  auto spec = load_matrix(matrix(R"({"name": "e", "seeds": "1-2", "gates": ["ensemble:)" + a +
+                                 "," + b + R"(", "news-fits:ensemble:)" + a + "," + b +
+                                 R"(", "news-fits:policy:)" + b + R"("],
+    "variants": [{"name": "sar", "scenario": "variants/sar.json"}]})"));
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  ASSERT_EQ(spec->gates.size(), 5u);
+  const auto& ensemble = *spec->gates[2].gate.policy;
+  EXPECT_EQ(ensemble.ensemble_size(), 2);
+  EXPECT_FALSE(ensemble.news_fits());
+  EXPECT_TRUE(spec->gates[2].gate.greedy);
+  EXPECT_EQ(spec->gates[3].gate.policy->ensemble_size(), 2);
+  EXPECT_TRUE(spec->gates[3].gate.policy->news_fits());
+  EXPECT_FALSE(spec->gates[4].gate.policy->is_ensemble());
+  EXPECT_TRUE(spec->gates[4].gate.policy->news_fits());
+  auto seven = agent::GatePolicy::load(a), eight = agent::GatePolicy::load(b);
+  ASSERT_TRUE(seven.ok() && eight.ok());
+  const agent::Observation o = agent::Observation::Constant(0.25);
+  EXPECT_NEAR(ensemble.transmit_probability(o),
+              (seven->transmit_probability(o) + eight->transmit_probability(o)) / 2, 1e-6);
+  for (const std::string& bad : {std::string("news-fits:event"), "ensemble:" + a,
+                                 "ensemble:" + a + ",missing.pb"}) {
+    auto r = load_matrix(matrix(R"({"gates": [")" + bad +
+                                R"("], "variants": [{"name": "a", "scenario": "variants/sar.json"}]})"));
+    EXPECT_FALSE(r.ok()) << bad;
+  }
 }
 
 // Every matrix file shipped in launch/scenarios loads: its scenarios and policies are where it

@@ -229,6 +229,14 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
        "ckpt: critic: non-finite parameter"},
       {[](auto& c) { c.mutable_policy()->mutable_actor()->set_layers(9); },
        "ckpt: policy refused: checksum mismatch (corrupted or edited file)"},
+      {[](auto& c) {
+         idl::Policy& p = *c.mutable_policy();
+         p.set_format_version(2);
+         p.set_news_fits(true);
+         p.set_checksum(agent::policy_checksum(p));
+       },
+       "ckpt: policy: an ensemble or a policy with the news-fits rule, which the trainer does not "
+       "train (format_version 2)"},
       {[](auto& c) { c.set_lambda(std::numeric_limits<double>::infinity()); },
        "ckpt: lambda inf not finite and >= 0"},
       {[](auto& c) { c.set_cost_limit(-1); }, "ckpt: cost_limit not finite and >= 0"},
@@ -261,7 +269,7 @@ TEST(CheckpointParse, EveryCountShapeAndNumberIsChecked) {
          c.mutable_selection()->set_has_best(true);
          c.mutable_selection()->set_best_iteration(4);
        },
-       "ckpt: selection: best_policy: policy refused: format_version 0, this build reads 1"},
+       "ckpt: selection: best_policy: policy refused: format_version 0, this build reads 1 and 2"},
       {[](auto& c) { c.mutable_learner()->mutable_critic()->add_first_moment(0.0); },
        "ckpt: learner: critic: moments of 5058 and 5057 values for 5057 parameters"},
       {[](auto& c) { c.mutable_learner()->mutable_actor()->set_first_moment(2, std::nan("")); },

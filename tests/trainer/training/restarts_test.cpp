@@ -222,6 +222,53 @@ TEST_F(RestartsTest, EachRestartIsTheSingleRunOfItsSeedAndTheBestIsKept) {
   EXPECT_EQ(csv_rows(restart_dir(out, 2) / "training.csv").size(), 2u);
 }
 
+// --combine ensemble --news-fits: DIR/best_policy.pb is the ensemble of every restart's selected
+// policy, each kept verbatim, with the rule; a resume keeps that delivery and refuses another.
+TEST_F(RestartsTest, AnEnsembleOfEveryRestartIsDeliveredWhenAsked) {
+  TrainingOptions o = o_;
+  o.ensemble = true;
+  o.news_fits = true;
+  ASSERT_TRUE(run_restarts(o, 2, output_, nullptr).ok()) << notes_;
+  const fs::path out = o.out_dir;
+  auto rows = csv_rows(out / "restarts.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  for (int i = 1; i <= 2; ++i) {
+    ASSERT_FALSE(rows[i][2].empty()) << "restart " << i << " kept no policy";
+    EXPECT_EQ(rows[i].back(), "1") << "every member is chosen";
+  }
+  auto check_delivered = [&] {
+    idl::Policy file;
+    ASSERT_TRUE(file.ParseFromString(read_file(out / "best_policy.pb")));
+    auto e = agent::GatePolicy::from_proto(file);
+    ASSERT_TRUE(e.ok()) << e.error().message;
+    EXPECT_EQ(e->ensemble_size(), 2);
+    EXPECT_TRUE(e->news_fits());
+    EXPECT_EQ(file.trained_by(), "tacc_trainer --test");
+    ASSERT_EQ(file.members_size(), 2);
+    for (int r = 1; r <= 2; ++r)
+      EXPECT_EQ(file.members(r - 1).SerializeAsString(),
+                read_file(restart_dir(out, r) / "best_policy.pb"))
+          << r;
+  };
+  check_delivered();
+  EXPECT_NE(notes_.find("(the ensemble of restarts 1, 2 of 2, with the news-fits rule: t* "),
+            std::string::npos)
+      << notes_;
+
+  TrainingOptions again = o_;  // neither flag: the checkpoints' delivery
+  again.resume = true;
+  again.iterations = 3;
+  again.given_flags = {"iterations"};
+  ASSERT_TRUE(run_restarts(again, 2, output_, nullptr).ok()) << notes_;
+  check_delivered();
+  again.given_flags = {"iterations", "combine"};
+  auto refused = run_restarts(again, 2, output_, nullptr);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("--combine best contradicts the checkpoint's ensemble"),
+            std::string::npos)
+      << refused.message();
+}
+
 TEST_F(RestartsTest, ARestartKilledBeforeItsFirstCheckpointStartsAfreshOnResume) {
   ASSERT_TRUE(run_restarts(o_, 2, output_, nullptr).ok()) << notes_;
   const auto trained = curve(restart_dir(o_.out_dir, 2) / "training.csv");

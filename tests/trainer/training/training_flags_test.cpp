@@ -206,6 +206,33 @@ TEST(TrainingFlags, RestartsAreInProcessWithSelectionAndWithinTheirRange) {
   EXPECT_TRUE(parse({"--out", "d", "--resume", "--restarts", "2"}).ok());  // the checkpoint's
 }
 
+TEST(TrainingFlags, CombineAndNewsFitsSayWhatARunOfRestartsDelivers) {
+  auto plain = parse({"--family", "f.json", "--out", "d", "--restarts", "3"});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain->training.ensemble);
+  EXPECT_FALSE(plain->training.news_fits);
+  auto both = parse({"--family", "f.json", "--out", "d", "--restarts", "3", "--combine",
+                     "ensemble", "--news-fits"});
+  ASSERT_TRUE(both.ok()) << both.error().message;
+  EXPECT_TRUE(both->training.ensemble);
+  EXPECT_TRUE(both->training.news_fits);
+  EXPECT_TRUE(both->training.given_flags.count("combine"));
+  EXPECT_TRUE(both->training.given_flags.count("news-fits"));
+  auto bad = parse({"--family", "f.json", "--out", "d", "--restarts", "3", "--combine", "mean"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("--combine: must be best or ensemble, got 'mean'"),
+            std::string::npos);
+  for (const char* flag : {"--combine", "--news-fits"}) {
+    std::vector<std::string> args = {"--family", "f.json", "--out", "d", flag};
+    if (std::string(flag) == "--combine") args.push_back("ensemble");
+    auto single = parse(args);
+    ASSERT_FALSE(single.ok()) << flag;
+    EXPECT_NE(single.error().message.find("give --restarts K (K >= 2)"), std::string::npos)
+        << single.error().message;
+  }
+  EXPECT_TRUE(parse({"--out", "d", "--resume", "--news-fits"}).ok());  // the checkpoint's count
+}
+
 TEST(TrainingFlags, EqThreeStaysANamedReward) {
   auto c = parse({"--scenario", "s.json", "--out", "dir", "--reward", "eq3"});
   ASSERT_TRUE(c.ok()) << c.error().message;
