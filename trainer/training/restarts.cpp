@@ -89,11 +89,10 @@ Result<idl::Policy> read_policy(const fs::path& path) {
   return p;
 }
 
-// The delivered policy, judged on the selection seeds.
+// The delivered policy, and what it is, for the note.
 struct Delivered {
   agent::GatePolicy policy;
-  SelectionScore score;
-  std::string what;  // for the note
+  std::string what;
 };
 
 // DIR/best_policy.pb as options.ensemble and options.news_fits say: the ensemble of every
@@ -140,7 +139,7 @@ Result<Delivered> deliver(const TrainingOptions& options, const std::string& com
     fs::rename(tmp, to, ec);
     if (ec) return Error::io_error(to.string() + ": cannot write: " + ec.message());
   }
-  return Delivered{std::move(*policy), {}, what};
+  return Delivered{std::move(*policy), what};
 }
 
 }  // namespace
