@@ -40,11 +40,13 @@ std::string fixed(double v, int digits) {
   return text;
 }
 
-// The version recorded in a policy file that GatePolicy::load has accepted.
-uint64_t policy_version(const fs::path& path) {
+
+// A policy file GatePolicy::load has accepted, as its message.
+Result<idl::Policy> read_policy(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   idl::Policy p;
-  return p.ParseFromIstream(&in) ? p.version() : 0;
+  if (!p.ParseFromIstream(&in)) return Error::corruption(path.string() + ": not a Policy message");
+  return p;
 }
 
 Status write_restarts_csv(const fs::path& dir, const std::vector<Judged>& judged) {
@@ -81,13 +83,6 @@ Status copy_best(const fs::path& from, const fs::path& dir) {
   return {};
 }
 
-// A policy file GatePolicy::load has accepted, as its message.
-Result<idl::Policy> read_policy(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  idl::Policy p;
-  if (!p.ParseFromIstream(&in)) return Error::corruption(path.string() + ": not a Policy message");
-  return p;
-}
 
 // The delivered policy, and what it is, for the note.
 struct Delivered {
@@ -282,7 +277,8 @@ Status run_restarts(const TrainingOptions& given, int restarts, TrainingOutput o
       auto policy = agent::GatePolicy::load(file.string());
       if (!policy) return policy.error().with_context("restart " + std::to_string(r));
       j.has_best = true;
-      j.iteration = policy_version(file);
+      const auto message = read_policy(file);  // its version: the iteration it was chosen at
+      j.iteration = message ? message->version() : 0;
       j.score = greedy_score(scenarios, *policy, so);
       j.qualifies = best.candidate_qualifies(j.score);
       j.within = best.within_reference(j.score);
