@@ -88,10 +88,7 @@ GateDecision Gate::decide(const AllocationAgent& agent, int frame,
     case GateKind::kExternal:
       throw std::logic_error("Gate::decide: an external gate decides through decide_external");
     case GateKind::kPolicy: {
-      if (o_.policy->news_fits() && news_fits(agent, frame, feedback)) {
-        d.action = d.news_fits = true;
-        break;
-      }
+      if (rule_sends(agent, frame, feedback)) return decide_by_rule(frame);
       d.observation = observe(agent, frame, feedback);
       const double p = o_.policy->transmit_probability(d.observation, inference_);
       d.action = bernoulli::draw(p, rng_, o_.greedy);
@@ -117,6 +114,20 @@ GateDecision Gate::decide_external(int frame, const Observation& observation, bo
   d.observation = observation;
   d.action = action;
   apply_floor(d);
+  return d;
+}
+
+bool Gate::rule_sends(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback) {
+  const bool has_rule = o_.kind == GateKind::kPolicy     ? o_.policy->news_fits()
+                        : o_.kind == GateKind::kExternal ? o_.news_fits
+                                                         : false;
+  return has_rule && news_fits(agent, frame, feedback);
+}
+
+GateDecision Gate::decide_by_rule(int frame) const {
+  GateDecision d;
+  d.frame = frame;
+  d.action = d.news_fits = true;  // a send: the safety floor has nothing to add
   return d;
 }
 

@@ -63,6 +63,9 @@ struct GateOptions {
   bool record = false;                       // keep every decision (for training)
   // external: the feature set the node observes (a policy gate observes its policy's set)
   FeatureSet feature_set = kLatestFeatureSet;
+  // external: the news-fits rule, as a policy file with it has it (a policy gate takes it from
+  // its file): news that fits is sent by the node, and only the other decisions are asked for.
+  bool news_fits = false;
 };
 
 // "always" | "full" | "event" | "news" | "random:P" | "policy:FILE" (loads and validates FILE) |
@@ -119,6 +122,11 @@ class Gate {
   // floor applied as decide() applies it. log_prob stays 0 (the caller knows its own).
   Observation observe(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback);
   GateDecision decide_external(int frame, const Observation& observation, bool action);
+  // The news-fits rule, where this gate has it (a policy file's, or GateOptions::news_fits for
+  // an external gate): whether it sends this decision without asking the policy. Then
+  // decide_by_rule() is the decision (recorded with news_fits set).
+  bool rule_sends(const AllocationAgent& agent, int frame, const ChannelFeedback& feedback);
+  GateDecision decide_by_rule(int frame) const;
   // Whether the decision transmits (the gate's action or the floor).
   static bool transmits(const GateDecision& d) { return d.action || d.forced; }
   // The agent transmitted at `frame`, with the beliefs it has now.

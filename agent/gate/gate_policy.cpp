@@ -76,6 +76,7 @@ Status GatePolicy::set_normalization(const Observation& mean, const Observation&
   inv_std_ = variance.array().rsqrt();
   count_ = count;
   checksum_.clear();
+  member_files_.clear();  // the first member is this network: written again from the networks
   return {};
 }
 

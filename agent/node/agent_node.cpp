@@ -135,7 +135,7 @@ bool AgentNode::begin(int frame, ReceivedMessage* delivered, size_t n,
   // A fresh output, its vectors' memory kept.
   out_.reset(agent_.id(), frame);
   feedback_ = feedback;
-  round_ended_ = pending_ = false;
+  round_ended_ = pending_ = by_rule_ = false;
   for (ReceivedMessage& m : std::span(delivered, n)) {
     if (!m.message) {
       ++out_.rejected_messages;
@@ -163,10 +163,12 @@ bool AgentNode::begin(int frame, ReceivedMessage* delivered, size_t n,
     gate_.on_round_end();
     round_ended_ = true;
     pending_ = gate_.sends_everything() || agent_.wants_to_send(frame);
-    if (pending_ && gate_.options().kind == GateKind::kExternal)
-      pending_observation_ = gate_.observe(agent_, frame, feedback_);
+    const bool external = pending_ && gate_.options().kind == GateKind::kExternal;
+    // An external gate with the news-fits rule sends news that fits without asking.
+    by_rule_ = external && gate_.rule_sends(agent_, frame, feedback_);
+    if (external && !by_rule_) pending_observation_ = gate_.observe(agent_, frame, feedback_);
   }
-  return pending_ && gate_.options().kind == GateKind::kExternal;
+  return pending_ && gate_.options().kind == GateKind::kExternal && !by_rule_;
 }
 
 NodeFrameOutput AgentNode::finish_frame(bool action) {
@@ -185,9 +187,9 @@ void AgentNode::finish(bool action) {
     if (pending_) {
       ++gate_consultations_;
       const bool full = gate_.sends_everything();
-      GateDecision d = gate_.options().kind == GateKind::kExternal
-                           ? gate_.decide_external(frame, pending_observation_, action)
-                           : gate_.decide(agent_, frame, feedback_);
+      GateDecision d = gate_.options().kind != GateKind::kExternal ? gate_.decide(agent_, frame, feedback_)
+                       : by_rule_ ? gate_.decide_by_rule(frame)
+                                  : gate_.decide_external(frame, pending_observation_, action);
       if (Gate::transmits(d)) {
         if (agent_.outgoing(frame, full, &outgoing_)) {
           out_.transmit = true;

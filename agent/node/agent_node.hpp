@@ -168,6 +168,7 @@ class AgentNode {
   bool round_ended_ = false;
   bool pending_ = false;
   Observation pending_observation_ = Observation::Zero();
+  bool by_rule_ = false;  // the pending decision is the news-fits rule's (an external gate)
 };
 
 // AllocationOptions for a scenario: ACBBA with the scenario's refresh setting.

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tacc
-from conftest import SAR, SEED, SWARM, SWARM_POLICY
+from conftest import SAR, SEED, SOURCE, SWARM, SWARM_POLICY, run_tool
 
 
 def drive(env, choose, seed):
@@ -50,6 +50,28 @@ def test_policy_episode_reproduces_the_cpp_tools_byte_for_byte(channel_run, eval
     # And the C++ in-process episode through the binding.
     cpp = tacc.run_cpp_episode(SWARM, SEED, f"policy:{SWARM_POLICY}", greedy=True)
     assert cpp == figures
+
+
+def test_an_ensemble_with_the_news_fits_rule_reproduces_the_cpp_tools_byte_for_byte(tmp_path):
+    """The default general gate (an ensemble of three networks with the news-fits rule) driven
+    from Python as tacc_channel and tacc_eval deploy it, on a lossy 30-UAV variant."""
+    general = SOURCE / "launch" / "policies" / "tacc_general.pb"
+    lossy = SOURCE / "launch" / "scenarios" / "holdout" / "h_30uav_lossy.json"
+    policy = tacc.read_policy(general)
+    assert policy.news_fits and policy.ensemble_size == 3
+    env = tacc.ParallelEnv(lossy, seed=5, frames_csv=True, feature_set=policy.feature_set,
+                           news_fits=policy.news_fits)
+    asked = drive(env, lambda a, o: policy.decide(o), 5)
+    run_tool("tacc_channel", "--scenario", lossy, "--nodes", "virtual", "--gate",
+             f"policy:{general}", "--greedy", "--seed", 5, "--out", tmp_path, "--quiet")
+    assert env.frames_csv() == (tmp_path / "frames.csv").read_text()
+    cpp = tacc.run_cpp_episode(lossy, 5, f"policy:{general}", greedy=True)
+    assert env.episode_figures() == cpp
+    # Without the rule every pending send is asked for: more decisions, another episode.
+    plain = tacc.ParallelEnv(lossy, seed=5, feature_set=policy.feature_set)
+    asked_all = drive(plain, lambda a, o: policy.decide(o), 5)
+    assert sum(len(s[2]) for s in asked_all) > sum(len(s[2]) for s in asked)
+    assert plain.episode_figures() != cpp
 
 
 def test_transmitting_at_every_decision_is_the_cpp_always_gate():

@@ -91,6 +91,7 @@ EpisodeOutcome run_private_gate(const idl::Scenario& file, uint64_t episode_seed
       d.action = g.action;
       d.log_prob = g.log_prob;
       d.cost = g.bytes;
+      d.by_rule = g.news_fits;
       out.decisions.push_back(d);
     }
   return out;

@@ -13,6 +13,7 @@ SteppedEpisode::SteppedEpisode(const agent::Scenario& scenario, const SteppedOpt
   gate.kind = agent::GateKind::kExternal;
   gate.record = true;
   gate.feature_set = options.feature_set;
+  gate.news_fits = options.news_fits;
   host_ = std::make_unique<channel::VirtualHost>(s, ids, options.seed, gate);
   std::vector<std::unique_ptr<channel::NodeHost>> hosts;
   hosts.push_back(std::make_unique<channel::BorrowedHost>(*host_));

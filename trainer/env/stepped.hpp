@@ -42,6 +42,10 @@ struct SteppedOptions {
   bool frames_csv = false;  // keep frames.csv's text (RunAccumulator, as tacc_channel writes it)
   // The feature set the agents observe (a policy driving them must read the same set).
   agent::FeatureSet feature_set = agent::kLatestFeatureSet;
+  // The news-fits rule (agent/gate/gate.hpp): news that fits the last frame's free slots is
+  // sent without asking, so such agents are not among deciding(); a policy file with the rule
+  // (GatePolicy::news_fits) is deployed so.
+  bool news_fits = false;
 };
 
 class SteppedEpisode {

@@ -127,10 +127,10 @@ py::array_t<double, py::array::c_style | py::array::forcecast> observations_arg(
 class Episode {
  public:
   Episode(const ScenarioFile& scenario, uint64_t seed, int frames, const std::string& reward,
-          bool frames_csv, int feature_set)
+          bool frames_csv, int feature_set, bool news_fits)
       : episode_(scenario.resolve(seed),
                  trainer::SteppedOptions{seed, frames, reward_kind(reward), frames_csv,
-                                         feature_set_arg(feature_set)}) {}
+                                         feature_set_arg(feature_set), news_fits}) {}
 
   py::array_t<int> deciding() const {
     const auto& d = episode_.deciding();
@@ -537,10 +537,11 @@ PYBIND11_MODULE(_core, m) {
       .def("tasks", [](const ScenarioFile& s, uint64_t seed) { return s.resolve(seed).num_tasks(); });
 
   py::class_<Episode>(m, "Episode")
-      .def(py::init<const ScenarioFile&, uint64_t, int, const std::string&, bool, int>(),
+      .def(py::init<const ScenarioFile&, uint64_t, int, const std::string&, bool, int, bool>(),
            py::arg("scenario"), py::arg("seed"), py::arg("frames") = 0,
            py::arg("reward") = "eq3", py::arg("frames_csv") = false,
-           py::arg("feature_set") = static_cast<int>(agent::kLatestFeatureSet))
+           py::arg("feature_set") = static_cast<int>(agent::kLatestFeatureSet),
+           py::arg("news_fits") = false)
       .def("deciding", &Episode::deciding)
       .def("observations", &Episode::observations)
       .def("act", &Episode::act, py::arg("actions"))
@@ -564,6 +565,11 @@ PYBIND11_MODULE(_core, m) {
                   py::arg("feature_set") = static_cast<int>(agent::kLatestFeatureSet))
       .def_property_readonly(
           "feature_set", [](const Policy& p) { return static_cast<int>(p.get().feature_set()); })
+      // The news-fits rule of the file: deploy it with ParallelEnv(news_fits=True).
+      .def_property_readonly("news_fits", [](const Policy& p) { return p.get().news_fits(); })
+      // 1 for a single network; an ensemble's probability is the mean of its members'.
+      .def_property_readonly("ensemble_size",
+                             [](const Policy& p) { return p.get().ensemble_size(); })
       .def("probability", &Policy::probability, py::arg("observation"))
       .def("decide", &Policy::decide, py::arg("observation"))
       .def_property_readonly("layers", &Policy::layers)

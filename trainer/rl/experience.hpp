@@ -36,6 +36,9 @@ struct Decision {
   double value = 0.0;       // critic V(o)
   double cost_value = 0.0;  // penalty network V_c(o)
   double cost = 0.0;        // a * E: bytes the agent put on the channel at this decision
+  // Sent by the news-fits rule (agent::GateDecision::news_fits), not by the network: no action
+  // of the policy (no observation, no log-probability), so no sample of its update.
+  bool by_rule = false;
 };
 
 struct Step {

@@ -107,6 +107,16 @@ Result<Delivered> deliver(const TrainingOptions& options, const std::string& com
     names += (names.empty() ? "" : ", ") + std::to_string(j.restart);
     version = std::max(version, j.iteration);
   }
+  // The rule is the ensemble's, not its members' (a member is a single network): the
+  // restarts of --train-with-news-fits hold it in their own files.
+  const bool rule = options.news_fits || options.train_news_fits;
+  if (members.size() >= 2)
+    for (idl::Policy& m : members)
+      if (m.news_fits() && m.members_size() == 0) {
+        auto single = agent::GatePolicy::from_proto(m);
+        if (!single) return single.error().with_context("restarts " + names);
+        m = single->with_news_fits(false).to_proto(m.version(), m.trained_by());
+      }
   Result<agent::GatePolicy> policy = members.size() >= 2
                                          ? agent::GatePolicy::ensemble(members)
                                          : agent::GatePolicy::from_proto(members.front());
@@ -118,12 +128,13 @@ Result<Delivered> deliver(const TrainingOptions& options, const std::string& com
   if (options.ensemble && members.size() < 2)
     what += " (the only one that kept a policy: no ensemble)";
   if (members.size() >= 2) policy->set_provenance(members.front().provenance());
-  if (options.news_fits) {
+  if (rule) {
     *policy = policy->with_news_fits(true);
-    what += ", with the news-fits rule";
+    what += options.train_news_fits ? ", with the news-fits rule it was trained with"
+                                    : ", with the news-fits rule";
   }
   const fs::path to = dir / "best_policy.pb", tmp = dir / "best_policy.pb.tmp";
-  if (members.size() == 1 && !options.news_fits) {  // the restart's file itself
+  if (members.size() == 1 && (!rule || members.front().news_fits())) {  // the restart's file
     if (auto st = copy_best(restart_dir(dir, judged[chosen].restart) / "best_policy.pb", dir); !st)
       return st.error();
   } else {

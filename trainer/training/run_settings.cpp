@@ -331,6 +331,7 @@ idl::TrainerRunSettings run_settings(const TrainingOptions& o, const std::string
   for (const std::string& f : o.dropped_features) r.add_dropped_features(f);
   r.set_ensemble(o.ensemble);
   r.set_news_fits(o.news_fits);
+  r.set_train_news_fits(o.train_news_fits);
   return r;
 }
 
@@ -423,6 +424,12 @@ Result<TrainingOptions> resumed_options(const TrainingOptions& given, const Chec
         return contradiction("news-fits", "", "delivery without the news-fits rule");
       o.news_fits = r.news_fits();
     }
+    // Trained with the rule or without it from the first iteration: a resume cannot switch it
+    // (a checkpoint from before it was recorded trained without it).
+    const bool trained_with_rule = r.has_train_news_fits() && r.train_news_fits();
+    if (has("train-with-news-fits") && !trained_with_rule)
+      return contradiction("train-with-news-fits", "", "training without the news-fits rule");
+    o.train_news_fits = trained_with_rule;
     if (auto e = learning_contradiction(given, p)) return *e;
     if (!has("iterations")) o.iterations = static_cast<int>(r.iterations());
     if (has("scenario") && r.scenario_is_family())

@@ -135,6 +135,11 @@ const ToolFlags& trainer_tool_flags() {
                    "with --restarts: DIR/best_policy.pb gets the news-fits rule (news the last "
                    "frame had free slots for is sent without asking the network); training and "
                    "selection run without it"),
+       flag_switch("train-with-news-fits",
+                   "the gate has the news-fits rule from the first iteration: in the training "
+                   "and selection episodes and in every policy the run writes (a run of restarts "
+                   "delivers it too); the network learns only the decisions the rule leaves it; "
+                   "in process"),
        flag_value("cost-limit-bytes", "B",
                   "the cost limit c_sup in bytes per decision; -1: derived from the scenario "
                   "(eq. 5-6)",
@@ -269,6 +274,9 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
   if (c.dds && c.restarts > 1)
     return Error::invalid_argument("--restarts is for --mode inprocess (--swarms runs one run's "
                                    "episodes on several DDS swarms)");
+  if (c.dds && flags->has("train-with-news-fits"))
+    return Error::invalid_argument("--train-with-news-fits is for --mode inprocess (the agents' "
+                                   "experience over DDS does not say which sends the rule made)");
   if (c.restarts == 1 && !flags->has("resume") && (flags->has("combine") || flags->has("news-fits")))
     return Error::invalid_argument(
         "--combine and --news-fits say what a run of restarts delivers: give --restarts K (K >= 2)");
@@ -336,7 +344,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
        {"scenario", "family", "iterations", "seed", "aggregation", "episodes-per-iteration",
         "cost-limit-bytes", "reward", "algorithm", "select-every", "select-seeds", "unconstrained",
         "cost-before-tstar", "select-rule", "select-tolerance", "select-thresholds",
-        "select-average", "drop-features", "combine", "news-fits"})
+        "select-average", "drop-features", "combine", "news-fits", "train-with-news-fits"})
     if (flags->has(name)) t.given_flags.insert(name);
   // A family's swarms differ in size, and under MOCPO every episode counts alike by default
   // (mocpo.hpp's EpisodeWeights); a single scenario's episodes are alike anyway, and the baselines'
@@ -364,6 +372,7 @@ Result<TrainerCommand> parse_trainer_flags(int argc, char** argv) {
     return Error::invalid_argument("--combine: must be best or ensemble, got '" + combine + "'");
   t.ensemble = combine == "ensemble";
   t.news_fits = flags->has("news-fits");
+  t.train_news_fits = flags->has("train-with-news-fits");
   auto select_average = flags->get_double("select-average", 0, 0, kMaxSelectAverage);
   if (!select_average) return select_average.error();
   t.select_average = *select_average;

@@ -151,12 +151,16 @@ Status TrainingRun::prepare(const Checkpoint* checkpoint) {
   }
   const CostLimit limit =
       limit_kb < 0
-          ? derive_cost_limit(file_, probe_, o_.seed, mocpo_.policy())
+          ? derive_cost_limit(file_, probe_, o_.seed, gate_policy())
           : given_cost_limit(limit_kb, checkpoint ? "from the checkpoint" : "--cost-limit-bytes");
   note(limit.derivation);
   if (o_.cost_before_tstar != 1.0)
     note(format("the bytes an episode sends before its t* count %g x in the cost "
                 "(--cost-before-tstar)", o_.cost_before_tstar));
+  if (o_.train_news_fits)
+    note("the gate has the news-fits rule (--train-with-news-fits): news the last frame had "
+         "free slots for is sent without asking the network, and the network learns the other "
+         "decisions");
   cost_limit_kb_ = limit.kb_per_decision;
   mocpo_.set_cost_limit(cost_limit_kb_);
   const auto& names = agent::feature_names(mocpo_.policy().feature_set());
@@ -256,7 +260,7 @@ Status TrainingRun::run(EpisodeSource& source) {
   for (; it < end && !stopped(); ++it) {
     const auto collect_start = Clock::now();
     std::vector<EpisodeOutcome> episodes(o_.episodes_per_iteration);
-    if (auto st = source.run_iteration(mocpo_.policy(), it, episodes); !st) {
+    if (auto st = source.run_iteration(gate_policy(), it, episodes); !st) {
       if (st.error().code == Code::kInterrupted) {
         interrupted = true;
         break;
@@ -351,11 +355,14 @@ IterationRecord TrainingRun::learn(std::vector<EpisodeOutcome>& episodes, int it
   double sent = 0, decisions = 0;
   for (auto& ep : episodes) {
     weigh_cost_before_convergence(ep, o_.cost_before_tstar);
+    // The gate's every decision counts in the transmit share; the news-fits rule's sends are
+    // not the network's actions, so they leave the samples (the network's step before one
+    // accrues the reward until its next decision, as under the splice of any decision).
+    for (const auto& d : ep.decisions) sent += d.action, ++decisions;
+    std::erase_if(ep.decisions, [](const Decision& d) { return d.by_rule; });
     for (auto& d : ep.decisions) {
       d.value = mocpo_.value(d.observation);
       d.cost_value = mocpo_.cost_value(d.observation);
-      sent += d.action;
-      ++decisions;
     }
     auto part =
         mocpo_.prepare(aggregate(ep.decisions, ep.reward,
@@ -391,7 +398,7 @@ Status TrainingRun::save(int iteration) const {
   run.selection_average.assign(average_.data(), average_.data() + average_.size());
   if (auto st = Checkpoint::of(mocpo_, iteration, run, o_.trained_by).save(o_.out_dir); !st)
     return st;
-  return mocpo_.policy().save((o_.out_dir / "policy.pb").string(), iteration, o_.trained_by);
+  return gate_policy().save((o_.out_dir / "policy.pb").string(), iteration, o_.trained_by);
 }
 
 void TrainingRun::average_weights() {
@@ -403,9 +410,13 @@ void TrainingRun::average_weights() {
 }
 
 agent::GatePolicy TrainingRun::candidate() const {
-  agent::GatePolicy p = mocpo_.policy();
+  agent::GatePolicy p = gate_policy();
   if (o_.select_average > 0) p.mutable_actor().mutable_parameters() = average_;
   return p;
+}
+
+agent::GatePolicy TrainingRun::gate_policy() const {
+  return o_.train_news_fits ? mocpo_.policy().with_news_fits(true) : mocpo_.policy();
 }
 
 void TrainingRun::drop_features() {

@@ -78,6 +78,12 @@ struct TrainingOptions {
   // neither changes the training or the selection. In the checkpoint's run settings.
   bool ensemble = false;
   bool news_fits = false;
+  // --train-with-news-fits: the gate has the news-fits rule in the training and selection
+  // episodes, and every policy the run writes has it (policy.pb, best_policy.pb, candidates; a
+  // run of restarts delivers it too). The network learns only the decisions the rule leaves
+  // it: the rule's sends are no samples of the update (TrainingRun::learn). In the checkpoint's
+  // run settings.
+  bool train_news_fits = false;
   std::string trained_by;  // the command line, recorded in the policies written
   // The command line quoted for a shell (agent/common/version.hpp's command_line): the
   // provenance of the policies written and of training.csv.
@@ -155,6 +161,9 @@ class TrainingRun {
   void average_weights();
   // What a selection round judges: the gate, with --select-average its averaged weights.
   agent::GatePolicy candidate() const;
+  // The gate the episodes run and the files hold: the network, with the news-fits rule under
+  // --train-with-news-fits.
+  agent::GatePolicy gate_policy() const;
   bool stopped() const { return stop_ && stop_->load(); }
 
   TrainingOptions o_;

@@ -70,6 +70,19 @@ TEST(GatePolicyEnsemble, AChangedEnsembleChangesEveryMemberAndIsWrittenAnew) {
   EXPECT_TRUE((cut.actor().parameters().segment(3 * 8, 8).array() == 0).all());
 }
 
+// The first member is the file's own network: new normalisation statistics (the Python
+// package's Policy.set_normalization) are written into it too, so the file reads back.
+TEST(GatePolicyEnsemble, NewNormalisationStatisticsReachTheFirstMember) {
+  GatePolicy e = *GatePolicy::ensemble(files({1, 2}));
+  ASSERT_TRUE(e.set_normalization(Observation::Constant(0.4), Observation::Constant(2.0), 5).ok());
+  auto back = GatePolicy::from_proto(e.to_proto(1, "edited"));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->ensemble_size(), 2);
+  EXPECT_EQ(back->mean(), Observation::Constant(0.4));
+  const Observation o = Observation::Constant(0.3);
+  EXPECT_DOUBLE_EQ(back->transmit_probability(o), e.transmit_probability(o));
+}
+
 TEST(GatePolicyEnsemble, TheNewsFitsRuleIsASettingOfTheFile) {
   const GatePolicy single = network(1);
   EXPECT_FALSE(single.news_fits());

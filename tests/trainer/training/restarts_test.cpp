@@ -102,6 +102,27 @@ class RestartsTest : public ::testing::Test {
 
   fs::path dir_;
   TrainingOptions o_;
+  // Two restarts delivered with --combine ensemble and `rule` (news_fits, or train_news_fits)
+  // set: whether the run succeeded.
+  bool run_ensemble(bool TrainingOptions::*rule) {
+    TrainingOptions o = o_;
+    o.ensemble = true;
+    o.*rule = true;
+    return run_restarts(o, 2, output_, nullptr).ok();
+  }
+  // DIR/best_policy.pb, checked to be an ensemble of the two restarts with the rule.
+  idl::Policy delivered_ensemble() const {
+    idl::Policy file;
+    EXPECT_TRUE(file.ParseFromString(read_file(o_.out_dir / "best_policy.pb")));
+    auto e = agent::GatePolicy::from_proto(file);
+    EXPECT_TRUE(e.ok()) << (e.ok() ? "" : e.error().message);
+    if (e.ok()) {
+      EXPECT_EQ(e->ensemble_size(), 2);
+      EXPECT_TRUE(e->news_fits());
+    }
+    return file;
+  }
+
   TrainingOutput output_;
   std::string notes_;
 };
@@ -225,11 +246,8 @@ TEST_F(RestartsTest, EachRestartIsTheSingleRunOfItsSeedAndTheBestIsKept) {
 // --combine ensemble --news-fits: DIR/best_policy.pb is the ensemble of every restart's selected
 // policy, each kept verbatim, with the rule; a resume keeps that delivery and refuses another.
 TEST_F(RestartsTest, AnEnsembleOfEveryRestartIsDeliveredWhenAsked) {
-  TrainingOptions o = o_;
-  o.ensemble = true;
-  o.news_fits = true;
-  ASSERT_TRUE(run_restarts(o, 2, output_, nullptr).ok()) << notes_;
-  const fs::path out = o.out_dir;
+  ASSERT_TRUE(run_ensemble(&TrainingOptions::news_fits)) << notes_;
+  const fs::path out = o_.out_dir;
   auto rows = csv_rows(out / "restarts.csv");
   ASSERT_EQ(rows.size(), 3u);
   for (int i = 1; i <= 2; ++i) {
@@ -237,12 +255,7 @@ TEST_F(RestartsTest, AnEnsembleOfEveryRestartIsDeliveredWhenAsked) {
     EXPECT_EQ(rows[i].back(), "1") << "every member is chosen";
   }
   auto check_delivered = [&] {
-    idl::Policy file;
-    ASSERT_TRUE(file.ParseFromString(read_file(out / "best_policy.pb")));
-    auto e = agent::GatePolicy::from_proto(file);
-    ASSERT_TRUE(e.ok()) << e.error().message;
-    EXPECT_EQ(e->ensemble_size(), 2);
-    EXPECT_TRUE(e->news_fits());
+    const idl::Policy file = delivered_ensemble();
     EXPECT_EQ(file.trained_by(), "tacc_trainer --test");
     ASSERT_EQ(file.members_size(), 2);
     for (int r = 1; r <= 2; ++r)
@@ -267,6 +280,29 @@ TEST_F(RestartsTest, AnEnsembleOfEveryRestartIsDeliveredWhenAsked) {
   EXPECT_NE(refused.message().find("--combine best contradicts the checkpoint's ensemble"),
             std::string::npos)
       << refused.message();
+}
+
+// --train-with-news-fits --combine ensemble: every restart's files have the rule; the ensemble's
+// members are their networks without it (a member is one network), and the delivered file has it.
+TEST_F(RestartsTest, AnEnsembleOfRestartsTrainedWithTheRuleHasTheRuleOnce) {
+  ASSERT_TRUE(run_ensemble(&TrainingOptions::train_news_fits)) << notes_;
+  const fs::path out = o_.out_dir;
+  const idl::Policy file = delivered_ensemble();
+  ASSERT_EQ(file.members_size(), 2);
+  for (int r = 1; r <= 2; ++r) {
+    idl::Policy own;
+    ASSERT_TRUE(own.ParseFromString(read_file(restart_dir(out, r) / "best_policy.pb")));
+    EXPECT_TRUE(own.news_fits()) << r;
+    const idl::Policy& m = file.members(r - 1);
+    EXPECT_EQ(m.format_version(), agent::kPolicyFormatVersion) << r;
+    EXPECT_FALSE(m.news_fits()) << r;
+    EXPECT_EQ(m.actor().SerializeAsString(), own.actor().SerializeAsString()) << r;
+    EXPECT_EQ(m.version(), own.version()) << r;
+  }
+  EXPECT_NE(notes_.find("(the ensemble of restarts 1, 2 of 2, with the news-fits rule it was "
+                        "trained with: t* "),
+            std::string::npos)
+      << notes_;
 }
 
 TEST_F(RestartsTest, ARestartKilledBeforeItsFirstCheckpointStartsAfreshOnResume) {

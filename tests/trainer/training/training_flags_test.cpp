@@ -233,6 +233,24 @@ TEST(TrainingFlags, CombineAndNewsFitsSayWhatARunOfRestartsDelivers) {
   EXPECT_TRUE(parse({"--out", "d", "--resume", "--news-fits"}).ok());  // the checkpoint's count
 }
 
+TEST(TrainingFlags, TrainWithNewsFitsIsForSingleRunsAndRestartsInProcess) {
+  auto single = parse({"--family", "f.json", "--out", "d", "--train-with-news-fits"});
+  ASSERT_TRUE(single.ok()) << single.error().message;
+  EXPECT_TRUE(single->training.train_news_fits);
+  EXPECT_FALSE(single->training.news_fits);
+  EXPECT_TRUE(single->training.given_flags.count("train-with-news-fits"));
+  EXPECT_FALSE(parse({"--family", "f.json", "--out", "d"})->training.train_news_fits);
+  EXPECT_TRUE(parse({"--family", "f.json", "--out", "d", "--restarts", "3", "--combine",
+                     "ensemble", "--train-with-news-fits"})
+                  .ok());
+  auto dds = parse({"--scenario", "s.json", "--out", "d", "--mode", "dds",
+                    "--train-with-news-fits"});
+  ASSERT_FALSE(dds.ok());
+  EXPECT_NE(dds.error().message.find("--train-with-news-fits is for --mode inprocess"),
+            std::string::npos)
+      << dds.error().message;
+}
+
 TEST(TrainingFlags, EqThreeStaysANamedReward) {
   auto c = parse({"--scenario", "s.json", "--out", "dir", "--reward", "eq3"});
   ASSERT_TRUE(c.ok()) << c.error().message;

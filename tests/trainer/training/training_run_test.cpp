@@ -69,6 +69,30 @@ class FailingSource final : public EpisodeSource {
   Error error_;
 };
 
+// The in-process episodes, counted: every decision, the news-fits rule's sends among them, and
+// whether the policy it was given had the rule.
+class CountingSource final : public EpisodeSource {
+ public:
+  CountingSource(const idl::Scenario& scenario, uint64_t seed, RewardKind reward)
+      : inner_(scenario, seed, 1, reward) {}
+  Status run_iteration(const agent::GatePolicy& policy, int iteration,
+                       std::vector<EpisodeOutcome>& episodes) override {
+    rule_policy = rule_policy && policy.news_fits();
+    auto st = inner_.run_iteration(policy, iteration, episodes);
+    int d = 0, r = 0;
+    for (const auto& e : episodes)
+      for (const auto& x : e.decisions) ++d, r += x.by_rule;
+    decisions.push_back(d);
+    by_rule.push_back(r);
+    return st;
+  }
+  std::vector<int> decisions, by_rule;
+  bool rule_policy = true;
+
+ private:
+  InProcessEpisodes inner_;
+};
+
 class TrainingRunTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -1122,6 +1146,76 @@ TEST_F(TrainingRunTest, DroppedFeaturesKeepZeroWeightsThroughTraining) {
   auto bad = open();
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message, "--drop-features: feature set 3 has no feature 'time_of_day'");
+}
+
+// --train-with-news-fits: the episodes run the gate with the rule, the update learns from the
+// network's decisions only, every file the run writes has the rule (the checkpoint's network
+// does not), and a resume keeps it and refuses to switch it.
+TEST_F(TrainingRunTest, TrainingWithTheNewsFitsRuleLearnsOnlyTheNetworksDecisions) {
+  o_.train_news_fits = true;
+  o_.iterations = 1;
+  o_.select_every = 1;
+  o_.select_first_seed = 900001;
+  o_.select_last_seed = 900002;
+  auto run = open();
+  ASSERT_TRUE(run.ok()) << run.error().message;
+  CountingSource source((*run)->scenario(), (*run)->options().seed, (*run)->options().reward);
+  ASSERT_TRUE((*run)->run(source).ok()) << notes_;
+  EXPECT_TRUE(source.rule_policy);
+  ASSERT_EQ(source.decisions.size(), 1u);
+  // The SAR channel has room: the rule sends news often, and leaves the network decisions too.
+  EXPECT_GT(source.by_rule[0], 0);
+  EXPECT_LT(source.by_rule[0], source.decisions[0]);
+  const auto rows = data_rows(dir_ / "training.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  std::stringstream row(rows[0]);
+  std::string field;
+  for (int i = 0; i < 3; ++i) std::getline(row, field, ',');  // iteration, episodes, samples
+  EXPECT_EQ(std::stoi(field), source.decisions[0] - source.by_rule[0]);
+  for (const char* file : {"policy.pb", "best_policy.pb"}) {
+    auto p = agent::GatePolicy::load((dir_ / file).string());
+    ASSERT_TRUE(p.ok()) << file << ": " << p.error().message;
+    EXPECT_TRUE(p->news_fits()) << file;
+    EXPECT_FALSE(p->is_ensemble()) << file;
+  }
+  auto c = Checkpoint::load(dir_ / "checkpoint.pb");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_FALSE(c->proto().policy().news_fits()) << "the trained network, without the rule";
+  EXPECT_NE(notes_.find("the gate has the news-fits rule (--train-with-news-fits)"),
+            std::string::npos)
+      << notes_;
+
+  bare_resume({"iterations"});
+  o_.iterations = 2;
+  ASSERT_TRUE(train().ok()) << notes_;
+  auto resumed = agent::GatePolicy::load((dir_ / "policy.pb").string());
+  ASSERT_TRUE(resumed.ok());
+  EXPECT_TRUE(resumed->news_fits()) << "a bare resume trains on with the rule";
+
+  // A run trained without the rule cannot be resumed with it.
+  fs::remove_all(dir_);
+  TrainingOptions plain;
+  plain.scenario_path = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
+  plain.out_dir = dir_;
+  plain.iterations = 1;
+  plain.episodes_per_iteration = 1;
+  plain.reward = RewardKind::kConflicts;
+  plain.trained_by = o_.trained_by;
+  o_ = plain;
+  ASSERT_TRUE(train().ok()) << notes_;
+  auto without = agent::GatePolicy::load((dir_ / "policy.pb").string());
+  ASSERT_TRUE(without.ok());
+  EXPECT_FALSE(without->news_fits());
+  o_.train_news_fits = true;
+  o_.iterations = 2;
+  resume_with({"iterations", "train-with-news-fits"});
+  auto refused = open();
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find(
+                "--train-with-news-fits contradicts the checkpoint's training without the "
+                "news-fits rule"),
+            std::string::npos)
+      << refused.error().message;
 }
 
 }  // namespace

@@ -20,7 +20,8 @@ ACTIONS = ("hold", "transmit")
 
 
 class ParallelEnv:
-    """ParallelEnv(scenario, seed=None, frames=0, reward="eq3", frames_csv=False, feature_set=None).
+    """ParallelEnv(scenario, seed=None, frames=0, reward="eq3", frames_csv=False, feature_set=None,
+    news_fits=False).
 
     scenario: a scenario file (launch/scenarios/*.json); seed: the episode seed (None: the file's
     own), as tacc_channel --seed and tacc_eval's seeds use it; frames: the episode length (0: the
@@ -30,18 +31,23 @@ class ParallelEnv:
     text as tacc_channel writes it (frames_csv()); feature_set: the observation's feature set, 1
     to 3 (None: the latest, tacc.latest_feature_set); a policy that drives the agents must read the
     same set (Policy.feature_set: the shipped swarm_30uav.pb and sar_10uav_20tasks.pb read set 1,
-    tacc_general2.pb and tacc_general3.pb set 2, tacc_general4.pb set 3)."""
+    tacc_general2.pb and tacc_general3.pb set 2, tacc_general4.pb set 3); news_fits: the
+    news-fits rule (agent/gate/gate.hpp): an agent whose news fits the last frame's free slots
+    sends it without being asked, so it is not among `agents` then. A policy file with the rule
+    is deployed so (Policy.news_fits: tacc_general9.pb, the default tacc_general.pb): pass
+    news_fits=policy.news_fits to drive the agents as tacc_eval and tacc_channel do."""
 
     metadata = {"name": "tacc_gate_v0", "is_parallelizable": True}
 
     def __init__(self, scenario, seed=None, frames=0, reward="eq3", frames_csv=False,
-                 feature_set=None):
+                 feature_set=None, news_fits=False):
         self._file = _core.ScenarioFile.load(os.fspath(scenario))
         self._seed = self._file.seed if seed is None else int(seed)
         self._frames = int(frames)
         self._reward = reward
         self._frames_csv = bool(frames_csv)
         self._feature_set = _core.latest_feature_set if feature_set is None else int(feature_set)
+        self._news_fits = bool(news_fits)
         names = _core.feature_names_of(self._feature_set)  # ValueError for an unknown set
         n = self._file.agents(self._seed)
         self.possible_agents = [f"uav_{i}" for i in range(n)]
@@ -90,7 +96,7 @@ class ParallelEnv:
         if seed is not None:
             self._seed = int(seed)
         self._episode = _core.Episode(self._file, self._seed, self._frames, self._reward,
-                                      self._frames_csv, self._feature_set)
+                                      self._frames_csv, self._feature_set, self._news_fits)
         self.agents, observations, infos = self._episode.env_first(self.possible_agents)
         return observations, infos
 
