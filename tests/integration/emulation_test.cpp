@@ -148,8 +148,16 @@ TEST_F(Emulation, GatesRunTheSameInAgentProcessesAndVirtualNodes) {
                                                tacc::agent::FeatureSet::kV3)
                   .save(set3));
   const std::string policy_gate = "policy:" + set3;
-  for (const std::string& gate : {std::string("event"), std::string("random:0.5"), policy_gate}) {
-    const std::string tag = gate[0] == 'e' ? "event" : gate[0] == 'r' ? "random" : "policy";
+  // The default general gate: an ensemble of three networks with the news-fits rule, which the
+  // agent processes read from the Downlink's slot occupancy.
+  const std::string general_gate =
+      "policy:" + std::string(TACC_SOURCE_DIR) + "/launch/policies/tacc_general.pb";
+  for (const std::string& gate :
+       {std::string("event"), std::string("random:0.5"), policy_gate, general_gate}) {
+    const std::string tag = gate[0] == 'e'           ? "event"
+                            : gate[0] == 'r'         ? "random"
+                            : gate == general_gate ? "general"
+                                                     : "policy";
     auto r = launch("gate_" + tag, {"--nodes", "mixed:6", "--gate", gate});
     ASSERT_EQ(r.exit_code, 0) << r.output;
     auto v =
