@@ -187,7 +187,8 @@ void AgentNode::finish(bool action) {
     if (pending_) {
       ++gate_consultations_;
       const bool full = gate_.sends_everything();
-      GateDecision d = gate_.options().kind != GateKind::kExternal ? gate_.decide(agent_, frame, feedback_)
+      GateDecision d = gate_.options().kind != GateKind::kExternal
+                           ? gate_.decide(agent_, frame, feedback_)
                        : by_rule_ ? gate_.decide_by_rule(frame)
                                   : gate_.decide_external(frame, pending_observation_, action);
       if (Gate::transmits(d)) {
