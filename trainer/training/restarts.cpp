@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "agent/gate/gate_policy.hpp"
+#include "agent/scenario/bounded_file.hpp"
 #include "idl/policy.pb.h"
 #include "trainer/env/inprocess.hpp"
 #include "trainer/training/checkpoint.hpp"
@@ -28,7 +29,9 @@ struct Judged {
   int restart = 0;
   uint64_t seed = 0;
   bool has_best = false;
-  uint64_t iteration = 0;  // the best's version: the iteration it was chosen at
+  idl::Policy file;  // the restart's best_policy.pb as stored, read once (has_best)
+  // The best's version: the iteration it was chosen at.
+  uint64_t iteration() const { return file.version(); }
   SelectionScore score;
   bool qualifies = false, within = false, chosen = false;
   double excess = 0.0;
@@ -41,12 +44,22 @@ std::string fixed(double v, int digits) {
 }
 
 
-// A policy file GatePolicy::load has accepted, as its message.
-Result<idl::Policy> read_policy(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  idl::Policy p;
-  if (!p.ParseFromIstream(&in)) return Error::corruption(path.string() + ": not a Policy message");
-  return p;
+// A policy file read once, under GatePolicy::load's limits and checks: the policy, and its
+// message as stored (an ensemble keeps its members verbatim; the version is the iteration).
+struct PolicyFile {
+  agent::GatePolicy policy;
+  idl::Policy message;
+};
+Result<PolicyFile> read_policy(const fs::path& path) {
+  auto bytes = agent::read_bounded_file(path.string(), agent::kMaxPolicyFileBytes, "policy");
+  if (!bytes)  // too large is a corrupt policy file, as GatePolicy::load says
+    return bytes.error().code == Code::kNotFound ? bytes.error()
+                                                 : Error::corruption(bytes.error().message);
+  auto policy = agent::GatePolicy::parse(*bytes);
+  if (!policy) return policy.error().with_context(path.string());
+  PolicyFile f{std::move(*policy), {}};
+  f.message.ParseFromString(*bytes);  // parse() accepted these bytes
+  return f;
 }
 
 Status write_restarts_csv(const fs::path& dir, const std::vector<Judged>& judged) {
@@ -56,7 +69,7 @@ Status write_restarts_csv(const fs::path& dir, const std::vector<Judged>& judged
     out << "restart,seed,iteration,convergence_frame,bytes_per_decision,converged_share,"
            "transmit_share,qualifies,within_reference,excess,chosen\n";
     for (const Judged& j : judged) {
-      out << j.restart << "," << j.seed << "," << j.iteration << ",";
+      out << j.restart << "," << j.seed << "," << j.iteration() << ",";
       if (j.has_best)
         out << fixed(j.score.convergence_frame, 3) << ","
             << fixed(1000 * j.score.kb_per_decision, 4) << ","
@@ -101,11 +114,9 @@ Result<Delivered> deliver(const TrainingOptions& options, const std::string& com
   uint64_t version = 0;
   for (const Judged& j : judged) {
     if (!j.has_best || (!options.ensemble && !j.chosen)) continue;
-    auto p = read_policy(restart_dir(dir, j.restart) / "best_policy.pb");
-    if (!p) return p.error();
-    members.push_back(std::move(*p));
+    members.push_back(j.file);
     names += (names.empty() ? "" : ", ") + std::to_string(j.restart);
-    version = std::max(version, j.iteration);
+    version = std::max(version, j.iteration());
   }
   // The rule is the ensemble's, not its members' (a member is a single network): the
   // restarts of --train-with-news-fits hold it in their own files.
@@ -285,12 +296,11 @@ Status run_restarts(const TrainingOptions& given, int restarts, TrainingOutput o
     const fs::path file = restart_dir(dir, r) / "best_policy.pb";
     std::error_code ec;
     if (fs::exists(file, ec)) {
-      auto policy = agent::GatePolicy::load(file.string());
-      if (!policy) return policy.error().with_context("restart " + std::to_string(r));
+      auto read = read_policy(file);
+      if (!read) return read.error().with_context("restart " + std::to_string(r));
       j.has_best = true;
-      const auto message = read_policy(file);  // its version: the iteration it was chosen at
-      j.iteration = message ? message->version() : 0;
-      j.score = greedy_score(scenarios, *policy, so);
+      j.file = std::move(read->message);
+      j.score = greedy_score(scenarios, read->policy, so);
       j.qualifies = best.candidate_qualifies(j.score);
       j.within = best.within_reference(j.score);
       j.excess = best.excess(j.score);
@@ -322,7 +332,7 @@ Status run_restarts(const TrainingOptions& given, int restarts, TrainingOutput o
   const std::string from =
       settings.ensemble ? delivered->what
                         : delivered->what + ", training seed " + std::to_string(w.seed) +
-                              ", iteration " + std::to_string(w.iteration);
+                              ", iteration " + std::to_string(w.iteration());
   say(output.note, "policy to use: " + (dir / "best_policy.pb").string() + " (" + from +
                        ": t* " + fixed(score.convergence_frame, 1) + ", " +
                        fixed(1000 * score.kb_per_decision, 1) +

@@ -1152,6 +1152,7 @@ TEST_F(TrainingRunTest, DroppedFeaturesKeepZeroWeightsThroughTraining) {
 // network's decisions only, every file the run writes has the rule (the checkpoint's network
 // does not), and a resume keeps it and refuses to switch it.
 TEST_F(TrainingRunTest, TrainingWithTheNewsFitsRuleLearnsOnlyTheNetworksDecisions) {
+  const TrainingOptions plain = o_;  // the fixture's run, without the rule
   o_.train_news_fits = true;
   o_.iterations = 1;
   o_.select_every = 1;
@@ -1194,14 +1195,8 @@ TEST_F(TrainingRunTest, TrainingWithTheNewsFitsRuleLearnsOnlyTheNetworksDecision
 
   // A run trained without the rule cannot be resumed with it.
   fs::remove_all(dir_);
-  TrainingOptions plain;
-  plain.scenario_path = std::string(TACC_SOURCE_DIR) + "/launch/scenarios/sar_10uav_20tasks.json";
-  plain.out_dir = dir_;
-  plain.iterations = 1;
-  plain.episodes_per_iteration = 1;
-  plain.reward = RewardKind::kConflicts;
-  plain.trained_by = o_.trained_by;
   o_ = plain;
+  o_.iterations = 1;
   ASSERT_TRUE(train().ok()) << notes_;
   auto without = agent::GatePolicy::load((dir_ / "policy.pb").string());
   ASSERT_TRUE(without.ok());
